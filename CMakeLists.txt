@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.22)
+project(ikswitch VERSION 0.1.0 DESCRIPTION "Closed-chain multi-arm manipulation planning with IK-switch regrasps" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(IKSWITCH_BUILD_TESTS "Build the C++ tests" OFF)
+option(IKSWITCH_BUILD_BENCHMARKS "Build the C++ benchmarks" OFF)
+option(IKSWITCH_BUILD_PYTHON "Build the pybind11 module" OFF)
+if(SKBUILD)
+  set(IKSWITCH_BUILD_PYTHON ON)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(IkswitchDependencies)
+
+add_subdirectory(cpp)
+
+if(IKSWITCH_BUILD_TESTS AND NOT IKSWITCH_BUILD_PYTHON)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+if(IKSWITCH_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(IKSWITCH_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -1,0 +1,25 @@
+# Finds the third-party libraries and wraps those that export no CMake target
+# (orocos-kdl and urdfdom give variables only) in imported targets, so that the
+# rest of the build links targets alone.
+include_guard(GLOBAL)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl 0.6 REQUIRED)           # target: fcl
+find_package(orocos_kdl 1.4 REQUIRED)    # variables only
+find_package(urdfdom REQUIRED)           # variables only
+
+if(NOT TARGET ikswitch_deps::kdl)
+  find_library(IKSWITCH_KDL_LIBRARY NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS} REQUIRED)
+  add_library(ikswitch_deps::kdl UNKNOWN IMPORTED)
+  set_target_properties(ikswitch_deps::kdl PROPERTIES
+    IMPORTED_LOCATION "${IKSWITCH_KDL_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${orocos_kdl_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES Eigen3::Eigen)
+endif()
+
+if(NOT TARGET ikswitch_deps::urdfdom)
+  add_library(ikswitch_deps::urdfdom INTERFACE IMPORTED)
+  set_target_properties(ikswitch_deps::urdfdom PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${urdfdom_INCLUDE_DIRS}"
+    INTERFACE_LINK_LIBRARIES "${urdfdom_LIBRARIES}")
+endif()
