@@ -1,0 +1,251 @@
+// Micro-benchmarks of the per-call cost of the ikswitch queries a planner runs
+// in its inner loops, on the Denso VS060 (urdf/denso_vs060.urdf, base_link -> tcp):
+//
+//   BM_Fk                 Arm::fk, world tip pose.
+//   BM_Jacobian           Arm::jacobian, 6 x 6 world-frame geometric Jacobian.
+//   BM_IkAllSolutions     Arm::ik(pose): every analytic solution within the limits
+//                         (2*pi shifts included) of poses reached by fk; counter
+//                         `mean_solutions` is the mean number of solutions per pose.
+//   BM_DiffIkStep         Arm::diffIk from q towards fk(q + 0.01 rad on every joint),
+//                         one tracking step; counters: mean iterations, converged fraction.
+//   BM_ValidityCheck      one full CollisionWorld::inCollision of a composite configuration
+//                         of the two-arm workcell (VS060 at (0, -0.536, 0) and (0, 0.536, 0),
+//                         object urdf/lshape.urdf held by the left arm at its tcp,
+//                         environment urdf/workcell.urdf), reusable CollisionWorkspace,
+//                         first-hit exit; counter `collision_fraction`.
+//   BM_ValidityCheckFree  the same on collision-free samples only: every checked pair is
+//                         visited (the worst case, and the common one for a planner's edges).
+//   BM_ValidityCheckColliding  the same on colliding samples only (exit at the first hit).
+//
+// Each benchmark cycles through a pool of 1000 inputs drawn once, uniformly within the
+// joint limits, from std::mt19937 with a fixed seed, so runs are reproducible.
+// Times are per call (one iteration = one query), in microseconds; items/s = calls/s.
+#include <benchmark/benchmark.h>
+
+#include <ikswitch/arm.hpp>
+#include <ikswitch/collision_world.hpp>
+#include <ikswitch/geometry.hpp>
+
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace {
+
+using ikswitch::Arm;
+using ikswitch::CollisionQuery;
+using ikswitch::CollisionWorld;
+using ikswitch::CollisionWorkspace;
+using ikswitch::Pose;
+
+constexpr size_t kPool = 1000;
+constexpr unsigned kSeed = 20240611;
+
+std::string urdf(const std::string& name) { return std::string(IKSWITCH_URDF_DIR) + "/" + name; }
+
+Pose translation(double x, double y, double z) {
+  Pose T = Pose::Identity();
+  T.translation() << x, y, z;
+  return T;
+}
+
+Arm vs060(const Pose& base = Pose::Identity()) { return Arm(urdf("denso_vs060.urdf"), "base_link", "tcp", base); }
+
+Eigen::VectorXd randomQ(const Arm& arm, std::mt19937& rng, double margin = 0.0) {
+  Eigen::VectorXd q(arm.dof());
+  for (int i = 0; i < arm.dof(); ++i)
+    q[i] = std::uniform_real_distribution<double>(arm.lower()[i] + margin, arm.upper()[i] - margin)(rng);
+  return q;
+}
+
+// The single-arm inputs, built on first use.
+struct ArmData {
+  Arm arm = vs060();
+  std::vector<Eigen::VectorXd> q;        // random within limits
+  std::vector<Pose> poses;               // fk(q)
+  std::vector<Eigen::VectorXd> q_track;  // within limits minus 0.01
+  std::vector<Pose> track_targets;       // fk(q_track + 0.01)
+  ArmData() {
+    std::mt19937 rng(kSeed);
+    for (size_t k = 0; k < kPool; ++k) {
+      q.push_back(randomQ(arm, rng));
+      poses.push_back(arm.fk(q.back()));
+    }
+    for (size_t k = 0; k < kPool; ++k) {
+      q_track.push_back(randomQ(arm, rng, 0.01));
+      track_targets.push_back(arm.fk((q_track.back().array() + 0.01).matrix()));
+    }
+  }
+  static const ArmData& get() {
+    static const ArmData d;
+    return d;
+  }
+};
+
+// The two-arm workcell and its composite configurations.
+struct WorkcellData {
+  struct Sample {
+    std::vector<Eigen::VectorXd> q;  // {q_left, q_right}
+    Pose object;                     // left tcp pose: the object sits in the left gripper
+  };
+  CollisionWorld world;
+  CollisionQuery query;
+  std::vector<Sample> all;   // kPool random samples
+  std::vector<Sample> free;  // kPool collision-free samples (drawn until that many are found)
+  std::vector<Sample> colliding;  // the colliding samples of `all`
+  double pool_collision_fraction = 0.0;
+  size_t free_draws = 0;     // samples drawn to find the free ones
+
+  static CollisionWorld makeWorld() {
+    std::vector<Arm> arms{vs060(translation(0, -0.536, 0)), vs060(translation(0, 0.536, 0))};
+    std::optional<ikswitch::RigidBody> object = ikswitch::RigidBody::fromUrdfFile(urdf("lshape.urdf"));
+    std::vector<std::pair<ikswitch::RigidBody, Pose>> env{
+        {ikswitch::RigidBody::fromUrdfFile(urdf("workcell.urdf")), Pose::Identity()}};
+    ikswitch::CollisionWorldOptions opt;
+    opt.arm_names = {"left", "right"};
+    return CollisionWorld(arms, object, env, opt);
+  }
+
+  WorkcellData() : world(makeWorld()) {
+    query.holding = {true, false};
+    std::mt19937 rng(kSeed + 1);
+    CollisionWorkspace ws(world);
+    auto draw = [&] {
+      Sample s;
+      s.q = {randomQ(world.arms()[0], rng), randomQ(world.arms()[1], rng)};
+      s.object = world.arms()[0].fk(s.q[0]);
+      return s;
+    };
+    size_t hits = 0;
+    for (size_t k = 0; k < kPool; ++k) {
+      all.push_back(draw());
+      if (world.inCollision(ws, all.back().q, &all.back().object, query)) {
+        ++hits;
+        colliding.push_back(all.back());
+      }
+    }
+    pool_collision_fraction = static_cast<double>(hits) / kPool;
+    for (const auto& s : all)
+      if (!world.inCollision(ws, s.q, &s.object, query)) free.push_back(s);
+    free_draws = kPool;
+    while (free.size() < kPool && free_draws < 1000 * kPool) {
+      Sample s = draw();
+      ++free_draws;
+      if (!world.inCollision(ws, s.q, &s.object, query)) free.push_back(std::move(s));
+    }
+  }
+  static const WorkcellData& get() {
+    static const WorkcellData d;
+    return d;
+  }
+};
+
+void BM_Fk(benchmark::State& state) {
+  const auto& d = ArmData::get();
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(d.arm.fk(d.q[i]));
+    if (++i == d.q.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_Jacobian(benchmark::State& state) {
+  const auto& d = ArmData::get();
+  size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(d.arm.jacobian(d.q[i]));
+    if (++i == d.q.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_IkAllSolutions(benchmark::State& state) {
+  const auto& d = ArmData::get();
+  size_t i = 0;
+  double solutions = 0;
+  for (auto _ : state) {
+    auto sols = d.arm.ik(d.poses[i]);
+    solutions += static_cast<double>(sols.size());
+    benchmark::DoNotOptimize(sols.data());
+    if (++i == d.poses.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["mean_solutions"] = benchmark::Counter(solutions, benchmark::Counter::kAvgIterations);
+}
+
+void BM_DiffIkStep(benchmark::State& state) {
+  const auto& d = ArmData::get();
+  size_t i = 0;
+  double iterations = 0, converged = 0;
+  for (auto _ : state) {
+    const auto r = d.arm.diffIk(d.track_targets[i], d.q_track[i]);
+    iterations += r.iterations;
+    converged += r.status == ikswitch::DiffIkResult::Status::Converged ? 1 : 0;
+    benchmark::DoNotOptimize(r.q.data());
+    if (++i == d.q_track.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["mean_iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["converged_fraction"] = benchmark::Counter(converged, benchmark::Counter::kAvgIterations);
+}
+
+void runValidity(benchmark::State& state, const std::vector<WorkcellData::Sample>& pool) {
+  const auto& d = WorkcellData::get();
+  if (pool.empty()) {
+    state.SkipWithError("no samples");
+    return;
+  }
+  CollisionWorkspace ws(d.world);
+  size_t i = 0;
+  double hits = 0;
+  for (auto _ : state) {
+    const bool hit = d.world.inCollision(ws, pool[i].q, &pool[i].object, d.query);
+    hits += hit ? 1 : 0;
+    benchmark::DoNotOptimize(hit);
+    if (++i == pool.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["collision_fraction"] = benchmark::Counter(hits, benchmark::Counter::kAvgIterations);
+  state.counters["pool"] = static_cast<double>(pool.size());
+  state.counters["checked_pairs"] = static_cast<double>(d.world.checkedPairs(d.query).size());
+}
+
+void BM_ValidityCheck(benchmark::State& state) {
+  const auto& d = WorkcellData::get();
+  runValidity(state, d.all);
+}
+
+void BM_ValidityCheckFree(benchmark::State& state) {
+  const auto& d = WorkcellData::get();
+  runValidity(state, d.free);
+  state.counters["free_fraction_of_draws"] = static_cast<double>(d.free.size()) / static_cast<double>(d.free_draws);
+}
+
+void BM_ValidityCheckColliding(benchmark::State& state) {
+  const auto& d = WorkcellData::get();
+  runValidity(state, d.colliding);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Fk)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Jacobian)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IkAllSolutions)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DiffIkStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ValidityCheck)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ValidityCheckFree)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ValidityCheckColliding)->Unit(benchmark::kMicrosecond);
+
+// BENCHMARK_MAIN with the input pools built up front, outside every timed (and
+// profiled: valgrind --toggle-collect='*BM_*') benchmark function.
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  ArmData::get();
+  WorkcellData::get();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,68 @@
+"""Command line of ikswitch: ``ikswitch demo``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+
+def _demo(args) -> int:
+    from .workcell import Workcell, translation
+
+    cell = Workcell(object="lshape")
+    left, right = cell.arms
+    rng = np.random.default_rng(args.seed)
+    print(f"ikswitch demo: the two-arm {left.name} workcell ({left.dof} joints per arm, "
+          f"analytic IK: {left.has_analytic_ik})")
+
+    q = rng.uniform(left.lower, left.upper)
+    T = left.fk(q)
+    print("\nleft arm, random q (rad):", np.array2string(q, precision=3))
+    print("TCP pose:\n" + np.array2string(T, precision=4, suppress_small=True))
+    t0 = time.perf_counter()
+    sols = left.ik(T)
+    dt = time.perf_counter() - t0
+    res = max(np.abs(left.fk(s) - T).max() for s in sols)
+    has_q = any(np.abs(s - q).max() < 1e-7 for s in sols)
+    print(f"IK: {len(sols)} solutions within limits in {dt * 1e6:.0f} us (Python call), "
+          f"worst FK residual {res:.1e}, the original q among them: {has_q}")
+    for s in sols:
+        print("  ", np.array2string(s, precision=3), f" score {left.ik_score(s):6.2f}")
+
+    print("\ncollision checks (object held in the left gripper):")
+    zero = np.zeros(6)
+    cases = {
+        "both arms upright": ([zero, zero], None),
+        "left arm reaching into the support surface": ([np.radians([0, 120, 0, 0, 0, 0]), zero], None),
+        "arms reaching into each other": ([np.radians([90, 90, 0, 0, 0, 0]), np.radians([-90, 90, 0, 0, 0, 0])], None),
+    }
+    q_hold = np.radians([10, 40, 60, 0, 80, 0])
+    cases["object in the left gripper"] = ([q_hold, zero], left.fk(q_hold))
+    for name, (qs, obj) in cases.items():
+        obj = obj if obj is not None else translation(0.6, 0.0, 0.5)  # parked in free space
+        hits = cell.world.collisions(qs, object_pose=obj, holding=[True, False])
+        d, a, b, _ = cell.world.distance(qs, object_pose=obj, holding=[True, False])
+        status = "COLLISION " + ", ".join(f"{x}-{y}" for x, y, _ in hits[:3]) if hits else "free"
+        print(f"  {name:45s} {status}; closest {a} - {b}: {d * 1000:.1f} mm")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.set_defaults(func=_demo)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"ikswitch: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,53 @@
+"""Where the bundled URDF models live.
+
+The installed package carries them in ``ikswitch/urdf``; a source checkout
+(editable install) finds them in the repository's ``urdf/`` folder.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+__all__ = ["urdf_dir", "urdf_path", "acceleration_limits"]
+
+
+def urdf_dir() -> Path:
+    """The folder with the bundled models (denso_vs060.urdf, workcell.urdf, lshape.urdf, chair.urdf)."""
+    env = os.environ.get("IKSWITCH_URDF_DIR")
+    candidates = [Path(env)] if env else []
+    here = Path(__file__).resolve().parent
+    candidates += [here / "urdf", here.parent.parent / "urdf"]
+    for c in candidates:
+        if (c / "denso_vs060.urdf").is_file():
+            return c
+    raise FileNotFoundError("ikswitch: the bundled URDF models were not found (looked in: "
+                            + ", ".join(str(c) for c in candidates) + ")")
+
+
+def urdf_path(name: str) -> str:
+    """Path of a bundled model by file name (``"chair.urdf"``) or stem (``"chair"``)."""
+    if not name.endswith(".urdf"):
+        name += ".urdf"
+    p = urdf_dir() / name
+    if not p.is_file():
+        known = sorted(f.name for f in urdf_dir().glob("*.urdf"))
+        raise ValueError(f"no bundled model {name!r}; known models: {', '.join(known)}")
+    return str(p)
+
+
+def acceleration_limits(urdf: str):
+    """Joint acceleration limits ``{joint: value}`` from ``<urdf stem>_limits.json`` beside a URDF, or None.
+
+    URDF has no field for acceleration limits; the JSON file holds
+    ``{"acceleration": {joint_name: value}}``.
+    """
+    p = Path(urdf).with_name(Path(urdf).stem + "_limits.json")
+    if not p.is_file():
+        return None
+    try:
+        acc = json.loads(p.read_text())["acceleration"]
+        return {str(k): float(v) for k, v in acc.items()}
+    except (ValueError, KeyError, TypeError, AttributeError) as e:
+        raise ValueError(f"{p.name}: bad acceleration limits file ({e})") from None

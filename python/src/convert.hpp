@@ -1,0 +1,31 @@
+// Conversions between numpy arrays and ikswitch types, with errors that say
+// what is wrong (shape, size, NaN) instead of pybind11's generic signature dump.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <ikswitch/pose_utils.hpp>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace ikswitch::py_convert {
+
+namespace py = pybind11;
+
+/// A 4x4 rigid transform from any array-like; raises ValueError otherwise.
+Pose toPose(const py::handle& obj, const std::string& what);
+/// A joint vector of `n` finite values.
+Eigen::VectorXd toJointVector(const py::handle& obj, int n, const std::string& what);
+/// An (m, n) batch of joint vectors (a 1-D vector is a batch of one).
+Eigen::MatrixXd toJointBatch(const py::handle& obj, int n, const std::string& what);
+/// An (m, 4, 4) batch of poses (a single 4x4 is a batch of one).
+std::vector<Pose> toPoseBatch(const py::handle& obj, const std::string& what);
+
+py::array_t<double> fromPose(const Pose& T);
+/// Rows of an (m, n) array; (0, n) when empty.
+py::array_t<double> fromRows(const std::vector<Eigen::VectorXd>& rows, int n);
+
+}  // namespace ikswitch::py_convert
