@@ -145,7 +145,9 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
     }
   }
   impl_->request.num_max_contacts = 1;
-  impl_->request.gjk_solver_type = fcl::GST_INDEP;
+  // libccd's boolean test stops at overlap; FCL's own GJK solver always runs EPA
+  // for the penetration depth after an overlap, which doubles the cost.
+  impl_->request.gjk_solver_type = fcl::GST_LIBCCD;
   impl_->distance_request.enable_signed_distance = true;
   impl_->distance_request.gjk_solver_type = fcl::GST_LIBCCD;
 }

@@ -44,7 +44,13 @@ inline Eigen::Vector2d rotXZ(const Eigen::Vector2d& v, double t) {  // rotation 
   const double c = std::cos(t), s = std::sin(t);
   return {c * v.x() + s * v.y(), -s * v.x() + c * v.y()};
 }
-inline double wrapPi(double t) { return std::remainder(t, 2 * kPi); }
+// Into (-pi, pi]; the inputs are sums of a few atan2 results, so a loop of
+// conditional steps is cheaper than std::remainder.
+inline double wrapPi(double t) {
+  while (t > kPi) t -= 2 * kPi;
+  while (t <= -kPi) t += 2 * kPi;
+  return t;
+}
 
 }  // namespace
 
@@ -116,6 +122,7 @@ void OpwIk::solve(const Pose& T, std::vector<Solution6>& out) const {
     const double r = shoulder == 0 ? std::sqrt(r2) : -std::sqrt(r2);
     if (shoulder == 1 && r2 == 0) break;
     const double q1 = std::atan2(c.y(), c.x()) - std::atan2(b_, r);
+    const Eigen::Matrix3d R1 = rot(w_[0], q1);
     const Eigen::Vector2d t = Eigen::Vector2d(r, c.z()) - p2_;
     const double K = (t.squaredNorm() - nu * nu - nv * nv) / (2 * nu * nv);
     if (std::abs(K) > 1 + 1e-12) continue;
@@ -127,7 +134,8 @@ void OpwIk::solve(const Pose& T, std::vector<Solution6>& out) const {
       const Eigen::Vector2d wv = rotXZ(u, rel) + v;
       const double q2 = angleXZ(t) - angleXZ(wv);
 
-      const Eigen::Matrix3d R123 = rot(w_[0], q1) * rot(w_[1], q2) * rot(w_[2], q3);
+      // Axes 2 and 3 are parallel (w3 = s3 w2): their rotations compose into one.
+      const Eigen::Matrix3d R123 = R1 * rot(w_[1], q2 + rel);
       const Eigen::Matrix3d M = R123.transpose() * Rt;  // = R4 R5 R6
       // Subproblem 2: R4 R5 w6 = M w6.
       const Eigen::Vector3d &wa = w_[3], &wb = w_[4], &pp = w_[5];
