@@ -249,7 +249,7 @@
     </collision>
   </link>
   <joint name="left_finger_joint" type="fixed">
-    <origin xyz="0 0.028 0.1131" rpy="0 0 0" />
+    <origin xyz="0 0.0485 0.1131" rpy="0 0 0" />
     <parent link="gripper_base" />
     <child link="left_finger" />
   </joint>
@@ -274,7 +274,7 @@
     </collision>
   </link>
   <joint name="right_finger_joint" type="fixed">
-    <origin xyz="0 -0.028 0.1131" rpy="0 0 0" />
+    <origin xyz="0 -0.0485 0.1131" rpy="0 0 0" />
     <parent link="gripper_base" />
     <child link="right_finger" />
   </joint>

@@ -19,7 +19,9 @@ Where the reference data says *choose*, the value picked here is marked with a
   * base_link mass 4.0 kg, joint effort limit 100 (URDF requires one);
   * link inertias: solid cylinder/box of the collision shape, COM at its centre;
   * F/T sensor mass 0.255 kg (ATI Gamma class), sensor plate + coupler 0.1 kg,
-    fingers 0.02 kg each, fixed fingers leaving a 0.044 m opening;
+    fingers 0.02 kg each, fixed at the fully open stroke (0.085 m between
+    inner faces): collision checks of a released gripper are then conservative,
+    and a held object may touch the fingers (allowed contact);
   * workcell: base distance 1.072 m (authors' setup, not the 1.042 m of the
     paper text), pedestals 0.5 x 0.5 x 0.70 m, support board 1.70 x 2.0 m;
   * chair box rotations composed in the fixed (object) frame.
@@ -353,7 +355,7 @@ FT_MASS = 0.255                # chosen: ATI Gamma class sensor
 GRIPPER_BODY_MASS = 0.85       # Robotiq 2F-85 class body
 PLATE_COUPLER_MASS = 0.1       # chosen: sensor plate + coupler
 FINGER_MASS = 0.02             # chosen: one finger
-FINGER_Y = 0.028               # chosen: finger centre offset; 0.044 m between inner faces
+FINGER_Y = 0.0485              # chosen: fingers fully open (85 mm stroke): 0.085 m between inner faces
 FINGER_SIZE = (0.02, 0.012, 0.065)   # chosen: finger box (x, y closing direction, z length)
 
 

@@ -104,8 +104,8 @@ TEST(Collision, ObjectAgainstArmsAndEnvironment) {
 TEST(Collision, FingersMayTouchTheHeldObjectOnly) {
   const auto w = workcell(true);
   const std::vector<Eigen::VectorXd> q{q6(10, 40, 60, 0, 80, 0), q6(0, 0, 0, 0, 0, 0)};
-  // Bar A of the L-shape between the left fingers, 5 mm off centre: it touches one finger.
-  const Pose object = w.arms()[0].fk(q[0]) * test::translation(0, 0.005, 0);
+  // Bar A of the L-shape between the left fingers, 30 mm off centre: it touches one finger.
+  const Pose object = w.arms()[0].fk(q[0]) * test::translation(0, 0.03, 0);
   CollisionQuery holding;
   holding.holding = {true, false};
   std::vector<ikswitch::CollisionPairInfo> contacts;

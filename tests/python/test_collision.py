@@ -44,7 +44,7 @@ def test_object_against_arm_and_support(cell):
 
 def test_grasp_contact_is_allowed_only_while_holding(cell):
     q = np.radians([10, 40, 60, 0, 80, 0])
-    obj = cell.arms[0].fk(q) @ translation(0.0, 0.005, 0.0)  # bar A between the fingers, touching one
+    obj = cell.arms[0].fk(q) @ translation(0.0, 0.03, 0.0)  # bar A between the open fingers, 30 mm off centre: touching one
     assert not cell.world.in_collision([q, ZERO], object_pose=obj, holding=[True, False])
     hits = cell.world.collisions([q, ZERO], object_pose=obj, holding=[False, False])
     assert hits and all("finger" in a for a, _, _ in hits)
