@@ -7,6 +7,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fcl 0.6 REQUIRED)           # target: fcl
 find_package(orocos_kdl 1.4 REQUIRED)    # variables only
 find_package(urdfdom REQUIRED)           # variables only
+include(ikswitchOmplTarget)              # ikswitch_deps::ompl
 
 if(NOT TARGET ikswitch_deps::kdl)
   find_library(IKSWITCH_KDL_LIBRARY NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS} REQUIRED)

@@ -1,5 +1,5 @@
-# The ikswitch C++ library. Public headers use Eigen only; KDL, FCL and urdfdom
-# stay private, so a project linking ikswitch::ikswitch needs Eigen and nothing else.
+# The ikswitch C++ library. Public headers use Eigen and OMPL; KDL, FCL and
+# urdfdom stay private.
 set(IKSWITCH_SOURCES
   src/arm.cpp
   src/pose_utils.cpp
@@ -8,6 +8,12 @@ set(IKSWITCH_SOURCES
   src/urdf_loader.cpp
   src/geometry.cpp
   src/collision_world.cpp
+  src/closed_chain_system.cpp
+  src/closed_chain_path.cpp
+  src/composite_state_space.cpp
+  src/closed_chain_constraint.cpp
+  src/ikswitch_planner.cpp
+  src/planning.cpp
 )
 
 # The Python module links the library statically (one self-contained extension);
@@ -25,7 +31,7 @@ target_include_directories(ikswitch PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ikswitch
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen ikswitch_deps::ompl
   PRIVATE $<BUILD_INTERFACE:ikswitch_deps::kdl> $<BUILD_INTERFACE:ikswitch_deps::urdfdom> $<BUILD_INTERFACE:fcl>)
 target_compile_options(ikswitch PRIVATE -Wall -Wextra -Wpedantic)
 
@@ -46,6 +52,7 @@ if(NOT IKSWITCH_BUILD_PYTHON)
   write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ikswitchConfigVersion.cmake
     COMPATIBILITY SameMinorVersion)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ikswitchConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ikswitchConfigVersion.cmake
+                ${PROJECT_SOURCE_DIR}/cmake/ikswitchOmplTarget.cmake
     DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ikswitch)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/urdf/ DESTINATION ${CMAKE_INSTALL_DATADIR}/ikswitch/urdf
     FILES_MATCHING PATTERN "*.urdf" PATTERN "*.json")

@@ -80,6 +80,8 @@ py::tuple pairTuple(const CollisionPairInfo& p) { return py::make_tuple(p.a, p.b
 
 }  // namespace
 
+void bindPlanning(py::module_& m);
+
 PYBIND11_MODULE(_core, m) {
   m.doc() = "ikswitch C++ core: kinematics, inverse kinematics and collision checking";
   m.attr("__version__") = IKSWITCH_VERSION;
@@ -318,4 +320,6 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
            }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
            py::arg("object_environment") = true,
            "(distance, body_a, body_b, kind) of the closest checked pair; negative distance is penetration.");
+
+  bindPlanning(m);
 }

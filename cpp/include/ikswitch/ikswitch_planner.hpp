@@ -1,0 +1,143 @@
+// IKSwitchPlanner: the two-stage closed-chain planner of
+//   Z. Xian, P. Lertkultanon, Q.-C. Pham, "Closed-Chain Manipulation of Large
+//   Objects by Multi-Arm Robotic Systems", IEEE RA-L 2(4), 2017 (Algorithm 1).
+//
+// Stage 1 grows two trees (BiRRT) in the object's SE(3) space; the arms follow
+// every object path with differential IK (ClosedChainTracker), so each edge is
+// a closed-chain motion inside one component. Tracking that ends with a joint at
+// its limit becomes an IK-switch request: the vertex stores the configuration
+// before and after the switch (the stuck arm moves to its most flexible other
+// IK solution of the same grasp pose). Nearest neighbours are restricted by the
+// regrasp budget, and a tree connection whose arm configurations do not match
+// becomes one more switch request. The result is a global path: closed-chain
+// transfers separated by IK-switch requests.
+//
+// With max regrasps 0 this is a plain closed-chain BiRRT.
+//
+// The goal is an object pose (ObjectPoseGoal). The goal tree is rooted at goal
+// composite configurations chosen by a heuristic: every combination of the
+// arms' IK solutions at the goal pose that is within limits (not at them) and
+// collision free, closest to the start configuration in joint space first
+// (they are the likeliest to share the start's component); at most
+// `goal_configs` of them.
+//
+// The planner keeps its own random generator, seeded by `seed`, so one seed
+// gives one result whatever other planners run in other threads.
+#pragma once
+
+#include <ompl/base/Goal.h>
+#include <ompl/base/Planner.h>
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "ikswitch/closed_chain_path.hpp"
+#include "ikswitch/composite_state_space.hpp"
+
+namespace ikswitch {
+
+/// The goal of a closed-chain query: the object at a pose.
+class ObjectPoseGoal : public ompl::base::Goal {
+ public:
+  ObjectPoseGoal(const ompl::base::SpaceInformationPtr& si, const Pose& pose, double tolerance = 1e-6);
+  bool isSatisfied(const ompl::base::State* st) const override;
+  bool isSatisfied(const ompl::base::State* st, double* distance) const override;
+  const Pose& pose() const { return pose_; }
+
+ private:
+  Pose pose_;
+  double tolerance_;
+};
+
+/// Checks a composite state of the SpaceInformation: grasp residual within
+/// tolerance, joint limits, no collision (all arms holding the object).
+class CompositeValidityChecker : public ompl::base::StateValidityChecker {
+ public:
+  CompositeValidityChecker(const ompl::base::SpaceInformationPtr& si, double position_tolerance = 1e-4,
+                           double rotation_tolerance = 1e-3);
+  bool isValid(const ompl::base::State* s) const override;
+
+ private:
+  const CompositeStateSpace* space_;
+  double position_tolerance_, rotation_tolerance_;
+};
+
+/// A stage-1 global path: `transfers[k]` are closed-chain waypoints (the first
+/// is the configuration the transfer starts from), `regrasps[k]` the IK switch
+/// between `transfers[k]` and `transfers[k + 1]`.
+struct GlobalPath {
+  std::vector<std::vector<CompositeConfig>> transfers;
+  std::vector<std::vector<double>> times;  ///< per transfer: seconds from its start (first = 0)
+  std::vector<RegraspRequest> regrasps;
+  bool empty() const { return transfers.empty(); }
+};
+
+struct PlannerStats {
+  double total_time = 0, global_time = 0, regrasp_time = 0;  ///< s
+  std::uint64_t iterations = 0;
+  std::size_t start_tree = 0, goal_tree = 0;  ///< vertices
+  int regrasps = 0;          ///< IK switches on the returned path
+  int stage2_failures = 0;
+  int goal_configs = 0;      ///< goal composite configurations rooted in the goal tree
+  std::uint64_t tracking_calls = 0;
+};
+
+class IKSwitchPlanner : public ompl::base::Planner {
+ public:
+  /// The SpaceInformation's state space must be a CompositeStateSpace.
+  explicit IKSwitchPlanner(const ompl::base::SpaceInformationPtr& si);
+  ~IKSwitchPlanner() override;
+
+  void setup() override;
+  ompl::base::PlannerStatus solve(const ompl::base::PlannerTerminationCondition& ptc) override;
+  void clear() override;
+  void getPlannerData(ompl::base::PlannerData& data) const override;
+
+  /// Extension step: the largest SE(3) distance of one tree edge (paper: 0.3-0.4).
+  void setRange(double range);
+  double getRange() const { return range_; }
+  /// Largest number of IK switches on a path (the regrasp limit).
+  void setMaxRegrasps(int n);
+  int getMaxRegrasps() const { return max_regrasps_; }
+  /// Nearest vertices tried per extension or connection (paper: 2).
+  void setNearestK(int k);
+  int getNearestK() const { return nearest_k_; }
+  /// Largest number of goal composite configurations rooted in the goal tree.
+  void setGoalConfigs(int n);
+  int getGoalConfigs() const { return goal_configs_; }
+  void setSeed(std::uint64_t seed);
+  std::uint64_t getSeed() const { return seed_; }
+  /// Keep the valid part of an extension that gets trapped (when it covers at least
+  /// a quarter of the step), as RRT-Connect's partial extensions do. The paper
+  /// drops such extensions.
+  void setKeepPartial(bool keep) { keep_partial_ = keep; }
+  bool getKeepPartial() const { return keep_partial_; }
+  void setTrackingOptions(const TrackingOptions& o);
+  const TrackingOptions& getTrackingOptions() const { return tracking_; }
+
+  /// After a successful solve(): the global path, start to goal.
+  const GlobalPath& globalPath() const { return path_; }
+  const PlannerStats& stats() const { return stats_; }
+  /// Why the last solve() failed (empty after success).
+  const std::string& failureReason() const { return reason_; }
+
+  struct Impl;
+
+ private:
+  double range_ = 0.4;
+  int max_regrasps_ = 3;
+  int nearest_k_ = 2;
+  int goal_configs_ = 4;
+  bool keep_partial_ = true;
+  std::uint64_t seed_ = 1;
+  TrackingOptions tracking_;
+  GlobalPath path_;
+  PlannerStats stats_;
+  std::string reason_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ikswitch

@@ -1,0 +1,44 @@
+// One-call planning: builds the OMPL objects (CompositeStateSpace,
+// SpaceInformation, ProblemDefinition, IKSwitchPlanner) for a closed-chain
+// query and runs it. The Python `ikswitch.plan` calls this.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "ikswitch/ikswitch_planner.hpp"
+
+namespace ikswitch {
+
+struct PlanRequest {
+  std::shared_ptr<const ClosedChainSystem> system;
+  CompositeConfig start;
+  Pose goal = Pose::Identity();
+  SamplingBox box;
+  double timeout = 10.0;  ///< s
+  std::uint64_t seed = 1;
+  int max_regrasps = 3;
+  double range = 0.4;
+  int nearest_k = 2;
+  int goal_configs = 4;
+  bool keep_partial = true;
+  TrackingOptions tracking;
+  /// Polled by the planning thread at every iteration (a few milliseconds apart);
+  /// returning true stops the planner (e.g. Ctrl-C). Rate-limit expensive checks inside.
+  std::function<bool()> should_stop;
+};
+
+struct PlanResult {
+  bool success = false;
+  std::string status;  ///< "solved", or why not
+  PlannerStats stats;
+  GlobalPath path;     ///< empty unless success
+};
+
+/// Throws InvalidInput for malformed requests (sizes, NaN, non-positive timeout);
+/// a planning failure is a result with success = false and a status.
+PlanResult planIKSwitch(const PlanRequest& request);
+
+}  // namespace ikswitch

@@ -1,0 +1,508 @@
+#include "ikswitch/ikswitch_planner.hpp"
+
+#include <ompl/base/PlannerData.h>
+#include <ompl/geometric/PathGeometric.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "ikswitch/error.hpp"
+
+namespace ikswitch {
+
+namespace ob = ompl::base;
+using Clock = std::chrono::steady_clock;
+
+// ---------------------------------------------------------------------------
+// Goal and validity checker
+
+ObjectPoseGoal::ObjectPoseGoal(const ob::SpaceInformationPtr& si, const Pose& pose, double tolerance)
+    : ob::Goal(si), pose_(checkedPose(pose.matrix(), "goal pose")), tolerance_(tolerance) {}
+
+bool ObjectPoseGoal::isSatisfied(const ob::State* st) const { return isSatisfied(st, nullptr); }
+
+bool ObjectPoseGoal::isSatisfied(const ob::State* st, double* distance) const {
+  const auto* space = si_->getStateSpace()->as<CompositeStateSpace>();
+  const double d = se3Distance(space->fromState(st).object, pose_, space->rotationWeight());
+  if (distance) *distance = d;
+  return d <= tolerance_;
+}
+
+CompositeValidityChecker::CompositeValidityChecker(const ob::SpaceInformationPtr& si, double position_tolerance,
+                                                   double rotation_tolerance)
+    : ob::StateValidityChecker(si),
+      space_(si->getStateSpace()->as<CompositeStateSpace>()),
+      position_tolerance_(position_tolerance),
+      rotation_tolerance_(rotation_tolerance) {}
+
+bool CompositeValidityChecker::isValid(const ob::State* s) const {
+  const CompositeConfig c = space_->fromState(s);
+  const auto& sys = space_->system();
+  const auto r = sys.graspResidual(c);
+  if (r.position > position_tolerance_ || r.rotation > rotation_tolerance_) return false;
+  // A checker may be called from several threads: one workspace per call.
+  CollisionWorkspace ws(sys.world());
+  return sys.isValid(ws, c);
+}
+
+// ---------------------------------------------------------------------------
+// Planner internals
+
+namespace {
+
+// One piece of a path: a closed-chain transfer, or an IK switch at a fixed object pose.
+struct Move {
+  bool is_switch = false;
+  std::vector<CompositeConfig> configs;  // transfer: waypoints, first = start; switch: {before, after}
+  std::vector<double> times;             // transfer only, first = 0
+  std::vector<int> arms;                 // switch only
+};
+
+Move reversed(const Move& m) {
+  Move r = m;
+  std::reverse(r.configs.begin(), r.configs.end());
+  if (!m.is_switch) {
+    const double T = m.times.back();
+    for (size_t i = 0; i < m.times.size(); ++i) r.times[i] = T - m.times[m.times.size() - 1 - i];
+  }
+  return r;
+}
+
+bool sameJoints(const CompositeConfig& a, const CompositeConfig& b, double tol) {
+  for (size_t i = 0; i < a.q.size(); ++i)
+    if ((a.q[i] - b.q[i]).cwiseAbs().maxCoeff() > tol) return false;
+  return true;
+}
+
+std::vector<int> differingArms(const CompositeConfig& a, const CompositeConfig& b, double tol) {
+  std::vector<int> arms;
+  for (size_t i = 0; i < a.q.size(); ++i)
+    if ((a.q[i] - b.q[i]).cwiseAbs().maxCoeff() > tol) arms.push_back(static_cast<int>(i));
+  return arms;
+}
+
+// Uniform rotation (Shoemake 1992).
+Eigen::Matrix3d randomRotation(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double u1 = u(rng), u2 = 2 * M_PI * u(rng), u3 = 2 * M_PI * u(rng);
+  const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
+  return Eigen::Quaterniond(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3)).toRotationMatrix();
+}
+
+}  // namespace
+
+struct IKSwitchPlanner::Impl {
+  struct Vertex {
+    CompositeConfig c;                     // configuration the vertex grows from (after its switch, if any)
+    int parent = -1;
+    int tree = 0;                          // 0: start tree, 1: goal tree
+    int regrasps = 0;                      // switches on the path from the root
+    std::vector<CompositeConfig> path;     // waypoints from the parent's c (excluded)
+    std::vector<double> times;             // their times on the edge's object path
+    std::optional<RegraspRequest> regrasp;  // switch at the end of `path`: before -> c
+  };
+
+  const CompositeStateSpace* space = nullptr;
+  std::shared_ptr<const ClosedChainSystem> system;
+  std::unique_ptr<ClosedChainTracker> tracker;
+  std::unique_ptr<TrackerWorkspace> ws;
+  std::mt19937_64 rng;
+  std::vector<Vertex> vertices;
+  std::vector<int> members[2];
+  std::vector<Pose> blacklist;
+  bool trees_ready = false;
+  // OMPL states of the vertices for PlannerData (which keeps pointers, not copies).
+  ob::SpaceInformation* si = nullptr;
+  mutable std::vector<ob::State*> states;
+
+  ~Impl() { freeStates(); }
+  void freeStates() {
+    for (auto* s : states) si->freeState(s);
+    states.clear();
+  }
+  ob::State* stateOf(size_t k) const {
+    while (states.size() <= k) {
+      states.push_back(si->allocState());
+      space->toState(vertices[states.size() - 1].c, states.back());
+    }
+    return states[k];
+  }
+
+  void reset() {
+    freeStates();
+    vertices.clear();
+    members[0].clear();
+    members[1].clear();
+    blacklist.clear();
+    trees_ready = false;
+  }
+
+  int addVertex(Vertex v) {
+    vertices.push_back(std::move(v));
+    const int id = static_cast<int>(vertices.size()) - 1;
+    members[vertices.back().tree].push_back(id);
+    return id;
+  }
+
+  bool blacklisted(const Pose& T, double radius) const {
+    for (const auto& b : blacklist)
+      if (se3Distance(T, b, space->rotationWeight()) < radius) return true;
+    return false;
+  }
+
+  // The k vertices of `tree` nearest to T among those with at most `budget` switches.
+  std::vector<int> nearest(int tree, const Pose& T, int k, int budget) const {
+    std::vector<std::pair<double, int>> d;
+    for (int id : members[tree])
+      if (vertices[id].regrasps <= budget) d.emplace_back(se3Distance(vertices[id].c.object, T, space->rotationWeight()), id);
+    const size_t n = std::min<size_t>(k, d.size());
+    std::partial_sort(d.begin(), d.begin() + n, d.end());
+    std::vector<int> out;
+    for (size_t i = 0; i < n; ++i) out.push_back(d[i].second);
+    return out;
+  }
+
+  // Moves from the root of v's tree to v.
+  std::vector<Move> chain(int v) const {
+    std::vector<int> ids;
+    for (int w = v; w >= 0; w = vertices[w].parent) ids.push_back(w);
+    std::reverse(ids.begin(), ids.end());
+    std::vector<Move> moves;
+    for (size_t k = 1; k < ids.size(); ++k) {
+      const Vertex& w = vertices[ids[k]];
+      const Vertex& p = vertices[w.parent];
+      if (!w.path.empty()) {
+        Move m;
+        m.configs.push_back(p.c);
+        m.times.push_back(0.0);
+        m.configs.insert(m.configs.end(), w.path.begin(), w.path.end());
+        m.times.insert(m.times.end(), w.times.begin(), w.times.end());
+        moves.push_back(std::move(m));
+      }
+      if (w.regrasp) {
+        Move s;
+        s.is_switch = true;
+        s.configs = {w.regrasp->before, w.regrasp->after};
+        s.arms = w.regrasp->arms;
+        moves.push_back(std::move(s));
+      }
+    }
+    return moves;
+  }
+};
+
+// Joins moves into a GlobalPath: consecutive transfers merge, a switch with no
+// transfer before or after it gets a one-configuration transfer.
+static GlobalPath assemble(const std::vector<Move>& moves, const CompositeConfig& start) {
+  GlobalPath g;
+  g.transfers.push_back({start});
+  g.times.push_back({0.0});
+  for (const auto& m : moves) {
+    if (m.is_switch) {
+      g.regrasps.push_back(RegraspRequest{m.arms, m.configs[0], m.configs[1]});
+      g.transfers.push_back({m.configs[1]});
+      g.times.push_back({0.0});
+    } else {
+      auto& t = g.transfers.back();
+      auto& tt = g.times.back();
+      const double t0 = tt.back();
+      for (size_t i = 1; i < m.configs.size(); ++i) {  // configs[0] is where the last transfer ends
+        t.push_back(m.configs[i]);
+        tt.push_back(t0 + m.times[i]);
+      }
+    }
+  }
+  return g;
+}
+
+IKSwitchPlanner::IKSwitchPlanner(const ob::SpaceInformationPtr& si)
+    : ob::Planner(si, "IKSwitch"), impl_(std::make_unique<Impl>()) {
+  impl_->si = si.get();
+  specs_.approximateSolutions = false;
+  specs_.directed = true;
+  declareParam<double>("range", this, &IKSwitchPlanner::setRange, &IKSwitchPlanner::getRange, "0.01:0.01:2.0");
+  declareParam<int>("max_regrasps", this, &IKSwitchPlanner::setMaxRegrasps, &IKSwitchPlanner::getMaxRegrasps, "0:1:10");
+  declareParam<int>("nearest_k", this, &IKSwitchPlanner::setNearestK, &IKSwitchPlanner::getNearestK, "1:1:10");
+  declareParam<int>("goal_configs", this, &IKSwitchPlanner::setGoalConfigs, &IKSwitchPlanner::getGoalConfigs, "1:1:64");
+  declareParam<bool>("keep_partial", this, &IKSwitchPlanner::setKeepPartial, &IKSwitchPlanner::getKeepPartial, "0,1");
+}
+
+IKSwitchPlanner::~IKSwitchPlanner() = default;
+
+void IKSwitchPlanner::setRange(double r) {
+  if (!(r > 0) || !std::isfinite(r)) throw InvalidInput("range (step size) must be positive, got " + std::to_string(r));
+  range_ = r;
+}
+void IKSwitchPlanner::setMaxRegrasps(int n) {
+  if (n < 0) throw InvalidInput("max_regrasps must be >= 0, got " + std::to_string(n));
+  max_regrasps_ = n;
+}
+void IKSwitchPlanner::setNearestK(int k) {
+  if (k < 1) throw InvalidInput("nearest_k must be >= 1, got " + std::to_string(k));
+  nearest_k_ = k;
+}
+void IKSwitchPlanner::setGoalConfigs(int n) {
+  if (n < 1) throw InvalidInput("goal_configs must be >= 1, got " + std::to_string(n));
+  goal_configs_ = n;
+}
+void IKSwitchPlanner::setSeed(std::uint64_t seed) { seed_ = seed; }
+void IKSwitchPlanner::setTrackingOptions(const TrackingOptions& o) {
+  tracking_ = o;
+  impl_->tracker.reset();
+}
+
+void IKSwitchPlanner::setup() {
+  ob::Planner::setup();
+  impl_->space = dynamic_cast<const CompositeStateSpace*>(si_->getStateSpace().get());
+  if (!impl_->space) throw InvalidInput("IKSwitchPlanner needs a CompositeStateSpace");
+  impl_->system = impl_->space->systemPtr();
+  impl_->tracker = std::make_unique<ClosedChainTracker>(impl_->system, tracking_);
+  impl_->ws = std::make_unique<TrackerWorkspace>(*impl_->system);
+}
+
+void IKSwitchPlanner::clear() {
+  ob::Planner::clear();
+  impl_->reset();
+  path_ = {};
+  stats_ = {};
+  reason_.clear();
+}
+
+ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& ptc) {
+  const auto t_start = Clock::now();
+  checkValidity();
+  if (!impl_->tracker) setup();
+  auto& I = *impl_;
+  const auto& sys = *I.system;
+  path_ = {};
+  reason_.clear();
+  stats_ = {};
+  auto fail = [&](ob::PlannerStatus::StatusType st, const std::string& why) {
+    reason_ = why;
+    stats_.total_time = stats_.global_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+    return ob::PlannerStatus(st);
+  };
+
+  // Start and goal.
+  const ob::State* st = pdef_->getStartState(0);
+  if (!st) return fail(ob::PlannerStatus::INVALID_START, "no start state");
+  const CompositeConfig start = I.space->fromState(st);
+  {
+    const auto r = sys.graspResidual(start);
+    if (r.position > 1e-4 || r.rotation > 1e-3) {
+      std::ostringstream s;
+      s << "invalid start: arm '" << sys.armNames()[r.arm] << "' does not match its grasp (residual " << r.position
+        << " m, " << r.rotation << " rad)";
+      return fail(ob::PlannerStatus::INVALID_START, s.str());
+    }
+    if (!sys.isValid(I.ws->collision, start))
+      return fail(ob::PlannerStatus::INVALID_START, "invalid start: outside the joint limits or in collision");
+  }
+  auto goal = std::dynamic_pointer_cast<ObjectPoseGoal>(pdef_->getGoal());
+  if (!goal) return fail(ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE, "the goal must be an ObjectPoseGoal");
+  const Pose goal_pose = goal->pose();
+
+  if (!I.trees_ready) {
+    I.reset();
+    I.rng.seed(seed_);
+    Impl::Vertex root;
+    root.c = start;
+    I.addVertex(root);
+    // Goal composite configurations: every collision-free combination of IK
+    // solutions not at a limit, closest to the start in joint space first.
+    std::vector<std::vector<Eigen::VectorXd>> per_arm;
+    for (int i = 0; i < sys.numArms(); ++i) {
+      std::vector<Eigen::VectorXd> ok;
+      for (const auto& s : sys.arm(i).ik(sys.tcpTarget(i, goal_pose)))
+        if (((s - sys.arm(i).lower()).array() > tracking_.limit_margin).all() &&
+            ((sys.arm(i).upper() - s).array() > tracking_.limit_margin).all())
+          ok.push_back(s);
+      if (ok.empty())
+        return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: arm '" + sys.armNames()[i] +
+                                                         "' has no IK solution within its limits at the goal pose");
+      per_arm.push_back(std::move(ok));
+    }
+    std::vector<std::pair<double, CompositeConfig>> combos;
+    std::vector<size_t> idx(per_arm.size(), 0);
+    while (true) {
+      CompositeConfig c;
+      c.object = goal_pose;
+      double d = 0;
+      for (size_t i = 0; i < per_arm.size(); ++i) {
+        c.q.push_back(per_arm[i][idx[i]]);
+        d += (c.q.back() - start.q[i]).squaredNorm();
+      }
+      if (sys.isValid(I.ws->collision, c)) combos.emplace_back(d, std::move(c));
+      size_t i = 0;
+      while (i < idx.size() && ++idx[i] == per_arm[i].size()) idx[i++] = 0;
+      if (i == idx.size()) break;
+    }
+    if (combos.empty())
+      return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: no collision-free combination of IK solutions at the goal pose");
+    std::stable_sort(combos.begin(), combos.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t k = 0; k < combos.size() && static_cast<int>(k) < goal_configs_; ++k) {
+      Impl::Vertex g;
+      g.c = combos[k].second;
+      g.tree = 1;
+      I.addVertex(g);
+    }
+    I.trees_ready = true;
+  }
+  stats_.goal_configs = static_cast<int>(I.members[1].size());
+
+  const auto& box = I.space->box();
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double blacklist_radius = range_ / 20.0;
+  int a = 0;  // the tree being extended (T_f)
+  bool solved = false;
+  std::vector<Move> moves;
+
+  while (!ptc && !solved) {
+    ++stats_.iterations;
+    Pose T_rand = Pose::Identity();
+    T_rand.linear() = randomRotation(I.rng);
+    for (int i = 0; i < 3; ++i) T_rand.translation()[i] = box.lower[i] + u01(I.rng) * (box.upper[i] - box.lower[i]);
+
+    // Extend T_f towards T_rand.
+    int v_new = -1;
+    for (int v : I.nearest(a, T_rand, nearest_k_, max_regrasps_)) {
+      const auto& V = I.vertices[v];
+      const double d = se3Distance(V.c.object, T_rand, I.space->rotationWeight());
+      Pose T_goal = T_rand;
+      if (d > range_) {  // geodesic step of length range_
+        const double f = range_ / d;
+        T_goal.translation() = V.c.object.translation() + f * (T_rand.translation() - V.c.object.translation());
+        T_goal.linear() = V.c.object.linear() * expSO3(f * logSO3(V.c.object.linear().transpose() * T_rand.linear()));
+      }
+      ++stats_.tracking_calls;
+      const bool may_switch = V.regrasps < max_regrasps_;
+      TrackResult r = I.tracker->track(*I.ws, V.c, T_goal, may_switch);
+      Impl::Vertex w;
+      w.parent = v;
+      w.tree = a;
+      w.regrasps = V.regrasps;
+      if (r.status == TrackStatus::Reached) {
+        w.c = r.waypoints.back();
+      } else if (r.status == TrackStatus::NeedRegrasp && !I.blacklisted(r.regrasp->before.object, blacklist_radius)) {
+        w.c = r.regrasp->after;
+        w.regrasp = r.regrasp;
+        w.regrasps = V.regrasps + 1;
+      } else if (keep_partial_ && !r.waypoints.empty() &&
+                 4 * se3Distance(V.c.object, r.waypoints.back().object, I.space->rotationWeight()) >=
+                     std::min(d, range_)) {
+        w.c = r.waypoints.back();
+      } else {
+        continue;
+      }
+      w.path = std::move(r.waypoints);
+      w.times = std::move(r.times);
+      v_new = I.addVertex(std::move(w));
+      break;
+    }
+
+    if (v_new >= 0) {
+      // Connect T_b to the new vertex.
+      const int b = 1 - a;
+      const auto& Vn = I.vertices[v_new];
+      for (int u : I.nearest(b, Vn.c.object, nearest_k_, max_regrasps_ - Vn.regrasps)) {
+        const auto& U = I.vertices[u];
+        ++stats_.tracking_calls;
+        TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
+        if (r.status != TrackStatus::Reached) continue;
+        const CompositeConfig e = r.waypoints.empty() ? U.c : r.waypoints.back();
+        const bool same = sameJoints(e, Vn.c, 1e-3);
+        if (!same && (Vn.regrasps + U.regrasps >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklist_radius)))
+          continue;
+        // The connecting transfer, tracked from U towards Vn.
+        Move link;
+        link.configs.push_back(U.c);
+        link.times.push_back(0.0);
+        link.configs.insert(link.configs.end(), r.waypoints.begin(), r.waypoints.end());
+        link.times.insert(link.times.end(), r.times.begin(), r.times.end());
+        if (same) link.configs.back() = Vn.c;  // the same branch: snap onto the vertex
+        Move junction;
+        junction.is_switch = true;
+        auto append_reversed = [&](std::vector<Move>& out, const std::vector<Move>& in) {
+          for (auto it = in.rbegin(); it != in.rend(); ++it) out.push_back(reversed(*it));
+        };
+        moves.clear();
+        if (a == 0) {  // Vn in the start tree, U in the goal tree
+          moves = I.chain(v_new);
+          if (!same) {
+            junction.configs = {Vn.c, e};
+            junction.arms = differingArms(Vn.c, e, 1e-3);
+            moves.push_back(junction);
+          }
+          if (link.configs.size() > 1) moves.push_back(reversed(link));
+          append_reversed(moves, I.chain(u));
+        } else {  // U in the start tree, Vn in the goal tree
+          moves = I.chain(u);
+          if (link.configs.size() > 1) moves.push_back(link);
+          if (!same) {
+            junction.configs = {e, Vn.c};
+            junction.arms = differingArms(e, Vn.c, 1e-3);
+            moves.push_back(junction);
+          }
+          append_reversed(moves, I.chain(v_new));
+        }
+        solved = true;
+        break;
+      }
+    }
+    a = 1 - a;  // swap the trees
+  }
+
+  stats_.start_tree = I.members[0].size();
+  stats_.goal_tree = I.members[1].size();
+  stats_.global_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  stats_.total_time = stats_.global_time;
+  if (!solved) {
+    std::ostringstream s;
+    s << "timeout: no path found in " << stats_.iterations << " iterations (trees of " << stats_.start_tree << " and "
+      << stats_.goal_tree << " vertices, regrasp limit " << max_regrasps_ << ")";
+    reason_ = s.str();
+    return ob::PlannerStatus::TIMEOUT;
+  }
+  path_ = assemble(moves, start);
+  stats_.regrasps = static_cast<int>(path_.regrasps.size());
+
+  auto gp = std::make_shared<ompl::geometric::PathGeometric>(si_);
+  ob::State* tmp = si_->allocState();
+  for (size_t k = 0; k < path_.transfers.size(); ++k) {
+    for (const auto& c : path_.transfers[k]) {
+      I.space->toState(c, tmp);
+      gp->append(tmp);
+    }
+  }
+  si_->freeState(tmp);
+  pdef_->addSolutionPath(gp, false, 0.0, getName());
+  return ob::PlannerStatus::EXACT_SOLUTION;
+}
+
+void IKSwitchPlanner::getPlannerData(ob::PlannerData& data) const {
+  ob::Planner::getPlannerData(data);
+  const auto& I = *impl_;
+  if (!I.space) return;
+  // Tags: 1 start tree, 2 goal tree; +10 for a vertex reached through an IK switch.
+  for (size_t k = 0; k < I.vertices.size(); ++k) {
+    const auto& v = I.vertices[k];
+    ob::PlannerDataVertex pv(I.stateOf(k), (v.tree + 1) + (v.regrasp ? 10 : 0));
+    if (v.parent < 0) {
+      if (v.tree == 0) data.addStartVertex(pv);
+      else data.addGoalVertex(pv);
+    } else {
+      data.addVertex(pv);
+    }
+  }
+  for (size_t k = 0; k < I.vertices.size(); ++k) {
+    const auto& v = I.vertices[k];
+    if (v.parent < 0) continue;
+    ob::PlannerDataVertex pv(I.stateOf(v.parent)), cv(I.stateOf(k));
+    if (v.tree == 0) data.addEdge(pv, cv);
+    else data.addEdge(cv, pv);  // the goal tree's edges point towards the goal
+  }
+}
+
+}  // namespace ikswitch

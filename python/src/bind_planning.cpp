@@ -1,0 +1,300 @@
+// Bindings of the closed-chain system, the tracker and the planners.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <ikswitch/closed_chain_path.hpp>
+#include <ikswitch/closed_chain_system.hpp>
+#include <ikswitch/error.hpp>
+#include <ikswitch/planning.hpp>
+
+#include <chrono>
+
+#include "convert.hpp"
+
+namespace py = pybind11;
+using namespace ikswitch;
+using namespace ikswitch::py_convert;
+
+namespace {
+
+std::vector<Eigen::VectorXd> jointVectors(const ClosedChainSystem& s, const py::handle& qs, const std::string& what) {
+  if (!py::hasattr(qs, "__len__") || static_cast<int>(py::len(qs)) != s.numArms())
+    throw InvalidInput(what + ": expected one joint vector per arm (" + std::to_string(s.numArms()) + ")");
+  std::vector<Eigen::VectorXd> out;
+  for (int i = 0; i < s.numArms(); ++i)
+    out.push_back(toJointVector(qs[py::int_(i)], s.arm(i).dof(), what + ", arm '" + s.armNames()[i] + "'"));
+  return out;
+}
+
+CompositeConfig config(const ClosedChainSystem& s, const py::handle& qs, const py::handle& pose, const std::string& what) {
+  CompositeConfig c;
+  c.q = jointVectors(s, qs, what);
+  c.object = toPose(pose, what + " object pose");
+  return c;
+}
+
+py::list jointsOf(const CompositeConfig& c) {
+  py::list l;
+  for (const auto& q : c.q) l.append(Eigen::VectorXd(q));
+  return l;
+}
+
+// A sequence of composite configurations as arrays: object poses (m, 4, 4) and
+// one (m, n_i) joint array per arm.
+py::dict transferDict(const ClosedChainSystem& s, const std::vector<CompositeConfig>& cs, const std::vector<double>& times) {
+  const py::ssize_t m = static_cast<py::ssize_t>(cs.size());
+  py::array_t<double> poses({m, py::ssize_t(4), py::ssize_t(4)});
+  double* p = poses.mutable_data();
+  for (const auto& c : cs)
+    for (int r = 0; r < 4; ++r)
+      for (int k = 0; k < 4; ++k) *p++ = c.object.matrix()(r, k);
+  py::list joints;
+  for (int i = 0; i < s.numArms(); ++i) {
+    std::vector<Eigen::VectorXd> rows;
+    for (const auto& c : cs) rows.push_back(c.q[i]);
+    joints.append(fromRows(rows, s.arm(i).dof()));
+  }
+  py::dict d;
+  d["object_poses"] = poses;
+  d["joints"] = joints;
+  d["times"] = py::array_t<double>(times.size(), times.data());
+  return d;
+}
+
+py::dict regraspDict(const RegraspRequest& r) {
+  py::dict d;
+  d["arms"] = r.arms;
+  d["object_pose"] = fromPose(r.before.object);
+  d["before"] = jointsOf(r.before);
+  d["after"] = jointsOf(r.after);
+  return d;
+}
+
+const char* statusName(TrackStatus s) {
+  return s == TrackStatus::Reached ? "reached" : s == TrackStatus::NeedRegrasp ? "need_regrasp" : "trapped";
+}
+
+double positive(const py::handle& v, const std::string& name) {
+  double x;
+  try {
+    x = v.cast<double>();
+  } catch (const py::cast_error&) {
+    throw InvalidInput("planner parameter '" + name + "' must be a number");
+  }
+  if (!(x > 0) || !std::isfinite(x)) throw InvalidInput("planner parameter '" + name + "' must be positive, got " + std::to_string(x));
+  return x;
+}
+
+int integer(const py::handle& v, const std::string& name, int min) {
+  if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
+    throw InvalidInput("planner parameter '" + name + "' must be an integer");
+  const long long x = v.cast<long long>();
+  if (x < min || x > 1000000) throw InvalidInput("planner parameter '" + name + "' must be an integer >= " + std::to_string(min));
+  return static_cast<int>(x);
+}
+
+// Tracking options from keyword parameters; consumed keys are removed from `params`.
+TrackingOptions trackingOptions(py::dict& params) {
+  TrackingOptions o;
+  auto take = [&](const char* key, auto setter) {
+    if (params.contains(key)) {
+      setter(params[key]);
+      PyDict_DelItemString(params.ptr(), key);
+    }
+  };
+  take("rotation_weight", [&](py::handle v) {
+    o.rotation_weight = v.cast<double>();
+    if (!(o.rotation_weight >= 0)) throw InvalidInput("planner parameter 'rotation_weight' must be >= 0");
+  });
+  take("velocity_scale", [&](py::handle v) { o.velocity_scale = positive(v, "velocity_scale"); });
+  take("check_period", [&](py::handle v) { o.check_period = positive(v, "check_period"); });
+  take("max_object_speed", [&](py::handle v) { o.max_object_speed = positive(v, "max_object_speed"); });
+  take("max_object_angular_speed", [&](py::handle v) { o.max_object_angular_speed = positive(v, "max_object_angular_speed"); });
+  take("max_step_translation", [&](py::handle v) { o.max_step_translation = positive(v, "max_step_translation"); });
+  take("max_step_rotation", [&](py::handle v) { o.max_step_rotation = positive(v, "max_step_rotation"); });
+  take("diff_ik_iterations", [&](py::handle v) { o.diff_ik.max_iterations = integer(v, "diff_ik_iterations", 1); });
+  take("diff_ik_tolerance_sq", [&](py::handle v) { o.diff_ik.tolerance_sq = positive(v, "diff_ik_tolerance_sq"); });
+  take("limit_margin", [&](py::handle v) { o.limit_margin = positive(v, "limit_margin"); });
+  return o;
+}
+
+// Ctrl-C: the planner polls this from the calling (main) thread; every 20 ms it
+// takes the GIL and lets Python run its signal handlers.
+struct InterruptCheck {
+  bool interrupted = false;
+  std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+  bool operator()() {
+    if (interrupted) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(20)) return false;
+    last = now;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) interrupted = true;
+    return interrupted;
+  }
+};
+
+}  // namespace
+
+void bindPlanning(py::module_& m) {
+  py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
+
+ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
+                  object_mass=None, object_com=None)
+  grasps: one object -> TCP 4x4 transform per arm.
+  environment: URDF paths or (urdf_path, 4x4 pose) pairs.
+  supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}.)doc")
+      .def(py::init([](std::vector<Arm> arms, const std::string& object_urdf, const py::sequence& grasps,
+                       const py::sequence& environment, const py::sequence& supports, const py::object& arm_names,
+                       const py::object& mass, const py::object& com) {
+             RigidBody obj = RigidBody::fromUrdfFile(object_urdf);
+             if (!mass.is_none()) {
+               obj.mass = mass.cast<double>();
+               if (!(obj.mass > 0) || !std::isfinite(obj.mass)) throw InvalidInput("object mass must be positive");
+             }
+             if (!com.is_none()) {
+               obj.com = toJointVector(com, 3, "object centre of mass");
+             }
+             std::vector<Pose> G;
+             for (size_t i = 0; i < grasps.size(); ++i) G.push_back(toPose(grasps[i], "grasp " + std::to_string(i)));
+             std::vector<std::pair<RigidBody, Pose>> env;
+             for (auto e : environment) {
+               if (py::isinstance<py::str>(e)) env.emplace_back(RigidBody::fromUrdfFile(e.cast<std::string>()), Pose::Identity());
+               else {
+                 auto t = e.cast<py::tuple>();
+                 if (t.size() != 2) throw InvalidInput("environment entries are URDF paths or (path, pose) pairs");
+                 env.emplace_back(RigidBody::fromUrdfFile(t[0].cast<std::string>()), toPose(t[1], "environment pose"));
+               }
+             }
+             std::vector<SupportSurface> sup;
+             for (auto item : supports) {
+               auto d = item.cast<py::dict>();
+               SupportSurface s;
+               s.name = d.contains("name") ? d["name"].cast<std::string>() : "support" + std::to_string(sup.size());
+               if (!d.contains("pose")) throw InvalidInput("support surface '" + s.name + "': no pose");
+               s.pose = toPose(d["pose"], "support surface '" + s.name + "' pose");
+               if (d.contains("half_extents")) s.half_extents = toJointVector(d["half_extents"], 2, "support surface '" + s.name + "' half_extents");
+               if (d.contains("friction")) s.friction = d["friction"].cast<double>();
+               sup.push_back(s);
+             }
+             CollisionWorldOptions o;
+             if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
+             return std::make_shared<ClosedChainSystem>(std::move(arms), obj, G, std::move(env), sup, o);
+           }),
+           py::arg("arms"), py::arg("object_urdf"), py::arg("grasps"), py::arg("environment") = py::tuple(),
+           py::arg("supports") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("object_mass") = py::none(),
+           py::arg("object_com") = py::none())
+      .def_property_readonly("num_arms", &ClosedChainSystem::numArms)
+      .def_property_readonly("arm_names", &ClosedChainSystem::armNames)
+      .def_property_readonly("arms", &ClosedChainSystem::arms)
+      .def_property_readonly("total_dof", &ClosedChainSystem::totalDof)
+      .def_property_readonly("object_mass", [](const ClosedChainSystem& s) { return s.object().mass; })
+      .def_property_readonly("object_com", [](const ClosedChainSystem& s) { return Eigen::Vector3d(s.object().com); })
+      .def_property_readonly("grasps", [](const ClosedChainSystem& s) {
+        py::list l;
+        for (const auto& g : s.grasps()) l.append(fromPose(g));
+        return l;
+      })
+      .def("grasp_residual", [](const ClosedChainSystem& s, const py::object& qs, const py::object& pose) {
+             const auto r = s.graspResidual(config(s, qs, pose, "grasp_residual"));
+             return py::make_tuple(r.position, r.rotation, r.arm);
+           }, py::arg("qs"), py::arg("object_pose"), "(position m, rotation rad, worst arm) of the grasps.")
+      .def("is_valid", [](const ClosedChainSystem& s, const py::object& qs, const py::object& pose) {
+             const auto c = config(s, qs, pose, "is_valid");
+             CollisionWorkspace ws(s.world());
+             return s.isValid(ws, c);
+           }, py::arg("qs"), py::arg("object_pose"), "Joint limits and no collision, all arms holding.");
+
+  m.def("track", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q, const py::object& start_pose,
+                    const py::object& target, bool allow_regrasp, py::kwargs kw) {
+          py::dict params(kw);
+          const TrackingOptions o = trackingOptions(params);
+          if (params.size()) throw InvalidInput("track: unknown parameter '" + std::string(py::str(params.begin()->first)) + "'");
+          const CompositeConfig c = config(*s, start_q, start_pose, "track start");
+          const Pose T = toPose(target, "track target");
+          TrackResult r;
+          {
+            py::gil_scoped_release release;
+            ClosedChainTracker tracker(s, o);
+            TrackerWorkspace ws(*s);
+            r = tracker.track(ws, c, T, allow_regrasp);
+          }
+          py::dict d = transferDict(*s, r.waypoints, r.times);
+          d["status"] = statusName(r.status);
+          d["reason"] = r.reason;
+          d["regrasp"] = r.regrasp ? py::object(regraspDict(*r.regrasp)) : py::object(py::none());
+          return d;
+        },
+        py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("target_pose"), py::arg("allow_regrasp") = true,
+        "Closed-chain tracking of the object from start_pose to target_pose (ComputePath of the paper).");
+
+  m.def("plan_ikswitch", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q,
+                            const py::object& start_pose, const py::object& goal_pose, const py::object& box_lower,
+                            const py::object& box_upper, double timeout, std::uint64_t seed, int max_regrasps,
+                            py::kwargs kw) {
+          PlanRequest req;
+          req.system = s;
+          req.start = config(*s, start_q, start_pose, "start");
+          req.goal = toPose(goal_pose, "goal pose");
+          req.box.lower = toJointVector(box_lower, 3, "sampling box lower");
+          req.box.upper = toJointVector(box_upper, 3, "sampling box upper");
+          if (!(req.box.lower.array() < req.box.upper.array()).all())
+            throw InvalidInput("sampling box: every lower bound must be below its upper bound");
+          if (!(timeout > 0) || !std::isfinite(timeout)) throw InvalidInput("timeout must be a positive number of seconds");
+          if (max_regrasps < 0) throw InvalidInput("max_regrasps must be >= 0");
+          req.timeout = timeout;
+          req.seed = seed;
+          req.max_regrasps = max_regrasps;
+          py::dict params(kw);
+          req.tracking = trackingOptions(params);
+          for (auto item : params) {
+            const std::string k = py::str(item.first);
+            if (k == "range" || k == "step_size") req.range = positive(item.second, k);
+            else if (k == "nearest_k") req.nearest_k = integer(item.second, k, 1);
+            else if (k == "goal_configs") req.goal_configs = integer(item.second, k, 1);
+            else if (k == "keep_partial") req.keep_partial = item.second.cast<bool>();
+            else throw InvalidInput("unknown planner parameter '" + k + "'");
+          }
+          InterruptCheck interrupt;
+          req.should_stop = [&interrupt] { return interrupt(); };
+          PlanResult r;
+          {
+            py::gil_scoped_release release;
+            r = planIKSwitch(req);
+          }
+          if (interrupt.interrupted) throw py::error_already_set();
+          py::dict stats;
+          stats["total_time"] = r.stats.total_time;
+          stats["global_time"] = r.stats.global_time;
+          stats["regrasp_time"] = r.stats.regrasp_time;
+          stats["iterations"] = r.stats.iterations;
+          stats["start_tree"] = r.stats.start_tree;
+          stats["goal_tree"] = r.stats.goal_tree;
+          stats["regrasps"] = r.stats.regrasps;
+          stats["stage2_failures"] = r.stats.stage2_failures;
+          stats["goal_configs"] = r.stats.goal_configs;
+          stats["tracking_calls"] = r.stats.tracking_calls;
+          py::dict out;
+          out["success"] = r.success;
+          out["status"] = r.status;
+          out["stats"] = stats;
+          if (r.success) {
+            py::list transfers, regrasps;
+            for (size_t k = 0; k < r.path.transfers.size(); ++k) transfers.append(transferDict(*s, r.path.transfers[k], r.path.times[k]));
+            for (const auto& g : r.path.regrasps) regrasps.append(regraspDict(g));
+            py::dict gp;
+            gp["transfers"] = transfers;
+            gp["regrasps"] = regrasps;
+            out["global_path"] = gp;
+          } else {
+            out["global_path"] = py::none();
+          }
+          return out;
+        },
+        py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("goal_pose"), py::arg("box_lower"),
+        py::arg("box_upper"), py::arg("timeout") = 10.0, py::arg("seed") = 1, py::arg("max_regrasps") = 3,
+        "The IK-switch planner (stage 1 for now). Parameters: range/step_size, nearest_k, goal_configs, keep_partial, "
+        "and the tracking options (velocity_scale, check_period, max_object_speed, ...). Returns a dict.");
+}
