@@ -24,3 +24,25 @@ if(NOT TARGET ikswitch_deps::urdfdom)
     INTERFACE_INCLUDE_DIRECTORIES "${urdfdom_INCLUDE_DIRS}"
     INTERFACE_LINK_LIBRARIES "${urdfdom_LIBRARIES}")
 endif()
+
+# COIN-OR Clp (static-equilibrium LPs): headers in include/coin, libraries Clp
+# and CoinUtils (Debian: coinor-libclp-dev).
+if(NOT TARGET ikswitch_deps::clp)
+  find_path(IKSWITCH_CLP_INCLUDE_DIR ClpSimplex.hpp PATH_SUFFIXES coin coin-or REQUIRED)
+  find_library(IKSWITCH_CLP_LIBRARY NAMES Clp REQUIRED)
+  find_library(IKSWITCH_COINUTILS_LIBRARY NAMES CoinUtils REQUIRED)
+  add_library(ikswitch_deps::clp INTERFACE IMPORTED)
+  set_target_properties(ikswitch_deps::clp PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${IKSWITCH_CLP_INCLUDE_DIR}"
+    INTERFACE_LINK_LIBRARIES "${IKSWITCH_CLP_LIBRARY};${IKSWITCH_COINUTILS_LIBRARY}")
+endif()
+
+# Qhull, reentrant C API (libqhull_r; Debian: libqhull-dev), for convex hulls.
+if(NOT TARGET ikswitch_deps::qhull)
+  find_path(IKSWITCH_QHULL_INCLUDE_DIR libqhull_r/libqhull_r.h REQUIRED)
+  find_library(IKSWITCH_QHULL_LIBRARY NAMES qhull_r REQUIRED)
+  add_library(ikswitch_deps::qhull UNKNOWN IMPORTED)
+  set_target_properties(ikswitch_deps::qhull PROPERTIES
+    IMPORTED_LOCATION "${IKSWITCH_QHULL_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${IKSWITCH_QHULL_INCLUDE_DIR}")
+endif()

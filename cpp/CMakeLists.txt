@@ -14,6 +14,8 @@ set(IKSWITCH_SOURCES
   src/closed_chain_constraint.cpp
   src/ikswitch_planner.cpp
   src/planning.cpp
+  src/static_equilibrium.cpp
+  src/placement.cpp
 )
 
 # The Python module links the library statically (one self-contained extension);
@@ -32,7 +34,8 @@ target_include_directories(ikswitch PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ikswitch
   PUBLIC Eigen3::Eigen ikswitch_deps::ompl
-  PRIVATE $<BUILD_INTERFACE:ikswitch_deps::kdl> $<BUILD_INTERFACE:ikswitch_deps::urdfdom> $<BUILD_INTERFACE:fcl>)
+  PRIVATE $<BUILD_INTERFACE:ikswitch_deps::kdl> $<BUILD_INTERFACE:ikswitch_deps::urdfdom> $<BUILD_INTERFACE:fcl>
+          $<BUILD_INTERFACE:ikswitch_deps::clp> $<BUILD_INTERFACE:ikswitch_deps::qhull>)
 target_compile_options(ikswitch PRIVATE -Wall -Wextra -Wpedantic)
 
 if(NOT IKSWITCH_BUILD_PYTHON)

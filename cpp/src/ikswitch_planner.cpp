@@ -70,12 +70,6 @@ Move reversed(const Move& m) {
   return r;
 }
 
-bool sameJoints(const CompositeConfig& a, const CompositeConfig& b, double tol) {
-  for (size_t i = 0; i < a.q.size(); ++i)
-    if ((a.q[i] - b.q[i]).cwiseAbs().maxCoeff() > tol) return false;
-  return true;
-}
-
 std::vector<int> differingArms(const CompositeConfig& a, const CompositeConfig& b, double tol) {
   std::vector<int> arms;
   for (size_t i = 0; i < a.q.size(); ++i)
@@ -412,7 +406,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
         TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
         if (r.status != TrackStatus::Reached) continue;
         const CompositeConfig e = r.waypoints.empty() ? U.c : r.waypoints.back();
-        const bool same = sameJoints(e, Vn.c, 1e-3);
+        const bool same = differingArms(e, Vn.c, 1e-3).empty();
         if (!same && (Vn.regrasps + U.regrasps >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklist_radius)))
           continue;
         // The connecting transfer, tracked from U towards Vn.
@@ -421,9 +415,15 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
         link.times.push_back(0.0);
         link.configs.insert(link.configs.end(), r.waypoints.begin(), r.waypoints.end());
         link.times.insert(link.times.end(), r.times.begin(), r.times.end());
-        if (same) link.configs.back() = Vn.c;  // the same branch: snap onto the vertex
+        // The arms that stay on their branch snap onto the vertex (they differ by
+        // tracking noise only); the others switch at the junction.
+        const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
+        CompositeConfig joint = Vn.c;
+        for (int i : switching) joint.q[i] = e.q[i];
+        link.configs.back() = joint;
         Move junction;
         junction.is_switch = true;
+        junction.arms = switching;
         auto append_reversed = [&](std::vector<Move>& out, const std::vector<Move>& in) {
           for (auto it = in.rbegin(); it != in.rend(); ++it) out.push_back(reversed(*it));
         };
@@ -431,8 +431,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
         if (a == 0) {  // Vn in the start tree, U in the goal tree
           moves = I.chain(v_new);
           if (!same) {
-            junction.configs = {Vn.c, e};
-            junction.arms = differingArms(Vn.c, e, 1e-3);
+            junction.configs = {Vn.c, joint};
             moves.push_back(junction);
           }
           if (link.configs.size() > 1) moves.push_back(reversed(link));
@@ -441,8 +440,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
           moves = I.chain(u);
           if (link.configs.size() > 1) moves.push_back(link);
           if (!same) {
-            junction.configs = {e, Vn.c};
-            junction.arms = differingArms(e, Vn.c, 1e-3);
+            junction.configs = {joint, Vn.c};
             moves.push_back(junction);
           }
           append_reversed(moves, I.chain(v_new));

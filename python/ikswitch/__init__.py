@@ -2,22 +2,35 @@
 
 Kinematics (:class:`Arm`), every IK solution of a pose, collision checking
 (:class:`CollisionWorld`) and the bundled models of the two-arm Denso VS060
-workcell (:mod:`ikswitch.workcell`).
+workcell (:mod:`ikswitch.workcell`); tasks (:mod:`ikswitch.tasks`), global
+paths (:mod:`ikswitch.paths`) and their independent check (:func:`validate`).
 """
 
 from ._core import CollisionWorld, InvalidInputError, RigidBody, UnsupportedModelError, __version__
 from .kinematics import Arm
 from .models import urdf_dir, urdf_path
 from .workcell import Workcell
+from . import geometry, tasks
+from .paths import GlobalPath, Regrasp, Transfer
+from .tasks import Task
+from .validate import ValidationReport, validate
 
 __all__ = [
     "Arm",
     "CollisionWorld",
+    "GlobalPath",
     "InvalidInputError",
+    "Regrasp",
     "RigidBody",
+    "Task",
+    "Transfer",
     "UnsupportedModelError",
+    "ValidationReport",
     "Workcell",
     "urdf_dir",
     "urdf_path",
+    "geometry",
+    "tasks",
+    "validate",
     "__version__",
 ]

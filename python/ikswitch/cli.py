@@ -1,4 +1,4 @@
-"""Command line of ikswitch: ``ikswitch demo``."""
+"""Command line of ikswitch: ``ikswitch demo | plan | validate``."""
 
 from __future__ import annotations
 
@@ -50,12 +50,63 @@ def _demo(args) -> int:
     return 0
 
 
+def _plan(args) -> int:
+    import json
+
+    from . import tasks
+    from .planner import plan
+    from .validate import validate
+
+    task = tasks.load(args.task)
+    params = {}
+    for item in args.param or []:
+        key, _, value = item.partition("=")
+        if not _:
+            raise ValueError(f"--param expects KEY=VALUE, got {item!r}")
+        params[key] = json.loads(value) if value.strip()[:1] in "-0123456789.tf[{" else value
+    result = plan(task, seed=args.seed, timeout=args.timeout, max_regrasps=args.max_regrasps,
+                  planner=args.planner, **params)
+    line = result.summary()
+    if result.success:
+        report = validate(task, result)
+        line += "; validated" if report.ok else f"; VALIDATION FAILED ({len(report.failures)} problems)"
+        if not report.ok:
+            print(report, file=sys.stderr)
+    print(line)
+    if args.out:
+        with open(args.out, "w") as f:
+            json.dump(result.to_dict(), f)
+    return 0 if result.success else 1
+
+
+def _validate(args) -> int:
+    from . import tasks
+    from .validate import validate
+
+    report = validate(tasks.load(args.task), args.path)
+    print(report)
+    return 0 if report.ok else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell")
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=_demo)
+    p = sub.add_parser("plan", help="plan a task (a built-in name such as chair, lshape, or a YAML file)")
+    p.add_argument("task")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
+    p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's regrasp limit")
+    p.add_argument("--planner", choices=["ikswitch", "ompl-projected"], default="ikswitch")
+    p.add_argument("--param", action="append", metavar="KEY=VALUE", help="planner parameter (repeatable)")
+    p.add_argument("--out", help="write the result (stats and path) as JSON")
+    p.set_defaults(func=_plan)
+    v = sub.add_parser("validate", help="re-check a saved result or path from scratch")
+    v.add_argument("task")
+    v.add_argument("path", help="JSON written by 'ikswitch plan --out'")
+    v.set_defaults(func=_validate)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

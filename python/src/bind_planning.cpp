@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <ikswitch/closed_chain_constraint.hpp>
 #include <ikswitch/closed_chain_path.hpp>
 #include <ikswitch/closed_chain_system.hpp>
 #include <ikswitch/error.hpp>
@@ -297,4 +298,59 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         py::arg("box_upper"), py::arg("timeout") = 10.0, py::arg("seed") = 1, py::arg("max_regrasps") = 3,
         "The IK-switch planner (stage 1 for now). Parameters: range/step_size, nearest_k, goal_configs, keep_partial, "
         "and the tracking options (velocity_scale, check_period, max_object_speed, ...). Returns a dict.");
+
+  m.def("plan_projected", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q,
+                             const py::object& start_pose, const py::object& goal_q, const py::object& goal_pose,
+                             double timeout, std::uint64_t seed, py::kwargs kw) {
+          ProjectedPlanOptions o;
+          if (!(timeout > 0) || !std::isfinite(timeout)) throw InvalidInput("timeout must be a positive number of seconds");
+          o.timeout = timeout;
+          o.seed = seed;
+          for (auto item : kw) {
+            const std::string k = py::str(item.first);
+            if (k == "range" || k == "step_size") o.range = positive(item.second, k);
+            else if (k == "delta") o.delta = positive(item.second, k);
+            else if (k == "lambda") o.lambda = positive(item.second, k);
+            else if (k == "partial_extension") o.partial_extension = item.second.cast<bool>();
+            else if (k == "validity_resolution") o.validity_resolution = positive(item.second, k);
+            else throw InvalidInput("unknown parameter of the ompl-projected planner '" + k + "'");
+          }
+          const CompositeConfig start = config(*s, start_q, start_pose, "start");
+          const CompositeConfig goal = config(*s, goal_q, goal_pose, "goal");
+          InterruptCheck interrupt;
+          ProjectedPlanResult r;
+          {
+            py::gil_scoped_release release;
+            r = planProjected(s, start, goal, o, [&interrupt] { return interrupt(); });
+          }
+          if (interrupt.interrupted) throw py::error_already_set();
+          py::dict out;
+          out["success"] = r.success;
+          out["status"] = r.status;
+          py::dict stats;
+          stats["total_time"] = r.time;
+          stats["global_time"] = r.time;
+          stats["regrasp_time"] = 0.0;
+          stats["regrasps"] = 0;
+          stats["stage2_failures"] = 0;
+          stats["tree_states"] = r.iterations_or_states;
+          stats["raw_states"] = r.raw_states;
+          out["stats"] = stats;
+          if (r.success) {
+            std::vector<double> times(r.path.size(), 0.0);  // geometric path: no time law
+            py::dict gp;
+            py::list transfers;
+            transfers.append(transferDict(*s, r.path, times));
+            gp["transfers"] = transfers;
+            gp["regrasps"] = py::list();
+            out["global_path"] = gp;
+          } else {
+            out["global_path"] = py::none();
+          }
+          return out;
+        },
+        py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("goal_q"), py::arg("goal_pose"),
+        py::arg("timeout") = 10.0, py::arg("seed") = 1,
+        "OMPL's ProjectedStateSpace + RRTConnect with the closed-chain constraint (the baseline). "
+        "Parameters: range, delta, lambda, partial_extension, validity_resolution.");
 }

@@ -5,7 +5,10 @@ add_executable(ikswitch_cpp_tests
   test_ik.cpp
   test_collision.cpp
   test_bad_input.cpp
-  test_closed_chain_constraint.cpp)
+  test_planner.cpp
+  test_closed_chain_constraint.cpp
+  test_static_equilibrium.cpp
+  test_placement.cpp)
 target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 include(GoogleTest)

@@ -1,0 +1,190 @@
+"""The stage-1 global path: closed-chain transfers joined by IK-switch regrasps.
+
+A :class:`GlobalPath` alternates transfers and regrasps::
+
+    transfers[0], regrasps[0], transfers[1], ..., regrasps[R-1], transfers[R]
+
+* :class:`Transfer`: a closed-chain motion sampled at m waypoints: the object
+  pose, every arm's joint vector and the time (s, the first is 0) of each.
+* :class:`Regrasp`: an IK-switch at one object pose (the object rests on a
+  support): the listed arms release, move to another IK solution of the same
+  grasp and regrasp; ``before``/``after`` hold every arm's joint vector.
+
+Construction checks only the structure (array shapes and counts) so that any
+path, valid or not, can be represented; :func:`ikswitch.validate` checks the
+rest. ``to_dict``/``from_dict`` convert to and from plain lists (JSON).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["GlobalPath", "Regrasp", "Transfer"]
+
+
+def _array(x, what, ndim=None):
+    try:
+        a = np.array(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be an array of numbers") from None
+    if ndim is not None and a.ndim != ndim:
+        raise ValueError(f"{what} must have {ndim} dimension(s), got shape {a.shape}")
+    return a
+
+
+def _poses(x, what, many):
+    a = _array(x, what)
+    shape = a.shape[-2:] if a.ndim >= 2 else a.shape
+    if shape != (4, 4) or a.ndim != (3 if many else 2):
+        want = "(m, 4, 4)" if many else "(4, 4)"
+        raise ValueError(f"{what} must be an array of shape {want}, got {a.shape}")
+    return a
+
+
+@dataclass
+class Transfer:
+    """A closed-chain motion: ``object_poses`` (m, 4, 4), ``joints`` (one (m, n_i)
+    array per arm) and ``times`` (m,) in seconds, the first 0."""
+
+    object_poses: np.ndarray
+    joints: list
+    times: np.ndarray
+
+    def __post_init__(self):
+        self.object_poses = _poses(self.object_poses, "Transfer.object_poses", many=True)
+        m = len(self.object_poses)
+        if m == 0:
+            raise ValueError("Transfer: a transfer needs at least one waypoint")
+        if isinstance(self.joints, np.ndarray) and self.joints.ndim == 3:
+            self.joints = list(self.joints)
+        self.joints = [_array(q, f"Transfer.joints[{i}]", ndim=2) for i, q in enumerate(self.joints)]
+        for i, q in enumerate(self.joints):
+            if len(q) != m:
+                raise ValueError(f"Transfer.joints[{i}] has {len(q)} rows, but there are {m} object poses")
+        self.times = _array(self.times, "Transfer.times", ndim=1)
+        if len(self.times) != m:
+            raise ValueError(f"Transfer.times has {len(self.times)} entries, but there are {m} object poses")
+
+    def __len__(self):
+        return len(self.object_poses)
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1] - self.times[0])
+
+    def configuration(self, j: int) -> list:
+        """Every arm's joint vector at waypoint j."""
+        return [q[j] for q in self.joints]
+
+    def to_dict(self) -> dict:
+        return {"object_poses": self.object_poses.tolist(),
+                "joints": [q.tolist() for q in self.joints],
+                "times": self.times.tolist()}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Transfer":
+        _keys(d, "Transfer", ("object_poses", "joints", "times"))
+        return cls(d["object_poses"], d["joints"], d["times"])
+
+
+@dataclass
+class Regrasp:
+    """An IK-switch of the arms with indices ``arms`` at ``object_pose``: every
+    arm's joint vector ``before`` and ``after`` (only the listed arms move)."""
+
+    arms: list
+    object_pose: np.ndarray
+    before: list
+    after: list
+
+    def __post_init__(self):
+        try:
+            arms = [int(a) for a in self.arms]
+        except (TypeError, ValueError):
+            raise ValueError(f"Regrasp.arms must be a list of arm indices, got {self.arms!r}") from None
+        if any(a != b for a, b in zip(arms, self.arms)):
+            raise ValueError(f"Regrasp.arms must be a list of arm indices, got {self.arms!r}")
+        self.arms = arms
+        self.object_pose = _poses(self.object_pose, "Regrasp.object_pose", many=False)
+        self.before = [_array(q, f"Regrasp.before[{i}]", ndim=1) for i, q in enumerate(self.before)]
+        self.after = [_array(q, f"Regrasp.after[{i}]", ndim=1) for i, q in enumerate(self.after)]
+        if len(self.before) != len(self.after):
+            raise ValueError(f"Regrasp: 'before' has {len(self.before)} joint vectors, 'after' {len(self.after)}")
+
+    def to_dict(self) -> dict:
+        return {"arms": list(self.arms), "object_pose": self.object_pose.tolist(),
+                "before": [q.tolist() for q in self.before], "after": [q.tolist() for q in self.after]}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Regrasp":
+        _keys(d, "Regrasp", ("arms", "object_pose", "before", "after"))
+        return cls(d["arms"], d["object_pose"], d["before"], d["after"])
+
+
+@dataclass
+class GlobalPath:
+    """``transfers`` joined by ``regrasps`` (``len(regrasps) == len(transfers) - 1``)."""
+
+    transfers: list
+    regrasps: list = field(default_factory=list)
+
+    def __post_init__(self):
+        self.transfers = [t if isinstance(t, Transfer) else Transfer.from_dict(t) for t in self.transfers]
+        self.regrasps = [r if isinstance(r, Regrasp) else Regrasp.from_dict(r) for r in self.regrasps]
+        if not self.transfers:
+            raise ValueError("GlobalPath: a path needs at least one transfer")
+        if len(self.regrasps) != len(self.transfers) - 1:
+            raise ValueError(f"GlobalPath: {len(self.transfers)} transfers need {len(self.transfers) - 1} "
+                             f"regrasps between them, got {len(self.regrasps)}")
+
+    @property
+    def num_regrasps(self) -> int:
+        return len(self.regrasps)
+
+    @property
+    def start_pose(self) -> np.ndarray:
+        return self.transfers[0].object_poses[0]
+
+    @property
+    def final_pose(self) -> np.ndarray:
+        return self.transfers[-1].object_poses[-1]
+
+    def to_dict(self) -> dict:
+        return {"transfers": [t.to_dict() for t in self.transfers],
+                "regrasps": [r.to_dict() for r in self.regrasps]}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "GlobalPath":
+        if isinstance(d, dict) and "global_path" in d and "transfers" not in d:
+            d = d["global_path"]
+        _keys(d, "GlobalPath", ("transfers",), optional=("regrasps",))
+        return cls(list(d["transfers"]), list(d.get("regrasps") or []))
+
+    def save(self, path) -> None:
+        """Write the path as JSON."""
+        Path(path).write_text(json.dumps(self.to_dict()))
+
+    @classmethod
+    def load(cls, path) -> "GlobalPath":
+        """Read a path written by :meth:`save` (or a JSON object with a ``global_path`` entry)."""
+        try:
+            d = json.loads(Path(path).read_text())
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path}: not a JSON global path ({e})") from None
+        return cls.from_dict(d)
+
+
+def _keys(d: Any, what: str, required, optional=()):
+    if not isinstance(d, dict):
+        raise ValueError(f"{what} must be a mapping, got {type(d).__name__}")
+    missing = [k for k in required if k not in d]
+    if missing:
+        raise ValueError(f"{what}: field {missing[0]!r} is missing")
+    unknown = sorted(set(d) - set(required) - set(optional))
+    if unknown:
+        raise ValueError(f"{what}: unknown field {unknown[0]!r}")

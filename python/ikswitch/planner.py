@@ -1,0 +1,159 @@
+"""Planning entry point: :func:`plan` runs the IK-switch planner (or the OMPL
+constrained baseline) on a :class:`~ikswitch.tasks.Task`.
+
+The C++ planner releases the GIL while it runs; Ctrl-C stops it within a few
+tens of milliseconds (KeyboardInterrupt). A planning failure is a result with
+``success = False`` and a ``status`` saying why, not an exception; bad input
+(an unknown parameter, a negative timeout) raises ValueError.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+from .paths import GlobalPath
+
+__all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
+
+PLANNERS = ("ikswitch", "ompl-projected")
+
+# Task parameters that the stage-1 planner understands (the rest configure
+# later stages: statics, placements, transit).
+_IKSWITCH_PARAMS = ("step_size", "range", "nearest_k", "goal_configs", "keep_partial", "rotation_weight",
+                    "velocity_scale", "check_period", "max_object_speed", "max_object_angular_speed",
+                    "max_step_translation", "max_step_rotation", "diff_ik_iterations", "diff_ik_tolerance_sq",
+                    "limit_margin")
+
+
+@dataclass
+class PlanResult:
+    """What :func:`plan` returns.
+
+    ``success``, ``status`` ("solved" or why not), ``stats`` (``total_time``,
+    ``global_time``, ``regrasp_time`` in seconds, ``iterations``, tree sizes,
+    ``regrasps``, ``stage2_failures``), and the stage-1 ``global_path``
+    (closed-chain transfers separated by IK-switch requests; None on failure).
+    """
+
+    success: bool
+    status: str
+    stats: dict
+    global_path: GlobalPath | None
+    planner: str
+    task: str
+    seed: int
+    params: dict = field(default_factory=dict)
+
+    def summary(self) -> str:
+        s = self.stats
+        line = (f"{self.task}: {self.planner} seed {self.seed}: {'SUCCESS' if self.success else 'FAILURE'} "
+                f"in {s.get('total_time', 0.0):.3f} s")
+        if self.success:
+            line += (f", {s.get('regrasps', 0)} regrasp(s), "
+                     f"{sum(len(t) for t in self.global_path.transfers)} waypoints")
+        else:
+            line += f" ({self.status})"
+        return line
+
+    def to_dict(self) -> dict:
+        return {"success": self.success, "status": self.status, "stats": dict(self.stats), "planner": self.planner,
+                "task": self.task, "seed": self.seed, "params": dict(self.params),
+                "global_path": self.global_path.to_dict() if self.global_path is not None else None}
+
+
+def system_of(task) -> _core.ClosedChainSystem:
+    """The C++ closed-chain system of a task (built once per task object)."""
+    cached = getattr(task, "_ikswitch_system", None)
+    if cached is not None:
+        return cached
+    arms = task.make_arms()
+    obj = task.object
+    system = _core.ClosedChainSystem(
+        arms, obj.urdf, [np.asarray(G) for G in task.grasps],
+        environment=[(e.urdf, np.asarray(e.pose)) for e in task.environment],
+        supports=[{"name": s.name, "pose": np.asarray(s.pose), "half_extents": np.asarray(s.half_extents),
+                   "friction": float(s.friction)} for s in task.supports],
+        arm_names=[a.name for a in task.arms],
+        object_mass=None if obj.mass is None else float(obj.mass),
+        object_com=None if obj.com is None else np.asarray(obj.com))
+    object.__setattr__(task, "_ikswitch_system", system)  # tasks are immutable: cache it
+    return system
+
+
+def goal_configurations(task) -> list:
+    """Collision-free IK combinations at the goal pose, closest to the start in
+    joint space first: the heuristic the IK-switch planner roots its goal tree
+    with, and the baseline's goal configuration (the first)."""
+    system = system_of(task)
+    G = np.asarray(task.goal_pose)
+    sols = [arm.ik(G @ np.asarray(g)) for arm, g in zip(system.arms, task.grasps)]
+    combos = []
+    for qs in _product(sols):
+        if system.is_valid(qs, G):
+            d = sum(float(np.sum((q - q0) ** 2)) for q, q0 in zip(qs, task.start_q))
+            combos.append((d, qs))
+    combos.sort(key=lambda c: c[0])
+    return [qs for _, qs in combos]
+
+
+def _product(sols):
+    if not sols:
+        yield []
+        return
+    for q in sols[0]:
+        for rest in _product(sols[1:]):
+            yield [np.asarray(q)] + rest
+
+
+def _check_number(name, value, positive=True):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or (
+            positive and value <= 0):
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
+
+
+def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = None, planner: str = "ikswitch",
+         **params) -> PlanResult:
+    """Plans the task: returns a :class:`PlanResult`.
+
+    ``max_regrasps`` defaults to the task's limit. ``params`` override the
+    task's planner parameters (``step_size``, ``nearest_k``, ``goal_configs``,
+    ``velocity_scale``, ...); an unknown one raises ValueError.
+    """
+    if planner not in PLANNERS:
+        raise ValueError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
+    _check_number("timeout", timeout)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if max_regrasps is None:
+        max_regrasps = task.max_regrasps
+    if isinstance(max_regrasps, bool) or not isinstance(max_regrasps, (int, np.integer)) or max_regrasps < 0:
+        raise ValueError(f"max_regrasps must be a non-negative integer, got {max_regrasps!r}")
+    system = system_of(task)
+    start_q = [np.asarray(q) for q in task.start_q]
+    start_pose = np.asarray(task.start_pose)
+    goal_pose = np.asarray(task.goal_pose)
+
+    if planner == "ikswitch":
+        merged = {k: v for k, v in (task.params or {}).items() if k in _IKSWITCH_PARAMS}
+        merged.update(params)
+        raw = _core.plan_ikswitch(system, start_q, start_pose, goal_pose, np.asarray(task.sampling_box.lower),
+                                  np.asarray(task.sampling_box.upper), timeout=float(timeout), seed=int(seed),
+                                  max_regrasps=int(max_regrasps), **merged)
+    else:
+        merged = dict(params)
+        goals = goal_configurations(task)
+        if not goals:
+            raw = {"success": False, "status": "invalid goal: no collision-free IK combination at the goal pose",
+                   "stats": {"total_time": 0.0, "global_time": 0.0, "regrasp_time": 0.0, "regrasps": 0,
+                             "stage2_failures": 0}, "global_path": None}
+        else:
+            raw = _core.plan_projected(system, start_q, start_pose, goals[0], goal_pose, timeout=float(timeout),
+                                       seed=int(seed), **merged)
+    gp = GlobalPath.from_dict(raw["global_path"]) if raw["success"] else None
+    return PlanResult(success=bool(raw["success"]), status=raw["status"], stats=dict(raw["stats"]), global_path=gp,
+                      planner=planner, task=task.name, seed=int(seed), params=merged)
+

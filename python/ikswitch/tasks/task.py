@@ -1,0 +1,891 @@
+"""The :class:`Task` of a closed-chain manipulation problem, its parts, and its
+conversion to and from plain dicts (YAML files)."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import numbers
+import os
+import types
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from .. import _core
+from ..geometry import as_pose, pose_residual, rpy_to_matrix
+from ..kinematics import Arm
+from ..models import urdf_dir, urdf_path
+
+__all__ = [
+    "ArmSpec",
+    "EnvironmentSpec",
+    "ObjectSpec",
+    "SamplingBox",
+    "SupportSurface",
+    "Task",
+    "best_ik_combination",
+    "ik_combinations",
+    "resolve_urdf",
+]
+
+#: A start configuration must match the grasps within these tolerances.
+GRASP_POSITION_TOLERANCE = 1e-4   # m
+GRASP_ROTATION_TOLERANCE = 1e-3   # rad
+
+PACKAGE_PREFIX = "package://ikswitch/urdf/"
+
+# Planner parameters that, when present, must be numbers of a given kind.
+_POSITIVE_PARAMS = ("step_size", "range", "rotation_weight", "velocity_scale", "max_grip_force",
+                    "blacklist_radius", "time_limit", "check_dt", "retreat_distance",
+                    "diff_ik_tolerance_sq")
+_NONNEGATIVE_PARAMS = ("friction", "min_grip_force")
+_POSITIVE_INT_PARAMS = ("nearest_k", "placement_tries", "max_iterations", "diff_ik_iterations")
+
+
+class FieldError(ValueError):
+    """A bad field: ``field`` is its name (a dotted path), ``problem`` what is wrong."""
+
+    def __init__(self, field_name: str, problem: str, owner: str = ""):
+        self.field = field_name
+        self.problem = problem
+        super().__init__(f"{owner + ': ' if owner else ''}field {field_name!r} {problem}")
+
+
+# ---------------------------------------------------------------------------
+# Field conversions; each raises FieldError(field, problem).
+# ---------------------------------------------------------------------------
+
+def _small(x: float) -> str:
+    """A residual for a message: 3 significant digits, 0 below 1e-9."""
+    return "0" if abs(x) < 1e-9 else f"{x:.3g}"
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=float, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+def _parse_pose(value: Any, name: str) -> np.ndarray:
+    """A 4x4 pose from an array, a 4x4 nested list, ``{R: rows, p: xyz}`` or ``{rpy: ..., p: xyz}``."""
+    if isinstance(value, Mapping):
+        unknown = sorted(set(value) - {"R", "rpy", "p"})
+        if unknown:
+            raise FieldError(name, f"has an unknown key {unknown[0]!r} (a pose is {{R: 3x3 rows, p: [x, y, z]}}, "
+                                   "{rpy: [roll, pitch, yaw], p: [x, y, z]} or a 4x4 matrix)")
+        if "R" in value and "rpy" in value:
+            raise FieldError(name, "gives both 'R' and 'rpy'; give one")
+        T = np.eye(4)
+        try:
+            if "R" in value:
+                R = np.array(value["R"], dtype=float)
+                if R.shape != (3, 3):
+                    raise FieldError(name, f"'R' must be 3 rows of 3 numbers, got shape {R.shape}")
+                T[:3, :3] = R
+            elif "rpy" in value:
+                rpy = np.array(value["rpy"], dtype=float)
+                if rpy.shape != (3,) or not np.all(np.isfinite(rpy)):
+                    raise FieldError(name, f"'rpy' must be 3 finite angles (rad), got {value['rpy']!r}")
+                T[:3, :3] = rpy_to_matrix(rpy)
+            if "p" in value:
+                p = np.array(value["p"], dtype=float)
+                if p.shape != (3,):
+                    raise FieldError(name, f"'p' must be 3 numbers, got {value['p']!r}")
+                T[:3, 3] = p
+        except (TypeError, ValueError) as e:
+            if isinstance(e, FieldError):
+                raise
+            raise FieldError(name, f"is not a pose: {e}") from None
+        value = T
+    if isinstance(value, (str, bytes)) or value is None:
+        raise FieldError(name, f"must be a pose (4x4, {{R, p}} or {{rpy, p}}), got {value!r}")
+    try:
+        return _readonly(as_pose(value, "x"))
+    except ValueError as e:
+        msg = str(e)[1:].lstrip(":").strip()   # drop the "x" label
+        raise FieldError(name, f"is not a rigid 4x4 transform ({msg})") from None
+
+
+def _parse_vector(value: Any, name: str, size: int | None = None) -> np.ndarray:
+    if isinstance(value, (str, bytes, Mapping)) or value is None:
+        raise FieldError(name, f"must be a list of numbers, got {value!r}")
+    try:
+        v = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise FieldError(name, f"must be a list of numbers, got {value!r}") from None
+    if v.ndim != 1:
+        raise FieldError(name, f"must be a list of numbers, got an array of shape {v.shape}")
+    if size is not None and len(v) != size:
+        raise FieldError(name, f"must have {size} numbers, got {len(v)}")
+    if not np.all(np.isfinite(v)):
+        raise FieldError(name, f"holds NaN or infinite values: {v.tolist()}")
+    return _readonly(v)
+
+
+def _parse_number(value: Any, name: str, minimum: float | None = None, strict: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(float(value)):
+        raise FieldError(name, f"must be a finite number, got {value!r}")
+    value = float(value)
+    if minimum is not None and (value <= minimum if strict else value < minimum):
+        raise FieldError(name, f"must be {'>' if strict else '>='} {minimum:g}, got {value:g}")
+    return value
+
+
+def _parse_count(value: Any, name: str, positive: bool = False) -> int:
+    kind = "a positive integer" if positive else "a non-negative integer"
+    ok = isinstance(value, numbers.Integral) and not isinstance(value, bool)
+    if isinstance(value, float) and value.is_integer():
+        ok = True
+    if not ok or int(value) < (1 if positive else 0):
+        raise FieldError(name, f"must be {kind}, got {value!r}")
+    return int(value)
+
+
+def _parse_name(value: Any, name: str) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise FieldError(name, f"must be a non-empty string, got {value!r}")
+    return value
+
+
+def resolve_urdf(ref: Any, base_dir: str | os.PathLike | None = None, name: str = "urdf") -> str:
+    """Absolute path of a URDF reference.
+
+    ``package://ikswitch/urdf/<file>`` and a bare model name (``"chair"``,
+    ``"denso_vs060.urdf"``) refer to the bundled models (:func:`ikswitch.urdf_path`);
+    anything else is a file path, relative to ``base_dir`` (default: the
+    current directory). A bare ``<name>.urdf`` that exists in ``base_dir`` wins
+    over the bundled model of that name.
+    """
+    if isinstance(ref, os.PathLike):
+        ref = os.fspath(ref)
+    if not isinstance(ref, str) or not ref.strip():
+        raise FieldError(name, f"must be a URDF file or bundled model name, got {ref!r}")
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    if ref.startswith("package://"):
+        if not ref.startswith(PACKAGE_PREFIX):
+            raise FieldError(name, f"{ref!r}: only {PACKAGE_PREFIX}<file> package URLs are known")
+        p = urdf_dir() / ref[len(PACKAGE_PREFIX):]
+        if not p.is_file():
+            raise FieldError(name, f"{ref!r}: no such bundled model")
+        return str(p)
+    if "/" not in ref and os.sep not in ref:
+        local = base / ref
+        if ref.endswith(".urdf") and local.is_file():
+            return str(local.resolve())
+        try:
+            return urdf_path(ref)
+        except ValueError as e:
+            if not ref.endswith(".urdf"):
+                raise FieldError(name, str(e)) from None
+    p = Path(ref)
+    p = p if p.is_absolute() else base / p
+    if not p.is_file():
+        raise FieldError(name, f"no such URDF file: {str(p)!r}")
+    return str(p.resolve())
+
+
+def _urdf_ref(path: str, relative_to: str | os.PathLike | None) -> str:
+    """How a URDF path is written into a task file."""
+    p = Path(path).resolve()
+    try:
+        return PACKAGE_PREFIX + p.relative_to(urdf_dir().resolve()).as_posix()
+    except ValueError:
+        pass
+    if relative_to is not None:
+        try:
+            return p.relative_to(Path(relative_to).resolve()).as_posix()
+        except ValueError:
+            pass
+    return str(p)
+
+
+def _pose_dict(T: np.ndarray) -> dict:
+    return {"R": [[float(v) for v in row] for row in T[:3, :3]], "p": [float(v) for v in T[:3, 3]]}
+
+
+def _check_keys(d: Any, name: str, required: Sequence[str], optional: Sequence[str] = ()) -> None:
+    if not isinstance(d, Mapping):
+        raise FieldError(name, f"must be a mapping with keys {', '.join(required)}, got {d!r}")
+    for k in required:
+        if k not in d:
+            raise FieldError(f"{name}.{k}" if name else k, "is missing")
+    unknown = sorted(str(k) for k in set(d) - set(required) - set(optional))
+    if unknown:
+        where = f"{name}.{unknown[0]}" if name else unknown[0]
+        raise FieldError(where, f"is not a known field (known: {', '.join(list(required) + list(optional))})")
+
+
+# ---------------------------------------------------------------------------
+# Parts of a task.
+# ---------------------------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class ArmSpec:
+    """One arm: a URDF chain ``base_link`` -> ``tip_link`` (the TCP) placed at ``base_pose``."""
+
+    name: str
+    urdf: str
+    base_link: str = "base_link"
+    tip_link: str = "tcp"
+    base_pose: Any = None
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "name", _parse_name(self.name, "name"))
+            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf"))
+            object.__setattr__(self, "base_link", _parse_name(self.base_link, "base_link"))
+            object.__setattr__(self, "tip_link", _parse_name(self.tip_link, "tip_link"))
+            object.__setattr__(self, "base_pose", _parse_pose(np.eye(4) if self.base_pose is None else self.base_pose,
+                                                              "base_pose"))
+        except FieldError as e:
+            raise FieldError(e.field, e.problem, "ArmSpec") from None
+
+    def make_arm(self) -> Arm:
+        return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose))
+
+    def to_dict(self, relative_to=None) -> dict:
+        return {"name": self.name, "urdf": _urdf_ref(self.urdf, relative_to), "base_link": self.base_link,
+                "tip_link": self.tip_link, "base_pose": _pose_dict(self.base_pose)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping, base_dir=None) -> "ArmSpec":
+        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose"))
+        return cls(d["name"], resolve_urdf(d["urdf"], base_dir), d.get("base_link", "base_link"),
+                   d.get("tip_link", "tcp"), d.get("base_pose"))
+
+    def __eq__(self, other):
+        return isinstance(other, ArmSpec) and (self.name, self.urdf, self.base_link, self.tip_link) == (
+            other.name, other.urdf, other.base_link, other.tip_link) and np.array_equal(self.base_pose,
+                                                                                    other.base_pose)
+
+    __hash__ = None
+
+
+@dataclass(frozen=True, eq=False)
+class ObjectSpec:
+    """The manipulated object: a URDF (one link of primitives) and its mass
+    properties; ``mass`` (kg), ``com`` (object frame) and ``inertia`` (3x3 at
+    the COM) default to the URDF's ``<inertial>``."""
+
+    urdf: str
+    mass: Any = None
+    com: Any = None
+    inertia: Any = None
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf"))
+            body = None
+            if self.mass is None or self.com is None or self.inertia is None:
+                try:
+                    body = _core.RigidBody.from_urdf(self.urdf)
+                except ValueError as e:
+                    raise FieldError("urdf", f"cannot read the object: {e}") from None
+            mass = body.mass if self.mass is None else self.mass
+            object.__setattr__(self, "mass", _parse_number(mass, "mass", 0.0, strict=True))
+            object.__setattr__(self, "com", _parse_vector(body.com if self.com is None else self.com, "com", 3))
+            inertia = np.array(body.inertia if self.inertia is None else self.inertia, dtype=float)
+            if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)) or np.abs(inertia - inertia.T).max() > 1e-9:
+                raise FieldError("inertia", f"must be a symmetric 3x3 matrix, got {self.inertia!r}")
+            object.__setattr__(self, "inertia", _readonly(inertia))
+        except FieldError as e:
+            raise FieldError(e.field, e.problem, "ObjectSpec") from None
+
+    def to_dict(self, relative_to=None) -> dict:
+        return {"urdf": _urdf_ref(self.urdf, relative_to), "mass": self.mass, "com": self.com.tolist(),
+                "inertia": self.inertia.tolist()}
+
+    @classmethod
+    def from_dict(cls, d: Mapping, base_dir=None) -> "ObjectSpec":
+        if isinstance(d, (str, os.PathLike)):
+            d = {"urdf": d}
+        _check_keys(d, "", ("urdf",), ("mass", "com", "inertia"))
+        return cls(resolve_urdf(d["urdf"], base_dir), d.get("mass"), d.get("com"), d.get("inertia"))
+
+    def __eq__(self, other):
+        return (isinstance(other, ObjectSpec) and self.urdf == other.urdf and self.mass == other.mass
+                and np.array_equal(self.com, other.com) and np.array_equal(self.inertia, other.inertia))
+
+    __hash__ = None
+
+
+@dataclass(frozen=True, eq=False)
+class EnvironmentSpec:
+    """A static environment model (URDF) placed at ``pose``."""
+
+    urdf: str
+    pose: Any = None
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf"))
+            object.__setattr__(self, "pose", _parse_pose(np.eye(4) if self.pose is None else self.pose, "pose"))
+        except FieldError as e:
+            raise FieldError(e.field, e.problem, "EnvironmentSpec") from None
+
+    def to_dict(self, relative_to=None) -> dict:
+        return {"urdf": _urdf_ref(self.urdf, relative_to), "pose": _pose_dict(self.pose)}
+
+    @classmethod
+    def from_dict(cls, d, base_dir=None) -> "EnvironmentSpec":
+        if isinstance(d, (str, os.PathLike)):
+            d = {"urdf": d}
+        _check_keys(d, "", ("urdf",), ("pose",))
+        return cls(resolve_urdf(d["urdf"], base_dir), d.get("pose"))
+
+    def __eq__(self, other):
+        return isinstance(other, EnvironmentSpec) and self.urdf == other.urdf and np.array_equal(self.pose, other.pose)
+
+    __hash__ = None
+
+
+@dataclass(frozen=True, eq=False)
+class SupportSurface:
+    """A planar support (a rectangle) the object may rest on during a regrasp.
+
+    ``pose``: its centre, +z the plane normal (pointing out of the support);
+    ``half_extents``: (x, y) half sizes along the pose's x and y axes;
+    ``friction``: Coulomb coefficient between object and surface.
+    """
+
+    name: str
+    pose: Any
+    half_extents: Any
+    friction: float
+
+    def __post_init__(self):
+        try:
+            object.__setattr__(self, "name", _parse_name(self.name, "name"))
+            object.__setattr__(self, "pose", _parse_pose(self.pose, "pose"))
+            h = _parse_vector(self.half_extents, "half_extents", 2)
+            if np.any(h <= 0):
+                raise FieldError("half_extents", f"must be two positive half sizes, got {h.tolist()}")
+            object.__setattr__(self, "half_extents", h)
+            object.__setattr__(self, "friction", _parse_number(self.friction, "friction", 0.0))
+        except FieldError as e:
+            raise FieldError(e.field, e.problem, "SupportSurface") from None
+
+    @property
+    def normal(self) -> np.ndarray:
+        return self.pose[:3, 2].copy()
+
+    def contains(self, point, tolerance: float = 1e-6) -> bool:
+        """Whether a world point lies on the rectangle (within ``tolerance`` of the plane)."""
+        local = self.pose[:3, :3].T @ (np.asarray(point, dtype=float) - self.pose[:3, 3])
+        return bool(abs(local[2]) <= tolerance and np.all(np.abs(local[:2]) <= self.half_extents + tolerance))
+
+    def to_dict(self, relative_to=None) -> dict:
+        return {"name": self.name, "pose": _pose_dict(self.pose), "half_extents": self.half_extents.tolist(),
+                "friction": self.friction}
+
+    @classmethod
+    def from_dict(cls, d, base_dir=None) -> "SupportSurface":
+        _check_keys(d, "", ("name", "pose", "half_extents", "friction"))
+        return cls(d["name"], d["pose"], d["half_extents"], d["friction"])
+
+    def __eq__(self, other):
+        return (isinstance(other, SupportSurface) and self.name == other.name and self.friction == other.friction
+                and np.array_equal(self.pose, other.pose) and np.array_equal(self.half_extents, other.half_extents))
+
+    __hash__ = None
+
+
+@dataclass(frozen=True, eq=False)
+class SamplingBox:
+    """The box object translations are sampled from: ``lower`` < ``upper`` (x, y, z)."""
+
+    lower: Any
+    upper: Any
+
+    def __post_init__(self):
+        try:
+            lo = _parse_vector(self.lower, "lower", 3)
+            hi = _parse_vector(self.upper, "upper", 3)
+        except FieldError as e:
+            raise FieldError(e.field, e.problem, "SamplingBox") from None
+        bad = [i for i in range(3) if not lo[i] < hi[i]]
+        if bad:
+            i = bad[0]
+            raise FieldError("lower", f"is empty or inverted along {'xyz'[i]}: lower {lo[i]:g} >= upper {hi[i]:g}",
+                             "SamplingBox")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+
+    def __iter__(self):
+        return iter((self.lower, self.upper))
+
+    def contains(self, p) -> bool:
+        p = np.asarray(p, dtype=float)
+        return bool(np.all(p >= self.lower) and np.all(p <= self.upper))
+
+    def to_dict(self, relative_to=None) -> dict:
+        return {"lower": self.lower.tolist(), "upper": self.upper.tolist()}
+
+    @classmethod
+    def from_dict(cls, d, base_dir=None) -> "SamplingBox":
+        """From ``{lower: xyz, upper: xyz}`` or a pair ``(lower, upper)``."""
+        if (isinstance(d, Sequence) and not isinstance(d, str) or isinstance(d, np.ndarray)) and len(d) == 2:
+            return cls(d[0], d[1])
+        _check_keys(d, "", ("lower", "upper"))
+        return cls(d["lower"], d["upper"])
+
+    def __eq__(self, other):
+        return (isinstance(other, SamplingBox) and np.array_equal(self.lower, other.lower)
+                and np.array_equal(self.upper, other.upper))
+
+    __hash__ = None
+
+
+# ---------------------------------------------------------------------------
+# IK combinations.
+# ---------------------------------------------------------------------------
+
+def ik_combinations(arms, world, object_pose, grasps, collision_free: bool = True,
+                    object_environment: bool = True):
+    """Every combination of IK solutions (one per arm) holding the object at
+    ``object_pose`` with the ``grasps`` (object -> TCP), best first.
+
+    Returns a list of ``(qs, score)`` with ``score`` the sum of ``ik_score``
+    (distance from the joint limits), highest first; with ``collision_free``
+    only the combinations that are collision free with the object held by
+    every arm (``holding`` all) are kept.
+    """
+    T = np.asarray(object_pose, dtype=float)
+    sols = [arm.ik(T @ np.asarray(G, dtype=float)) for arm, G in zip(arms, grasps)]
+    scored = [[(q, arm.ik_score(q)) for q in s] for arm, s in zip(arms, sols)]
+    combos = []
+    for combo in itertools.product(*scored):
+        combos.append(([np.array(q) for q, _ in combo], float(sum(s for _, s in combo))))
+    combos.sort(key=lambda c: -c[1])
+    if collision_free:
+        holding = [True] * len(arms)
+        combos = [c for c in combos
+                  if not world.in_collision(c[0], object_pose=T, holding=holding,
+                                            object_environment=object_environment)]
+    return combos
+
+
+def best_ik_combination(arms, world, object_pose, grasps):
+    """The collision-free IK combination with the largest summed ``ik_score``
+    (see :func:`ik_combinations`) as ``(qs, score)``, or None."""
+    T = np.asarray(object_pose, dtype=float)
+    sols = [arm.ik(T @ np.asarray(G, dtype=float)) for arm, G in zip(arms, grasps)]
+    scored = [[(q, arm.ik_score(q)) for q in s] for arm, s in zip(arms, sols)]
+    combos = sorted(itertools.product(*scored), key=lambda c: -sum(s for _, s in c))
+    holding = [True] * len(arms)
+    for combo in combos:
+        qs = [np.array(q) for q, _ in combo]
+        if not world.in_collision(qs, object_pose=T, holding=holding):
+            return qs, float(sum(s for _, s in combo))
+    return None
+
+
+# ---------------------------------------------------------------------------
+# The task.
+# ---------------------------------------------------------------------------
+
+class _Missing:
+    def __repr__(self):
+        return "<missing>"
+
+
+MISSING = _Missing()
+
+_REQUIRED = ("name", "arms", "object", "grasps", "start_q", "start_pose", "goal_pose", "sampling_box",
+             "max_regrasps")
+_OPTIONAL = ("description", "environment", "supports", "params")
+# Fields whose change needs the start (grasps, limits, collisions) checked again.
+_START_FIELDS = ("arms", "object", "environment", "grasps", "start_q", "start_pose")
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """A closed-chain manipulation task: arms, object, environment, one grasp
+    per arm, the start composite configuration and the goal object pose.
+
+    Build one with keywords (every pose a 4x4 array, ``{"R": rows, "p": xyz}``
+    or ``{"rpy": ..., "p": xyz}``; every part a spec object or its dict)::
+
+        from ikswitch.tasks import Task, ArmSpec, SupportSurface
+        from ikswitch.geometry import translation, rot_z
+        task = Task(
+            name="my_task",
+            arms=[ArmSpec("left", "denso_vs060", base_pose=translation(0, -0.536, 0)),
+                  ArmSpec("right", "denso_vs060", base_pose=translation(0, 0.536, 0))],
+            object="lshape",                        # or {"urdf": ..., "mass": 0.6, "com": [...]}
+            environment=["workcell"],               # or [{"urdf": ..., "pose": T}]
+            supports=[SupportSurface("board", translation(0.1, 0, 0), [0.85, 1.0], 0.4)],
+            grasps=[G_left, G_right],               # object -> TCP, one per arm
+            start_q=[q_left, q_right], start_pose=T_start, goal_pose=T_goal,
+            sampling_box=([-0.5, -0.5, 0.0], [0.7, 0.5, 1.2]),
+            max_regrasps=1, params={"step_size": 0.3})
+
+    :func:`ikswitch.tasks.workcell_task` fills in the two-arm workcell and
+    picks ``start_q``. URDFs are file paths or bundled model names.
+
+    Construction checks everything and raises a ValueError naming the field:
+    types and shapes, rigid poses, one joint vector and one grasp per arm,
+    joint limits, the grasps matched at the start (1e-4 m, 1e-3 rad), a
+    collision-free start (object held by every arm), a sampling box that is not
+    empty, and a goal every arm can reach with at least one collision-free IK
+    combination. Arrays are read-only copies; sequences are tuples.
+    """
+
+    name: str = MISSING
+    arms: Any = MISSING
+    object: Any = MISSING
+    grasps: Any = MISSING
+    start_q: Any = MISSING
+    start_pose: Any = MISSING
+    goal_pose: Any = MISSING
+    sampling_box: Any = MISSING
+    max_regrasps: Any = MISSING
+    environment: Any = ()
+    supports: Any = ()
+    params: Any = None
+    description: str = ""
+
+    # -- construction -----------------------------------------------------
+
+    def __post_init__(self):
+        self._check(start=True, goal=True)
+
+    def _label(self):
+        return self.name if isinstance(self.name, str) and self.name else "<unnamed>"
+
+    def _fail(self, field_name: str, problem: str):
+        raise ValueError(f"task {self._label()!r}: field {field_name!r} {problem}") from None
+
+    def _set(self, name, value):
+        object.__setattr__(self, name, value)
+
+    def _check(self, start: bool, goal: bool, cache=None):
+        try:
+            self._convert()
+        except FieldError as e:
+            self._fail(e.field, e.problem)
+        arms, world = cache if cache is not None else (None, None)
+        if arms is None:
+            arms = self._build_arms()
+            world = None
+        self._set("_arms", arms)
+        self._set("_world", world)
+        if start:
+            self._check_start()
+        if goal:
+            self._check_goal()
+
+    def _convert(self):
+        for f in _REQUIRED:
+            if getattr(self, f) is MISSING:
+                raise FieldError(f, "is missing")
+        self._set("name", _parse_name(self.name, "name"))
+        if not isinstance(self.description, str):
+            raise FieldError("description", f"must be a string, got {self.description!r}")
+
+        arms = self._sequence(self.arms, "arms", ArmSpec, nonempty=True)
+        names = [a.name for a in arms]
+        dup = [n for n in names if names.count(n) > 1]
+        if dup:
+            raise FieldError("arms", f"has two arms named {dup[0]!r}; arm names must be unique")
+        self._set("arms", arms)
+        self._set("object", self._part(self.object, "object", ObjectSpec))
+        self._set("environment", self._sequence(self.environment, "environment", EnvironmentSpec))
+        self._set("supports", self._sequence(self.supports, "supports", SupportSurface))
+
+        self._set("start_pose", _parse_pose(self.start_pose, "start_pose"))
+        self._set("goal_pose", _parse_pose(self.goal_pose, "goal_pose"))
+        grasps = self._per_arm(self.grasps, "grasps", "grasp")
+        self._set("grasps", tuple(_parse_pose(g, f"grasps[{i}]") for i, g in enumerate(grasps)))
+        qs = self._per_arm(self.start_q, "start_q", "joint vector")
+        self._set("start_q", tuple(_parse_vector(q, f"start_q[{i}]") for i, q in enumerate(qs)))
+
+        box = self.sampling_box
+        if not isinstance(box, SamplingBox):
+            try:
+                box = SamplingBox.from_dict(box)
+            except FieldError as e:
+                raise FieldError(f"sampling_box.{e.field}", e.problem) from None
+        self._set("sampling_box", box)
+        self._set("max_regrasps", _parse_count(self.max_regrasps, "max_regrasps"))
+        self._set("params", self._parse_params(self.params))
+
+    @staticmethod
+    def _part(value, name, cls):
+        if isinstance(value, cls):
+            return value
+        try:
+            if isinstance(value, Mapping) or (isinstance(value, (str, os.PathLike))
+                                              and cls in (ObjectSpec, EnvironmentSpec)):
+                return cls.from_dict(value)
+        except FieldError as e:
+            raise FieldError(f"{name}.{e.field}" if e.field else name, e.problem) from None
+        raise FieldError(name, f"must be a {cls.__name__} or a mapping, got {value!r}")
+
+    def _sequence(self, value, name, cls, nonempty=False):
+        if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence):
+            raise FieldError(name, f"must be a list, got {value!r}")
+        if nonempty and len(value) == 0:
+            raise FieldError(name, "must list at least one entry")
+        return tuple(self._part(v, f"{name}[{i}]", cls) for i, v in enumerate(value))
+
+    def _per_arm(self, value, name, what):
+        """One entry per arm: a list in arm order, or a mapping by arm name."""
+        names = [a.name for a in self.arms]
+        if isinstance(value, Mapping):
+            missing = [n for n in names if n not in value]
+            unknown = [k for k in value if k not in names]
+            if unknown:
+                raise FieldError(name, f"names an unknown arm {unknown[0]!r} (arms: {', '.join(names)})")
+            if missing:
+                raise FieldError(name, f"has no {what} for arm {missing[0]!r}")
+            return [value[n] for n in names]
+        if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+            raise FieldError(name, f"must be a list with one {what} per arm, got {value!r}")
+        if len(value) != len(names):
+            raise FieldError(name, f"must have one {what} per arm ({len(names)}: {', '.join(names)}), "
+                                   f"got {len(value)}")
+        return list(value)
+
+    @staticmethod
+    def _parse_params(value):
+        if value is None:
+            value = {}
+        if not isinstance(value, Mapping):
+            raise FieldError("params", f"must be a mapping of parameter names to values, got {value!r}")
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise FieldError("params", f"has a non-string key {k!r}")
+            where = f"params.{k}"
+            if k in _POSITIVE_PARAMS:
+                v = _parse_number(v, where, 0.0, strict=True)
+            elif k in _NONNEGATIVE_PARAMS:
+                v = _parse_number(v, where, 0.0)
+            elif k in _POSITIVE_INT_PARAMS:
+                v = _parse_count(v, where, positive=True)
+            elif isinstance(v, (list, tuple)):
+                v = tuple(v)
+            elif isinstance(v, np.generic):
+                v = v.item()
+            out[k] = v
+        return types.MappingProxyType(out)
+
+    def _build_arms(self):
+        arms = []
+        for i, spec in enumerate(self.arms):
+            try:
+                arms.append(spec.make_arm())
+            except ValueError as e:
+                self._fail(f"arms[{i}]", f"(arm {spec.name!r}): cannot build the arm: {e}")
+        return arms
+
+    def _get_world(self):
+        if self.__dict__.get("_world") is None:
+            try:
+                world = self.make_world(self._arms)
+            except ValueError as e:
+                self._fail("environment", f"cannot build the collision world: {e}")
+            self._set("_world", world)
+        return self.__dict__["_world"]
+
+    def _check_start(self):
+        for i, (spec, arm, q) in enumerate(zip(self.arms, self._arms, self.start_q)):
+            if len(q) != arm.dof:
+                self._fail(f"start_q[{i}]", f"(arm {spec.name!r}) must have {arm.dof} joint values, got {len(q)}")
+            for j, (v, lo, hi) in enumerate(zip(q, arm.lower, arm.upper)):
+                if not lo <= v <= hi:
+                    self._fail(f"start_q[{i}]", f"(arm {spec.name!r}): joint {arm.joint_names[j]!r} = {v:.6g} rad "
+                                                f"is outside its limits [{lo:.6g}, {hi:.6g}]")
+        for i, (spec, arm, q, G) in enumerate(zip(self.arms, self._arms, self.start_q, self.grasps)):
+            dp, dr = pose_residual(arm.fk(q), self.start_pose @ G)
+            if dp > GRASP_POSITION_TOLERANCE or dr > GRASP_ROTATION_TOLERANCE:
+                self._fail("start_q", f"does not match the grasps[{i}] of arm {spec.name!r} at the start pose: "
+                                      f"fk(start_q[{i}]) is {_small(dp)} m and {_small(dr)} rad away from "
+                                      f"start_pose @ grasps[{i}] (tolerance {GRASP_POSITION_TOLERANCE:g} m, "
+                                      f"{GRASP_ROTATION_TOLERANCE:g} rad)")
+        hits = self._get_world().collisions(list(self.start_q), object_pose=self.start_pose,
+                                        holding=[True] * len(self.arms))
+        if hits:
+            pairs = ", ".join(f"{a} - {b} ({k})" for a, b, k in hits)
+            self._fail("start_q", f"puts the start in collision (object held by every arm): {pairs}")
+
+    def _check_goal(self):
+        for i, (spec, arm, G) in enumerate(zip(self.arms, self._arms, self.grasps)):
+            if len(arm.ik(self.goal_pose @ G)) == 0:
+                self._fail("goal_pose", f"is out of reach: arm {spec.name!r} has no IK solution within its limits "
+                                        f"for goal_pose @ grasps[{i}]")
+        if best_ik_combination(self._arms, self._get_world(), self.goal_pose, self.grasps) is None:
+            combos = ik_combinations(self._arms, self._get_world(), self.goal_pose, self.grasps, collision_free=False)
+            hits = self._get_world().collisions(combos[0][0], object_pose=self.goal_pose, holding=[True] * len(self.arms))
+            pairs = ", ".join(f"{a} - {b}" for a, b, _ in hits[:4])
+            self._fail("goal_pose", f"has no collision-free IK combination ({len(combos)} checked; the best-scored "
+                                    f"one collides: {pairs})")
+
+    # -- use ----------------------------------------------------------------
+
+    @property
+    def arm_names(self) -> list:
+        return [a.name for a in self.arms]
+
+    @property
+    def num_arms(self) -> int:
+        return len(self.arms)
+
+    def make_arms(self) -> list:
+        """New :class:`ikswitch.Arm` objects, at their base poses."""
+        return [spec.make_arm() for spec in self.arms]
+
+    def make_world(self, arms=None):
+        """A new :class:`ikswitch.CollisionWorld` of the arms (``make_arms()`` when not
+        given), the object and the environment."""
+        arms = self.make_arms() if arms is None else arms
+        return _core.CollisionWorld(arms, object_urdf=self.object.urdf,
+                                    environment=[(e.urdf, np.array(e.pose)) for e in self.environment],
+                                    arm_names=self.arm_names)
+
+    def tcp_poses(self, object_pose=None) -> list:
+        """World TCP pose of every arm when the object is at ``object_pose`` (default: the start)."""
+        T = self.start_pose if object_pose is None else np.asarray(object_pose, dtype=float)
+        return [T @ G for G in self.grasps]
+
+    def ik_combinations(self, object_pose=None, collision_free: bool = True) -> list:
+        """IK combinations ``(qs, score)`` at ``object_pose`` (default: the goal), best
+        first; see :func:`ik_combinations`."""
+        T = self.goal_pose if object_pose is None else object_pose
+        return ik_combinations(self._arms, self._get_world(), T, self.grasps, collision_free)
+
+    def replace(self, **changes) -> "Task":
+        """A copy with some fields changed. A new goal is checked again but keeps
+        grasps and start; changing the start, the grasps or the models checks
+        everything again."""
+        unknown = sorted(set(changes) - set(_REQUIRED) - set(_OPTIONAL))
+        if unknown:
+            raise ValueError(f"task {self.name!r}: replace() got an unknown field {unknown[0]!r}")
+        new = object.__new__(Task)
+        for f in fields(self):
+            object.__setattr__(new, f.name, changes.get(f.name, getattr(self, f.name)))
+        start = any(k in changes for k in _START_FIELDS)
+        goal = start or "goal_pose" in changes
+        models_changed = any(k in changes for k in ("arms", "object", "environment"))
+        cache = None if models_changed else (self._arms, self.__dict__.get("_world"))
+        new._check(start=start, goal=goal, cache=cache)
+        return new
+
+    # -- files --------------------------------------------------------------
+
+    def to_dict(self, relative_to=None) -> dict:
+        """Plain lists, floats and strings (YAML/JSON). URDFs are written as
+        ``package://ikswitch/urdf/...`` when bundled, else relative to
+        ``relative_to`` when inside it, else absolute."""
+        d = {"name": self.name}
+        if self.description:
+            d["description"] = self.description
+        d["arms"] = [a.to_dict(relative_to) for a in self.arms]
+        d["object"] = self.object.to_dict(relative_to)
+        d["environment"] = [e.to_dict(relative_to) for e in self.environment]
+        d["supports"] = [s.to_dict(relative_to) for s in self.supports]
+        d["grasps"] = [_pose_dict(G) for G in self.grasps]
+        d["start_q"] = [[float(v) for v in q] for q in self.start_q]
+        d["start_pose"] = _pose_dict(self.start_pose)
+        d["goal_pose"] = _pose_dict(self.goal_pose)
+        d["sampling_box"] = self.sampling_box.to_dict()
+        d["max_regrasps"] = self.max_regrasps
+        d["params"] = {k: list(v) if isinstance(v, tuple) else v for k, v in self.params.items()}
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping, base_dir=None, name: str | None = None) -> "Task":
+        """A task from a dict as written by :meth:`to_dict` (or read from YAML).
+        Relative URDF paths are relative to ``base_dir``; ``name`` labels error
+        messages when the dict has no name."""
+        label = d.get("name") if isinstance(d, Mapping) and isinstance(d.get("name"), str) else (name or "<unnamed>")
+
+        def fail(field_name, problem):
+            raise ValueError(f"task {label!r}: field {field_name!r} {problem}") from None
+
+        if not isinstance(d, Mapping):
+            raise ValueError(f"task {label!r}: a task must be a mapping of fields, got {type(d).__name__}")
+        for k in _REQUIRED:
+            if k not in d:
+                fail(k, "is missing")
+        unknown = sorted(str(k) for k in set(d) - set(_REQUIRED) - set(_OPTIONAL))
+        if unknown:
+            fail(unknown[0], f"is not a task field (fields: {', '.join(_REQUIRED + _OPTIONAL)})")
+        kw = dict(d)
+
+        def parts(key, part_cls, seq=True):
+            value = d.get(key)
+            if value is None and seq:
+                value = ()     # an empty YAML entry
+            if not seq:
+                try:
+                    return part_cls.from_dict(value, base_dir)
+                except FieldError as e:
+                    fail(f"{key}.{e.field}" if e.field else key, e.problem)
+            if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence):
+                fail(key, f"must be a list, got {value!r}")
+            out = []
+            for i, v in enumerate(value):
+                try:
+                    out.append(part_cls.from_dict(v, base_dir))
+                except FieldError as e:
+                    fail(f"{key}[{i}].{e.field}" if e.field else f"{key}[{i}]", e.problem)
+            return out
+
+        kw["arms"] = parts("arms", ArmSpec)
+        kw["object"] = parts("object", ObjectSpec, seq=False)
+        kw["environment"] = parts("environment", EnvironmentSpec)
+        kw["supports"] = parts("supports", SupportSurface)
+        if "name" not in d or d["name"] is None:
+            kw["name"] = label
+        if kw.get("description") is None:
+            kw.pop("description", None)
+        return cls(**kw)
+
+    def save(self, path) -> None:
+        """Write the task as YAML (URDFs relative to the file's folder when inside it)."""
+        import yaml
+
+        path = Path(path)
+        text = yaml.safe_dump(self.to_dict(relative_to=path.parent), sort_keys=False, default_flow_style=None,
+                              width=120)
+        path.write_text(f"# ikswitch task {self.name!r}\n" + text)
+
+    # -- comparison ---------------------------------------------------------
+
+    def __eq__(self, other):
+        if not isinstance(other, Task):
+            return NotImplemented
+        return (self.name == other.name and self.description == other.description and self.arms == other.arms
+                and self.object == other.object and self.environment == other.environment
+                and self.supports == other.supports and self.sampling_box == other.sampling_box
+                and self.max_regrasps == other.max_regrasps and dict(self.params) == dict(other.params)
+                and all(np.array_equal(a, b) for a, b in zip(self.grasps, other.grasps))
+                and all(np.array_equal(a, b) for a, b in zip(self.start_q, other.start_q))
+                and np.array_equal(self.start_pose, other.start_pose)
+                and np.array_equal(self.goal_pose, other.goal_pose))
+
+    __hash__ = None
+
+    def __copy__(self):
+        return self            # immutable
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __reduce__(self):      # pickle through the plain dict (the models are rebuilt and checked)
+        return (_task_from_dict, (self.to_dict(),))
+
+    def __repr__(self):
+        p0, p1 = self.start_pose[:3, 3], self.goal_pose[:3, 3]
+        return (f"Task({self.name!r}, arms={self.arm_names}, object={Path(self.object.urdf).name!r}, "
+                f"start p={np.round(p0, 4).tolist()}, goal p={np.round(p1, 4).tolist()}, "
+                f"max_regrasps={self.max_regrasps})")
+
+
+def _task_from_dict(d):
+    return Task.from_dict(d)
