@@ -14,8 +14,10 @@ set(IKSWITCH_SOURCES
   src/closed_chain_constraint.cpp
   src/ikswitch_planner.cpp
   src/planning.cpp
+  src/regrasp_planner.cpp
   src/static_equilibrium.cpp
   src/placement.cpp
+  src/time_parameterization.cpp
 )
 
 # The Python module links the library statically (one self-contained extension);

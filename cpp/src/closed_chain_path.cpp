@@ -68,7 +68,7 @@ std::optional<Eigen::VectorXd> ClosedChainTracker::regraspSolution(TrackerWorksp
 }
 
 TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfig& start, const Pose& target,
-                                      bool allow_regrasp) const {
+                                      bool allow_regrasp, const CollisionQuery& query) const {
   const auto& o = options_;
   const double vs = o.velocity_scale;
   const ObjectPath path(start.object, target, o.max_object_speed * vs, o.max_object_angular_speed * vs);
@@ -117,7 +117,7 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
       }
       next.q[i] = r.q;
     }
-    if (system_->world().inCollision(ws.collision, next.q, &next.object)) {
+    if (system_->world().inCollision(ws.collision, next.q, &next.object, query)) {
       res.status = TrackStatus::Trapped;
       res.reason = "collision";
       return res;

@@ -4,11 +4,14 @@
 #include <ompl/geometric/PathGeometric.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 
 #include "ikswitch/error.hpp"
+#include "ikswitch/time_parameterization.hpp"
 
 namespace ikswitch {
 
@@ -58,7 +61,10 @@ struct Move {
   std::vector<CompositeConfig> configs;  // transfer: waypoints, first = start; switch: {before, after}
   std::vector<double> times;             // transfer only, first = 0
   std::vector<int> arms;                 // switch only
+  int owner = -1;                        // switch only: the vertex whose edge holds it (-1: a tree junction)
 };
+
+std::vector<Move> reversedMoves(const std::vector<Move>& moves);
 
 Move reversed(const Move& m) {
   Move r = m;
@@ -68,6 +74,36 @@ Move reversed(const Move& m) {
     for (size_t i = 0; i < m.times.size(); ++i) r.times[i] = T - m.times[m.times.size() - 1 - i];
   }
   return r;
+}
+
+std::vector<Move> reversedMoves(const std::vector<Move>& moves) {
+  std::vector<Move> out;
+  for (auto it = moves.rbegin(); it != moves.rend(); ++it) out.push_back(reversed(*it));
+  return out;
+}
+
+int countSwitches(const std::vector<Move>& moves) {
+  int n = 0;
+  for (const auto& m : moves) n += m.is_switch;
+  return n;
+}
+
+Move transferMove(const CompositeConfig& from, const std::vector<CompositeConfig>& waypoints,
+                  const std::vector<double>& times) {
+  Move m;
+  m.configs.push_back(from);
+  m.times.push_back(0.0);
+  m.configs.insert(m.configs.end(), waypoints.begin(), waypoints.end());
+  m.times.insert(m.times.end(), times.begin(), times.end());
+  return m;
+}
+
+Move switchMove(const CompositeConfig& before, const CompositeConfig& after, const std::vector<int>& arms) {
+  Move m;
+  m.is_switch = true;
+  m.configs = {before, after};
+  m.arms = arms;
+  return m;
 }
 
 std::vector<int> differingArms(const CompositeConfig& a, const CompositeConfig& b, double tol) {
@@ -93,14 +129,13 @@ struct IKSwitchPlanner::Impl {
     int parent = -1;
     int tree = 0;                          // 0: start tree, 1: goal tree
     int regrasps = 0;                      // switches on the path from the root
-    std::vector<CompositeConfig> path;     // waypoints from the parent's c (excluded)
-    std::vector<double> times;             // their times on the edge's object path
-    std::optional<RegraspRequest> regrasp;  // switch at the end of `path`: before -> c
+    std::vector<Move> edge;                // from the parent's c to c
   };
 
   const CompositeStateSpace* space = nullptr;
   std::shared_ptr<const ClosedChainSystem> system;
-  std::unique_ptr<ClosedChainTracker> tracker;
+  std::shared_ptr<const ClosedChainTracker> tracker;
+  std::unique_ptr<RegraspPlanner> regrasp;
   std::unique_ptr<TrackerWorkspace> ws;
   std::mt19937_64 rng;
   std::vector<Vertex> vertices;
@@ -158,32 +193,56 @@ struct IKSwitchPlanner::Impl {
     return out;
   }
 
-  // Moves from the root of v's tree to v.
+  // Moves from the root of v's tree to v; switches know their vertex.
   std::vector<Move> chain(int v) const {
     std::vector<int> ids;
     for (int w = v; w >= 0; w = vertices[w].parent) ids.push_back(w);
-    std::reverse(ids.begin(), ids.end());
     std::vector<Move> moves;
-    for (size_t k = 1; k < ids.size(); ++k) {
-      const Vertex& w = vertices[ids[k]];
-      const Vertex& p = vertices[w.parent];
-      if (!w.path.empty()) {
-        Move m;
-        m.configs.push_back(p.c);
-        m.times.push_back(0.0);
-        m.configs.insert(m.configs.end(), w.path.begin(), w.path.end());
-        m.times.insert(m.times.end(), w.times.begin(), w.times.end());
+    for (auto it = ids.rbegin(); it != ids.rend(); ++it)
+      for (Move m : vertices[*it].edge) {
+        if (m.is_switch) m.owner = *it;
         moves.push_back(std::move(m));
       }
-      if (w.regrasp) {
-        Move s;
-        s.is_switch = true;
-        s.configs = {w.regrasp->before, w.regrasp->after};
-        s.arms = w.regrasp->arms;
-        moves.push_back(std::move(s));
-      }
-    }
     return moves;
+  }
+
+  // Tree reorganisation after a failed IK switch on vertex f's edge (paper,
+  // section IV-C): only the edge from f's parent to f is dropped; f's subtree
+  // stays attached through the connection x -- y and joins y's tree. `to_x` are
+  // the moves from y's configuration to x's.
+  void reorganize(int f, int x, int y, const std::vector<Move>& to_x) {
+    std::vector<int> line;  // x, parent(x), ..., f
+    for (int w = x; w >= 0; w = vertices[w].parent) {
+      line.push_back(w);
+      if (w == f) break;
+    }
+    if (line.back() != f) return;  // f is not on the connection's side (cannot happen)
+    std::vector<std::vector<Move>> old;
+    for (int w : line) old.push_back(vertices[w].edge);
+    vertices[x].parent = y;
+    vertices[x].edge = to_x;
+    for (size_t k = 1; k < line.size(); ++k) {
+      vertices[line[k]].parent = line[k - 1];
+      vertices[line[k]].edge = reversedMoves(old[k - 1]);
+    }
+    // Every vertex whose root chain now passes through y joins y's tree.
+    const int tree = vertices[y].tree;
+    std::vector<int> order;  // vertices of the moved subtree, parents first
+    std::vector<char> moved(vertices.size(), 0);
+    order.push_back(x);
+    moved[x] = 1;
+    for (size_t k = 0; k < order.size(); ++k)
+      for (size_t w = 0; w < vertices.size(); ++w)
+        if (!moved[w] && vertices[w].parent == order[k]) {
+          moved[w] = 1;
+          order.push_back(static_cast<int>(w));
+        }
+    for (int w : order) {
+      vertices[w].tree = tree;
+      vertices[w].regrasps = vertices[vertices[w].parent].regrasps + countSwitches(vertices[w].edge);
+    }
+    for (int t = 0; t < 2; ++t) members[t].clear();
+    for (size_t w = 0; w < vertices.size(); ++w) members[vertices[w].tree].push_back(static_cast<int>(w));
   }
 };
 
@@ -246,13 +305,85 @@ void IKSwitchPlanner::setTrackingOptions(const TrackingOptions& o) {
   tracking_ = o;
   impl_->tracker.reset();
 }
+void IKSwitchPlanner::setRegraspOptions(const RegraspOptions& o) {
+  regrasp_options_ = o;
+  impl_->tracker.reset();
+}
+void IKSwitchPlanner::setShortcutAttempts(int n) {
+  if (n < 0) throw InvalidInput("shortcut_attempts must be >= 0");
+  shortcut_attempts_ = n;
+}
+
+std::vector<PlanSegment> IKSwitchPlanner::finishPlan(std::vector<PlanSegment> segments) {
+  auto& I = *impl_;
+  const auto& sys = *I.system;
+  // Merge consecutive transfers (the robot does not stop at the vertices in between).
+  std::vector<PlanSegment> merged;
+  for (auto& seg : segments) {
+    if (!merged.empty() && seg.kind == PlanSegment::Kind::Transfer && merged.back().kind == PlanSegment::Kind::Transfer) {
+      auto& last = merged.back();
+      last.configs.insert(last.configs.end(), seg.configs.begin() + 1, seg.configs.end());
+    } else {
+      merged.push_back(std::move(seg));
+    }
+  }
+  // Shortcut the closed-chain transfers: re-track from waypoint i straight to
+  // waypoint j's object pose and keep it when the arms arrive in the same branches.
+  auto jointLength = [](const std::vector<CompositeConfig>& cs, size_t i, size_t j) {
+    double L = 0;
+    for (size_t k = i + 1; k <= j; ++k)
+      for (size_t a = 0; a < cs[k].q.size(); ++a) L += (cs[k].q[a] - cs[k - 1].q[a]).norm();
+    return L;
+  };
+  for (auto& seg : merged) {
+    if (seg.kind != PlanSegment::Kind::Transfer) continue;
+    auto& cs = seg.configs;
+    for (int t = 0; t < shortcut_attempts_ && cs.size() > 3; ++t) {
+      std::uniform_int_distribution<size_t> pick(0, cs.size() - 1);
+      size_t i = pick(I.rng), j = pick(I.rng);
+      if (i > j) std::swap(i, j);
+      if (j < i + 3) continue;
+      const TrackResult r = I.tracker->track(*I.ws, cs[i], cs[j].object, false);
+      if (r.status != TrackStatus::Reached || !differingArms(r.waypoints.back(), cs[j], 1e-3).empty()) continue;
+      std::vector<CompositeConfig> repl(r.waypoints.begin(), r.waypoints.end());
+      repl.back() = cs[j];
+      std::vector<CompositeConfig> trial{cs[i]};
+      trial.insert(trial.end(), repl.begin(), repl.end());
+      if (jointLength(trial, 0, trial.size() - 1) >= jointLength(cs, i, j)) continue;
+      cs.erase(cs.begin() + i + 1, cs.begin() + j + 1);
+      cs.insert(cs.begin() + i + 1, repl.begin(), repl.end());
+    }
+  }
+  // One time law per segment, within every joint's velocity and acceleration
+  // limits; all arms share it, so a closed chain stays closed.
+  Eigen::VectorXd vmax(sys.totalDof()), amax(sys.totalDof());
+  int k = 0;
+  for (const auto& arm : sys.arms()) {
+    vmax.segment(k, arm.dof()) = arm.velocityLimits();
+    amax.segment(k, arm.dof()) = arm.accelerationLimits();
+    k += arm.dof();
+  }
+  for (auto& seg : merged) {
+    if (seg.configs.size() < 2) {
+      seg.times.assign(seg.configs.size(), 0.0);
+      continue;
+    }
+    Eigen::MatrixXd W(seg.configs.size(), sys.totalDof());
+    for (size_t r = 0; r < seg.configs.size(); ++r) W.row(r) = sys.flatten(seg.configs[r].q).transpose();
+    const TimedPath tp = parameterizeTime(W, vmax, amax);
+    if (!tp.ok) throw std::runtime_error("time parameterisation failed: " + tp.reason);
+    seg.times = tp.times;
+  }
+  return merged;
+}
 
 void IKSwitchPlanner::setup() {
   ob::Planner::setup();
   impl_->space = dynamic_cast<const CompositeStateSpace*>(si_->getStateSpace().get());
   if (!impl_->space) throw InvalidInput("IKSwitchPlanner needs a CompositeStateSpace");
   impl_->system = impl_->space->systemPtr();
-  impl_->tracker = std::make_unique<ClosedChainTracker>(impl_->system, tracking_);
+  impl_->tracker = std::make_shared<ClosedChainTracker>(impl_->system, tracking_);
+  impl_->regrasp = std::make_unique<RegraspPlanner>(impl_->system, impl_->tracker, regrasp_options_);
   impl_->ws = std::make_unique<TrackerWorkspace>(*impl_->system);
 }
 
@@ -351,7 +482,10 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   const double blacklist_radius = range_ / 20.0;
   int a = 0;  // the tree being extended (T_f)
   bool solved = false;
-  std::vector<Move> moves;
+
+  std::vector<PlanSegment> segments;  // the complete plan, once stage 2 succeeds
+  double stage2_time = 0;
+  auto stop = [&ptc] { return static_cast<bool>(ptc); };
 
   while (!ptc && !solved) {
     ++stats_.iterations;
@@ -381,90 +515,131 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
         w.c = r.waypoints.back();
       } else if (r.status == TrackStatus::NeedRegrasp && !I.blacklisted(r.regrasp->before.object, blacklist_radius)) {
         w.c = r.regrasp->after;
-        w.regrasp = r.regrasp;
         w.regrasps = V.regrasps + 1;
       } else if (keep_partial_ && !r.waypoints.empty() &&
                  4 * se3Distance(V.c.object, r.waypoints.back().object, I.space->rotationWeight()) >=
                      std::min(d, range_)) {
         w.c = r.waypoints.back();
+        r.regrasp.reset();
       } else {
         continue;
       }
-      w.path = std::move(r.waypoints);
-      w.times = std::move(r.times);
+      if (!r.waypoints.empty()) w.edge.push_back(transferMove(V.c, r.waypoints, r.times));
+      if (r.status == TrackStatus::NeedRegrasp && r.regrasp)
+        w.edge.push_back(switchMove(r.regrasp->before, r.regrasp->after, r.regrasp->arms));
       v_new = I.addVertex(std::move(w));
       break;
     }
+    if (v_new < 0) {
+      a = 1 - a;
+      continue;
+    }
 
-    if (v_new >= 0) {
-      // Connect T_b to the new vertex.
-      const int b = 1 - a;
+    // Connect T_b to the new vertex.
+    const int b = 1 - a;
+    for (int u : I.nearest(b, I.vertices[v_new].c.object, nearest_k_, max_regrasps_ - I.vertices[v_new].regrasps)) {
       const auto& Vn = I.vertices[v_new];
-      for (int u : I.nearest(b, Vn.c.object, nearest_k_, max_regrasps_ - Vn.regrasps)) {
-        const auto& U = I.vertices[u];
-        ++stats_.tracking_calls;
-        TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
-        if (r.status != TrackStatus::Reached) continue;
-        const CompositeConfig e = r.waypoints.empty() ? U.c : r.waypoints.back();
-        const bool same = differingArms(e, Vn.c, 1e-3).empty();
-        if (!same && (Vn.regrasps + U.regrasps >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklist_radius)))
-          continue;
-        // The connecting transfer, tracked from U towards Vn.
-        Move link;
-        link.configs.push_back(U.c);
-        link.times.push_back(0.0);
-        link.configs.insert(link.configs.end(), r.waypoints.begin(), r.waypoints.end());
-        link.times.insert(link.times.end(), r.times.begin(), r.times.end());
-        // The arms that stay on their branch snap onto the vertex (they differ by
-        // tracking noise only); the others switch at the junction.
-        const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
-        CompositeConfig joint = Vn.c;
-        for (int i : switching) joint.q[i] = e.q[i];
-        link.configs.back() = joint;
-        Move junction;
-        junction.is_switch = true;
-        junction.arms = switching;
-        auto append_reversed = [&](std::vector<Move>& out, const std::vector<Move>& in) {
-          for (auto it = in.rbegin(); it != in.rend(); ++it) out.push_back(reversed(*it));
-        };
-        moves.clear();
-        if (a == 0) {  // Vn in the start tree, U in the goal tree
-          moves = I.chain(v_new);
-          if (!same) {
-            junction.configs = {Vn.c, joint};
-            moves.push_back(junction);
-          }
-          if (link.configs.size() > 1) moves.push_back(reversed(link));
-          append_reversed(moves, I.chain(u));
-        } else {  // U in the start tree, Vn in the goal tree
-          moves = I.chain(u);
-          if (link.configs.size() > 1) moves.push_back(link);
-          if (!same) {
-            junction.configs = {joint, Vn.c};
-            moves.push_back(junction);
-          }
-          append_reversed(moves, I.chain(v_new));
-        }
+      const auto& U = I.vertices[u];
+      ++stats_.tracking_calls;
+      TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
+      if (r.status != TrackStatus::Reached) continue;
+      const CompositeConfig e = r.waypoints.back();
+      // The arms that stay on their branch snap onto the vertex (they differ by
+      // tracking noise only); the others switch at the junction.
+      const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
+      if (!switching.empty() &&
+          (Vn.regrasps + U.regrasps >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklist_radius)))
+        continue;
+      CompositeConfig joint = Vn.c;
+      for (int i : switching) joint.q[i] = e.q[i];
+      r.waypoints.back() = joint;
+      std::vector<Move> to_vn{transferMove(U.c, r.waypoints, r.times)};  // from U's configuration to Vn's
+      if (!switching.empty()) to_vn.push_back(switchMove(joint, Vn.c, switching));
+      const std::vector<Move> to_u = reversedMoves(to_vn);
+
+      // The global path, start to goal.
+      const int vs = a == 0 ? v_new : u, vg = a == 0 ? u : v_new;
+      std::vector<Move> moves = I.chain(vs);
+      const auto& bridge = a == 0 ? to_u : to_vn;
+      moves.insert(moves.end(), bridge.begin(), bridge.end());
+      for (auto& m : reversedMoves(I.chain(vg))) moves.push_back(m);
+
+      if (!plan_regrasps_) {
+        path_ = assemble(moves, start);
         solved = true;
         break;
       }
+      // Stage 2: plan every IK switch of the global path, start to goal.
+      const auto t2 = Clock::now();
+      segments.clear();
+      int failed_owner = -2;
+      for (const auto& m : moves) {
+        if (!m.is_switch) {
+          PlanSegment seg;
+          seg.kind = PlanSegment::Kind::Transfer;
+          seg.configs = m.configs;
+          seg.times = m.times;
+          segments.push_back(std::move(seg));
+          continue;
+        }
+        RegraspRequest req{m.arms, m.configs[0], m.configs[1]};
+        std::string why;
+        RegraspStats rs;
+        auto segs = I.regrasp->plan(*I.ws, req, I.rng, stop, rs, why);
+        if (!segs) {
+          if (std::getenv("IKSWITCH_DEBUG"))
+            std::fprintf(stderr, "stage 2 failed at (%.3f %.3f %.3f) arms %zu owner %d: %s\n", req.before.object.translation().x(),
+                         req.before.object.translation().y(), req.before.object.translation().z(), req.arms.size(), m.owner, why.c_str());
+          failed_owner = m.owner;
+          I.blacklist.push_back(req.before.object);
+          reason_ = why;
+          break;
+        }
+        segments.insert(segments.end(), segs->begin(), segs->end());
+      }
+      stage2_time += std::chrono::duration<double>(Clock::now() - t2).count();
+      if (failed_owner == -2) {
+        path_ = assemble(moves, start);
+        solved = true;
+        break;
+      }
+      ++stats_.stage2_failures;
+      if (ptc) break;
+      // Reorganise: the failed vertex's subtree joins the other tree through this connection.
+      if (failed_owner >= 0) {
+        const int ft = I.vertices[failed_owner].tree;
+        const int x = ft == I.vertices[v_new].tree ? v_new : u, y = x == v_new ? u : v_new;
+        I.reorganize(failed_owner, x, y, x == v_new ? to_vn : to_u);
+      }
+      break;  // back to stage 1
     }
     a = 1 - a;  // swap the trees
   }
 
   stats_.start_tree = I.members[0].size();
   stats_.goal_tree = I.members[1].size();
-  stats_.global_time = std::chrono::duration<double>(Clock::now() - t_start).count();
-  stats_.total_time = stats_.global_time;
+  stats_.total_time = std::chrono::duration<double>(Clock::now() - t_start).count();
+  stats_.regrasp_time = stage2_time;
+  stats_.global_time = stats_.total_time - stage2_time;
   if (!solved) {
     std::ostringstream s;
     s << "timeout: no path found in " << stats_.iterations << " iterations (trees of " << stats_.start_tree << " and "
-      << stats_.goal_tree << " vertices, regrasp limit " << max_regrasps_ << ")";
+      << stats_.goal_tree << " vertices, regrasp limit " << max_regrasps_ << ", " << stats_.stage2_failures
+      << " failed IK-switch plans";
+    if (stats_.stage2_failures) s << "; last: " << reason_;
+    s << ")";
     reason_ = s.str();
     return ob::PlannerStatus::TIMEOUT;
   }
-  path_ = assemble(moves, start);
+  reason_.clear();
   stats_.regrasps = static_cast<int>(path_.regrasps.size());
+  plan_ = {};
+  if (plan_regrasps_) {
+    const auto tp = Clock::now();
+    plan_.segments = finishPlan(std::move(segments));
+    stats_.postprocess_time = std::chrono::duration<double>(Clock::now() - tp).count();
+    stats_.total_time += stats_.postprocess_time;
+  }
 
   auto gp = std::make_shared<ompl::geometric::PathGeometric>(si_);
   ob::State* tmp = si_->allocState();
@@ -486,7 +661,7 @@ void IKSwitchPlanner::getPlannerData(ob::PlannerData& data) const {
   // Tags: 1 start tree, 2 goal tree; +10 for a vertex reached through an IK switch.
   for (size_t k = 0; k < I.vertices.size(); ++k) {
     const auto& v = I.vertices[k];
-    ob::PlannerDataVertex pv(I.stateOf(k), (v.tree + 1) + (v.regrasp ? 10 : 0));
+    ob::PlannerDataVertex pv(I.stateOf(k), (v.tree + 1) + (countSwitches(v.edge) ? 10 : 0));
     if (v.parent < 0) {
       if (v.tree == 0) data.addStartVertex(pv);
       else data.addGoalVertex(pv);

@@ -37,6 +37,9 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   planner->setKeepPartial(req.keep_partial);
   planner->setSeed(req.seed);
   planner->setTrackingOptions(req.tracking);
+  planner->setRegraspOptions(req.regrasp);
+  planner->setPlanRegrasps(req.plan_regrasps);
+  planner->setShortcutAttempts(req.shortcut_attempts);
   planner->setProblemDefinition(pdef);
   planner->setup();
 
@@ -51,6 +54,7 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   if (res.success) {
     res.status = "solved";
     res.path = planner->globalPath();
+    res.plan = planner->plan();
   } else {
     res.status = planner->failureReason();
     if (req.should_stop && req.should_stop()) res.status = "interrupted";

@@ -26,7 +26,9 @@ PLANNERS = ("ikswitch", "ompl-projected")
 _IKSWITCH_PARAMS = ("step_size", "range", "nearest_k", "goal_configs", "keep_partial", "rotation_weight",
                     "velocity_scale", "check_period", "max_object_speed", "max_object_angular_speed",
                     "max_step_translation", "max_step_rotation", "diff_ik_iterations", "diff_ik_tolerance_sq",
-                    "limit_margin")
+                    "limit_margin", "plan_regrasps", "shortcut_attempts", "placement_tries", "candidates_per_try",
+                    "retreat_distance", "transit_timeout", "max_grip_force", "finger_friction",
+                    "placement_perturbation")
 
 
 @dataclass
@@ -34,9 +36,11 @@ class PlanResult:
     """What :func:`plan` returns.
 
     ``success``, ``status`` ("solved" or why not), ``stats`` (``total_time``,
-    ``global_time``, ``regrasp_time`` in seconds, ``iterations``, tree sizes,
-    ``regrasps``, ``stage2_failures``), and the stage-1 ``global_path``
-    (closed-chain transfers separated by IK-switch requests; None on failure).
+    ``global_time``, ``regrasp_time``, ``postprocess_time`` in seconds,
+    ``iterations``, tree sizes, ``regrasps``, ``stage2_failures``), the stage-1
+    ``global_path`` (closed-chain transfers separated by IK-switch requests) and
+    the complete timed ``plan`` (:class:`ikswitch.Plan`; None on failure or with
+    ``plan_regrasps=False``).
     """
 
     success: bool
@@ -47,14 +51,17 @@ class PlanResult:
     task: str
     seed: int
     params: dict = field(default_factory=dict)
+    plan: object = None
 
     def summary(self) -> str:
         s = self.stats
         line = (f"{self.task}: {self.planner} seed {self.seed}: {'SUCCESS' if self.success else 'FAILURE'} "
                 f"in {s.get('total_time', 0.0):.3f} s")
         if self.success:
-            line += (f", {s.get('regrasps', 0)} regrasp(s), "
-                     f"{sum(len(t) for t in self.global_path.transfers)} waypoints")
+            line += f", {s.get('regrasps', 0)} regrasp(s)"
+            if self.plan is not None:
+                line += (f", {len(self.plan.segments)} segments, {self.plan.duration:.1f} s of motion "
+                         f"(stage 1 {s.get('global_time', 0):.3f} s, stage 2 {s.get('regrasp_time', 0):.3f} s)")
         else:
             line += f" ({self.status})"
         return line
@@ -62,7 +69,8 @@ class PlanResult:
     def to_dict(self) -> dict:
         return {"success": self.success, "status": self.status, "stats": dict(self.stats), "planner": self.planner,
                 "task": self.task, "seed": self.seed, "params": dict(self.params),
-                "global_path": self.global_path.to_dict() if self.global_path is not None else None}
+                "global_path": self.global_path.to_dict() if self.global_path is not None else None,
+                "plan": self.plan.to_dict() if self.plan is not None else None}
 
 
 def system_of(task) -> _core.ClosedChainSystem:
@@ -154,6 +162,11 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
             raw = _core.plan_projected(system, start_q, start_pose, goals[0], goal_pose, timeout=float(timeout),
                                        seed=int(seed), **merged)
     gp = GlobalPath.from_dict(raw["global_path"]) if raw["success"] else None
+    full = None
+    if raw["success"] and raw.get("plan") is not None:
+        from .plan import Plan
+
+        full = Plan.from_dict({**raw["plan"], "task": task.name, "stats": dict(raw["stats"])})
     return PlanResult(success=bool(raw["success"]), status=raw["status"], stats=dict(raw["stats"]), global_path=gp,
-                      planner=planner, task=task.name, seed=int(seed), params=merged)
+                      planner=planner, task=task.name, seed=int(seed), params=merged, plan=full)
 

@@ -9,6 +9,7 @@
 #include <ikswitch/closed_chain_system.hpp>
 #include <ikswitch/error.hpp>
 #include <ikswitch/planning.hpp>
+#include <ikswitch/static_equilibrium.hpp>
 
 #include <chrono>
 
@@ -119,6 +120,64 @@ TrackingOptions trackingOptions(py::dict& params) {
   take("diff_ik_tolerance_sq", [&](py::handle v) { o.diff_ik.tolerance_sq = positive(v, "diff_ik_tolerance_sq"); });
   take("limit_margin", [&](py::handle v) { o.limit_margin = positive(v, "limit_margin"); });
   return o;
+}
+
+// Stage-2 options from keyword parameters; consumed keys are removed from `params`.
+RegraspOptions regraspOptions(py::dict& params) {
+  RegraspOptions o;
+  auto take = [&](const char* key, auto setter) {
+    if (params.contains(key)) {
+      setter(params[key]);
+      PyDict_DelItemString(params.ptr(), key);
+    }
+  };
+  take("placement_tries", [&](py::handle v) { o.placement_tries = integer(v, "placement_tries", 1); });
+  take("candidates_per_try", [&](py::handle v) { o.candidates_per_try = integer(v, "candidates_per_try", 1); });
+  take("retreat_distance", [&](py::handle v) { o.retreat_distance = positive(v, "retreat_distance"); });
+  take("transit_timeout", [&](py::handle v) { o.transit_timeout = positive(v, "transit_timeout"); });
+  take("max_grip_force", [&](py::handle v) { o.max_grip_force = positive(v, "max_grip_force"); });
+  take("finger_friction", [&](py::handle v) { o.finger_friction = positive(v, "finger_friction"); });
+  take("placement_perturbation", [&](py::handle v) { o.placement.lateral_perturbation = positive(v, "placement_perturbation"); });
+  return o;
+}
+
+py::list vec3s(const std::vector<Eigen::Vector3d>& v) {
+  py::list l;
+  for (const auto& x : v) l.append(py::make_tuple(x.x(), x.y(), x.z()));
+  return l;
+}
+
+py::dict equilibriumDict(const EquilibriumResult& e) {
+  py::dict d;
+  d["feasible"] = e.feasible;
+  d["support_forces"] = vec3s(e.support_forces);
+  d["finger_forces"] = vec3s(e.finger_forces);
+  d["grip_forces"] = e.grip_forces;
+  d["reason"] = e.reason;
+  return d;
+}
+
+py::dict planDict(const ClosedChainSystem& s, const Plan& plan) {
+  py::list segs;
+  for (const auto& seg : plan.segments) {
+    py::dict d = transferDict(s, seg.configs, seg.times);
+    d["kind"] = segmentKindName(seg.kind);
+    d["arm"] = seg.arm >= 0 ? py::object(py::int_(seg.arm)) : py::object(py::none());
+    py::list contacts;
+    for (const auto& c : seg.contacts) {
+      py::dict cd;
+      cd["point"] = py::make_tuple(c.point.x(), c.point.y(), c.point.z());
+      cd["normal"] = py::make_tuple(c.normal.x(), c.normal.y(), c.normal.z());
+      cd["friction"] = c.friction;
+      contacts.append(cd);
+    }
+    d["contacts"] = contacts;
+    d["equilibrium"] = seg.kind == PlanSegment::Kind::Release ? py::object(equilibriumDict(seg.equilibrium)) : py::object(py::none());
+    segs.append(d);
+  }
+  py::dict out;
+  out["segments"] = segs;
+  return out;
 }
 
 // Ctrl-C: the planner polls this from the calling (main) thread; every 20 ms it
@@ -250,12 +309,15 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
           req.max_regrasps = max_regrasps;
           py::dict params(kw);
           req.tracking = trackingOptions(params);
+          req.regrasp = regraspOptions(params);
           for (auto item : params) {
             const std::string k = py::str(item.first);
             if (k == "range" || k == "step_size") req.range = positive(item.second, k);
             else if (k == "nearest_k") req.nearest_k = integer(item.second, k, 1);
             else if (k == "goal_configs") req.goal_configs = integer(item.second, k, 1);
             else if (k == "keep_partial") req.keep_partial = item.second.cast<bool>();
+            else if (k == "plan_regrasps") req.plan_regrasps = item.second.cast<bool>();
+            else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);
             else throw InvalidInput("unknown planner parameter '" + k + "'");
           }
           InterruptCheck interrupt;
@@ -270,6 +332,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
           stats["total_time"] = r.stats.total_time;
           stats["global_time"] = r.stats.global_time;
           stats["regrasp_time"] = r.stats.regrasp_time;
+          stats["postprocess_time"] = r.stats.postprocess_time;
           stats["iterations"] = r.stats.iterations;
           stats["start_tree"] = r.stats.start_tree;
           stats["goal_tree"] = r.stats.goal_tree;
@@ -289,8 +352,10 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             gp["transfers"] = transfers;
             gp["regrasps"] = regrasps;
             out["global_path"] = gp;
+            out["plan"] = req.plan_regrasps ? py::object(planDict(*s, r.plan)) : py::object(py::none());
           } else {
             out["global_path"] = py::none();
+            out["plan"] = py::none();
           }
           return out;
         },
@@ -353,4 +418,32 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         py::arg("timeout") = 10.0, py::arg("seed") = 1,
         "OMPL's ProjectedStateSpace + RRTConnect with the closed-chain constraint (the baseline). "
         "Parameters: range, delta, lambda, partial_extension, validity_resolution.");
+
+  m.def("check_static_equilibrium", [](double mass, const py::object& com, const py::sequence& contacts,
+                                       const py::sequence& grasps, int cone_edges) {
+          std::vector<SupportContact> cs;
+          for (auto c : contacts) {
+            auto t = c.cast<py::sequence>();
+            if (t.size() != 3) throw InvalidInput("contacts are (point, normal, friction) triples");
+            cs.push_back({toJointVector(t[0], 3, "contact point"), toJointVector(t[1], 3, "contact normal"), t[2].cast<double>()});
+          }
+          std::vector<GraspContactModel> gs;
+          for (auto g : grasps) {
+            auto t = g.cast<py::sequence>();
+            if (t.size() != 4) throw InvalidInput("grasps are (tcp 4x4, half_width, friction, max_grip_force) tuples");
+            GraspContactModel m;
+            m.tcp = toPose(t[0], "grasp tcp pose");
+            m.half_width = t[1].cast<double>();
+            m.friction = t[2].cast<double>();
+            m.max_grip_force = t[3].cast<double>();
+            gs.push_back(m);
+          }
+          EquilibriumOptions o;
+          o.cone_edges = cone_edges;
+          return equilibriumDict(checkStaticEquilibrium(mass, toJointVector(com, 3, "centre of mass"), cs, gs, o));
+        },
+        py::arg("mass"), py::arg("com_world"), py::arg("contacts") = py::tuple(), py::arg("grasps") = py::tuple(),
+        py::arg("cone_edges") = 8,
+        "Static equilibrium LP (COIN-OR Clp): support contacts (point, normal into the object, friction) and "
+        "parallel grasps (tcp pose, half width, finger friction, max grip force). Returns a dict.");
 }

@@ -8,7 +8,8 @@ add_executable(ikswitch_cpp_tests
   test_planner.cpp
   test_closed_chain_constraint.cpp
   test_static_equilibrium.cpp
-  test_placement.cpp)
+  test_placement.cpp
+  test_time_parameterization.cpp)
 target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 include(GoogleTest)

@@ -39,7 +39,7 @@ struct LShape {
     system = std::make_shared<ikswitch::ClosedChainSystem>(
         arms, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")), grasps,
         std::vector<std::pair<ikswitch::RigidBody, Pose>>{{ikswitch::RigidBody::fromUrdfFile(test::urdf("workcell.urdf")), Pose::Identity()}},
-        std::vector<ikswitch::SupportSurface>{}, o);
+        std::vector<ikswitch::SupportSurface>{{"board", test::translation(0.10, 0, 0), {0.85, 1.0}, 0.4}}, o);
     start.object = pose(0.37, 0.005, 0.159, 0);
     // Start: the valid IK combination with the largest summed IK score.
     double best = -1;

@@ -88,8 +88,10 @@ class ClosedChainTracker {
   /// Tracks the object from `start.object` to `target`. `start` must be valid.
   /// With `allow_regrasp`, a tracking failure with a joint at its limit becomes
   /// NeedRegrasp with the most flexible other IK solution of that arm.
+  /// `query` sets the collision checks of every check point (by default: all arms
+  /// hold the object, object-environment contact checked).
   TrackResult track(TrackerWorkspace& ws, const CompositeConfig& start, const Pose& target,
-                    bool allow_regrasp = true) const;
+                    bool allow_regrasp = true, const CollisionQuery& query = {}) const;
 
   /// The best other IK solution of `arm` at `c.object` (largest IK score, not at a
   /// limit, collision free, and able to track towards `next_object`), if any.

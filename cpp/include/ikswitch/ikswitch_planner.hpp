@@ -36,6 +36,8 @@
 
 #include "ikswitch/closed_chain_path.hpp"
 #include "ikswitch/composite_state_space.hpp"
+#include "ikswitch/plan.hpp"
+#include "ikswitch/regrasp_planner.hpp"
 
 namespace ikswitch {
 
@@ -76,7 +78,9 @@ struct GlobalPath {
 };
 
 struct PlannerStats {
-  double total_time = 0, global_time = 0, regrasp_time = 0;  ///< s
+  /// s: stage 1 (global path), stage 2 (IK-switch moves), smoothing and time
+  /// parameterisation; total = all three.
+  double total_time = 0, global_time = 0, regrasp_time = 0, postprocess_time = 0;
   std::uint64_t iterations = 0;
   std::size_t start_tree = 0, goal_tree = 0;  ///< vertices
   int regrasps = 0;          ///< IK switches on the returned path
@@ -117,9 +121,20 @@ class IKSwitchPlanner : public ompl::base::Planner {
   bool getKeepPartial() const { return keep_partial_; }
   void setTrackingOptions(const TrackingOptions& o);
   const TrackingOptions& getTrackingOptions() const { return tracking_; }
+  /// Stage 2 on (default): plan every IK switch of a global path (placement, statics,
+  /// transit) and return a complete timed plan. Off: stop at the global path.
+  void setPlanRegrasps(bool on) { plan_regrasps_ = on; }
+  bool getPlanRegrasps() const { return plan_regrasps_; }
+  void setRegraspOptions(const RegraspOptions& o);
+  const RegraspOptions& getRegraspOptions() const { return regrasp_options_; }
+  /// Shortcut attempts per closed-chain transfer of the final plan (re-tracked, grasps kept).
+  void setShortcutAttempts(int n);
+  int getShortcutAttempts() const { return shortcut_attempts_; }
 
   /// After a successful solve(): the global path, start to goal.
   const GlobalPath& globalPath() const { return path_; }
+  /// After a successful solve() with stage 2: the complete timed plan.
+  const Plan& plan() const { return plan_; }
   const PlannerStats& stats() const { return stats_; }
   /// Why the last solve() failed (empty after success).
   const std::string& failureReason() const { return reason_; }
@@ -134,7 +149,12 @@ class IKSwitchPlanner : public ompl::base::Planner {
   bool keep_partial_ = true;
   std::uint64_t seed_ = 1;
   TrackingOptions tracking_;
+  bool plan_regrasps_ = true;
+  RegraspOptions regrasp_options_;
+  int shortcut_attempts_ = 30;
+  std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments);
   GlobalPath path_;
+  Plan plan_;
   PlannerStats stats_;
   std::string reason_;
   std::unique_ptr<Impl> impl_;

@@ -24,7 +24,10 @@ struct PlanRequest {
   int nearest_k = 2;
   int goal_configs = 4;
   bool keep_partial = true;
+  bool plan_regrasps = true;  ///< stage 2: a complete timed plan (false: the global path only)
+  int shortcut_attempts = 30;
   TrackingOptions tracking;
+  RegraspOptions regrasp;
   /// Polled by the planning thread at every iteration (a few milliseconds apart);
   /// returning true stops the planner (e.g. Ctrl-C). Rate-limit expensive checks inside.
   std::function<bool()> should_stop;
@@ -35,6 +38,7 @@ struct PlanResult {
   std::string status;  ///< "solved", or why not
   PlannerStats stats;
   GlobalPath path;     ///< empty unless success
+  Plan plan;           ///< the complete plan (with plan_regrasps), empty unless success
 };
 
 /// Throws InvalidInput for malformed requests (sizes, NaN, non-positive timeout);

@@ -1,0 +1,110 @@
+"""Stage-1 planning through the Python API: every returned path is re-checked
+from scratch by ikswitch.validate (an independent numpy/FK/collision check)."""
+
+import _thread
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import ikswitch
+from ikswitch import tasks
+from ikswitch.planner import plan
+from ikswitch.tasks.queries import same_component_queries
+
+
+@pytest.fixture(scope="module")
+def queries():
+    return same_component_queries()
+
+
+@pytest.fixture(scope="module", params=["lshape", "chair"])
+def task(request):
+    return tasks.load(request.param)
+
+
+def assert_valid(task, result):
+    assert result.success, result.status
+    report = ikswitch.validate(task, result)
+    assert report.ok, str(report)
+    return report
+
+
+@pytest.mark.parametrize("name", ["lshape-a", "lshape-b", "chair-a", "chair-b"])
+def test_same_component_queries_are_solved_by_both_planners(queries, name):
+    q = queries[name]
+    r = plan(q, seed=3, timeout=20)
+    assert_valid(q, r)
+    assert r.stats["regrasps"] == 0 and r.global_path.num_regrasps == 0
+    b = plan(q, seed=3, timeout=30, planner="ompl-projected", range=0.3)
+    assert_valid(q, b)
+    assert b.global_path.num_regrasps == 0
+
+
+def test_reference_tasks_need_regrasps(task):
+    for planner, params in [("ikswitch", {}), ("ompl-projected", {"range": 0.3})]:
+        r = plan(task, seed=1, timeout=1.5, max_regrasps=0, planner=planner, **params)
+        assert not r.success, f"{planner} connected {task.name} without a regrasp"
+        assert r.global_path is None and r.status
+
+
+def test_stage1_within_the_regrasp_limit(task):
+    for seed in range(3):
+        r = plan(task, seed=seed, timeout=20)
+        report = assert_valid(task, r)
+        assert 1 <= r.global_path.num_regrasps <= task.max_regrasps
+        assert report.checks["max_position_residual"] <= 1e-4
+        for key in ("total_time", "global_time", "regrasp_time", "iterations", "start_tree", "goal_tree",
+                    "regrasps", "stage2_failures"):
+            assert key in r.stats
+        # Each regrasp switches an arm between two IK solutions of the same grasp pose.
+        for g in r.global_path.regrasps:
+            for i in g.arms:
+                assert np.abs(g.before[i] - g.after[i]).max() > 1e-3
+
+
+def test_one_seed_one_result(queries):
+    t = tasks.load("chair")
+    a, b = plan(t, seed=11, timeout=20), plan(t, seed=11, timeout=20)
+    assert a.success and b.success
+    assert a.stats["iterations"] == b.stats["iterations"]
+    for ta, tb in zip(a.global_path.transfers, b.global_path.transfers):
+        np.testing.assert_array_equal(ta.object_poses, tb.object_poses)
+
+
+def test_ctrl_c_stops_planning_promptly(task):
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    t0 = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        plan(task, seed=1, timeout=30, max_regrasps=0)
+    assert time.perf_counter() - t0 < 1.5
+    timer.cancel()
+    # The process is still usable.
+    assert plan(task, seed=1, timeout=20).success
+
+
+def test_bad_arguments_raise(task):
+    with pytest.raises(ValueError, match="timeout"):
+        plan(task, timeout=-1)
+    with pytest.raises(ValueError, match="unknown planner"):
+        plan(task, planner="rrt-star")
+    with pytest.raises(ValueError, match="unknown planner parameter 'stepsize'"):
+        plan(task, stepsize=0.3)
+    with pytest.raises(ValueError, match="step_size"):
+        plan(task, step_size=-0.3)
+    with pytest.raises(ValueError, match="max_regrasps"):
+        plan(task, max_regrasps=-1)
+
+
+def test_cli_plan_and_validate(tmp_path, capsys):
+    from ikswitch.cli import main
+
+    out = tmp_path / "plan.json"
+    assert main(["plan", "lshape", "--seed", "2", "--timeout", "10", "--out", str(out)]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "SUCCESS" in line and "validated" in line
+    assert main(["validate", "lshape", str(out)]) == 0
+    assert main(["plan", "lshape", "--max-regrasps", "0", "--timeout", "0.5"]) == 1
+    assert "FAILURE" in capsys.readouterr().out
