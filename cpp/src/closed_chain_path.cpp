@@ -95,10 +95,18 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
       if (r.status != DiffIkResult::Status::Converged) {
         const bool at_limit = r.status == DiffIkResult::Status::JointLimit || nearLimit(arm, r.q, o.limit_margin);
         if (at_limit && allow_regrasp) {
-          if (auto s = regraspSolution(ws, prev, i, next.object)) {
+          // Back off along the tracked path before switching (see regrasp_backoff).
+          size_t keep = res.waypoints.size();
+          while (keep > 0 && se3Distance(res.waypoints[keep - 1].object, prev.object, o.rotation_weight) < o.regrasp_backoff)
+            --keep;
+          const CompositeConfig& at = keep > 0 ? res.waypoints[keep - 1] : start;
+          const Pose& towards = keep < res.waypoints.size() ? res.waypoints[keep].object : next.object;
+          if (auto s = regraspSolution(ws, at, i, towards)) {
             res.status = TrackStatus::NeedRegrasp;
-            res.regrasp = RegraspRequest{{i}, prev, prev};
+            res.regrasp = RegraspRequest{{i}, at, at};
             res.regrasp->after.q[i] = *s;
+            res.waypoints.resize(keep);
+            res.times.resize(keep);
             res.reason = "arm '" + system_->armNames()[i] + "' reached a joint limit";
             return res;
           }

@@ -4,8 +4,6 @@
 #include <ompl/geometric/PathGeometric.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -142,6 +140,7 @@ struct IKSwitchPlanner::Impl {
   std::vector<int> members[2];
   std::vector<Pose> blacklist;
   bool trees_ready = false;
+  double regrasp_penalty = 0.0;  // added to the NN distance per IK switch of a vertex
   // OMPL states of the vertices for PlannerData (which keeps pointers, not copies).
   ob::SpaceInformation* si = nullptr;
   mutable std::vector<ob::State*> states;
@@ -185,7 +184,8 @@ struct IKSwitchPlanner::Impl {
   std::vector<int> nearest(int tree, const Pose& T, int k, int budget) const {
     std::vector<std::pair<double, int>> d;
     for (int id : members[tree])
-      if (vertices[id].regrasps <= budget) d.emplace_back(se3Distance(vertices[id].c.object, T, space->rotationWeight()), id);
+      if (vertices[id].regrasps <= budget)
+        d.emplace_back(se3Distance(vertices[id].c.object, T, space->rotationWeight()) + regrasp_penalty * vertices[id].regrasps, id);
     const size_t n = std::min<size_t>(k, d.size());
     std::partial_sort(d.begin(), d.begin() + n, d.end());
     std::vector<int> out;
@@ -279,6 +279,7 @@ IKSwitchPlanner::IKSwitchPlanner(const ob::SpaceInformationPtr& si)
   declareParam<int>("max_regrasps", this, &IKSwitchPlanner::setMaxRegrasps, &IKSwitchPlanner::getMaxRegrasps, "0:1:10");
   declareParam<int>("nearest_k", this, &IKSwitchPlanner::setNearestK, &IKSwitchPlanner::getNearestK, "1:1:10");
   declareParam<int>("goal_configs", this, &IKSwitchPlanner::setGoalConfigs, &IKSwitchPlanner::getGoalConfigs, "1:1:64");
+  declareParam<double>("regrasp_penalty", this, &IKSwitchPlanner::setRegraspPenalty, &IKSwitchPlanner::getRegraspPenalty, "0.:0.1:5.");
   declareParam<bool>("keep_partial", this, &IKSwitchPlanner::setKeepPartial, &IKSwitchPlanner::getKeepPartial, "0,1");
 }
 
@@ -308,6 +309,10 @@ void IKSwitchPlanner::setTrackingOptions(const TrackingOptions& o) {
 void IKSwitchPlanner::setRegraspOptions(const RegraspOptions& o) {
   regrasp_options_ = o;
   impl_->tracker.reset();
+}
+void IKSwitchPlanner::setRegraspPenalty(double p) {
+  if (!(p >= 0) || !std::isfinite(p)) throw InvalidInput("regrasp_penalty must be >= 0");
+  regrasp_penalty_ = p;
 }
 void IKSwitchPlanner::setShortcutAttempts(int n) {
   if (n < 0) throw InvalidInput("shortcut_attempts must be >= 0");
@@ -370,9 +375,16 @@ std::vector<PlanSegment> IKSwitchPlanner::finishPlan(std::vector<PlanSegment> se
     }
     Eigen::MatrixXd W(seg.configs.size(), sys.totalDof());
     for (size_t r = 0; r < seg.configs.size(); ++r) W.row(r) = sys.flatten(seg.configs[r].q).transpose();
-    const TimedPath tp = parameterizeTime(W, vmax, amax);
+    // 30% acceleration margin: TOPP-RA's corner model bounds the acceleration of
+    // the smooth path through the waypoints; the finite differences of the
+    // piecewise-linear waypoints (what a joint-position controller follows) stay
+    // up to ~40% above it at the sharpest corners of a transit.
+    TimeParameterizationOptions topp;
+    topp.acceleration_scale = 0.7;
+    const TimedPath tp = parameterizeTime(W, vmax, amax, topp);
     if (!tp.ok) throw std::runtime_error("time parameterisation failed: " + tp.reason);
     seg.times = tp.times;
+
   }
   return merged;
 }
@@ -480,6 +492,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   const auto& box = I.space->box();
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   const double blacklist_radius = range_ / 20.0;
+  I.regrasp_penalty = regrasp_penalty_ * range_;
   int a = 0;  // the tree being extended (T_f)
   bool solved = false;
 
@@ -587,9 +600,6 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
         RegraspStats rs;
         auto segs = I.regrasp->plan(*I.ws, req, I.rng, stop, rs, why);
         if (!segs) {
-          if (std::getenv("IKSWITCH_DEBUG"))
-            std::fprintf(stderr, "stage 2 failed at (%.3f %.3f %.3f) arms %zu owner %d: %s\n", req.before.object.translation().x(),
-                         req.before.object.translation().y(), req.before.object.translation().z(), req.arms.size(), m.owner, why.c_str());
           failed_owner = m.owner;
           I.blacklist.push_back(req.before.object);
           reason_ = why;

@@ -40,6 +40,7 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   planner->setRegraspOptions(req.regrasp);
   planner->setPlanRegrasps(req.plan_regrasps);
   planner->setShortcutAttempts(req.shortcut_attempts);
+  planner->setRegraspPenalty(req.regrasp_penalty);
   planner->setProblemDefinition(pdef);
   planner->setup();
 

@@ -202,6 +202,18 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorks
   }
   out.back().q[arm] = back->back().q[arm];
   for (auto it = back->rbegin() + 1; it != back->rend(); ++it) out.push_back(*it);
+  // Check the final waypoints densely (no joint moves more than a quarter of the
+  // resolution between samples): interpolation after simplification adds states
+  // the motion validator did not visit.
+  const double fine = 0.25 * options_.transit_resolution;
+  for (size_t k = 1; k < out.size(); ++k) {
+    const Eigen::VectorXd d = out[k].q[arm] - out[k - 1].q[arm];
+    const int steps = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / fine)));
+    for (int s = 1; s <= steps; ++s) {
+      probe.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s) / steps);
+      if (system_->world().inCollision(cws, probe.q, &probe.object, query)) return std::nullopt;
+    }
+  }
   return out;
 }
 

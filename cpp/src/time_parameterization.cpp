@@ -290,11 +290,24 @@ TimedPath parameterizeTime(const Eigen::MatrixXd& W, const Eigen::VectorXd& vmax
   for (size_t i = 0; i <= N; ++i) out.grid_sdot[i] = std::sqrt(x[i]);
   for (size_t i = 0; i < N; ++i) {
     const double speed = out.grid_sdot[i] + out.grid_sdot[i + 1];
-    if (!(speed > 0.0)) {
+    // An interval whose ends are (almost) at rest, e.g. two sharp corners in a
+    // row, takes at most the rest-to-rest bang-bang time 2 sqrt(ds / u_max) with
+    // the interval's tangent: without this cap dt = 2 ds / speed blows up.
+    size_t k = 0;
+    while (k + 1 < static_cast<size_t>(m) && wp_grid[k + 1] <= i) ++k;
+    const Eigen::VectorXd t = (W.row(std::min<Eigen::Index>(k + 1, m - 1)) - W.row(k)).transpose();
+    const double len = t.norm();
+    double umax = std::numeric_limits<double>::infinity();
+    for (Eigen::Index j = 0; j < t.size() && len > 0; ++j)
+      if (std::abs(t[j]) > 1e-15 && std::isfinite(A[j])) umax = std::min(umax, A[j] * len / std::abs(t[j]));
+    const double bang = umax < std::numeric_limits<double>::infinity() ? 2.0 * std::sqrt(ids[i] / umax)
+                                                                      : std::numeric_limits<double>::infinity();
+    const double dt = speed > 0.0 ? std::min(2.0 * ids[i] / speed, bang) : bang;
+    if (!std::isfinite(dt)) {
       out.reason = "parameterizeTime: zero path speed on grid interval " + std::to_string(i);
       return out;
     }
-    out.grid_times[i + 1] = out.grid_times[i] + 2.0 * ids[i] / speed;
+    out.grid_times[i + 1] = out.grid_times[i] + dt;
   }
   for (Eigen::Index k = 0; k < m; ++k) out.times[k] = out.grid_times[wp_grid[k]];
   if (!std::isfinite(out.grid_times[N])) {

@@ -3,7 +3,8 @@
 Kinematics (:class:`Arm`), every IK solution of a pose, collision checking
 (:class:`CollisionWorld`) and the bundled models of the two-arm Denso VS060
 workcell (:mod:`ikswitch.workcell`); tasks (:mod:`ikswitch.tasks`), global
-paths (:mod:`ikswitch.paths`) and their independent check (:func:`validate`).
+paths (:mod:`ikswitch.paths`), complete plans (:mod:`ikswitch.plan`) and their
+independent check (:func:`validate`).
 """
 
 from ._core import CollisionWorld, InvalidInputError, RigidBody, UnsupportedModelError, __version__
@@ -12,6 +13,7 @@ from .models import urdf_dir, urdf_path
 from .workcell import Workcell
 from . import geometry, tasks
 from .paths import GlobalPath, Regrasp, Transfer
+from .plan import Plan, Segment
 from .tasks import Task
 from .validate import ValidationReport, validate
 
@@ -20,8 +22,10 @@ __all__ = [
     "CollisionWorld",
     "GlobalPath",
     "InvalidInputError",
+    "Plan",
     "Regrasp",
     "RigidBody",
+    "Segment",
     "Task",
     "Transfer",
     "UnsupportedModelError",

@@ -103,9 +103,10 @@ def main(argv=None) -> int:
     p.add_argument("--param", action="append", metavar="KEY=VALUE", help="planner parameter (repeatable)")
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)
-    v = sub.add_parser("validate", help="re-check a saved result or path from scratch")
+    v = sub.add_parser("validate", help="re-check a saved result, plan or path from scratch")
     v.add_argument("task")
-    v.add_argument("path", help="JSON written by 'ikswitch plan --out'")
+    v.add_argument("path", help="JSON written by 'ikswitch plan --out', Plan.save or GlobalPath.save "
+                                "(the format is detected)")
     v.set_defaults(func=_validate)
     args = parser.parse_args(argv)
     try:

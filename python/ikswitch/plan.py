@@ -38,7 +38,7 @@ frame, ``[[R, p], [0, 0, 0, 1]]``)::
       "segments": [                      # required: at least one segment, in order
         {
           "kind": "transfer",            # "transfer" | "release" | "transit" | "regrasp"
-          "arm": null,                   # arm index (task.arms order); null for a transfer
+          "arm": null,                   # arm index (task.arms order); null for a transfer (-1 is read as null)
           "times": [0.0, 0.1, ...],      # (m,) s from the segment's start: first 0, non-decreasing
           "object_poses": [[[..4..], [..4..], [..4..], [..4..]], ...],   # (m, 4, 4) world
           "joints": [[[q_0 of arm 0], [q_1], ...], [[q_0 of arm 1], ...]],
@@ -206,6 +206,8 @@ class Segment:
             raise ValueError(f"Segment.kind must be one of {', '.join(KINDS)}, got {self.kind!r}")
         what = f"Segment ({self.kind})"
         if self.kind == "transfer":
+            if isinstance(self.arm, numbers.Integral) and not isinstance(self.arm, bool) and self.arm == -1:
+                self.arm = None      # the C++ PlanSegment's "no arm"
             if self.arm is not None:
                 raise ValueError(f"{what}: a transfer moves every arm; 'arm' must be null, got {self.arm!r}")
         else:

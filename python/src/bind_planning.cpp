@@ -119,6 +119,7 @@ TrackingOptions trackingOptions(py::dict& params) {
   take("diff_ik_iterations", [&](py::handle v) { o.diff_ik.max_iterations = integer(v, "diff_ik_iterations", 1); });
   take("diff_ik_tolerance_sq", [&](py::handle v) { o.diff_ik.tolerance_sq = positive(v, "diff_ik_tolerance_sq"); });
   take("limit_margin", [&](py::handle v) { o.limit_margin = positive(v, "limit_margin"); });
+  take("regrasp_backoff", [&](py::handle v) { o.regrasp_backoff = v.cast<double>(); });
   return o;
 }
 
@@ -318,6 +319,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             else if (k == "keep_partial") req.keep_partial = item.second.cast<bool>();
             else if (k == "plan_regrasps") req.plan_regrasps = item.second.cast<bool>();
             else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);
+            else if (k == "regrasp_penalty") req.regrasp_penalty = item.second.cast<double>();
             else throw InvalidInput("unknown planner parameter '" + k + "'");
           }
           InterruptCheck interrupt;

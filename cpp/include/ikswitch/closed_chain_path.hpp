@@ -51,6 +51,11 @@ struct TrackingOptions {
   DiffIkOptions diff_ik{8, 1e-9, 1e-3, 0.5};
   /// A joint within this distance of a limit counts as at the limit (rad).
   double limit_margin = 1e-3;
+  /// An IK-switch request is placed this far (SE(3) distance) back along the
+  /// tracked path from where the joint limit was hit, so that the arm that
+  /// switches is not pressed against its limit and the object can still be moved
+  /// down to a placement in the old branch (chosen: 5 cm).
+  double regrasp_backoff = 0.05;
 };
 
 /// What a tracking run ended with.

@@ -127,6 +127,11 @@ class IKSwitchPlanner : public ompl::base::Planner {
   bool getPlanRegrasps() const { return plan_regrasps_; }
   void setRegraspOptions(const RegraspOptions& o);
   const RegraspOptions& getRegraspOptions() const { return regrasp_options_; }
+  /// Nearest-neighbour bias towards vertices with fewer IK switches: each switch
+  /// adds this many `range`s to a vertex's distance (0: the paper's plain
+  /// distance). Keeps the trees from spending the regrasp budget early.
+  void setRegraspPenalty(double p);
+  double getRegraspPenalty() const { return regrasp_penalty_; }
   /// Shortcut attempts per closed-chain transfer of the final plan (re-tracked, grasps kept).
   void setShortcutAttempts(int n);
   int getShortcutAttempts() const { return shortcut_attempts_; }
@@ -152,6 +157,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
   bool plan_regrasps_ = true;
   RegraspOptions regrasp_options_;
   int shortcut_attempts_ = 30;
+  double regrasp_penalty_ = 0.5;
   std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments);
   GlobalPath path_;
   Plan plan_;

@@ -26,6 +26,7 @@ struct PlanRequest {
   bool keep_partial = true;
   bool plan_regrasps = true;  ///< stage 2: a complete timed plan (false: the global path only)
   int shortcut_attempts = 30;
+  double regrasp_penalty = 0.5;
   TrackingOptions tracking;
   RegraspOptions regrasp;
   /// Polled by the planning thread at every iteration (a few milliseconds apart);
