@@ -47,7 +47,29 @@ def _demo(args) -> int:
         d, a, b, _ = cell.world.distance(qs, object_pose=obj, holding=[True, False])
         status = "COLLISION " + ", ".join(f"{x}-{y}" for x, y, _ in hits[:3]) if hits else "free"
         print(f"  {name:45s} {status}; closest {a} - {b}: {d * 1000:.1f} mm")
-    return 0
+
+    from pathlib import Path
+
+    from . import tasks
+    from .planner import plan
+    from .validate import validate
+
+    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK-switch regrasps):")
+    task = tasks.load("chair")
+    result = plan(task, seed=args.seed, timeout=30)
+    print("  " + result.summary())
+    if not result.success:
+        return 1
+    report = validate(task, result)
+    print(f"  independent validation: {'OK' if report.ok else 'FAILED'}")
+    for k, seg in enumerate(result.plan.segments):
+        arm = "" if seg.arm is None else f" ({cell.arm_names[seg.arm]} arm)"
+        print(f"    {k:2d} {seg.kind:9s}{arm:12s} {len(seg.times):4d} waypoints {seg.duration:6.2f} s")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result.plan.save(out / "chair_plan.json")
+    print(f"  plan written to {out / 'chair_plan.json'}")
+    return 0 if report.ok else 1
 
 
 def _plan(args) -> int:
@@ -91,8 +113,9 @@ def _validate(args) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell")
+    demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell, then plan the chair flip")
     demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--out", default="out", help="folder for the demo's files (default: out)")
     demo.set_defaults(func=_demo)
     p = sub.add_parser("plan", help="plan a task (a built-in name such as chair, lshape, or a YAML file)")
     p.add_argument("task")

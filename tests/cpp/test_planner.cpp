@@ -143,6 +143,28 @@ TEST(Planner, TheReferenceTransportNeedsAnIkSwitch) {
     ASSERT_TRUE(one.success) << one.status;
     EXPECT_EQ(one.stats.regrasps, 1);
     expectValidPath(L, one.path, L.goal, 1);
+    // Stage 2 turned the switch into a release, a transit and a regrasp of the
+    // switching arm on a support, between timed closed-chain transfers.
+    const auto& segs = one.plan.segments;
+    ASSERT_GE(segs.size(), 5u);
+    EXPECT_EQ(segs.front().kind, ikswitch::PlanSegment::Kind::Transfer);
+    EXPECT_EQ(segs.back().kind, ikswitch::PlanSegment::Kind::Transfer);
+    int releases = 0;
+    for (size_t k = 0; k < segs.size(); ++k) {
+      ASSERT_EQ(segs[k].times.size(), segs[k].configs.size());
+      for (size_t j = 1; j < segs[k].times.size(); ++j) EXPECT_GE(segs[k].times[j], segs[k].times[j - 1]);
+      if (segs[k].kind != ikswitch::PlanSegment::Kind::Release) continue;
+      ++releases;
+      EXPECT_TRUE(segs[k].equilibrium.feasible);
+      EXPECT_FALSE(segs[k].contacts.empty());
+      ASSERT_LT(k + 2, segs.size());
+      EXPECT_EQ(segs[k + 1].kind, ikswitch::PlanSegment::Kind::Transit);
+      EXPECT_EQ(segs[k + 2].kind, ikswitch::PlanSegment::Kind::Regrasp);
+      EXPECT_EQ(segs[k + 1].arm, segs[k].arm);
+      // The object rests on the board (z = 0) during the switch: its lowest contact is on it.
+      for (const auto& c : segs[k].contacts) EXPECT_NEAR(c.point.z(), 0.0, 1e-6);
+    }
+    EXPECT_EQ(releases, 1);
   }
 }
 
