@@ -220,15 +220,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
              }
              std::vector<Pose> G;
              for (size_t i = 0; i < grasps.size(); ++i) G.push_back(toPose(grasps[i], "grasp " + std::to_string(i)));
-             std::vector<std::pair<RigidBody, Pose>> env;
-             for (auto e : environment) {
-               if (py::isinstance<py::str>(e)) env.emplace_back(RigidBody::fromUrdfFile(e.cast<std::string>()), Pose::Identity());
-               else {
-                 auto t = e.cast<py::tuple>();
-                 if (t.size() != 2) throw InvalidInput("environment entries are URDF paths or (path, pose) pairs");
-                 env.emplace_back(RigidBody::fromUrdfFile(t[0].cast<std::string>()), toPose(t[1], "environment pose"));
-               }
-             }
+             auto env = toEnvironment(environment);
              std::vector<SupportSurface> sup;
              for (auto item : supports) {
                auto d = item.cast<py::dict>();

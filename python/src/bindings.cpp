@@ -258,15 +258,7 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
                        const py::object& arm_names, const py::object& grasp_links, const py::object& allowed) {
              std::optional<RigidBody> obj;
              if (!object_urdf.is_none()) obj = RigidBody::fromUrdfFile(object_urdf.cast<std::string>());
-             std::vector<std::pair<RigidBody, Pose>> env;
-             for (auto e : environment) {
-               if (py::isinstance<py::str>(e)) env.emplace_back(RigidBody::fromUrdfFile(e.cast<std::string>()), Pose::Identity());
-               else {
-                 auto t = e.cast<py::tuple>();
-                 if (t.size() != 2) throw InvalidInput("environment entries are URDF paths or (path, pose) pairs");
-                 env.emplace_back(RigidBody::fromUrdfFile(t[0].cast<std::string>()), toPose(t[1], "environment pose"));
-               }
-             }
+             auto env = toEnvironment(environment);
              CollisionWorldOptions o;
              if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
              if (!grasp_links.is_none()) o.grasp_links = grasp_links.cast<std::vector<std::string>>();

@@ -68,6 +68,20 @@ std::vector<Pose> toPoseBatch(const py::handle& obj, const std::string& what) {
   return out;
 }
 
+std::vector<std::pair<RigidBody, Pose>> toEnvironment(const py::handle& entries) {
+  std::vector<std::pair<RigidBody, Pose>> env;
+  for (auto e : entries) {
+    if (py::isinstance<py::str>(e)) {
+      env.emplace_back(RigidBody::fromUrdfFile(e.cast<std::string>()), Pose::Identity());
+      continue;
+    }
+    auto t = e.cast<py::tuple>();
+    if (t.size() != 2) throw InvalidInput("environment entries are URDF paths or (path, pose) pairs");
+    env.emplace_back(RigidBody::fromUrdfFile(t[0].cast<std::string>()), toPose(t[1], "environment pose"));
+  }
+  return env;
+}
+
 py::array_t<double> fromPose(const Pose& T) {
   py::array_t<double> out({4, 4});
   Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(out.mutable_data()) = T.matrix();

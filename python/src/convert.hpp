@@ -5,6 +5,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <ikswitch/geometry.hpp>
 #include <ikswitch/pose_utils.hpp>
 
 #include <Eigen/Core>
@@ -23,6 +24,9 @@ Eigen::VectorXd toJointVector(const py::handle& obj, int n, const std::string& w
 Eigen::MatrixXd toJointBatch(const py::handle& obj, int n, const std::string& what);
 /// An (m, 4, 4) batch of poses (a single 4x4 is a batch of one).
 std::vector<Pose> toPoseBatch(const py::handle& obj, const std::string& what);
+
+/// Environment bodies from URDF paths or (urdf_path, 4x4 pose) pairs.
+std::vector<std::pair<RigidBody, Pose>> toEnvironment(const py::handle& entries);
 
 py::array_t<double> fromPose(const Pose& T);
 /// Rows of an (m, n) array; (0, n) when empty.
