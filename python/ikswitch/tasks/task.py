@@ -443,6 +443,18 @@ class SamplingBox:
 # IK combinations.
 # ---------------------------------------------------------------------------
 
+def _ranked_combinations(arms, object_pose, grasps):
+    """Every combination of IK solutions holding the object at ``object_pose``,
+    as ``(qs, score)`` with the summed ``ik_score``, highest first."""
+    T = np.asarray(object_pose, dtype=float)
+    sols = [arm.ik(T @ np.asarray(G, dtype=float)) for arm, G in zip(arms, grasps)]
+    scored = [[(q, arm.ik_score(q)) for q in s] for arm, s in zip(arms, sols)]
+    combos = [([np.array(q) for q, _ in combo], float(sum(sc for _, sc in combo)))
+              for combo in itertools.product(*scored)]
+    combos.sort(key=lambda c: -c[1])
+    return combos
+
+
 def ik_combinations(arms, world, object_pose, grasps, collision_free: bool = True,
                     object_environment: bool = True):
     """Every combination of IK solutions (one per arm) holding the object at
@@ -454,12 +466,7 @@ def ik_combinations(arms, world, object_pose, grasps, collision_free: bool = Tru
     every arm (``holding`` all) are kept.
     """
     T = np.asarray(object_pose, dtype=float)
-    sols = [arm.ik(T @ np.asarray(G, dtype=float)) for arm, G in zip(arms, grasps)]
-    scored = [[(q, arm.ik_score(q)) for q in s] for arm, s in zip(arms, sols)]
-    combos = []
-    for combo in itertools.product(*scored):
-        combos.append(([np.array(q) for q, _ in combo], float(sum(s for _, s in combo))))
-    combos.sort(key=lambda c: -c[1])
+    combos = _ranked_combinations(arms, T, grasps)
     if collision_free:
         holding = [True] * len(arms)
         combos = [c for c in combos
@@ -472,14 +479,10 @@ def best_ik_combination(arms, world, object_pose, grasps):
     """The collision-free IK combination with the largest summed ``ik_score``
     (see :func:`ik_combinations`) as ``(qs, score)``, or None."""
     T = np.asarray(object_pose, dtype=float)
-    sols = [arm.ik(T @ np.asarray(G, dtype=float)) for arm, G in zip(arms, grasps)]
-    scored = [[(q, arm.ik_score(q)) for q in s] for arm, s in zip(arms, sols)]
-    combos = sorted(itertools.product(*scored), key=lambda c: -sum(s for _, s in c))
     holding = [True] * len(arms)
-    for combo in combos:
-        qs = [np.array(q) for q, _ in combo]
+    for qs, score in _ranked_combinations(arms, T, grasps):
         if not world.in_collision(qs, object_pose=T, holding=holding):
-            return qs, float(sum(s for _, s in combo))
+            return qs, score
     return None
 
 
