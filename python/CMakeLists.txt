@@ -5,7 +5,20 @@ find_package(pybind11 2.12 CONFIG REQUIRED)
 
 pybind11_add_module(_core MODULE src/bindings.cpp src/bind_planning.cpp src/convert.cpp)
 target_link_libraries(_core PRIVATE ikswitch::ikswitch)
-target_compile_definitions(_core PRIVATE IKSWITCH_VERSION="${PROJECT_VERSION}")
+# What the module was built with, for benchmark reports (ikswitch._core.build_info()).
+# OMPL 1.5's config.h leaves OMPL_VERSION empty and KDL has no
+# version header, so these come from CMake's package versions.
+set(_ikswitch_build_type "${CMAKE_BUILD_TYPE}")
+if(NOT _ikswitch_build_type)
+  set(_ikswitch_build_type "none")
+endif()
+target_compile_definitions(_core PRIVATE
+  IKSWITCH_VERSION="${PROJECT_VERSION}"
+  IKSWITCH_BUILD_TYPE="${_ikswitch_build_type}"
+  IKSWITCH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  IKSWITCH_OMPL_VERSION="${OMPL_VERSION}"
+  IKSWITCH_KDL_VERSION="${orocos_kdl_VERSION}"
+  IKSWITCH_EIGEN_VERSION="${Eigen3_VERSION}")
 install(TARGETS _core LIBRARY DESTINATION ikswitch)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/urdf/ DESTINATION ikswitch/urdf
         FILES_MATCHING PATTERN "*.urdf" PATTERN "*.json")

@@ -5,6 +5,11 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <coin/ClpConfig.h>  // CLP_VERSION
+#include <fcl/config.h>      // FCL_VERSION
+
+#include <string>
+
 #include <ikswitch/arm.hpp>
 #include <ikswitch/collision_world.hpp>
 #include <ikswitch/error.hpp>
@@ -85,6 +90,20 @@ void bindPlanning(py::module_& m);
 PYBIND11_MODULE(_core, m) {
   m.doc() = "ikswitch C++ core: kinematics, inverse kinematics and collision checking";
   m.attr("__version__") = IKSWITCH_VERSION;
+  m.def("build_info", [] {
+    py::dict d;
+    d["version"] = IKSWITCH_VERSION;
+    d["build_type"] = IKSWITCH_BUILD_TYPE;
+    d["compiler"] = IKSWITCH_COMPILER;
+    d["ompl"] = IKSWITCH_OMPL_VERSION;
+    d["fcl"] = FCL_VERSION;
+    d["kdl"] = IKSWITCH_KDL_VERSION;
+    d["eigen"] = IKSWITCH_EIGEN_VERSION;
+    d["clp"] = CLP_VERSION;
+    d["pybind11"] = std::to_string(PYBIND11_VERSION_MAJOR) + "." + std::to_string(PYBIND11_VERSION_MINOR) + "." +
+                    std::to_string(PYBIND11_VERSION_PATCH);
+    return d;
+  }, "The build type, compiler and library versions this module was built with (a dict of strings).");
   py::register_exception<InvalidInput>(m, "InvalidInputError", PyExc_ValueError);
   py::register_exception<UnsupportedModel>(m, "UnsupportedModelError", PyExc_ValueError);
 
