@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "ikswitch/error.hpp"
@@ -104,6 +105,46 @@ Move switchMove(const CompositeConfig& before, const CompositeConfig& after, con
   return m;
 }
 
+// Exactly the same configuration (the planner copies configurations, it does
+// not recompute them, so a switch met again compares equal bit for bit).
+bool sameConfig(const CompositeConfig& a, const CompositeConfig& b) {
+  if (a.object.matrix() != b.object.matrix() || a.q.size() != b.q.size()) return false;
+  for (size_t i = 0; i < a.q.size(); ++i)
+    if (a.q[i] != b.q[i]) return false;
+  return true;
+}
+
+// The segments of an IK switch played backwards: transfers and transits run
+// the other way, each regrasp becomes the release of the same arm at the same
+// placement (so it takes that release's contacts and equilibrium, which depend
+// on the object pose and the released arm only) and each release a regrasp.
+std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segs) {
+  std::vector<PlanSegment> out(segs.rbegin(), segs.rend());
+  for (auto& s : out) {
+    std::reverse(s.configs.begin(), s.configs.end());
+    if (s.kind == PlanSegment::Kind::Transfer && !s.times.empty()) {
+      const double T = s.times.back();
+      std::vector<double> t;
+      for (auto it = s.times.rbegin(); it != s.times.rend(); ++it) t.push_back(T - *it);
+      s.times = std::move(t);
+    } else if (s.kind == PlanSegment::Kind::Transit) {
+      s.times.clear();  // timed later (timePlan)
+    } else if (s.kind == PlanSegment::Kind::Regrasp) {
+      s.kind = PlanSegment::Kind::Release;
+      for (const auto& r : segs)
+        if (r.kind == PlanSegment::Kind::Release && r.arm == s.arm) {
+          s.contacts = r.contacts;
+          s.equilibrium = r.equilibrium;
+        }
+    } else if (s.kind == PlanSegment::Kind::Release) {
+      s.kind = PlanSegment::Kind::Regrasp;
+      s.contacts.clear();
+      s.equilibrium = {};
+    }
+  }
+  return out;
+}
+
 std::vector<int> differingArms(const CompositeConfig& a, const CompositeConfig& b, double tol) {
   std::vector<int> arms;
   for (size_t i = 0; i < a.q.size(); ++i)
@@ -139,6 +180,14 @@ struct IKSwitchPlanner::Impl {
   std::vector<Vertex> vertices;
   std::vector<int> members[2];
   std::vector<Pose> blacklist;
+  // IK switches that stage 2 planned for earlier global paths: a switch stays on
+  // its edge after a later switch of the same path fails, and the next global
+  // path often passes through it again (possibly the other way round).
+  struct SolvedSwitch {
+    CompositeConfig before, after;
+    std::vector<PlanSegment> segments;
+  };
+  std::vector<SolvedSwitch> solved_switches;
   bool trees_ready = false;
   double regrasp_penalty = 0.0;  // added to the NN distance per IK switch of a vertex
   // OMPL states of the vertices for PlannerData (which keeps pointers, not copies).
@@ -164,7 +213,18 @@ struct IKSwitchPlanner::Impl {
     members[0].clear();
     members[1].clear();
     blacklist.clear();
+    solved_switches.clear();
     trees_ready = false;
+  }
+
+  // The segments of a switch from `before` to `after` planned earlier, reversed
+  // if it was planned the other way; empty if none.
+  std::optional<std::vector<PlanSegment>> solvedSwitch(const CompositeConfig& before, const CompositeConfig& after) const {
+    for (const auto& s : solved_switches) {
+      if (sameConfig(s.before, before) && sameConfig(s.after, after)) return s.segments;
+      if (sameConfig(s.before, after) && sameConfig(s.after, before)) return reversedSwitch(s.segments);
+    }
+    return std::nullopt;
   }
 
   int addVertex(Vertex v) {
@@ -280,6 +340,7 @@ IKSwitchPlanner::IKSwitchPlanner(const ob::SpaceInformationPtr& si)
   declareParam<int>("nearest_k", this, &IKSwitchPlanner::setNearestK, &IKSwitchPlanner::getNearestK, "1:1:10");
   declareParam<int>("goal_configs", this, &IKSwitchPlanner::setGoalConfigs, &IKSwitchPlanner::getGoalConfigs, "1:1:64");
   declareParam<double>("regrasp_penalty", this, &IKSwitchPlanner::setRegraspPenalty, &IKSwitchPlanner::getRegraspPenalty, "0.:0.1:5.");
+  declareParam<double>("blacklist_radius", this, &IKSwitchPlanner::setBlacklistRadius, &IKSwitchPlanner::getBlacklistRadius, "0.:0.01:1.");
   declareParam<bool>("keep_partial", this, &IKSwitchPlanner::setKeepPartial, &IKSwitchPlanner::getKeepPartial, "0,1");
 }
 
@@ -310,6 +371,11 @@ void IKSwitchPlanner::setRegraspOptions(const RegraspOptions& o) {
   regrasp_options_ = o;
   impl_->tracker.reset();
 }
+void IKSwitchPlanner::setBlacklistRadius(double r) {
+  if (!(r >= 0) || !std::isfinite(r)) throw InvalidInput("blacklist_radius must be >= 0");
+  blacklist_radius_ = r;
+}
+
 void IKSwitchPlanner::setRegraspPenalty(double p) {
   if (!(p >= 0) || !std::isfinite(p)) throw InvalidInput("regrasp_penalty must be >= 0");
   regrasp_penalty_ = p;
@@ -375,13 +441,9 @@ std::vector<PlanSegment> IKSwitchPlanner::finishPlan(std::vector<PlanSegment> se
     }
     Eigen::MatrixXd W(seg.configs.size(), sys.totalDof());
     for (size_t r = 0; r < seg.configs.size(); ++r) W.row(r) = sys.flatten(seg.configs[r].q).transpose();
-    // 30% acceleration margin: TOPP-RA's corner model bounds the acceleration of
-    // the smooth path through the waypoints; the finite differences of the
-    // piecewise-linear waypoints (what a joint-position controller follows) stay
-    // up to ~40% above it at the sharpest corners of a transit.
-    TimeParameterizationOptions topp;
-    topp.acceleration_scale = 0.7;
-    const TimedPath tp = parameterizeTime(W, vmax, amax, topp);
+    // Within the limits as the waypoints are followed (finite differences), not
+    // only in TOPP-RA's corner model: see parameterizeTimeForWaypoints.
+    const TimedPath tp = parameterizeTimeForWaypoints(W, vmax, amax);
     if (!tp.ok) throw std::runtime_error("time parameterisation failed: " + tp.reason);
     seg.times = tp.times;
 
@@ -491,7 +553,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
 
   const auto& box = I.space->box();
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const double blacklist_radius = range_ / 20.0;
+  const double blacklist_radius = blacklist_radius_ > 0 ? blacklist_radius_ : range_ / 20.0;
   I.regrasp_penalty = regrasp_penalty_ * range_;
   int a = 0;  // the tree being extended (T_f)
   bool solved = false;
@@ -596,9 +658,19 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
           continue;
         }
         RegraspRequest req{m.arms, m.configs[0], m.configs[1]};
+        ++stats_.switch_plans;
+        if (auto cached = I.solvedSwitch(req.before, req.after)) {
+          ++stats_.switch_cache_hits;
+          segments.insert(segments.end(), cached->begin(), cached->end());
+          continue;
+        }
         std::string why;
         RegraspStats rs;
         auto segs = I.regrasp->plan(*I.ws, req, I.rng, stop, rs, why);
+        stats_.placements_tried += rs.placements_tried;
+        stats_.equilibrium_failures += rs.equilibrium_failures;
+        stats_.path_failures += rs.path_failures;
+        stats_.transit_failures += rs.transit_failures;
         if (!segs) {
           failed_owner = m.owner;
           I.blacklist.push_back(req.before.object);
@@ -606,6 +678,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
           break;
         }
         segments.insert(segments.end(), segs->begin(), segs->end());
+        I.solved_switches.push_back({req.before, req.after, std::move(*segs)});
       }
       stage2_time += std::chrono::duration<double>(Clock::now() - t2).count();
       if (failed_owner == -2) {

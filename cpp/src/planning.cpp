@@ -41,6 +41,7 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   planner->setPlanRegrasps(req.plan_regrasps);
   planner->setShortcutAttempts(req.shortcut_attempts);
   planner->setRegraspPenalty(req.regrasp_penalty);
+  planner->setBlacklistRadius(req.blacklist_radius);
   planner->setProblemDefinition(pdef);
   planner->setup();
 

@@ -44,6 +44,25 @@ CollisionQuery releasedQuery(int n_arms, int released) {
   return q;
 }
 
+// Distinct features first, least rotation first: the lateral copies of one
+// feature mostly share its fate (the rotation decides whether the chain can
+// reach it), so every feature's unperturbed placement is tried before any copy.
+std::vector<Placement> orderedByRotation(std::vector<Placement> c) {
+  std::vector<int> copy(c.size(), 0);
+  for (size_t k = 1; k < c.size(); ++k)
+    for (size_t j = 0; j < k; ++j)
+      if (c[j].support == c[k].support && c[j].type == c[k].type && c[j].feature == c[k].feature) ++copy[k];
+  std::vector<size_t> idx(c.size());
+  for (size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+    return copy[a] != copy[b] ? copy[a] < copy[b] : c[a].rotation < c[b].rotation;
+  });
+  std::vector<Placement> out;
+  out.reserve(c.size());
+  for (size_t k : idx) out.push_back(std::move(c[k]));
+  return out;
+}
+
 }  // namespace
 
 RegraspPlanner::RegraspPlanner(std::shared_ptr<const ClosedChainSystem> system,
@@ -229,7 +248,7 @@ std::optional<std::vector<PlanSegment>> RegraspPlanner::plan(TrackerWorkspace& w
       Tt.translation() += options_.pose_perturbation / std::sqrt(3.0) * dp;
       Tt.linear() = expSO3(options_.rotation_perturbation / std::sqrt(3.0) * w) * Tt.linear();
     }
-    const auto candidates = placementCandidates(hull_, Tt, system_->supports(), rng, options_.placement);
+    const auto candidates = orderedByRotation(placementCandidates(hull_, Tt, system_->supports(), rng, options_.placement));
     for (size_t k = 0; k < candidates.size() && static_cast<int>(k) < options_.candidates_per_try; ++k) {
       if (stop && stop()) {
         why = "stopped";

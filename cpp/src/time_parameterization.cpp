@@ -389,4 +389,46 @@ TrajectorySample TimedTrajectory::sample(double t) const {
   return out;
 }
 
+double finiteDifferenceAccelerationRatio(const Eigen::MatrixXd& W, const std::vector<double>& t,
+                                         const Eigen::VectorXd& amax) {
+  if (static_cast<Eigen::Index>(t.size()) != W.rows() || amax.size() != W.cols())
+    throw InvalidInput("finiteDifferenceAccelerationRatio: sizes of waypoints, times and limits differ");
+  // Distinct times only: duplicate waypoints share their time.
+  std::vector<int> keep;
+  for (int k = 0; k < static_cast<int>(t.size()); ++k)
+    if (keep.empty() || t[k] > t[keep.back()]) keep.push_back(k);
+  double ratio = 0.0;
+  for (size_t j = 1; j + 1 < keep.size(); ++j) {
+    const int a = keep[j - 1], b = keep[j], c = keep[j + 1];
+    const Eigen::VectorXd v0 = (W.row(b) - W.row(a)).transpose() / (t[b] - t[a]);
+    const Eigen::VectorXd v1 = (W.row(c) - W.row(b)).transpose() / (t[c] - t[b]);
+    const Eigen::VectorXd acc = (v1 - v0) / (0.5 * (t[c] - t[a]));
+    for (Eigen::Index i = 0; i < acc.size(); ++i)
+      if (std::isfinite(amax[i])) ratio = std::max(ratio, std::abs(acc[i]) / amax[i]);
+  }
+  return ratio;
+}
+
+TimedPath parameterizeTimeForWaypoints(const Eigen::MatrixXd& W, const Eigen::VectorXd& vmax,
+                                       const Eigen::VectorXd& amax, const TimeParameterizationOptions& options) {
+  TimeParameterizationOptions o = options;
+  TimedPath p = parameterizeTime(W, vmax, amax, o);
+  const double target = options.acceleration_scale;
+  for (int round = 0; round < 4 && p.ok; ++round) {
+    const double r = finiteDifferenceAccelerationRatio(W, p.times, amax) / target;
+    if (r <= 1.0) return p;
+    o.acceleration_scale *= 0.99 / r;  // accelerations scale about linearly with it
+    p = parameterizeTime(W, vmax, amax, o);
+  }
+  if (!p.ok) return p;
+  const double r = finiteDifferenceAccelerationRatio(W, p.times, amax) / target;
+  if (r > 1.0) {  // uniform stretch by c: velocities / c, accelerations / c^2
+    const double c = std::sqrt(r) * 1.001;
+    for (double& x : p.times) x *= c;
+    for (double& x : p.grid_times) x *= c;
+    for (double& x : p.grid_sdot) x /= c;
+  }
+  return p;
+}
+
 }  // namespace ikswitch

@@ -28,7 +28,7 @@ _IKSWITCH_PARAMS = ("step_size", "range", "nearest_k", "goal_configs", "keep_par
                     "max_step_translation", "max_step_rotation", "diff_ik_iterations", "diff_ik_tolerance_sq",
                     "limit_margin", "plan_regrasps", "shortcut_attempts", "placement_tries", "candidates_per_try",
                     "retreat_distance", "transit_timeout", "max_grip_force", "finger_friction",
-                    "placement_perturbation", "regrasp_backoff", "regrasp_penalty")
+                    "placement_perturbation", "regrasp_backoff", "regrasp_penalty", "blacklist_radius")
 
 
 @dataclass

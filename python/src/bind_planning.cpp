@@ -312,6 +312,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             else if (k == "plan_regrasps") req.plan_regrasps = item.second.cast<bool>();
             else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);
             else if (k == "regrasp_penalty") req.regrasp_penalty = item.second.cast<double>();
+            else if (k == "blacklist_radius") req.blacklist_radius = item.second.cast<double>();
             else throw InvalidInput("unknown planner parameter '" + k + "'");
           }
           InterruptCheck interrupt;
@@ -334,6 +335,12 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
           stats["stage2_failures"] = r.stats.stage2_failures;
           stats["goal_configs"] = r.stats.goal_configs;
           stats["tracking_calls"] = r.stats.tracking_calls;
+          stats["switch_plans"] = r.stats.switch_plans;
+          stats["switch_cache_hits"] = r.stats.switch_cache_hits;
+          stats["placements_tried"] = r.stats.placements_tried;
+          stats["equilibrium_failures"] = r.stats.equilibrium_failures;
+          stats["path_failures"] = r.stats.path_failures;
+          stats["transit_failures"] = r.stats.transit_failures;
           py::dict out;
           out["success"] = r.success;
           out["status"] = r.status;

@@ -294,6 +294,50 @@ TEST(TimeParameterization, DualArmVs060RandomSmoothPaths) {
   }
 }
 
+// A transit-like path: a coarse random zigzag in joint space (sharp corners,
+// a handful of waypoints per corner), where the corner model's discretisation
+// leaves the finite-difference accelerations of plain parameterizeTime above
+// the limit; parameterizeTimeForWaypoints must bring them within it, keep the
+// velocities within theirs, and cost little time on paths that were fine.
+TEST(TimeParameterization, ForWaypointsKeepsFiniteDifferencesWithinLimits) {
+  const Eigen::VectorXd vmax = vs060Vmax(), amax = vs060Amax();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  int plain_over = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Eigen::VectorXd> corners;
+    for (int c = 0; c < 4; ++c) {
+      Eigen::VectorXd q(6);
+      for (int j = 0; j < 6; ++j) q[j] = U(rng);
+      corners.push_back(q);
+    }
+    const int per = 6;  // waypoints per leg: a coarsely interpolated transit
+    Eigen::MatrixXd W((corners.size() - 1) * per + 1, 6);
+    int r = 0;
+    for (size_t c = 0; c + 1 < corners.size(); ++c)
+      for (int k = 0; k < per; ++k) W.row(r++) = (corners[c] + (corners[c + 1] - corners[c]) * (double(k) / per)).transpose();
+    W.row(r) = corners.back().transpose();
+    const TimedPath plain = parameterizeTime(W, vmax, amax);
+    const TimedPath p = ikswitch::parameterizeTimeForWaypoints(W, vmax, amax);
+    ASSERT_TRUE(plain.ok && p.ok) << p.reason;
+    const FiniteDifferenceRatios f0 = finiteDifferences(W, plain.times, vmax, amax);
+    const FiniteDifferenceRatios f = finiteDifferences(W, p.times, vmax, amax);
+    plain_over += f0.acceleration > 1.0;
+    EXPECT_LE(f.acceleration, 1.0 + 1e-9) << "trial " << trial;
+    EXPECT_LE(f.velocity, 1.0 + 1e-9) << "trial " << trial;
+    EXPECT_NEAR(ikswitch::finiteDifferenceAccelerationRatio(W, p.times, amax), f.acceleration, 1e-9);
+    EXPECT_GE(p.times.back(), plain.times.back() * (1 - 1e-12));
+  }
+  EXPECT_GT(plain_over, 0) << "the zigzags should overshoot without the correction";
+  // A dense smooth path that was already within limits keeps its time law.
+  const Eigen::MatrixXd S = smoothRandomPath(400, 12, 3);
+  const TimedPath a = parameterizeTime(S, dualVs060(vmax), dualVs060(amax));
+  const TimedPath b = ikswitch::parameterizeTimeForWaypoints(S, dualVs060(vmax), dualVs060(amax));
+  ASSERT_TRUE(a.ok && b.ok);
+  EXPECT_LE(b.times.back(), 1.02 * a.times.back());
+  EXPECT_LE(finiteDifferences(S, b.times, dualVs060(vmax), dualVs060(amax)).acceleration, 1.0 + 1e-9);
+}
+
 TEST(TimeParameterization, SharpCornerIsTakenAtRest) {
   // An L: 100 waypoints along joint 0, then 100 along joint 1. Exact TOPP stops
   // at the corner; so does the corner term (kappa ~ 1 / segment length). The

@@ -64,6 +64,30 @@ def test_stage1_within_the_regrasp_limit(task):
                 assert np.abs(g.before[i] - g.after[i]).max() > 1e-3
 
 
+def test_stage2_counters_and_reused_switches():
+    """Stage-2 counters add up, and plans that reuse an IK switch planned for an
+    earlier global path (possibly played backwards) validate from scratch."""
+    task = tasks.load("chair")
+    reused = []
+    for seed in range(12):
+        r = plan(task, seed=seed, timeout=20)
+        assert r.success, r.status
+        s = r.stats
+        rejected = s["equilibrium_failures"] + s["path_failures"] + s["transit_failures"]
+        assert rejected <= s["placements_tried"]
+        # Every failed global path failed one switch; every switch of the returned
+        # global path was planned or reused.
+        assert s["switch_plans"] >= s["stage2_failures"] + r.global_path.num_regrasps
+        assert 0 <= s["switch_cache_hits"] <= s["switch_plans"] - s["stage2_failures"]
+        if s["switch_cache_hits"]:
+            reused.append(r)
+        if len(reused) >= 2:
+            break
+    assert reused, "no chair plan in 12 seeds reused a switch: the cache is never hit"
+    for r in reused:
+        assert_valid(task, r)
+
+
 def test_one_seed_one_result(queries):
     t = tasks.load("chair")
     a, b = plan(t, seed=11, timeout=20), plan(t, seed=11, timeout=20)

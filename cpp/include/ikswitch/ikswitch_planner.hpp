@@ -87,6 +87,10 @@ struct PlannerStats {
   int stage2_failures = 0;
   int goal_configs = 0;      ///< goal composite configurations rooted in the goal tree
   std::uint64_t tracking_calls = 0;
+  /// Stage 2 in detail: IK switches planned (switch_cache_hits of them reused
+  /// from an earlier global path), placements tried and why they were rejected.
+  int switch_plans = 0, switch_cache_hits = 0;
+  int placements_tried = 0, equilibrium_failures = 0, path_failures = 0, transit_failures = 0;
 };
 
 class IKSwitchPlanner : public ompl::base::Planner {
@@ -132,6 +136,10 @@ class IKSwitchPlanner : public ompl::base::Planner {
   /// distance). Keeps the trees from spending the regrasp budget early.
   void setRegraspPenalty(double p);
   double getRegraspPenalty() const { return regrasp_penalty_; }
+  /// Radius (SE(3) tracking metric) of the region blacklisted around the pose of
+  /// an IK switch that stage 2 could not plan; 0 means range / 20 (the paper's).
+  void setBlacklistRadius(double r);
+  double getBlacklistRadius() const { return blacklist_radius_; }
   /// Shortcut attempts per closed-chain transfer of the final plan (re-tracked, grasps kept).
   void setShortcutAttempts(int n);
   int getShortcutAttempts() const { return shortcut_attempts_; }
@@ -158,6 +166,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
   RegraspOptions regrasp_options_;
   int shortcut_attempts_ = 30;
   double regrasp_penalty_ = 0.5;
+  double blacklist_radius_ = 0.0;
   std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments);
   GlobalPath path_;
   Plan plan_;

@@ -27,6 +27,7 @@ struct PlanRequest {
   bool plan_regrasps = true;  ///< stage 2: a complete timed plan (false: the global path only)
   int shortcut_attempts = 30;
   double regrasp_penalty = 0.5;
+  double blacklist_radius = 0.0;  ///< 0: range / 20
   TrackingOptions tracking;
   RegraspOptions regrasp;
   /// Polled by the planning thread at every iteration (a few milliseconds apart);

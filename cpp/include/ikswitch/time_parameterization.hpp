@@ -108,6 +108,24 @@ struct TimedPath {
 TimedPath parameterizeTime(const Eigen::MatrixXd& waypoints, const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
                            const TimeParameterizationOptions& options = {});
 
+/// Largest |finite-difference acceleration| / amax over the joints and the
+/// interior waypoints of `waypoints` timed by `times`: velocities between
+/// consecutive waypoints, accelerations between consecutive velocities divided
+/// by the mean of the two intervals (waypoints with equal times are merged).
+double finiteDifferenceAccelerationRatio(const Eigen::MatrixXd& waypoints, const std::vector<double>& times,
+                                         const Eigen::VectorXd& amax);
+
+/// parameterizeTime, then slowed where needed so that the timed waypoints
+/// themselves (what a joint-position controller that interpolates them
+/// follows) respect the limits: while the finite-difference accelerations
+/// exceed amax * acceleration_scale (at sharp corners the corner model's
+/// discretisation error can reach ~40%), the acceleration scale is lowered by
+/// that ratio and the path re-timed (a few rounds); if still above, the times
+/// are stretched uniformly, which divides accelerations by the square of the
+/// stretch. Velocities stay within the limits throughout.
+TimedPath parameterizeTimeForWaypoints(const Eigen::MatrixXd& waypoints, const Eigen::VectorXd& vmax,
+                                       const Eigen::VectorXd& amax, const TimeParameterizationOptions& options = {});
+
 struct TrajectorySample {
   Eigen::VectorXd q, qd, qdd;
 };
