@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "ikswitch/error.hpp"
+#include "seeded_ompl.hpp"
 
 namespace ikswitch {
 
@@ -172,15 +173,6 @@ CompositeConfig ClosedChainConstraint::toConfig(const Eigen::VectorXd& flat) con
 // planProjected
 
 namespace {
-
-/// The ambient sampler with its own seed, so a query does not depend on OMPL's
-/// process-wide seed generator.
-class SeededRealVectorSampler : public ob::RealVectorStateSampler {
- public:
-  SeededRealVectorSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
-    rng_.setLocalSeed(seed);
-  }
-};
 
 /// Constraint satisfied, joint limits, no collision (all arms holding the implied
 /// object). Owns one collision workspace: not for concurrent use.
@@ -362,7 +354,7 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
       bounds.high[k] = std::isfinite(arm.upper()[i]) ? arm.upper()[i] : M_PI;
     }
   ambient->setBounds(bounds);
-  const auto seed = static_cast<std::uint_fast32_t>((options.seed ^ (options.seed >> 32)) & 0xffffffffu);
+  const auto seed = ompl32(options.seed);
   ambient->setStateSamplerAllocator(
       [seed](const ob::StateSpace* s) { return std::make_shared<SeededRealVectorSampler>(s, seed); });
 
@@ -382,7 +374,7 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
   g->as<ob::ConstrainedStateSpace::StateType>()->copy(xg);
   pdef->setStartAndGoalStates(s, g);
 
-  auto planner = std::make_shared<og::RRTConnect>(si);
+  auto planner = std::make_shared<SeededRRTConnect>(si, seed ^ 0x5bd1e995u);
   if (options.range > 0) planner->setRange(options.range);
   planner->setProblemDefinition(pdef);
   planner->setup();

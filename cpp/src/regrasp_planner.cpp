@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "ikswitch/error.hpp"
+#include "seeded_ompl.hpp"
 
 namespace ikswitch {
 
@@ -28,13 +29,6 @@ double exitDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Ei
   return t;
 }
 
-// A uniform sampler with its own seed: a transit does not depend on OMPL's process-wide seed.
-class SeededSampler : public ob::RealVectorStateSampler {
- public:
-  SeededSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
-    rng_.setLocalSeed(seed);
-  }
-};
 
 CollisionQuery releasedQuery(int n_arms, int released) {
   CollisionQuery q;
@@ -172,8 +166,8 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorks
     bounds.high[i] = std::isfinite(a.upper()[i]) ? a.upper()[i] : M_PI;
   }
   space->setBounds(bounds);
-  const auto s32 = static_cast<std::uint_fast32_t>((seed ^ (seed >> 32)) & 0xffffffffu);
-  space->setStateSamplerAllocator([s32](const ob::StateSpace* s) { return std::make_shared<SeededSampler>(s, s32); });
+  const auto s32 = ompl32(seed);
+  space->setStateSamplerAllocator([s32](const ob::StateSpace* s) { return std::make_shared<SeededRealVectorSampler>(s, s32); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   const CollisionQuery query = releasedQuery(system_->numArms(), arm);
   CollisionWorkspace cws(system_->world());
@@ -193,13 +187,13 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorks
     to[i] = back->back().q[arm][i];
   }
   pdef->setStartAndGoalStates(from, to);
-  auto rrt = std::make_shared<og::RRTConnect>(si);
+  auto rrt = std::make_shared<SeededRRTConnect>(si, s32 ^ 0x5bd1e995u);
   rrt->setProblemDefinition(pdef);
   rrt->setup();
   ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(options_.transit_timeout);
   if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
   auto path = *pdef->getSolutionPath()->as<og::PathGeometric>();
-  og::PathSimplifier simplifier(si);
+  SeededSimplifier simplifier(si, s32 ^ 0x9e3779b9u);
   simplifier.shortcutPath(path);
   simplifier.reduceVertices(path);
   double length = 0;

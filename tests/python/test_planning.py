@@ -88,13 +88,20 @@ def test_stage2_counters_and_reused_switches():
         assert_valid(task, r)
 
 
-def test_one_seed_one_result(queries):
-    t = tasks.load("chair")
-    a, b = plan(t, seed=11, timeout=20), plan(t, seed=11, timeout=20)
+@pytest.mark.parametrize("name,seed", [("chair", 11), ("lshape", 1)])
+def test_one_seed_one_result(name, seed):
+    t = tasks.load(name)
+    a, b = plan(t, seed=seed, timeout=20), plan(t, seed=seed, timeout=20)
     assert a.success and b.success
     assert a.stats["iterations"] == b.stats["iterations"]
     for ta, tb in zip(a.global_path.transfers, b.global_path.transfers):
         np.testing.assert_array_equal(ta.object_poses, tb.object_poses)
+    # The complete plan too, transits (OMPL RRTConnect and its path simplifier) included.
+    assert [s.kind for s in a.plan.segments] == [s.kind for s in b.plan.segments]
+    for sa, sb in zip(a.plan.segments, b.plan.segments):
+        np.testing.assert_array_equal(sa.times, sb.times)
+        for ja, jb in zip(sa.joints, sb.joints):
+            np.testing.assert_array_equal(ja, jb)
 
 
 def test_ctrl_c_stops_planning_promptly(task):
