@@ -24,17 +24,9 @@ from typing import Any
 
 import numpy as np
 
+from ._arrays import as_array as _array, waypoint_arrays
+
 __all__ = ["GlobalPath", "Regrasp", "Transfer"]
-
-
-def _array(x, what, ndim=None):
-    try:
-        a = np.array(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be an array of numbers") from None
-    if ndim is not None and a.ndim != ndim:
-        raise ValueError(f"{what} must have {ndim} dimension(s), got shape {a.shape}")
-    return a
 
 
 def _poses(x, what, many):
@@ -56,19 +48,8 @@ class Transfer:
     times: np.ndarray
 
     def __post_init__(self):
-        self.object_poses = _poses(self.object_poses, "Transfer.object_poses", many=True)
-        m = len(self.object_poses)
-        if m == 0:
-            raise ValueError("Transfer: a transfer needs at least one waypoint")
-        if isinstance(self.joints, np.ndarray) and self.joints.ndim == 3:
-            self.joints = list(self.joints)
-        self.joints = [_array(q, f"Transfer.joints[{i}]", ndim=2) for i, q in enumerate(self.joints)]
-        for i, q in enumerate(self.joints):
-            if len(q) != m:
-                raise ValueError(f"Transfer.joints[{i}] has {len(q)} rows, but there are {m} object poses")
-        self.times = _array(self.times, "Transfer.times", ndim=1)
-        if len(self.times) != m:
-            raise ValueError(f"Transfer.times has {len(self.times)} entries, but there are {m} object poses")
+        self.object_poses, self.joints, self.times = waypoint_arrays("Transfer", self.object_poses, self.joints,
+                                                                     self.times)
 
     def __len__(self):
         return len(self.object_poses)

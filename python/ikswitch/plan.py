@@ -80,6 +80,7 @@ from typing import Any, Iterator, Mapping, NamedTuple
 
 import numpy as np
 
+from ._arrays import as_array as _array, waypoint_arrays
 from .geometry import interpolate_pose
 
 __all__ = ["FORMAT", "KINDS", "VERSION", "CompositeConfig", "Plan", "Segment"]
@@ -98,21 +99,6 @@ class CompositeConfig(NamedTuple):
 
     joints: list
     object_pose: np.ndarray
-
-
-def _array(x, what, ndim=None, shape=None):
-    if isinstance(x, (str, bytes, Mapping)):
-        raise ValueError(f"{what} must be an array of numbers, got {type(x).__name__}")
-    try:
-        a = np.array(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be an array of numbers") from None
-    if ndim is not None and a.ndim != ndim:
-        raise ValueError(f"{what} must have {ndim} dimension(s), got shape {a.shape}")
-    if shape is not None and (a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape))):
-        want = "(" + ", ".join("m" if s is None else str(s) for s in shape) + ")"
-        raise ValueError(f"{what} must have shape {want}, got {a.shape}")
-    return a
 
 
 def _keys(d: Any, what: str, required, optional=()):
@@ -215,25 +201,12 @@ class Segment:
                 raise ValueError(f"{what}: 'arm' must be the index of the {self.kind} arm (an integer >= 0), "
                                  f"got {self.arm!r}")
             self.arm = int(self.arm)
-        self.object_poses = _array(self.object_poses, f"{what}.object_poses", shape=(None, 4, 4))
+        self.object_poses, self.joints, self.times = waypoint_arrays(what, self.object_poses, self.joints, self.times)
         m = len(self.object_poses)
-        if m == 0:
-            raise ValueError(f"{what}: a segment needs at least one waypoint")
         if self.kind in _SINGLE and m != 1:
             raise ValueError(f"{what}: a {self.kind} has exactly one waypoint, got {m}")
-        if isinstance(self.joints, np.ndarray) and self.joints.ndim == 3:
-            self.joints = list(self.joints)
-        if isinstance(self.joints, (str, bytes, Mapping)) or not hasattr(self.joints, "__len__") or not self.joints:
-            raise ValueError(f"{what}.joints must be a list of one (m, n) joint array per arm")
-        self.joints = [_array(q, f"{what}.joints[{i}]", ndim=2) for i, q in enumerate(self.joints)]
-        for i, q in enumerate(self.joints):
-            if len(q) != m:
-                raise ValueError(f"{what}.joints[{i}] has {len(q)} rows, but there are {m} object poses")
         if self.arm is not None and self.arm >= len(self.joints):
             raise ValueError(f"{what}: 'arm' = {self.arm}, but there are joints of {len(self.joints)} arms")
-        self.times = _array(self.times, f"{what}.times", ndim=1)
-        if len(self.times) != m:
-            raise ValueError(f"{what}.times has {len(self.times)} entries, but there are {m} object poses")
         contacts = [] if self.contacts is None else self.contacts
         if isinstance(contacts, (str, bytes, Mapping)):
             raise ValueError(f"{what}.contacts must be a list of contacts, got {type(contacts).__name__}")

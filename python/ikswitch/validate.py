@@ -294,6 +294,22 @@ def validate(task, result_or_path, *, max_listed: int = 10, statics: str = "auto
 # Stage-1 global paths
 # ---------------------------------------------------------------------------
 
+def _check_waypoint_structure(where: str, joints, object_poses, arms, names, fails: _Failures) -> None:
+    """Each arm's joint array has the arm's columns and finite values; each object pose is rigid."""
+    for i, Q in enumerate(joints):
+        if Q.shape[1] != arms[i].dof:
+            fails.add("structure", f"{where}: arm {names[i]!r} joint arrays have {Q.shape[1]} columns, "
+                                   f"the arm has {arms[i].dof} joints")
+        elif not np.all(np.isfinite(Q)):
+            j = int(np.nonzero(~np.all(np.isfinite(Q), axis=1))[0][0])
+            fails.add("structure", f"{where} waypoint {j}: arm {names[i]!r} joints hold NaN or infinite values")
+    for j, T in enumerate(object_poses):
+        try:
+            as_pose(T, "object pose", snap_tolerance=1e-6)
+        except ValueError as e:
+            fails.add("structure", f"{where} waypoint {j}: {e}")
+
+
 def _validate_path(task, path: GlobalPath, fails: _Failures, checks: dict) -> None:
     arms = task.make_arms()
     world = task.make_world(arms)
@@ -310,18 +326,7 @@ def _validate_path(task, path: GlobalPath, fails: _Failures, checks: dict) -> No
         if len(tr.joints) != n:
             fails.add("structure", f"{where}: {len(tr.joints)} joint arrays, the task has {n} arms")
             continue
-        for i, Q in enumerate(tr.joints):
-            if Q.shape[1] != arms[i].dof:
-                fails.add("structure", f"{where}: arm {names[i]!r} joint arrays have {Q.shape[1]} columns, "
-                                       f"the arm has {arms[i].dof} joints")
-            elif not np.all(np.isfinite(Q)):
-                j = int(np.nonzero(~np.all(np.isfinite(Q), axis=1))[0][0])
-                fails.add("structure", f"{where} waypoint {j}: arm {names[i]!r} joints hold NaN or infinite values")
-        for j, T in enumerate(tr.object_poses):
-            try:
-                as_pose(T, "object pose", snap_tolerance=1e-6)
-            except ValueError as e:
-                fails.add("structure", f"{where} waypoint {j}: {e}")
+        _check_waypoint_structure(where, tr.joints, tr.object_poses, arms, names, fails)
     for k, rg in enumerate(path.regrasps):
         where = f"regrasp {k}"
         for label, qs in (("before", rg.before), ("after", rg.after)):
@@ -856,18 +861,7 @@ def _validate_plan(task, plan: Plan, fails: _Failures, checks: dict, statics: st
             continue
         if seg.arm is not None and not 0 <= seg.arm < n:
             fails.add("structure", f"{w}: 'arm' = {seg.arm} is not an arm index 0..{n - 1}")
-        for i, Q in enumerate(seg.joints):
-            if Q.shape[1] != arms[i].dof:
-                fails.add("structure", f"{w}: arm {names[i]!r} joint arrays have {Q.shape[1]} columns, "
-                                       f"the arm has {arms[i].dof} joints")
-            elif not np.all(np.isfinite(Q)):
-                j = int(np.nonzero(~np.all(np.isfinite(Q), axis=1))[0][0])
-                fails.add("structure", f"{w} waypoint {j}: arm {names[i]!r} joints hold NaN or infinite values")
-        for j, T in enumerate(seg.object_poses):
-            try:
-                as_pose(T, "object pose", snap_tolerance=1e-6)
-            except ValueError as e:
-                fails.add("structure", f"{w} waypoint {j}: {e}")
+        _check_waypoint_structure(w, seg.joints, seg.object_poses, arms, names, fails)
         t = seg.times
         if not np.all(np.isfinite(t)):
             fails.add("structure", f"{w}: times hold NaN or infinite values")
