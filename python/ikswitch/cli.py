@@ -131,6 +131,9 @@ def main(argv=None) -> int:
     v.add_argument("path", help="JSON written by 'ikswitch plan --out', Plan.save or GlobalPath.save "
                                 "(the format is detected)")
     v.set_defaults(func=_validate)
+    from .bench.cli import add_parser as add_bench_parser
+
+    add_bench_parser(sub)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

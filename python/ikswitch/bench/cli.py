@@ -1,0 +1,190 @@
+"""``ikswitch bench``: the command line of the benchmarks (registered by
+:func:`add_parser` in :mod:`ikswitch.cli`).
+
+    ikswitch bench TASK [--runs 50] [--timeout 30] [--planner ikswitch|ompl-projected] [--max-regrasps R]
+                        [--param KEY=VALUE] [--jobs N] [--out DIR] [--seed-start S]
+    ikswitch bench suite [--runs 50] [--timeout 30] [--runs-limit0 5] [--timeout-limit0 60]
+                         [--query-runs 20] [--query-timeout 30] [--jobs N] [--out DIR] [--seed-start S]
+
+Exit status: 0 when the benchmark ran and every planner success passed
+validation, 1 when some plan failed validation (counted as a failure and
+reported), 2 for bad arguments, 130 when interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import shlex
+import sys
+from pathlib import Path
+
+__all__ = ["add_parser", "run"]
+
+SUITE_DEFAULTS = {"runs_limit0": 5, "timeout_limit0": 60.0, "query_runs": 20}
+
+
+def _positive_int(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+    return v
+
+
+def _nonneg_int(text):
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text!r}")
+    return v
+
+
+def _positive_seconds(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text!r}")
+    return v
+
+
+def _param(item):
+    key, eq, value = item.partition("=")
+    if not eq or not key.strip():
+        raise argparse.ArgumentTypeError(f"expects KEY=VALUE, got {item!r}")
+    value = value.strip()
+    try:
+        parsed = json.loads(value)
+    except json.JSONDecodeError:
+        parsed = value
+    return key.strip(), parsed
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    """Adds the ``bench`` subcommand to an argparse subparsers object."""
+    p = sub.add_parser(
+        "bench", help="benchmark a planner on a task over many seeds, or run the whole suite ('bench suite')",
+        description="Runs a planner on TASK over --runs seeds (every success validated) and writes into --out: "
+                    "table.md (the layout of Table I of Xian et al. 2017, the paper's row beside ours for the "
+                    "reference tasks), summary.json, runs.csv and runs.json, times.png (box plots), machine.json and "
+                    "ompl_benchmark.log (for ompl_benchmark_statistics.py / Planner Arena). 'bench suite' runs the "
+                    "reference tasks, both with regrasp limit 0 for both planners, and the same-component queries, "
+                    "each into a folder of --out, and writes RESULTS.md.",
+        epilog="TASK: a built-in task (lshape, chair), a YAML task file, or query:NAME for a same-component query "
+               "(query:lshape-a, query:lshape-b, query:chair-a, query:chair-b). Exit status 1 when a plan failed "
+               "validation, 2 for bad arguments.")
+    p.add_argument("task", metavar="TASK|suite")
+    p.add_argument("--runs", type=_positive_int, default=50, help="seeds per benchmark (default 50)")
+    p.add_argument("--timeout", type=_positive_seconds, default=30.0, help="seconds per run (default 30)")
+    p.add_argument("--jobs", type=_positive_int, default=1, help="worker processes (default 1)")
+    p.add_argument("--out", help="output folder (default out/bench/<task>-<planner>, or out/bench/suite)")
+    p.add_argument("--seed-start", type=_nonneg_int, default=0, help="first seed (default 0)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    t = p.add_argument_group("single benchmark")
+    t.add_argument("--planner", choices=["ikswitch", "ompl-projected"], default=None, help="default ikswitch")
+    t.add_argument("--max-regrasps", type=_nonneg_int, default=None,
+                   help="regrasp limit (default: the task's; the ompl-projected baseline: 0)")
+    t.add_argument("--param", type=_param, action="append", metavar="KEY=VALUE",
+                   help="planner parameter (repeatable); the baseline's range defaults to 0.3")
+    s = p.add_argument_group("suite")
+    s.add_argument("--runs-limit0", type=_positive_int, default=None,
+                   help=f"runs of the regrasp-limit-0 parts (default {SUITE_DEFAULTS['runs_limit0']})")
+    s.add_argument("--timeout-limit0", type=_positive_seconds, default=None,
+                   help=f"timeout of the regrasp-limit-0 parts (default {SUITE_DEFAULTS['timeout_limit0']:g} s)")
+    s.add_argument("--query-runs", type=_positive_int, default=None,
+                   help=f"runs per same-component query and planner (default {SUITE_DEFAULTS['query_runs']})")
+    s.add_argument("--query-timeout", type=_positive_seconds, default=None,
+                   help="timeout of the same-component queries (default: --timeout)")
+    p.set_defaults(func=run)
+    return p
+
+
+def _slug(ref: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", Path(ref).stem if ref.endswith((".yaml", ".yml")) else ref).strip("-")
+
+
+def _fail(msg: str) -> int:
+    print(f"ikswitch bench: error: {msg}", file=sys.stderr)
+    return 2
+
+
+def run(args) -> int:
+    try:
+        if args.task == "suite":
+            return _run_suite(args)
+        return _run_task(args)
+    except KeyboardInterrupt:
+        print("\nikswitch bench: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, RuntimeError) as e:
+        return _fail(str(e))
+
+
+def _run_task(args) -> int:
+    from .report import write_outputs
+    from .runner import BenchConfig, run_benchmark
+
+    suite_only = [f"--{k.replace('_', '-')}" for k in ("runs_limit0", "timeout_limit0", "query_runs", "query_timeout")
+                  if getattr(args, k) is not None]
+    if suite_only:
+        return _fail(f"{', '.join(suite_only)}: only for 'ikswitch bench suite'")
+    planner = args.planner or "ikswitch"
+    params = dict(args.param or [])
+    cfg = BenchConfig(args.task, planner=planner, runs=args.runs, timeout=args.timeout,
+                      max_regrasps=args.max_regrasps, seed_start=args.seed_start, jobs=args.jobs, params=params)
+    cfg.check()
+    out = Path(args.out or f"out/bench/{_slug(args.task)}-{planner}")
+    cmd = ["ikswitch", "bench", args.task, "--planner", planner, "--runs", str(args.runs), "--timeout",
+           f"{args.timeout:g}", "--seed-start", str(args.seed_start), "--jobs", str(args.jobs)]
+    if args.max_regrasps is not None:
+        cmd += ["--max-regrasps", str(args.max_regrasps)]
+    for k, v in params.items():
+        cmd += ["--param", f"{k}={json.dumps(v)}"]
+    cmd += ["--out", str(out)]
+    command = shlex.join(cmd)
+    result = run_benchmark(cfg, progress=not args.quiet)
+    s = write_outputs(result, out, command=command)
+    print((out / "table.md").read_text())
+    print(f"written to {out}/: table.md summary.json runs.csv runs.json times.png machine.json ompl_benchmark.log")
+    if s["invalid_plans"]:
+        print(f"ikswitch bench: {s['invalid_plans']} plan(s) failed validation (seeds "
+              f"{', '.join(str(i['seed']) for i in s['invalid'])}); counted as failures", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _run_suite(args) -> int:
+    from .suite import SuiteConfig, run_suite
+
+    single = [flag for flag, v in (("--planner", args.planner), ("--max-regrasps", args.max_regrasps),
+                                   ("--param", args.param)) if v is not None]
+    if single:
+        return _fail(f"{', '.join(single)}: not for 'ikswitch bench suite' (it runs both planners at the "
+                     "regrasp limits it lists)")
+    get = lambda k: getattr(args, k) if getattr(args, k) is not None else SUITE_DEFAULTS.get(k)  # noqa: E731
+    cfg = SuiteConfig(runs=args.runs, timeout=args.timeout, runs_limit0=get("runs_limit0"),
+                      timeout_limit0=get("timeout_limit0"), query_runs=get("query_runs"),
+                      query_timeout=args.query_timeout if args.query_timeout is not None else args.timeout,
+                      jobs=args.jobs, seed_start=args.seed_start)
+    out = Path(args.out or "out/bench/suite")
+    command = shlex.join(["ikswitch", "bench", "suite", "--runs", str(cfg.runs), "--timeout", f"{cfg.timeout:g}",
+                          "--runs-limit0", str(cfg.runs_limit0), "--timeout-limit0", f"{cfg.timeout_limit0:g}",
+                          "--query-runs", str(cfg.query_runs), "--query-timeout", f"{cfg.query_timeout:g}",
+                          "--seed-start", str(cfg.seed_start), "--jobs", str(cfg.jobs), "--out", str(out)])
+    summaries = run_suite(cfg, out, command, progress=not args.quiet,
+                          log=lambda m: print(m, file=sys.stderr, flush=True))
+    print((out / "RESULTS.md").read_text())
+    print(f"written to {out}/: RESULTS.md, suite.json and one folder per part")
+    invalid = sum(s["invalid_plans"] for s in summaries.values())
+    if invalid:
+        print(f"ikswitch bench: {invalid} plan(s) failed validation; see {out / 'RESULTS.md'}", file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,280 @@
+"""What a benchmark writes: the summary, the table in the layout of Table I of
+Xian et al. (RA-L 2017), the raw runs (CSV and JSON), box plots of the times,
+the machine and build, and the Planner Arena log (:mod:`.planner_arena`).
+
+Statistics of times, stage-2 failures, regrasps and plan lengths are over the
+successful runs (planner success and a valid plan), as the paper's Table I
+(whose runs all succeeded); ``median_total_censored_s`` counts a failure at the
+timeout instead.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import statistics
+import sys
+from pathlib import Path
+
+__all__ = ["PAPER", "summarize", "table_markdown", "machine_info", "write_outputs", "paper_row", "fmt"]
+
+# Xian et al., RA-L 2017, Table I: 50 runs per task. The paper's total is
+# global + regrasp planning; it reports no success rate, medians or plan lengths.
+PAPER = {
+    "lshape": {"label": "Task 1 (L-shape)", "regrasp_limit": 1, "stage2_failures": 4.7, "global_time": 0.36,
+               "regrasp_time": 2.43, "total_time": 2.79, "runs": 50},
+    "chair": {"label": "Task 2 (chair)", "regrasp_limit": 3, "stage2_failures": 0.02, "global_time": 3.66,
+              "regrasp_time": 12.15, "total_time": 15.81, "runs": 50},
+}
+
+RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "success", "total_time", "global_time",
+              "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
+              "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems"]
+
+
+def _mean(v):
+    return statistics.fmean(v) if v else None
+
+
+def _median(v):
+    return statistics.median(v) if v else None
+
+
+def summarize(result) -> dict:
+    """The summary of a :class:`~.runner.BenchResult` (what ``summary.json`` holds)."""
+    cfg, recs = result.config, result.records
+    ok = [r for r in recs if r["success"]]
+
+    def col(key):
+        return [r[key] for r in ok if r[key] is not None]
+
+    invalid = [r for r in recs if r["planner_success"] and not r["valid"]]
+    statuses = {}
+    for r in recs:
+        k = "invalid plan" if r in invalid else r["status_class"]
+        statuses[k] = statuses.get(k, 0) + 1
+    censored = [r["total_time"] if r["success"] else cfg.timeout for r in recs]
+    out = {
+        "task": result.task_name,
+        "task_ref": cfg.task,
+        "planner": cfg.planner,
+        "params": cfg.planner_params(),
+        "max_regrasps": result.regrasp_limit,
+        "timeout_s": cfg.timeout,
+        "seeds": [cfg.seed_start, cfg.seed_start + cfg.runs - 1],
+        "jobs": cfg.jobs,
+        "runs": len(recs),
+        "successes": len(ok),
+        "planner_successes": sum(r["planner_success"] for r in recs),
+        "invalid_plans": len(invalid),
+        "invalid": [{"seed": r["seed"], "problems": r["problems"]} for r in invalid],
+        "success_rate": len(ok) / len(recs) if recs else None,
+        "statuses": statuses,
+        "stats_over": "successful runs",
+    }
+    for key, name in [("total_time", "total"), ("global_time", "global"), ("regrasp_time", "regrasp"),
+                      ("postprocess_time", "postprocess")]:
+        out[f"mean_{name}_s"] = _mean(col(key))
+        out[f"median_{name}_s"] = _median(col(key))
+    out["median_total_censored_s"] = _median(censored)
+    out["mean_total_censored_s"] = _mean(censored)
+    for key in ("stage2_failures", "regrasps", "plan_waypoints"):
+        out[f"mean_{key}"] = _mean(col(key))
+        out[f"median_{key}"] = _median(col(key))
+    out["mean_stage2_failures_all_runs"] = _mean([r["stage2_failures"] for r in recs])
+    out["mean_plan_duration_s"] = _mean(col("plan_duration"))
+    out["median_plan_duration_s"] = _median(col("plan_duration"))
+    out["wall_time_s"] = result.wall_time
+    out["started"] = result.started
+    out["load_average_1min"] = list(result.load_average)
+    return out
+
+
+def paper_row(summary: dict):
+    """The paper's Table I row for this benchmark, when it is a reference task
+    planned by the IK-switch planner at the paper's regrasp limit; else None."""
+    p = PAPER.get(summary["task"])
+    if p is None or summary["planner"] != "ikswitch" or summary["max_regrasps"] != p["regrasp_limit"]:
+        return None
+    return p
+
+
+def fmt(x, digits=3) -> str:
+    """A number for a table ('-' for None)."""
+    if x is None:
+        return "-"
+    if isinstance(x, int):
+        return str(x)
+    if x != 0 and abs(x) < 10 ** -digits:
+        return f"{x:.1e}"
+    return f"{x:.{digits}f}"
+
+
+TABLE_HEADER = ("| | regrasp limit | success | stage-2 failures | global planning (s) | regrasp planning (s) "
+                "| post-processing (s) | total (s) | plan duration (s) | plan waypoints | regrasps |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|")
+
+
+def table_rows(s: dict, label: str | None = None) -> list:
+    """Markdown rows (mean, median, and the paper's when it applies) of a summary."""
+    label = label or f"{s['task']}, {s['planner']}"
+    rate = f"{s['successes']}/{s['runs']}" + (f" ({s['invalid_plans']} invalid)" if s["invalid_plans"] else "")
+    rows = []
+    for stat in ("mean", "median"):
+        dur = s.get(f"{stat}_plan_duration_s")
+        rows.append(
+            f"| {label}, {stat} | {s['max_regrasps'] if stat == 'mean' else ''} | {rate if stat == 'mean' else ''} "
+            f"| {fmt(s[f'{stat}_stage2_failures'], 2)} | {fmt(s[f'{stat}_global_s'])} | {fmt(s[f'{stat}_regrasp_s'])} "
+            f"| {fmt(s[f'{stat}_postprocess_s'])} | {fmt(s[f'{stat}_total_s'])} | {fmt(dur, 2)} "
+            f"| {fmt(s[f'{stat}_plan_waypoints'], 0)} | {fmt(s[f'{stat}_regrasps'], 2)} |")
+    p = paper_row(s)
+    if p is not None:
+        rows.append(f"| paper, {p['label']}, mean | {p['regrasp_limit']} | ({p['runs']} runs) "
+                    f"| {p['stage2_failures']} | {p['global_time']} | {p['regrasp_time']} | - | {p['total_time']} "
+                    f"| - | - | - |")
+    return rows
+
+
+def table_markdown(s: dict, machine: dict | None = None) -> str:
+    """The benchmark's table (Markdown), with its notes."""
+    lines = [f"# {s['task']}: {s['planner']}, regrasp limit {s['max_regrasps']}",
+             "",
+             f"{s['runs']} runs (seeds {s['seeds'][0]}-{s['seeds'][1]}), timeout {s['timeout_s']:g} s, "
+             f"{s['jobs']} job(s), {s['wall_time_s']:.1f} s wall time.",
+             "",
+             TABLE_HEADER, *table_rows(s), ""]
+    notes = ["Statistics over the successful runs (planner success and a plan that passes `ikswitch.validate`). "
+             "Our total includes post-processing (shortcuts and time parameterisation); the paper's total is "
+             "global + regrasp planning."]
+    if s["planner"] == "ompl-projected":
+        notes.append("The OMPL baseline plans a geometric closed-chain path (no regrasps, no time law): "
+                     "its plan duration is not defined.")
+    notes.append("Statuses: " + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items())) + "; median "
+                 f"total with failures counted at the timeout: {fmt(s['median_total_censored_s'])} s.")
+    for inv in s["invalid"]:
+        notes.append(f"INVALID plan, seed {inv['seed']}: " + "; ".join(inv["problems"][:2]))
+    if machine:
+        b = machine.get("build", {})
+        notes.append(f"Machine: {machine['cpu']}, {machine['cpus_usable']} usable CPU(s), {machine['os']}, Python "
+                     f"{machine['python']}; ikswitch {b.get('version', '?')} ({b.get('build_type', '?')}, "
+                     f"{b.get('compiler', '?')}), OMPL {b.get('ompl', '?')}; 1-min load average "
+                     f"{fmt(s['load_average_1min'][0], 2)} before, {fmt(s['load_average_1min'][1], 2)} after.")
+    lines += [f"- {n}" for n in notes]
+    return "\n".join(lines) + "\n"
+
+
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
+
+
+def machine_info() -> dict:
+    """The machine, the OS, Python and the versions of the libraries used."""
+    from .. import _core
+
+    try:
+        usable = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        usable = os.cpu_count()
+    from importlib import metadata
+
+    versions = {"python": platform.python_version()}
+    for dist in ("numpy", "matplotlib", "pybullet", "scipy", "PyYAML"):
+        try:  # the installed distribution's version, without importing it
+            versions[dist.lower()] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist.lower()] = None
+    try:
+        build = dict(_core.build_info())
+    except Exception as e:  # an older extension without build_info
+        build = {"error": str(e)}
+    return {"hostname": platform.node(), "cpu": _cpu_model(), "cpus": os.cpu_count(), "cpus_usable": usable,
+            "machine": platform.machine(), "os": platform.platform(), "python": platform.python_version(),
+            "python_implementation": platform.python_implementation(), "build": build, "versions": versions,
+            "argv": list(sys.argv)}
+
+
+def _csv_value(v):
+    if v is None:
+        return ""
+    if isinstance(v, list):
+        return " | ".join(str(x) for x in v)
+    return v
+
+
+def write_runs(records, out: Path) -> None:
+    with open(out / "runs.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=RUN_FIELDS)
+        w.writeheader()
+        for r in records:
+            w.writerow({k: _csv_value(r.get(k)) for k in RUN_FIELDS})
+    with open(out / "runs.json", "w") as f:
+        json.dump(records, f, indent=1)
+
+
+def plot_times(result, path: Path, title: str | None = None) -> bool:
+    """Box plots of the times of the successful runs (PNG). False when matplotlib is missing."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg", force=True)
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    ok = [r for r in result.records if r["success"]]
+    keys = [("global_time", "global\nplanning"), ("regrasp_time", "regrasp\nplanning"),
+            ("postprocess_time", "post-\nprocessing"), ("total_time", "total")]
+    data = [[r[k] for r in ok] for k, _ in keys]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=110)
+    if ok:
+        ax.boxplot(data, showmeans=True)
+        ax.set_xticks(range(1, len(keys) + 1), [name for _, name in keys])
+        positive = [x for d in data for x in d if x > 0]
+        if positive and max(positive) / min(positive) > 100:
+            ax.set_yscale("log")
+    else:
+        ax.text(0.5, 0.5, "no successful run", ha="center", va="center", transform=ax.transAxes)
+        ax.set_xticks([])
+    ax.set_ylabel("time (s)")
+    ax.grid(True, axis="y", alpha=0.4)
+    s = result.config
+    ax.set_title(title or f"{result.task_name}, {s.planner}, regrasp limit {result.regrasp_limit}: "
+                          f"{len(ok)}/{len(result.records)} solved", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return True
+
+
+def write_outputs(result, out, machine: dict | None = None, command: str | None = None) -> dict:
+    """Writes every file of a benchmark into ``out``; returns the summary."""
+    from .planner_arena import write_ompl_log
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    machine = machine or machine_info()
+    s = summarize(result)
+    if command:
+        s["command"] = command
+    p = paper_row(s)
+    if p is not None:
+        s["paper"] = p
+    s["machine"] = machine
+    write_runs(result.records, out)
+    table = table_markdown(s, machine)
+    (out / "table.md").write_text(table)
+    with open(out / "summary.json", "w") as f:
+        json.dump(s, f, indent=1)
+    with open(out / "machine.json", "w") as f:
+        json.dump(machine, f, indent=1)
+    write_ompl_log(result, out / "ompl_benchmark.log", machine)
+    plot_times(result, out / "times.png")
+    return s
