@@ -2,6 +2,9 @@
 
 #include "ikswitch/error.hpp"
 
+#include <algorithm>
+#include <utility>
+
 namespace ikswitch {
 
 ClosedChainSystem::ClosedChainSystem(std::vector<Arm> arms, RigidBody object, std::vector<Pose> grasps,
@@ -76,6 +79,47 @@ std::vector<Eigen::VectorXd> ClosedChainSystem::split(const Eigen::VectorXd& fla
     k += arm(i).dof();
   }
   return q;
+}
+
+std::vector<CompositeConfig> ClosedChainSystem::ikCombinations(CollisionWorkspace& ws, const Pose& object_pose,
+                                                               const std::vector<Eigen::VectorXd>& reference,
+                                                               double limit_margin, std::string* why) const {
+  if (static_cast<int>(reference.size()) != numArms())
+    throw InvalidInput("ikCombinations: expected one reference joint vector per arm (" + std::to_string(numArms()) + ")");
+  std::vector<std::vector<Eigen::VectorXd>> per_arm;
+  for (int i = 0; i < numArms(); ++i) {
+    if (reference[i].size() != arm(i).dof())
+      throw InvalidInput("ikCombinations: reference joint vector " + std::to_string(i) + " has the wrong size");
+    std::vector<Eigen::VectorXd> ok;
+    for (const auto& s : arm(i).ik(tcpTarget(i, object_pose)))
+      if (((s - arm(i).lower()).array() > limit_margin).all() && ((arm(i).upper() - s).array() > limit_margin).all())
+        ok.push_back(s);
+    if (ok.empty()) {
+      if (why) *why = "arm '" + arm_names_[i] + "' has no IK solution within its limits";
+      return {};
+    }
+    per_arm.push_back(std::move(ok));
+  }
+  std::vector<std::pair<double, CompositeConfig>> combos;
+  std::vector<size_t> idx(per_arm.size(), 0);
+  while (true) {  // every combination: an odometer over the arms' solutions
+    CompositeConfig c;
+    c.object = object_pose;
+    double d = 0;
+    for (size_t i = 0; i < per_arm.size(); ++i) {
+      c.q.push_back(per_arm[i][idx[i]]);
+      d += (c.q.back() - reference[i]).squaredNorm();
+    }
+    if (isValid(ws, c)) combos.emplace_back(d, std::move(c));
+    size_t i = 0;
+    while (i < idx.size() && ++idx[i] == per_arm[i].size()) idx[i++] = 0;
+    if (i == idx.size()) break;
+  }
+  std::stable_sort(combos.begin(), combos.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  if (combos.empty() && why) *why = "no collision-free combination of IK solutions";
+  std::vector<CompositeConfig> out;
+  for (auto& c : combos) out.push_back(std::move(c.second));
+  return out;
 }
 
 }  // namespace ikswitch

@@ -511,39 +511,12 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
     I.addVertex(root);
     // Goal composite configurations: every collision-free combination of IK
     // solutions not at a limit, closest to the start in joint space first.
-    std::vector<std::vector<Eigen::VectorXd>> per_arm;
-    for (int i = 0; i < sys.numArms(); ++i) {
-      std::vector<Eigen::VectorXd> ok;
-      for (const auto& s : sys.arm(i).ik(sys.tcpTarget(i, goal_pose)))
-        if (((s - sys.arm(i).lower()).array() > tracking_.limit_margin).all() &&
-            ((sys.arm(i).upper() - s).array() > tracking_.limit_margin).all())
-          ok.push_back(s);
-      if (ok.empty())
-        return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: arm '" + sys.armNames()[i] +
-                                                         "' has no IK solution within its limits at the goal pose");
-      per_arm.push_back(std::move(ok));
-    }
-    std::vector<std::pair<double, CompositeConfig>> combos;
-    std::vector<size_t> idx(per_arm.size(), 0);
-    while (true) {
-      CompositeConfig c;
-      c.object = goal_pose;
-      double d = 0;
-      for (size_t i = 0; i < per_arm.size(); ++i) {
-        c.q.push_back(per_arm[i][idx[i]]);
-        d += (c.q.back() - start.q[i]).squaredNorm();
-      }
-      if (sys.isValid(I.ws->collision, c)) combos.emplace_back(d, std::move(c));
-      size_t i = 0;
-      while (i < idx.size() && ++idx[i] == per_arm[i].size()) idx[i++] = 0;
-      if (i == idx.size()) break;
-    }
-    if (combos.empty())
-      return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: no collision-free combination of IK solutions at the goal pose");
-    std::stable_sort(combos.begin(), combos.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::string why;
+    const auto combos = sys.ikCombinations(I.ws->collision, goal_pose, start.q, tracking_.limit_margin, &why);
+    if (combos.empty()) return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: " + why + " at the goal pose");
     for (size_t k = 0; k < combos.size() && static_cast<int>(k) < goal_configs_; ++k) {
       Impl::Vertex g;
-      g.c = combos[k].second;
+      g.c = combos[k];
       g.tree = 1;
       I.addVertex(g);
     }

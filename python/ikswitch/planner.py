@@ -94,27 +94,12 @@ def system_of(task) -> _core.ClosedChainSystem:
 
 def goal_configurations(task) -> list:
     """Collision-free IK combinations at the goal pose, closest to the start in
-    joint space first: the heuristic the IK-switch planner roots its goal tree
-    with, and the baseline's goal configuration (the first)."""
-    system = system_of(task)
-    G = np.asarray(task.goal_pose)
-    sols = [arm.ik(G @ np.asarray(g)) for arm, g in zip(system.arms, task.grasps)]
-    combos = []
-    for qs in _product(sols):
-        if system.is_valid(qs, G):
-            d = sum(float(np.sum((q - q0) ** 2)) for q, q0 in zip(qs, task.start_q))
-            combos.append((d, qs))
-    combos.sort(key=lambda c: c[0])
-    return [qs for _, qs in combos]
-
-
-def _product(sols):
-    if not sols:
-        yield []
-        return
-    for q in sols[0]:
-        for rest in _product(sols[1:]):
-            yield [np.asarray(q)] + rest
+    joint space first (the C++ ClosedChainSystem.ik_combinations): the goal
+    configurations the IK-switch planner roots its goal tree with, and the
+    baseline's goal configuration (the first)."""
+    margin = (task.params or {}).get("limit_margin")
+    kw = {} if margin is None else {"limit_margin": float(margin)}
+    return system_of(task).ik_combinations(np.asarray(task.goal_pose), [np.asarray(q) for q in task.start_q], **kw)
 
 
 def _check_number(name, value, positive=True):

@@ -258,7 +258,26 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
              const auto c = config(s, qs, pose, "is_valid");
              CollisionWorkspace ws(s.world());
              return s.isValid(ws, c);
-           }, py::arg("qs"), py::arg("object_pose"), "Joint limits and no collision, all arms holding.");
+           }, py::arg("qs"), py::arg("object_pose"), "Joint limits and no collision, all arms holding.")
+      .def("ik_combinations", [](const ClosedChainSystem& s, const py::object& pose, const py::object& reference,
+                                 double limit_margin) {
+             const Pose T = toPose(pose, "ik_combinations object_pose");
+             const auto ref = jointVectors(s, reference, "ik_combinations reference");
+             if (!(limit_margin >= 0) || !std::isfinite(limit_margin))
+               throw InvalidInput("ik_combinations: limit_margin must be a finite number >= 0");
+             std::vector<CompositeConfig> cs;
+             {
+               py::gil_scoped_release release;
+               CollisionWorkspace ws(s.world());
+               cs = s.ikCombinations(ws, T, ref, limit_margin);
+             }
+             py::list out;
+             for (const auto& c : cs) out.append(py::cast(c.q));
+             return out;
+           }, py::arg("object_pose"), py::arg("reference"), py::arg("limit_margin") = TrackingOptions{}.limit_margin,
+           "Every collision-free combination of the arms' IK solutions at the object pose (each joint at least "
+           "limit_margin inside its limits), closest to the reference joint vectors first: a list of per-arm "
+           "joint-vector lists. The IK-switch planner roots its goal tree with the first of these.");
 
   m.def("track", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q, const py::object& start_pose,
                     const py::object& target, bool allow_regrasp, py::kwargs kw) {

@@ -139,3 +139,40 @@ def test_cli_plan_and_validate(tmp_path, capsys):
     assert main(["validate", "lshape", str(out)]) == 0
     assert main(["plan", "lshape", "--max-regrasps", "0", "--timeout", "0.5"]) == 1
     assert "FAILURE" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["lshape", "chair"])
+def test_goal_ik_combinations_match_an_independent_enumeration(name):
+    """ClosedChainSystem.ik_combinations (the planner's goal configurations)
+    against an enumeration with the Python arms and collision world."""
+    import itertools
+
+    from ikswitch.planner import goal_configurations, system_of
+
+    task = tasks.load(name)
+    G = np.asarray(task.goal_pose)
+    combos = system_of(task).ik_combinations(G, task.start_q, limit_margin=1e-3)
+    assert combos
+    arms = task.make_arms()
+    world = task.make_world(arms)
+    sols = []
+    for arm, grasp in zip(arms, task.grasps):
+        s = [q for q in arm.ik(G @ np.asarray(grasp))
+             if np.all(q - arm.lower > 1e-3) and np.all(arm.upper - q > 1e-3)]
+        sols.append(s)
+    expected = [qs for qs in itertools.product(*sols)
+                if not world.in_collision(list(qs), object_pose=G, holding=[True] * len(arms))]
+    assert len(combos) == len(expected)
+    dist = [sum(float(np.sum((q - q0) ** 2)) for q, q0 in zip(qs, task.start_q)) for qs in combos]
+    assert dist == sorted(dist)
+    for qs in combos:
+        assert any(all(np.allclose(a, b, atol=1e-12) for a, b in zip(qs, e)) for e in expected)
+        for arm, q, grasp in zip(arms, qs, task.grasps):
+            np.testing.assert_allclose(arm.fk(q), G @ np.asarray(grasp), atol=1e-9)
+    first = goal_configurations(task)[0]
+    for a, b in zip(first, combos[0]):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="reference"):
+        system_of(task).ik_combinations(G, task.start_q[:1])
+    with pytest.raises(ValueError, match="limit_margin"):
+        system_of(task).ik_combinations(G, task.start_q, limit_margin=-1.0)

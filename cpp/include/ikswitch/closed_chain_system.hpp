@@ -65,6 +65,15 @@ class ClosedChainSystem {
   /// Joint limits of every arm and no collision. `holding` as in CollisionQuery.
   bool isValid(CollisionWorkspace& ws, const CompositeConfig& c, const CollisionQuery& query = {}) const;
 
+  /// Every collision-free combination of the arms' IK solutions with the object
+  /// at `object_pose`, each joint at least `limit_margin` inside its limits,
+  /// closest to `reference` first (sum of squared joint differences; stable for
+  /// ties). Empty if there is none; then `why` (if given) says why: the first arm
+  /// without an IK solution, or that every combination collides.
+  std::vector<CompositeConfig> ikCombinations(CollisionWorkspace& ws, const Pose& object_pose,
+                                              const std::vector<Eigen::VectorXd>& reference, double limit_margin = 0.0,
+                                              std::string* why = nullptr) const;
+
   /// Joint vectors of all arms concatenated, and back.
   Eigen::VectorXd flatten(const std::vector<Eigen::VectorXd>& q) const;
   std::vector<Eigen::VectorXd> split(const Eigen::VectorXd& flat) const;
