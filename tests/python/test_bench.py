@@ -83,13 +83,12 @@ def test_summary_agrees_with_raw_runs(serial):
 def test_jobs_match_serial(serial, parallel):
     a, b = load_runs(serial), load_runs(parallel)
     assert [r["seed"] for r in b] == [r["seed"] for r in a]
-    # What the seed determines: the status, stage 1 (the global path, bit for
-    # bit) and stage 2's IK switches. The transits' OMPL path simplification
-    # draws from OMPL's process-wide RNG, so a plan's waypoints and duration
-    # vary between two runs of one seed even in one process: not compared.
+    # The seed determines the whole plan (stage 1 bit for bit, the IK switches,
+    # the transits); only the times differ. Runs far from their timeouts, so no
+    # timeout decides differently under load.
     for ra, rb in zip(a, b):
         for key in ("status", "success", "valid", "stage2_failures", "regrasps", "iterations", "plan_segments",
-                    "global_waypoints", "global_path_digest"):
+                    "plan_waypoints", "plan_duration", "global_waypoints", "global_path_digest"):
             assert ra[key] == rb[key], (ra["seed"], key)
         assert ra["global_path_digest"] is not None
     assert json.loads((parallel / "summary.json").read_text())["jobs"] == 2

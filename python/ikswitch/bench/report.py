@@ -159,7 +159,9 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
         b = machine.get("build", {})
         notes.append(f"Machine: {machine['cpu']}, {machine['cpus_usable']} usable CPU(s), {machine['os']}, Python "
                      f"{machine['python']}; ikswitch {b.get('version', '?')} ({b.get('build_type', '?')}, "
-                     f"{b.get('compiler', '?')}), OMPL {b.get('ompl', '?')}; 1-min load average "
+                     f"{b.get('compiler', '?')}), OMPL {b.get('ompl', '?')}, source "
+                     f"{(machine.get('source') or {}).get('commit')}"
+                     f"{' (uncommitted changes)' if (machine.get('source') or {}).get('dirty') else ''}; 1-min load average "
                      f"{fmt(s['load_average_1min'][0], 2)} before, {fmt(s['load_average_1min'][1], 2)} after.")
     lines += [f"- {n}" for n in notes]
     return "\n".join(lines) + "\n"
@@ -174,6 +176,25 @@ def _cpu_model() -> str:
     except OSError:
         pass
     return platform.processor() or platform.machine() or "unknown"
+
+
+def _source_revision() -> dict:
+    """The git commit of the source tree the package was built from, and whether
+    it had uncommitted changes (None outside a git checkout)."""
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    try:
+        def git(*a):
+            return subprocess.run(["git", *a], cwd=here, capture_output=True, text=True, timeout=10)
+
+        head = git("rev-parse", "--short=12", "HEAD")
+        if head.returncode != 0:
+            return {"commit": None, "dirty": None}
+        dirty = git("status", "--porcelain", "--untracked-files=no")
+        return {"commit": head.stdout.strip(), "dirty": bool(dirty.stdout.strip())}
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
 
 
 def machine_info() -> dict:
@@ -196,7 +217,7 @@ def machine_info() -> dict:
         build = dict(_core.build_info())
     except Exception as e:  # an older extension without build_info
         build = {"error": str(e)}
-    return {"hostname": platform.node(), "cpu": _cpu_model(), "cpus": os.cpu_count(), "cpus_usable": usable,
+    return {"hostname": platform.node(), "source": _source_revision(), "cpu": _cpu_model(), "cpus": os.cpu_count(), "cpus_usable": usable,
             "machine": platform.machine(), "os": platform.platform(), "python": platform.python_version(),
             "python_implementation": platform.python_implementation(), "build": build, "versions": versions,
             "argv": list(sys.argv)}

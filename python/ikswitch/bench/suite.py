@@ -69,6 +69,13 @@ def _ratio(a, b):
     return a / b if a is not None and b else None
 
 
+def _source(machine: dict) -> str:
+    src = machine.get("source") or {}
+    if not src.get("commit"):
+        return "not a git checkout"
+    return f"commit {src['commit']}" + (" with uncommitted changes" if src.get("dirty") else "")
+
+
 def results_markdown(cfg: SuiteConfig, summaries: dict, machine: dict, command: str, wall: float) -> str:
     b = machine.get("build", {})
     loads = [x for s in summaries.values() for x in s["load_average_1min"] if x is not None]
@@ -78,7 +85,8 @@ def results_markdown(cfg: SuiteConfig, summaries: dict, machine: dict, command: 
          f"Machine: {machine['cpu']}, {machine['cpus_usable']} usable CPU(s) of {machine['cpus']}, {machine['os']}, "
          f"Python {machine['python']}, numpy {machine['versions'].get('numpy')}. Build: ikswitch "
          f"{b.get('version')} {b.get('build_type')} ({b.get('compiler')}), OMPL {b.get('ompl')}, FCL {b.get('fcl')}, "
-         f"KDL {b.get('kdl')}, Eigen {b.get('eigen')}, Clp {b.get('clp')}. {cfg.jobs} job(s)"
+         f"KDL {b.get('kdl')}, Eigen {b.get('eigen')}, Clp {b.get('clp')}; source {_source(machine)}. "
+         f"{cfg.jobs} job(s)"
          + (f"; 1-minute load average {min(loads):.1f}-{max(loads):.1f} during the run." if loads else "."),
          "",
          "Every planner success is re-checked with `ikswitch.validate`; a plan that fails it counts as a failure. "
