@@ -3,9 +3,9 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/util/Console.h>
 
 #include "ikswitch/error.hpp"
+#include "ompl_log.hpp"
 
 namespace ikswitch {
 
@@ -17,7 +17,7 @@ PlanResult planIKSwitch(const PlanRequest& req) {
     throw InvalidInput("plan: timeout must be a positive number of seconds, got " + std::to_string(req.timeout));
   req.system->checkConfig(req.start, "plan: start");
   checkedPose(req.goal.matrix(), "plan: goal pose");
-  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+  QuietOmplLogs quiet;
 
   auto space = std::make_shared<CompositeStateSpace>(req.system, req.box, req.tracking.rotation_weight);
   auto si = std::make_shared<ob::SpaceInformation>(space);
