@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "ikswitch/error.hpp"
+#include "ompl_log.hpp"
 #include "seeded_ompl.hpp"
 
 namespace ikswitch {
@@ -174,6 +175,26 @@ CompositeConfig ClosedChainConstraint::toConfig(const Eigen::VectorXd& flat) con
 
 namespace {
 
+/// The closed-chain constraint whose projection fails once the search must stop.
+/// OMPL's manifold walk (ProjectedStateSpace::discreteGeodesic, behind every
+/// interpolate() of an RRTConnect extension) polls nothing and walks all the
+/// way to the sample: one walk can take a hundred milliseconds and more. A
+/// failed projection ends the walk.
+class StoppableConstraint : public ClosedChainConstraint {
+ public:
+  using ClosedChainConstraint::ClosedChainConstraint;
+  using ClosedChainConstraint::project;
+  bool project(Eigen::Ref<Eigen::VectorXd> x) const override {
+    if (stop_ && (*stop_)()) return false;
+    return ClosedChainConstraint::project(x);
+  }
+  /// The search's termination condition (nullptr: none, the plain constraint).
+  void setTermination(const ob::PlannerTerminationCondition* stop) { stop_ = stop; }
+
+ private:
+  const ob::PlannerTerminationCondition* stop_ = nullptr;
+};
+
 /// Constraint satisfied, joint limits, no collision (all arms holding the implied
 /// object). Owns one collision workspace: not for concurrent use.
 class ClosedChainValidityChecker : public ob::StateValidityChecker {
@@ -182,9 +203,16 @@ class ClosedChainValidityChecker : public ob::StateValidityChecker {
       : ob::StateValidityChecker(si), constraint_(std::move(constraint)), ws_(constraint_->system().world()) {}
 
   bool isValid(const ob::State* s) const override {
+    // Once the search must stop, no state is valid: OMPL 1.5's RRTConnect polls
+    // its termination condition once per iteration only, and its connection loop
+    // (one growTree after another while they advance, each a manifold walk) can
+    // run for hundreds of milliseconds past a timeout or Ctrl-C otherwise.
+    if (stop_ && (*stop_)()) return false;
     const Eigen::VectorXd x = *s->as<ob::ConstrainedStateSpace::StateType>();
     return valid(x);
   }
+  /// The search's termination condition (nullptr: none). valid() ignores it.
+  void setTermination(const ob::PlannerTerminationCondition* stop) { stop_ = stop; }
 
   bool valid(const Eigen::VectorXd& x) const {
     if (!constraint_->isSatisfied(x)) return false;
@@ -199,6 +227,7 @@ class ClosedChainValidityChecker : public ob::StateValidityChecker {
  private:
   std::shared_ptr<const ClosedChainConstraint> constraint_;
   mutable CollisionWorkspace ws_;
+  const ob::PlannerTerminationCondition* stop_ = nullptr;
 };
 
 /// OMPL 1.5's ConstrainedMotionValidator checks the states of the manifold
@@ -252,19 +281,6 @@ class PartialProjectedStateSpace : public ob::ProjectedStateSpace {
     }
     freeState(scratch);
   }
-};
-
-class LogLevelGuard {
- public:
-  explicit LogLevelGuard(ompl::msg::LogLevel level) : previous_(ompl::msg::getLogLevel()) {
-    if (previous_ < level) ompl::msg::setLogLevel(level);
-  }
-  ~LogLevelGuard() { ompl::msg::setLogLevel(previous_); }
-  LogLevelGuard(const LogLevelGuard&) = delete;
-  LogLevelGuard& operator=(const LogLevelGuard&) = delete;
-
- private:
-  ompl::msg::LogLevel previous_;
 };
 
 void checkOptions(const ProjectedPlanOptions& o) {
@@ -335,9 +351,9 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
                                   const std::function<bool()>& should_stop) {
   if (!system) throw InvalidInput("projected planning: the system is null");
   checkOptions(options);
-  LogLevelGuard quiet(ompl::msg::LOG_WARN);
+  QuietOmplLogs quiet;
 
-  auto constraint = std::make_shared<ClosedChainConstraint>(system, options.constraint_tolerance,
+  auto constraint = std::make_shared<StoppableConstraint>(system, options.constraint_tolerance,
                                                             options.max_projection_iterations);
   CollisionWorkspace ws(system->world());
   const Eigen::VectorXd xs = prepareEndpoint(*constraint, start, "projected planning start", options.input_tolerance, ws);
@@ -398,7 +414,11 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
 
   ProjectedPlanResult res;
   const auto t0 = std::chrono::steady_clock::now();
+  checker->setTermination(&ptc);
+  constraint->setTermination(&ptc);
   const ob::PlannerStatus status = planner->solve(ptc);
+  checker->setTermination(nullptr);
+  constraint->setTermination(nullptr);
   res.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.status = statusString(status, stopped);
   {

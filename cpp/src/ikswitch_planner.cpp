@@ -385,7 +385,8 @@ void IKSwitchPlanner::setShortcutAttempts(int n) {
   shortcut_attempts_ = n;
 }
 
-std::vector<PlanSegment> IKSwitchPlanner::finishPlan(std::vector<PlanSegment> segments) {
+std::vector<PlanSegment> IKSwitchPlanner::finishPlan(std::vector<PlanSegment> segments,
+                                                     const std::function<bool()>& stop) {
   auto& I = *impl_;
   const auto& sys = *I.system;
   // Merge consecutive transfers (the robot does not stop at the vertices in between).
@@ -409,7 +410,9 @@ std::vector<PlanSegment> IKSwitchPlanner::finishPlan(std::vector<PlanSegment> se
   for (auto& seg : merged) {
     if (seg.kind != PlanSegment::Kind::Transfer) continue;
     auto& cs = seg.configs;
-    for (int t = 0; t < shortcut_attempts_ && cs.size() > 3; ++t) {
+    // The shortcuts are optional (the plan is valid without them): once the
+    // planner must stop they are skipped, the time parameterisation below is not.
+    for (int t = 0; t < shortcut_attempts_ && cs.size() > 3 && !stop(); ++t) {
       std::uniform_int_distribution<size_t> pick(0, cs.size() - 1);
       size_t i = pick(I.rng), j = pick(I.rng);
       if (i > j) std::swap(i, j);
@@ -719,7 +722,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   plan_ = {};
   if (plan_regrasps_) {
     const auto tp = Clock::now();
-    plan_.segments = finishPlan(std::move(segments));
+    plan_.segments = finishPlan(std::move(segments), stop);
     stats_.postprocess_time = std::chrono::duration<double>(Clock::now() - tp).count();
     stats_.total_time += stats_.postprocess_time;
   }

@@ -148,7 +148,8 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::retreat(TrackerWorks
 
 std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorkspace& ws, const CompositeConfig& c,
                                                                     int arm, const Eigen::VectorXd& goal,
-                                                                    std::uint64_t seed) const {
+                                                                    std::uint64_t seed,
+                                                                    const std::function<bool()>& stop) const {
   auto away = retreat(ws, c, arm);
   if (!away) return std::nullopt;
   CompositeConfig cg = c;
@@ -190,11 +191,15 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorks
   auto rrt = std::make_shared<SeededRRTConnect>(si, s32 ^ 0x5bd1e995u);
   rrt->setProblemDefinition(pdef);
   rrt->setup();
+  // The transit's own time budget, or sooner when the whole planner must stop.
   ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(options_.transit_timeout);
+  if (stop) ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition(stop));
   if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
+  if (stop && stop()) return std::nullopt;
   auto path = *pdef->getSolutionPath()->as<og::PathGeometric>();
   SeededSimplifier simplifier(si, s32 ^ 0x9e3779b9u);
-  simplifier.shortcutPath(path);
+  simplifier.shortcutPath(path);  // bounded: as many attempts as the path has states
+  if (stop && stop()) return std::nullopt;
   simplifier.reduceVertices(path);
   double length = 0;
   for (size_t k = 1; k < path.getStateCount(); ++k) {
@@ -287,7 +292,11 @@ std::optional<std::vector<PlanSegment>> RegraspPlanner::plan(TrackerWorkspace& w
         rel.times = {0.0};
         rel.contacts = place.contacts;
         rel.equilibrium = eq[m];
-        auto tr = transit(ws, c, j, back->back().q[j], rng());
+        auto tr = transit(ws, c, j, back->back().q[j], rng(), stop);
+        if (stop && stop()) {
+          why = "stopped";
+          return std::nullopt;
+        }
         if (!tr) {
           ok = false;
           break;

@@ -95,7 +95,16 @@ def system_of(task) -> _core.ClosedChainSystem:
 def goal_configurations(task) -> list:
     """Collision-free IK combinations at the goal pose, closest to the start in
     joint space first: the heuristic the IK-switch planner roots its goal tree
-    with, and the baseline's goal configuration (the first)."""
+    with, and the baseline's goal configuration (the first). Computed once per
+    task object (tasks are immutable) and returned as a new list of copies."""
+    cached = getattr(task, "_ikswitch_goal_configs", None)
+    if cached is None:
+        cached = _goal_configurations(task)
+        object.__setattr__(task, "_ikswitch_goal_configs", cached)
+    return [[q.copy() for q in qs] for qs in cached]
+
+
+def _goal_configurations(task) -> list:
     system = system_of(task)
     G = np.asarray(task.goal_pose)
     sols = [arm.ik(G @ np.asarray(g)) for arm, g in zip(system.arms, task.grasps)]

@@ -29,6 +29,7 @@
 #include <ompl/base/Planner.h>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -167,7 +168,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
   int shortcut_attempts_ = 30;
   double regrasp_penalty_ = 0.5;
   double blacklist_radius_ = 0.0;
-  std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments);
+  std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments, const std::function<bool()>& stop);
   GlobalPath path_;
   Plan plan_;
   PlannerStats stats_;

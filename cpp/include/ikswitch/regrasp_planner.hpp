@@ -16,6 +16,7 @@
 // Up to `placement_tries` perturbed poses are tried (the first unperturbed).
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -58,6 +59,8 @@ class RegraspPlanner {
   /// The segments of one IK switch: a transfer down to the placement; release,
   /// transit and regrasp of each switching arm; a transfer back up. Empty optional
   /// (and `why`) when no placement works. Times are not set (see timePlan()).
+  /// `stop` (may be empty) is polled between placements and inside every transit
+  /// search; once it returns true, plan() returns nothing with `why` "stopped".
   std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const RegraspRequest& request,
                                                std::mt19937_64& rng, const std::function<bool()>& stop,
                                                RegraspStats& stats, std::string& why) const;
@@ -75,7 +78,8 @@ class RegraspPlanner {
   std::optional<std::vector<CompositeConfig>> descend(TrackerWorkspace& ws, const CompositeConfig& from,
                                                       const Placement& place, std::vector<double>& times) const;
   std::optional<std::vector<CompositeConfig>> transit(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
-                                                      const Eigen::VectorXd& goal, std::uint64_t seed) const;
+                                                      const Eigen::VectorXd& goal, std::uint64_t seed,
+                                                      const std::function<bool()>& stop) const;
   std::optional<std::vector<CompositeConfig>> retreat(TrackerWorkspace& ws, const CompositeConfig& c, int arm) const;
 
   std::shared_ptr<const ClosedChainSystem> system_;
