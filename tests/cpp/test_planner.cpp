@@ -10,6 +10,9 @@
 #include <ompl/base/PlannerData.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
+
+#include <thread>
 
 #include "test_common.hpp"
 
@@ -180,6 +183,37 @@ TEST(Planner, OneSeedOneResult) {
       EXPECT_TRUE(a.path.transfers[k][j].object.matrix() == b.path.transfers[k][j].object.matrix());
   }
   EXPECT_EQ(a.stats.iterations, b.stats.iterations);
+}
+
+// Two planners in two threads: the same plans as one after the other (the
+// planner state is per call; under the sanitizer build this also runs them
+// concurrently through ASan), and OMPL's process-wide log level is the
+// caller's again once both are done.
+TEST(Planner, ConcurrentPlansMatchSerialOnesAndRestoreTheLogLevel) {
+  const LShape L;
+  ompl::msg::setLogLevel(ompl::msg::LOG_INFO);
+  const auto a = ikswitch::planIKSwitch(L.request(L.goal, 1, 10.0, 3));
+  const auto b = ikswitch::planIKSwitch(L.request(L.goal, 1, 10.0, 4));
+  ASSERT_TRUE(a.success && b.success);
+  ikswitch::PlanResult ca, cb;
+  std::thread ta([&] { ca = ikswitch::planIKSwitch(L.request(L.goal, 1, 10.0, 3)); });
+  std::thread tb([&] { cb = ikswitch::planIKSwitch(L.request(L.goal, 1, 10.0, 4)); });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(ompl::msg::getLogLevel(), ompl::msg::LOG_INFO);
+  for (const auto* p : {&a, &b}) {
+    const auto& c = p == &a ? ca : cb;
+    ASSERT_TRUE(c.success);
+    EXPECT_EQ(c.stats.iterations, p->stats.iterations);
+    ASSERT_EQ(c.plan.segments.size(), p->plan.segments.size());
+    for (size_t k = 0; k < c.plan.segments.size(); ++k) {
+      ASSERT_EQ(c.plan.segments[k].configs.size(), p->plan.segments[k].configs.size());
+      EXPECT_EQ(c.plan.segments[k].times, p->plan.segments[k].times);
+      for (size_t j = 0; j < c.plan.segments[k].configs.size(); ++j)
+        for (size_t i = 0; i < c.plan.segments[k].configs[j].q.size(); ++i)
+          EXPECT_TRUE(c.plan.segments[k].configs[j].q[i] == p->plan.segments[k].configs[j].q[i]);
+    }
+  }
 }
 
 TEST(Planner, BadRequestsAreErrorsAndBadQueriesAreResults) {
