@@ -17,6 +17,10 @@ gtest_discover_tests(ikswitch_cpp_tests DISCOVERY_TIMEOUT 60)
 
 # An outside project built against the installed package: install into a
 # scratch prefix, then configure and build tests/package_consumer against it.
+# Not in the sanitizer build: the consumer is an ordinary (uninstrumented)
+# project, which cannot load an ASan-instrumented library (the ASan runtime
+# must be linked first), and packaging does not depend on the sanitizer.
+if(NOT IKSWITCH_SANITIZE)
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
@@ -24,3 +28,4 @@ add_test(NAME package_consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer.cmake)
+endif()
