@@ -328,6 +328,9 @@ Eigen::VectorXd prepareEndpoint(const ClosedChainConstraint& constraint, const C
 }
 
 std::string statusString(const ob::PlannerStatus& s, bool stopped) {
+  // Once stopped, the validity checker rejects every state: a stop before the
+  // start was checked shows up as INVALID_START, yet the start is fine.
+  if (stopped && s != ob::PlannerStatus::EXACT_SOLUTION) return "stopped";
   switch (static_cast<ob::PlannerStatus::StatusType>(s)) {
     case ob::PlannerStatus::EXACT_SOLUTION:
       return "solved";
