@@ -94,16 +94,22 @@ def _interrupt_after(delay, run):
 @pytest.mark.parametrize("planner", ["ikswitch", "ompl-projected"])
 def test_sigint_latency(task, planner):
     """SIGINT at several moments of full plans (seeds x delays): the plan ends
-    with KeyboardInterrupt within BOUND of the signal, and the next plan works."""
+    with KeyboardInterrupt within BOUND of the signal, and the next plan works.
+
+    A full plan of the L-shape can end in 20-30 ms on an idle machine, before
+    any signal; the same plans with regrasp limit 0 cannot succeed (the tasks
+    need a regrasp) and are certainly still searching when the signal comes."""
     latencies = []
-    for seed in range(3):
-        for delay in (0.03, 0.12, 0.25):
-            lat = best_of_3(lambda: (_interrupt_after(delay, lambda: plan(task, seed=seed, timeout=20, planner=planner,
-                                                                          **PARAMS[planner])), (seed, delay)))
-            if lat[0] is not None:
-                latencies.append(lat)
+    for limit in (None, 0):
+        for seed in range(3):
+            for delay in (0.03, 0.12, 0.25):
+                lat = best_of_3(lambda: (_interrupt_after(delay, lambda: plan(
+                    task, seed=seed, timeout=20, planner=planner, max_regrasps=limit, **PARAMS[planner])),
+                    (seed, delay, limit)))
+                if lat[0] is not None:
+                    latencies.append(lat)
     assert len(latencies) >= 3, f"too few plans were still running when interrupted: {latencies}"
-    worst = max(latencies)
+    worst = max(latencies, key=lambda x: x[0])
     assert worst[0] < BOUND, f"{planner} on {task.name}: {worst[0] * 1e3:.0f} ms from SIGINT to KeyboardInterrupt"
     # The process is still usable.
     r = plan(task, seed=1, timeout=0.5, planner=planner, **PARAMS[planner])
