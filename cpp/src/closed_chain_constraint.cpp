@@ -287,7 +287,10 @@ void checkOptions(const ProjectedPlanOptions& o) {
   if (!(o.timeout > 0)) throw InvalidInput("projected planning: the timeout must be positive");
   if (!(o.range >= 0) || !std::isfinite(o.range))
     throw InvalidInput("projected planning: the range must be >= 0 (0: OMPL's default)");
-  if (!(o.delta > 0) || !std::isfinite(o.delta)) throw InvalidInput("projected planning: delta must be positive");
+  // OMPL also takes delta as the validity-checking resolution, a fraction of the
+  // space's extent that must lie in (0, 1): delta >= 1 made it throw.
+  if (!(o.delta > 0) || !(o.delta < 1))
+    throw InvalidInput("projected planning: delta must be positive and below 1, got " + std::to_string(o.delta));
   if (!(o.lambda > 1) || !std::isfinite(o.lambda)) throw InvalidInput("projected planning: lambda must be > 1");
   if (!(o.validity_resolution > 0) || !std::isfinite(o.validity_resolution))
     throw InvalidInput("projected planning: the validity resolution must be positive");

@@ -37,6 +37,8 @@ ClosedChainTracker::ClosedChainTracker(std::shared_ptr<const ClosedChainSystem> 
       !(o.max_object_angular_speed > 0) || !(o.max_step_translation > 0) || !(o.max_step_rotation > 0) ||
       !(o.rotation_weight >= 0))
     throw InvalidInput("tracking options: speeds, periods, step sizes and the velocity scale must be positive");
+  if (!(o.regrasp_backoff >= 0) || !std::isfinite(o.regrasp_backoff))
+    throw InvalidInput("tracking options: regrasp_backoff must be finite and >= 0");
   if (o.diff_ik.max_iterations < 1 || !(o.diff_ik.tolerance_sq > 0))
     throw InvalidInput("tracking options: differential IK needs at least one iteration and a positive tolerance");
 }

@@ -78,15 +78,34 @@ const char* statusName(TrackStatus s) {
   return s == TrackStatus::Reached ? "reached" : s == TrackStatus::NeedRegrasp ? "need_regrasp" : "trapped";
 }
 
-double positive(const py::handle& v, const std::string& name) {
-  double x;
+// A real number (not a bool, which Python would also turn into 0 or 1).
+double number(const py::handle& v, const std::string& name) {
+  if (isBool(v))
+    throw InvalidInput("planner parameter '" + name + "' must be a number, got a bool");
   try {
-    x = v.cast<double>();
+    return v.cast<double>();
   } catch (const py::cast_error&) {
-    throw InvalidInput("planner parameter '" + name + "' must be a number");
+    throw InvalidInput("planner parameter '" + name + "' must be a number, got " +
+                       std::string(py::str(py::type::handle_of(v).attr("__name__"))));
   }
+}
+
+double positive(const py::handle& v, const std::string& name) {
+  const double x = number(v, name);
   if (!(x > 0) || !std::isfinite(x)) throw InvalidInput("planner parameter '" + name + "' must be positive, got " + std::to_string(x));
   return x;
+}
+
+double nonnegative(const py::handle& v, const std::string& name) {
+  const double x = number(v, name);
+  if (!(x >= 0) || !std::isfinite(x)) throw InvalidInput("planner parameter '" + name + "' must be finite and >= 0, got " + std::to_string(x));
+  return x;
+}
+
+bool boolean(const py::handle& v, const std::string& name) {
+  if (!isBool(v))
+    throw InvalidInput("planner parameter '" + name + "' must be True or False, got " + std::string(py::repr(v)));
+  return v.cast<bool>();
 }
 
 int integer(const py::handle& v, const std::string& name, int min) {
@@ -106,10 +125,7 @@ TrackingOptions trackingOptions(py::dict& params) {
       PyDict_DelItemString(params.ptr(), key);
     }
   };
-  take("rotation_weight", [&](py::handle v) {
-    o.rotation_weight = v.cast<double>();
-    if (!(o.rotation_weight >= 0)) throw InvalidInput("planner parameter 'rotation_weight' must be >= 0");
-  });
+  take("rotation_weight", [&](py::handle v) { o.rotation_weight = nonnegative(v, "rotation_weight"); });
   take("velocity_scale", [&](py::handle v) { o.velocity_scale = positive(v, "velocity_scale"); });
   take("check_period", [&](py::handle v) { o.check_period = positive(v, "check_period"); });
   take("max_object_speed", [&](py::handle v) { o.max_object_speed = positive(v, "max_object_speed"); });
@@ -119,7 +135,7 @@ TrackingOptions trackingOptions(py::dict& params) {
   take("diff_ik_iterations", [&](py::handle v) { o.diff_ik.max_iterations = integer(v, "diff_ik_iterations", 1); });
   take("diff_ik_tolerance_sq", [&](py::handle v) { o.diff_ik.tolerance_sq = positive(v, "diff_ik_tolerance_sq"); });
   take("limit_margin", [&](py::handle v) { o.limit_margin = positive(v, "limit_margin"); });
-  take("regrasp_backoff", [&](py::handle v) { o.regrasp_backoff = v.cast<double>(); });
+  take("regrasp_backoff", [&](py::handle v) { o.regrasp_backoff = nonnegative(v, "regrasp_backoff"); });
   return o;
 }
 
@@ -308,11 +324,11 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             if (k == "range" || k == "step_size") req.range = positive(item.second, k);
             else if (k == "nearest_k") req.nearest_k = integer(item.second, k, 1);
             else if (k == "goal_configs") req.goal_configs = integer(item.second, k, 1);
-            else if (k == "keep_partial") req.keep_partial = item.second.cast<bool>();
-            else if (k == "plan_regrasps") req.plan_regrasps = item.second.cast<bool>();
+            else if (k == "keep_partial") req.keep_partial = boolean(item.second, k);
+            else if (k == "plan_regrasps") req.plan_regrasps = boolean(item.second, k);
             else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);
-            else if (k == "regrasp_penalty") req.regrasp_penalty = item.second.cast<double>();
-            else if (k == "blacklist_radius") req.blacklist_radius = item.second.cast<double>();
+            else if (k == "regrasp_penalty") req.regrasp_penalty = nonnegative(item.second, k);
+            else if (k == "blacklist_radius") req.blacklist_radius = nonnegative(item.second, k);
             else throw InvalidInput("unknown planner parameter '" + k + "'");
           }
           InterruptCheck interrupt;
@@ -375,9 +391,15 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
           for (auto item : kw) {
             const std::string k = py::str(item.first);
             if (k == "range" || k == "step_size") o.range = positive(item.second, k);
-            else if (k == "delta") o.delta = positive(item.second, k);
-            else if (k == "lambda") o.lambda = positive(item.second, k);
-            else if (k == "partial_extension") o.partial_extension = item.second.cast<bool>();
+            else if (k == "delta") {
+              o.delta = positive(item.second, k);
+              if (!(o.delta < 1)) throw InvalidInput("planner parameter 'delta' must be below 1, got " + std::to_string(o.delta));
+            }
+            else if (k == "lambda") {
+              o.lambda = positive(item.second, k);
+              if (!(o.lambda > 1)) throw InvalidInput("planner parameter 'lambda' must be > 1, got " + std::to_string(o.lambda));
+            }
+            else if (k == "partial_extension") o.partial_extension = boolean(item.second, k);
             else if (k == "validity_resolution") o.validity_resolution = positive(item.second, k);
             else throw InvalidInput("unknown parameter of the ompl-projected planner '" + k + "'");
           }

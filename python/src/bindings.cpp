@@ -1,6 +1,7 @@
 // Python bindings of the ikswitch C++ library (module ikswitch._core).
 // Poses are 4x4 numpy arrays, joint vectors 1-D arrays, batches 2-D (or 3-D
 // for poses). Long computations release the GIL.
+#include <algorithm>
 #include <pybind11/pybind11.h>
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -73,7 +74,10 @@ QueryArgs queryArgs(const CollisionWorld& w, const py::handle& qs, const py::obj
     throw InvalidInput("the collision world has an object: give object_pose");
   }
   if (!holding.is_none()) {
-    for (auto h : holding) a.query.holding.push_back(h.cast<bool>());
+    for (auto h : holding) {
+      if (!isBool(h)) throw InvalidInput("holding: expected True or False per arm, got " + std::string(py::repr(h)));
+      a.query.holding.push_back(h.cast<bool>());
+    }
     if (a.query.holding.size() != w.arms().size())
       throw InvalidInput("holding: expected one flag per arm (" + std::to_string(w.arms().size()) + ")");
   }
@@ -122,13 +126,26 @@ PYBIND11_MODULE(_core, m) {
 
   py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
 
-Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None)
+Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None)
   base_pose: 4x4 world pose of the base link (identity by default).
-  acceleration_limits: one value per joint, or a dict {joint name: value}.)doc")
+  acceleration_limits: one value per joint, or a dict {joint name: value}.
+  expected_dof: when given, a chain with another number of joints is an error.)doc")
       .def(py::init([](const std::string& path, const std::string& base, const std::string& tip,
-                       const py::object& base_pose, const py::object& acc) {
+                       const py::object& base_pose, const py::object& acc, const py::object& expected_dof) {
              const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
+             int expected = -1;
+             if (!expected_dof.is_none()) {
+               if (isBool(expected_dof) || !py::isinstance<py::int_>(expected_dof) || expected_dof.cast<long long>() < 1)
+                 throw InvalidInput("expected_dof must be a positive integer, got " + std::string(py::repr(expected_dof)));
+               expected = static_cast<int>(std::min<long long>(expected_dof.cast<long long>(), 1 << 20));
+             }
              Arm a(path, base, tip, B);
+             if (expected >= 0 && a.dof() != expected) {
+               std::string joints;
+               for (const auto& j : a.jointNames()) joints += (joints.empty() ? "" : ", ") + j;
+               throw InvalidInput("arm chain '" + base + "' -> '" + tip + "' has " + std::to_string(a.dof()) +
+                                  " joints (" + joints + "), expected_dof is " + std::to_string(expected));
+             }
              if (py::isinstance<py::dict>(acc)) {  // {joint name: limit}
                auto d = acc.cast<py::dict>();
                Eigen::VectorXd v(a.dof());
@@ -144,7 +161,7 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None)
              return a;
            }),
            py::arg("urdf_path"), py::arg("base_link"), py::arg("tip_link"), py::arg("base_pose") = py::none(),
-           py::arg("acceleration_limits") = py::none())
+           py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none())
       .def_property_readonly("dof", &Arm::dof)
       .def_property_readonly("name", &Arm::name)
       .def_property_readonly("base_link", &Arm::baseLink)

@@ -27,6 +27,14 @@ std::string shapeOf(const Array& a) {
 }
 }  // namespace
 
+bool isBool(const py::handle& obj) {
+  if (PyBool_Check(obj.ptr())) return true;
+  const auto type = py::type::handle_of(obj);
+  if (std::string(py::str(type.attr("__module__"))) != "numpy") return false;
+  const std::string name = py::str(type.attr("__name__"));
+  return name == "bool_" || name == "bool";  // numpy 1 and numpy 2
+}
+
 Pose toPose(const py::handle& obj, const std::string& what) {
   Array a = asArray(obj, what);
   if (a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)

@@ -18,6 +18,8 @@ namespace py = pybind11;
 
 /// A 4x4 rigid transform from any array-like; raises ValueError otherwise.
 Pose toPose(const py::handle& obj, const std::string& what);
+/// True for Python's bool and numpy's bool_ (not for ints or other truthy objects).
+bool isBool(const py::handle& obj);
 /// A joint vector of `n` finite values.
 Eigen::VectorXd toJointVector(const py::handle& obj, int n, const std::string& what);
 /// An (m, n) batch of joint vectors (a 1-D vector is a batch of one).

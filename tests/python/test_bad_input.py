@@ -72,8 +72,115 @@ def test_bad_joint_vectors(vs060, cell):
         cell.world.in_collision([np.zeros(6), np.zeros(6)])
     with pytest.raises(ValueError, match="holding"):
         cell.world.in_collision([np.zeros(6), np.zeros(6)], object_pose=np.eye(4), holding=[True])
+    with pytest.raises(ikswitch.InvalidInputError, match="holding: expected True or False per arm, got 'yes'"):
+        cell.world.in_collision([np.zeros(6), np.zeros(6)], object_pose=np.eye(4), holding=["yes", True])
 
 
 def test_errors_are_ikswitch_errors(vs060):
     with pytest.raises(ikswitch.InvalidInputError):
         vs060.fk(np.zeros(2))
+
+
+@pytest.fixture(scope="module")
+def lshape():
+    return ikswitch.tasks.load("lshape")
+
+
+@pytest.mark.parametrize("name", ["keep_partial", "plan_regrasps"])
+@pytest.mark.parametrize("value", ["yes", 1, 0, None, 1.0])
+def test_boolean_planner_parameters_take_only_bools(lshape, name, value):
+    with pytest.raises(ikswitch.InvalidInputError, match=f"planner parameter '{name}' must be True or False"):
+        ikswitch.planner.plan(lshape, timeout=0.3, **{name: value})
+
+
+def test_boolean_planner_parameters_accept_bools(lshape):
+    r = ikswitch.planner.plan(lshape, timeout=5, keep_partial=np.bool_(False), plan_regrasps=False)
+    assert r.success and r.plan is None      # stage 1 only
+    with pytest.raises(ikswitch.InvalidInputError, match="'partial_extension' must be True or False"):
+        ikswitch.planner.plan(lshape, timeout=0.3, planner="ompl-projected", partial_extension="no")
+
+
+@pytest.mark.parametrize("name", ["regrasp_backoff", "regrasp_penalty", "blacklist_radius", "rotation_weight"])
+@pytest.mark.parametrize("value", [-1, -1e-9, float("nan"), float("inf"), "0.1", True])
+def test_nonnegative_planner_parameters(lshape, name, value):
+    with pytest.raises(ikswitch.InvalidInputError, match=f"planner parameter '{name}' must be"):
+        ikswitch.planner.plan(lshape, timeout=0.3, **{name: value})
+
+
+def test_projected_delta_and_lambda(lshape):
+    # delta is OMPL's validity-checking resolution too, a fraction in (0, 1).
+    with pytest.raises(ikswitch.InvalidInputError, match="'delta' must be below 1"):
+        ikswitch.planner.plan(lshape, timeout=0.3, planner="ompl-projected", delta=1.0)
+    with pytest.raises(ikswitch.InvalidInputError, match="'lambda' must be > 1"):
+        ikswitch.planner.plan(lshape, timeout=0.3, planner="ompl-projected", **{"lambda": 1.0})
+
+
+def test_task_file_boolean_and_nonnegative_parameters(lshape):
+    for name, value, problem in [("keep_partial", "yes", "must be true or false"),
+                                 ("plan_regrasps", 1, "must be true or false"),
+                                 ("regrasp_backoff", -1, "must be >= 0"),
+                                 ("regrasp_penalty", -0.5, "must be >= 0")]:
+        with pytest.raises(ValueError, match=rf"field 'params\.{name}' {problem}"):
+            lshape.replace(params={**lshape.params, name: value})
+    assert lshape.replace(params={**lshape.params, "keep_partial": False}).params["keep_partial"] is False
+
+
+def seven_joint_urdf(tmp_path):
+    """The VS060 with its left finger on a revolute joint: base_link -> left_finger has 7 joints."""
+    text = open(VS060).read()
+    start = text.index('<joint name="left_finger_joint" type="fixed">')
+    end = text.index("</joint>", start)
+    joint = text[start:end].replace('type="fixed"', 'type="revolute"')
+    joint += '  <axis xyz="0 0 1"/>\n    <limit lower="-1" upper="1" effort="1" velocity="1"/>\n  '
+    path = tmp_path / "vs060_finger.urdf"
+    path.write_text(text[:start] + joint + text[end:])
+    return path
+
+
+def test_expected_dof_of_an_arm(tmp_path):
+    with pytest.raises(ikswitch.InvalidInputError,
+                       match=r"'base_link' -> 'link5' has 5 joints \(joint1, .*joint5\), expected_dof is 6"):
+        ikswitch.Arm(VS060, "base_link", "link5", expected_dof=6)
+    assert ikswitch.Arm(VS060, "base_link", "link5").dof == 5      # no expectation: a 5-joint arm
+    assert ikswitch.Arm(VS060, "base_link", "tcp", expected_dof=6).dof == 6
+    urdf = seven_joint_urdf(tmp_path)
+    assert ikswitch.Arm(urdf, "base_link", "left_finger").dof == 7
+    with pytest.raises(ikswitch.InvalidInputError, match="has 7 joints .*left_finger_joint.*expected_dof is 6"):
+        ikswitch.Arm(urdf, "base_link", "left_finger", expected_dof=6)
+    for bad in (0, -6, 6.0, True, "6"):
+        with pytest.raises(ikswitch.InvalidInputError, match="expected_dof must be a positive integer"):
+            ikswitch.Arm(VS060, "base_link", "tcp", expected_dof=bad)
+
+
+def test_task_arm_with_the_wrong_number_of_joints(lshape, tmp_path):
+    from ikswitch.tasks import ArmSpec
+
+    left = lshape.arms[0]
+    short = ArmSpec("left", "denso_vs060", tip_link="link5", base_pose=left.base_pose)
+    with pytest.raises(ValueError, match=r"field 'arms\[0\]' \(arm 'left'\): cannot build the arm: .*'link5' has 5 "
+                                         r"joints .*expected_dof is 6 \(the joints listed in denso_vs060_limits.json"):
+        lshape.replace(arms=[short, lshape.arms[1]])
+    # A stated dof wins over the limits file: the chain is accepted and the start is checked against it.
+    with pytest.raises(ValueError, match=r"field 'start_q\[0\]' \(arm 'left'\) must have 5 joint values, got 6"):
+        lshape.replace(arms=[ArmSpec("left", "denso_vs060", tip_link="link5", base_pose=left.base_pose, dof=5),
+                             lshape.arms[1]])
+    # A longer chain (7 joints, the limits file beside it lists 6).
+    urdf = seven_joint_urdf(tmp_path)
+    (tmp_path / "vs060_finger_limits.json").write_text(
+        open(VS060.replace(".urdf", "_limits.json")).read())
+    long = ArmSpec("right", str(urdf), tip_link="left_finger", base_pose=lshape.arms[1].base_pose)
+    assert long.expected_dof == 6
+    with pytest.raises(ValueError, match=r"field 'arms\[1\]' \(arm 'right'\): .*has 7 joints.*expected_dof is 6"):
+        lshape.replace(arms=[lshape.arms[0], long])
+    # A task file may state dof; it is read, checked and written back.
+    d = lshape.to_dict()
+    d["arms"][0]["dof"] = 5
+    with pytest.raises(ValueError, match=r"field 'arms\[0\]' \(arm 'left'\): cannot build the arm: .*'tcp' has 6 "
+                                         r"joints.*expected_dof is 5"):
+        ikswitch.Task.from_dict(d)
+    d["arms"][0]["dof"] = 6
+    t = ikswitch.Task.from_dict(d)
+    assert t.arms[0].dof == 6 and t.to_dict()["arms"][0]["dof"] == 6 and "dof" not in t.to_dict()["arms"][1]
+    d["arms"][0]["dof"] = "six"
+    with pytest.raises(ValueError, match=r"field 'arms\[0\]\.dof' must be a positive integer"):
+        ikswitch.Task.from_dict(d)

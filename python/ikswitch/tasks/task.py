@@ -17,7 +17,7 @@ import numpy as np
 from .. import _core
 from ..geometry import as_pose, pose_residual, rpy_to_matrix
 from ..kinematics import Arm
-from ..models import urdf_dir, urdf_path
+from ..models import acceleration_limits, urdf_dir, urdf_path
 
 __all__ = [
     "ArmSpec",
@@ -41,8 +41,9 @@ PACKAGE_PREFIX = "package://ikswitch/urdf/"
 _POSITIVE_PARAMS = ("step_size", "range", "rotation_weight", "velocity_scale", "max_grip_force",
                     "blacklist_radius", "time_limit", "check_dt", "retreat_distance",
                     "diff_ik_tolerance_sq")
-_NONNEGATIVE_PARAMS = ("friction", "min_grip_force")
+_NONNEGATIVE_PARAMS = ("friction", "min_grip_force", "regrasp_backoff", "regrasp_penalty")
 _POSITIVE_INT_PARAMS = ("nearest_k", "placement_tries", "max_iterations", "diff_ik_iterations")
+_BOOL_PARAMS = ("keep_partial", "plan_regrasps", "partial_extension")
 
 
 class FieldError(ValueError):
@@ -224,13 +225,20 @@ def _check_keys(d: Any, name: str, required: Sequence[str], optional: Sequence[s
 
 @dataclass(frozen=True, eq=False)
 class ArmSpec:
-    """One arm: a URDF chain ``base_link`` -> ``tip_link`` (the TCP) placed at ``base_pose``."""
+    """One arm: a URDF chain ``base_link`` -> ``tip_link`` (the TCP) placed at ``base_pose``.
+
+    ``dof``: the number of joints the chain must have. When not given it is the
+    number of joints in the ``<urdf stem>_limits.json`` beside the URDF (the
+    joints of the robot, as for the bundled VS060), or not checked without one;
+    a chain that ends at the wrong link then fails to build with a clear error.
+    """
 
     name: str
     urdf: str
     base_link: str = "base_link"
     tip_link: str = "tcp"
     base_pose: Any = None
+    dof: Any = None
 
     def __post_init__(self):
         try:
@@ -240,26 +248,49 @@ class ArmSpec:
             object.__setattr__(self, "tip_link", _parse_name(self.tip_link, "tip_link"))
             object.__setattr__(self, "base_pose", _parse_pose(np.eye(4) if self.base_pose is None else self.base_pose,
                                                               "base_pose"))
+            if self.dof is not None:
+                object.__setattr__(self, "dof", _parse_count(self.dof, "dof", positive=True))
         except FieldError as e:
             raise FieldError(e.field, e.problem, "ArmSpec") from None
 
+    @property
+    def expected_dof(self):
+        """``dof``, else the number of joints of the limits file beside the URDF, else None."""
+        if self.dof is not None:
+            return self.dof
+        limits = acceleration_limits(self.urdf)
+        return len(limits) if limits else None
+
     def make_arm(self) -> Arm:
-        return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose))
+        """The arm; raises ValueError when its chain does not have ``expected_dof`` joints."""
+        expected = self.expected_dof
+        try:
+            return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose),
+                       expected_dof=expected)
+        except ValueError as e:
+            if expected is not None and self.dof is None and "expected_dof" in str(e):
+                limits = Path(self.urdf).stem + "_limits.json"
+                raise type(e)(f"{e} (the joints listed in {limits}; give the arm a 'dof' to use another "
+                              "chain)") from None
+            raise
 
     def to_dict(self, relative_to=None) -> dict:
-        return {"name": self.name, "urdf": _urdf_ref(self.urdf, relative_to), "base_link": self.base_link,
-                "tip_link": self.tip_link, "base_pose": _pose_dict(self.base_pose)}
+        d = {"name": self.name, "urdf": _urdf_ref(self.urdf, relative_to), "base_link": self.base_link,
+             "tip_link": self.tip_link, "base_pose": _pose_dict(self.base_pose)}
+        if self.dof is not None:
+            d["dof"] = self.dof
+        return d
 
     @classmethod
     def from_dict(cls, d: Mapping, base_dir=None) -> "ArmSpec":
-        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose"))
+        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose", "dof"))
         return cls(d["name"], resolve_urdf(d["urdf"], base_dir), d.get("base_link", "base_link"),
-                   d.get("tip_link", "tcp"), d.get("base_pose"))
+                   d.get("tip_link", "tcp"), d.get("base_pose"), d.get("dof"))
 
     def __eq__(self, other):
-        return isinstance(other, ArmSpec) and (self.name, self.urdf, self.base_link, self.tip_link) == (
-            other.name, other.urdf, other.base_link, other.tip_link) and np.array_equal(self.base_pose,
-                                                                                    other.base_pose)
+        return isinstance(other, ArmSpec) and (self.name, self.urdf, self.base_link, self.tip_link, self.dof) == (
+            other.name, other.urdf, other.base_link, other.tip_link, other.dof) and np.array_equal(self.base_pose,
+                                                                                                other.base_pose)
 
     __hash__ = None
 
@@ -670,6 +701,10 @@ class Task:
                 v = _parse_number(v, where, 0.0)
             elif k in _POSITIVE_INT_PARAMS:
                 v = _parse_count(v, where, positive=True)
+            elif k in _BOOL_PARAMS:
+                if not isinstance(v, (bool, np.bool_)):
+                    raise FieldError(where, f"must be true or false, got {v!r}")
+                v = bool(v)
             elif isinstance(v, (list, tuple)):
                 v = tuple(v)
             elif isinstance(v, np.generic):
