@@ -216,11 +216,17 @@ void report(const char* what, const ikswitch::ProjectedPlanResult& res) {
 // OMPL's ProjectedStateSpace as shipped. Its interpolation walks the manifold all the
 // way to each random sample (most walks fail), and with OMPL's default range (20% of
 // the 12-D joint box, ~4.2 rad) extensions almost never pass: this query times out.
-// A 0.3 rad range solves it in about a second.
+// A 0.3 rad range solves it in about a second (Release). The sanitizer build runs
+// the same search about 17 times slower (same seed, same states), so it gets a
+// budget to match: with 20 s it timed out before its first extension.
 TEST(ConstraintPlanProjected, StockOmplConnectsTwoConfigurationsOfOneComponent) {
   const CompositeConfig goal = trackedGoal();
   ikswitch::ProjectedPlanOptions opt;
+#if defined(__SANITIZE_ADDRESS__)
+  opt.timeout = 120;
+#else
   opt.timeout = 20;
+#endif
   opt.range = 0.3;
   const auto res = ikswitch::planProjected(workcell().system, workcell().start, goal, opt);
   report("stock, range 0.3", res);
