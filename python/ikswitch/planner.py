@@ -96,10 +96,16 @@ def goal_configurations(task) -> list:
     """Collision-free IK combinations at the goal pose, closest to the start in
     joint space first (the C++ ClosedChainSystem.ik_combinations): the goal
     configurations the IK-switch planner roots its goal tree with, and the
-    baseline's goal configuration (the first)."""
-    margin = (task.params or {}).get("limit_margin")
-    kw = {} if margin is None else {"limit_margin": float(margin)}
-    return system_of(task).ik_combinations(np.asarray(task.goal_pose), [np.asarray(q) for q in task.start_q], **kw)
+    baseline's goal configuration (the first). Computed once per task object
+    (tasks are immutable) and returned as a new list of copies."""
+    cached = getattr(task, "_ikswitch_goal_configs", None)
+    if cached is None:
+        margin = (task.params or {}).get("limit_margin")
+        kw = {} if margin is None else {"limit_margin": float(margin)}
+        cached = system_of(task).ik_combinations(np.asarray(task.goal_pose),
+                                                 [np.asarray(q) for q in task.start_q], **kw)
+        object.__setattr__(task, "_ikswitch_goal_configs", cached)
+    return [[q.copy() for q in qs] for qs in cached]
 
 
 def _check_number(name, value, positive=True):
