@@ -239,6 +239,30 @@ def test_invalid_plan_counts_as_failure(monkeypatch, tmp_path, capsys):
     assert "INVALID plan, seed" in (out / "table.md").read_text()
 
 
+def test_a_planner_error_is_a_failed_run(monkeypatch, tmp_path):
+    import ikswitch.planner
+
+    real = ikswitch.planner.plan
+
+    def flaky(task, seed, **kw):
+        if seed == 1:
+            raise RuntimeError("boom")
+        return real(task, seed=seed, **kw)
+
+    monkeypatch.setattr(ikswitch.planner, "plan", flaky)
+    result = runner.run_benchmark(runner.BenchConfig("lshape", runs=2, timeout=5), progress=False)
+    bad = result.records[1]
+    assert bad["seed"] == 1 and bad["status"] == "error: RuntimeError: boom" and not bad["success"]
+    assert result.records[0]["success"]
+    from ikswitch.bench import write_outputs
+
+    s = write_outputs(result, tmp_path / "o")
+    assert s["statuses"] == {"solved": 1, "error": 1} and s["successes"] == 1
+    conn = sqlite3.connect(":memory:")
+    parse_ompl_log(tmp_path / "o" / "ompl_benchmark.log", conn)
+    assert conn.execute("SELECT status FROM runs WHERE seed = 1").fetchone()[0] in (7, "7")  # OMPL's "Crash"
+
+
 @pytest.mark.parametrize("extra, message", [
     (["lshape", "--runs", "-1"], "--runs: must be a positive integer"),
     (["lshape", "--runs", "0"], "--runs: must be a positive integer"),

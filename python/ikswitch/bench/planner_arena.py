@@ -57,7 +57,7 @@ __all__ = ["OMPL_STATUS_NAMES", "ompl_status", "write_ompl_log", "RUN_PROPERTIES
 OMPL_STATUS_NAMES = ["Unknown status", "Invalid start", "Invalid goal", "Unrecognized goal type", "Timeout",
                      "Approximate solution", "Exact solution", "Crash", "Unknown status"]
 _STATUS_VALUE = {"solved": 6, "timeout": 4, "invalid start": 1, "invalid goal": 2, "approximate": 5,
-                 "interrupted": 8, "stopped": 8}
+                 "interrupted": 8, "stopped": 8, "error": 7}
 
 # (log name with type, record key, kind)
 RUN_PROPERTIES = [

@@ -164,8 +164,17 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
 
     limit = cfg.regrasp_limit(task)
     t0 = time.perf_counter()
-    r = plan(task, seed=seed, timeout=cfg.timeout, max_regrasps=limit, planner=cfg.planner,
-             **cfg.planner_params())
+    try:
+        r = plan(task, seed=seed, timeout=cfg.timeout, max_regrasps=limit, planner=cfg.planner,
+                 **cfg.planner_params())
+    except ValueError:  # bad input (a parameter): the benchmark stops with its message
+        raise
+    except Exception as e:  # the planner failed on this seed: a failed run, as OMPL's "Crash"
+        from ..planner import PlanResult
+
+        r = PlanResult(success=False, status=f"error: {type(e).__name__}: {e}",
+                       stats={"total_time": time.perf_counter() - t0}, global_path=None, planner=cfg.planner,
+                       task=task.name, seed=int(seed))
     wall = time.perf_counter() - t0
     s = r.stats
     rec = {
@@ -175,9 +184,9 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
         "planner_success": bool(r.success),
         "valid": None,
         "success": False,
-        "total_time": float(s.get("total_time", float("nan"))),
-        "global_time": float(s.get("global_time", float("nan"))),
-        "regrasp_time": float(s.get("regrasp_time", float("nan"))),
+        "total_time": float(s["total_time"]),
+        "global_time": None if s.get("global_time") is None else float(s["global_time"]),
+        "regrasp_time": None if s.get("regrasp_time") is None else float(s["regrasp_time"]),
         "postprocess_time": float(s.get("postprocess_time", 0.0)),
         "stage2_failures": int(s.get("stage2_failures", 0)),
         "regrasps": int(s.get("regrasps", 0)),
