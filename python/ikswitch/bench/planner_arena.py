@@ -83,6 +83,8 @@ RUN_PROPERTIES = [
 
 def ompl_status(status_class: str) -> int:
     """The OMPL PlannerStatus value of a planner status kind."""
+    if status_class.startswith("approximate"):
+        return 5
     return _STATUS_VALUE.get(status_class, 0)
 
 
