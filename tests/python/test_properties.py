@@ -28,7 +28,9 @@ from ikswitch.geometry import pose_residual
 from ikswitch.planner import plan, system_of
 from ikswitch.tasks.queries import moved
 
-SETTINGS = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+# derandomize: CI runs the same examples every time (a failure found by a random run is
+# reproduced from its printed example, not left to chance).
+SETTINGS = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 
 DOF = 6
 
