@@ -134,6 +134,9 @@ def main(argv=None) -> int:
     from .bench.cli import add_parser as add_bench_parser
 
     add_bench_parser(sub)
+    from .sim.commands import add_execute_parser
+
+    add_execute_parser(sub)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

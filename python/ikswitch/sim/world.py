@@ -1,0 +1,423 @@
+"""The PyBullet scene of a task: arms, grippers, object and support, and the grasps.
+
+:class:`SimWorld` loads the same URDFs the planner uses (the task's arms at
+their base poses, its environment, its object) into its own PyBullet client,
+headless (``DIRECT``) unless a GUI is asked for, with the masses and inertias
+of the URDF files and Coulomb friction on the object-support contact.
+
+Grasp model
+-----------
+A grasp is a **fixed constraint** between the hand (the ``gripper_base`` link,
+behind the wrist F/T sensor) and the object, holding the object at the grasp
+pose ``T_tcp = T_object @ G``; a release removes the constraint. Why not
+closed fingers with friction: the bundled gripper model has its fingers fixed
+fully open (the planner's conservative collision model), and a friction grasp
+of a 30 mm bar between two boxes in PyBullet slips and jitters at the
+contact-solver level, which would swamp the few-newton internal forces this
+simulation measures. The constraint's strength is capped
+(:data:`GRASP_MAX_FORCE`), so a grasp that is overloaded yields (the object
+slides in the hand), which :meth:`SimWorld.grasp_slip` reports.
+
+When a grasp closes, the constraint frame moves from where the object is
+found in the hand to the grasp pose over a closing time: the fingers centre
+the bar as a real parallel gripper does, so a hand that arrives a few
+millimetres off (a model error) pulls the object, and the closed chain, by
+that much.
+
+All poses are 4x4 world matrices of URDF frames (the object's link frame, not
+its centre of mass, which is what PyBullet's base pose is).
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..geometry import interpolate_pose, inverse
+
+__all__ = ["GRASP_MAX_FORCE", "SimWorld", "pose_from_pq", "pq_from_pose"]
+
+#: Control period (s): sensors, compliance and plan at 240 Hz, PyBullet's
+#: default rate (its contact and constraint solver is tuned for it).
+TIME_STEP = 1.0 / 240.0
+#: Constraint-solver iterations per step (PyBullet's default is 50); the two
+#: grasp constraints close a loop through two 6-joint arms, which needs more.
+SOLVER_ITERATIONS = 150
+#: Strength of a grasp constraint, per constraint row (N for the three force
+#: rows, N m for the three moment rows): a 2F-85 class gripper's 235 N of
+#: grip force with mu 0.4 on two pads gives about 190 N of friction; the
+#: rows are capped a little above that so a grasp does not yield at the
+#: internal forces a pure position-controlled chain builds with a few mm of
+#: model error (the simulation is to show those forces, not hide them in a
+#: slipping grasp), while a far larger overload still makes it slide.
+GRASP_MAX_FORCE = 400.0
+#: Joint torque limit (N m) of the simulated servos. chosen: the URDF's
+#: effort limit (100 N m) is a placeholder the URDF format requires, close to
+#: the shoulder's gravity torque alone; 300 N m leaves the servos headroom
+#: (no public figure for the VS060's drives was used).
+JOINT_EFFORT = 300.0
+#: Joint servo stiffness (N m/rad): the arms' joint position servos are
+#: PD laws of finite stiffness, as a real position-controlled arm's drives
+#: and gears are (a rigid servo would make the internal force of an
+#: over-constrained chain a matter of the constraint solver). Shoulder and
+#: elbow 2e4 N m/rad, wrist 2e3 / 2e3 / 1e3 N m/rad: about 1e4-3e4 N/m at the
+#: TCP, the order of a small industrial arm with its gripper. The wrist values
+#: are also bounded by the explicit integration of the servo (stable while
+#: sqrt(K / M) dt < 1 at the physics step).
+JOINT_STIFFNESS = (2.0e4, 2.0e4, 1.0e4, 2.0e3, 2.0e3, 1.0e3)
+#: Damping ratio of each joint servo against its own inertia (the diagonal of
+#: the joint mass matrix), capped for the explicit integration at half of
+#: ``M_ii / dt``.
+JOINT_DAMPING_RATIO = 0.7
+#: Physics steps per control cycle: the servos run at 480 Hz, the control
+#: (sensors, compliance, plan) at 240 Hz.
+SUBSTEPS = 2
+#: Friction of the object (PyBullet multiplies the two bodies' coefficients,
+#: so with 1.0 here the object-support contact gets the support's own
+#: coefficient, the task's ``friction``).
+OBJECT_FRICTION = 1.0
+
+_HAND_LINK = "gripper_base"
+_SENSOR_JOINT = "ft_sensor_joint"
+
+
+def pose_from_pq(pos, quat) -> np.ndarray:
+    """4x4 pose from a PyBullet position and (x, y, z, w) quaternion."""
+    x, y, z, w = quat
+    T = np.eye(4)
+    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    T[:3, 3] = pos
+    return T
+
+
+def pq_from_pose(T) -> tuple:
+    """PyBullet (position, (x, y, z, w) quaternion) of a 4x4 pose."""
+    R = np.asarray(T, dtype=float)[:3, :3]
+    # Shepperd's method (numerically safe for every rotation); a few lines, so
+    # no dependency on scipy for it.
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        q = [(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, 0.25 * s]
+    else:
+        i = int(np.argmax(np.diag(R)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+        q = [0.0, 0.0, 0.0, (R[k, j] - R[j, k]) / s]
+        q[i] = 0.25 * s
+        q[j] = (R[j, i] + R[i, j]) / s
+        q[k] = (R[k, i] + R[i, k]) / s
+    q = np.array(q) / np.linalg.norm(q)
+    return tuple(np.asarray(T, dtype=float)[:3, 3]), tuple(q)
+
+
+class _ArmBody:
+    """Indices of one arm in PyBullet: the task's joints, the hand, the sensor and the TCP."""
+
+    def __init__(self, client, body, spec, joint_names):
+        self.body = body
+        names = {}
+        links = {}
+        for j in range(client.getNumJoints(body)):
+            info = client.getJointInfo(body, j)
+            names[info[1].decode()] = j
+            links[info[12].decode()] = j
+        missing = [n for n in joint_names if n not in names]
+        if missing:
+            raise ValueError(f"arm {spec.name!r}: joint {missing[0]!r} of the planning model is not in "
+                             f"{os.path.basename(spec.urdf)} as PyBullet reads it")
+        for what, table, key in (("hand link", links, _HAND_LINK), ("sensor joint", names, _SENSOR_JOINT),
+                                 ("TCP link", links, spec.tip_link)):
+            if key not in table:
+                raise ValueError(f"arm {spec.name!r}: the simulation needs a {what} {key!r} in "
+                                 f"{os.path.basename(spec.urdf)}")
+        self.joints = [names[n] for n in joint_names]
+        self.hand = links[_HAND_LINK]
+        self.sensor_joint = names[_SENSOR_JOINT]
+        self.tcp = links[spec.tip_link]
+        # The hand's subtree (gripper body, fingers, TCP): the tool behind the sensor.
+        parent = {j: client.getJointInfo(body, j)[16] for j in range(client.getNumJoints(body))}
+        self.tool_links = [j for j in parent if self._below(j, self.hand, parent)]
+
+    @staticmethod
+    def _below(j, root, parent):
+        while j != -1:
+            if j == root:
+                return True
+            j = parent[j]
+        return False
+
+
+class SimWorld:
+    """One PyBullet world of a task.
+
+    ``base_offsets``: per arm, a world translation (m) added to the arm's base
+    in the simulation only (a model error; the planner does not know it).
+    ``gui``: open PyBullet's OpenGL window (needs a display) instead of
+    ``DIRECT``. Close with :meth:`close` (or use it as a context manager).
+    """
+
+    def __init__(self, task, base_offsets=None, gui: bool = False, time_step: float = TIME_STEP):
+        import pybullet as p
+        from pybullet_utils.bullet_client import BulletClient
+
+        self.p = p
+        self.task = task
+        self.time_step = float(time_step)
+        if gui and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+            raise ValueError("--gui needs a display (DISPLAY is not set); run headless without --gui")
+        self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        c = self.client
+        c.setGravity(0, 0, -9.81)
+        self.physics_step = self.time_step / SUBSTEPS
+        c.setTimeStep(self.physics_step)
+        c.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS)
+        if gui:
+            c.configureDebugVisualizer(c.COV_ENABLE_GUI, 0)
+
+        flags = p.URDF_USE_INERTIA_FROM_FILE       # fixed joints stay links (no URDF_MERGE_FIXED_LINKS)
+        self.environment = []
+        for env in task.environment:
+            pos, orn = pq_from_pose(env.pose)
+            self.environment.append(c.loadURDF(env.urdf, pos, orn, useFixedBase=True, flags=flags))
+        # Support friction: every environment link gets the (largest) support coefficient.
+        mu = max((s.friction for s in task.supports), default=0.5)
+        for b in self.environment:
+            for link in range(-1, c.getNumJoints(b)):
+                c.changeDynamics(b, link, lateralFriction=mu)
+
+        offsets = [np.zeros(3)] * task.num_arms if base_offsets is None else [np.asarray(o, float) for o in base_offsets]
+        self.base_poses = []
+        self.arms = []
+        for spec, model, off in zip(task.arms, task.make_arms(), offsets):
+            B = np.array(spec.base_pose, dtype=float)
+            B[:3, 3] += off
+            self.base_poses.append(B)
+            pos, orn = pq_from_pose(B)
+            body = c.loadURDF(spec.urdf, pos, orn, useFixedBase=True, flags=flags)
+            self.arms.append(_ArmBody(c, body, spec, list(model.joint_names)))
+        self.stiffness = np.array(JOINT_STIFFNESS[:len(self.arms[0].joints)], dtype=float)
+        for arm in self.arms:        # the sensor reports the wrench in the fixed joint
+            c.enableJointForceTorqueSensor(arm.body, arm.sensor_joint, True)
+            # A resting body falls asleep in Bullet and its sensor then reads zero.
+            c.changeDynamics(arm.body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
+            for j in arm.joints:     # no joint friction / damping beyond the servos
+                c.changeDynamics(arm.body, j, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0)
+            # Torque-controlled joints: switch PyBullet's default velocity motors off.
+            c.setJointMotorControlArray(arm.body, arm.joints, p.VELOCITY_CONTROL, forces=[0.0] * len(arm.joints))
+        self._targets = [None] * len(self.arms)
+
+        pos, orn = pq_from_pose(task.start_pose)
+        self.object = c.loadURDF(task.object.urdf, pos, orn, flags=flags)
+        c.changeDynamics(self.object, -1, lateralFriction=OBJECT_FRICTION,
+                         activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
+        info = c.getDynamicsInfo(self.object, -1)
+        self.object_mass = float(info[0])
+        # PyBullet's base pose is the inertial (COM) frame: C maps it from the URDF link frame.
+        self._C = pose_from_pq(info[3], info[4])
+        self.set_object_pose(task.start_pose)
+
+        # The planner lets a holding hand touch the object (the open fingers); so does the simulation.
+        for arm in self.arms:
+            for link in arm.tool_links:
+                c.setCollisionFilterPair(arm.body, self.object, link, -1, 0)
+            for b in self.environment:   # the base stands on its pedestal
+                c.setCollisionFilterPair(arm.body, b, -1, -1, 0)
+
+        self._grasps = [None] * task.num_arms      # constraint id per arm
+        self._closing = [None] * task.num_arms     # (G_from, G_to, t0, duration)
+        self._grasp_targets = [None] * task.num_arms
+        self.time = 0.0
+
+    # -- state -------------------------------------------------------------
+
+    def close(self):
+        if self.client is not None:
+            try:
+                self.client.disconnect()
+            except Exception:                      # already gone (window closed)
+                pass
+            self.client = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def joint_positions(self, i: int) -> np.ndarray:
+        states = self.client.getJointStates(self.arms[i].body, self.arms[i].joints)
+        return np.array([s[0] for s in states])
+
+    def set_joint_positions(self, i: int, q) -> None:
+        """Teleport arm i (no dynamics): only to set up the start."""
+        for j, v in zip(self.arms[i].joints, q):
+            self.client.resetJointState(self.arms[i].body, j, float(v), 0.0)
+
+    def joint_state(self, i: int) -> tuple:
+        """(positions, velocities) of arm i's joints."""
+        states = self.client.getJointStates(self.arms[i].body, self.arms[i].joints)
+        return np.array([s[0] for s in states]), np.array([s[1] for s in states])
+
+    def command(self, i: int, q, qd=None, tau_ff=None) -> None:
+        """Servo targets of arm i until the next command: joint positions ``q``
+        (rad), velocities ``qd`` (rad/s, default 0) and a feed-forward torque
+        ``tau_ff`` (N m, default: gravity of the arm at ``q``, see
+        :meth:`inverse_dynamics`)."""
+        q = np.asarray(q, dtype=float)
+        qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
+        tau = self.inverse_dynamics(i, q) if tau_ff is None else np.asarray(tau_ff, dtype=float)
+        M = np.array(self.client.calculateMassMatrix(self.arms[i].body, [float(v) for v in q]))
+        m = np.diag(M)[:len(q)]
+        damping = np.minimum(2.0 * JOINT_DAMPING_RATIO * np.sqrt(self.stiffness * m), 0.5 * m / self.physics_step)
+        self._targets[i] = (q, qd, tau, damping)
+
+    def inverse_dynamics(self, i: int, q, qd=None, qdd=None) -> np.ndarray:
+        """Joint torques (N m) that move arm i (tool included, no object) along q, qd, qdd."""
+        n = len(q)
+        qd = [0.0] * n if qd is None else [float(v) for v in qd]
+        qdd = [0.0] * n if qdd is None else [float(v) for v in qdd]
+        return np.array(self.client.calculateInverseDynamics(self.arms[i].body, [float(v) for v in q], qd, qdd))
+
+    def _servo(self):
+        """The joint PD servos (explicit, once per physics step)."""
+        for i, target in enumerate(self._targets):
+            if target is None:
+                continue
+            q_star, qd_star, tau_ff, damping = target
+            q, qd = self.joint_state(i)
+            tau = tau_ff + self.stiffness * (q_star - q) + damping * (qd_star - qd)
+            tau = np.clip(tau, -JOINT_EFFORT, JOINT_EFFORT)
+            self.client.setJointMotorControlArray(self.arms[i].body, self.arms[i].joints, self.p.TORQUE_CONTROL,
+                                                  forces=[float(v) for v in tau])
+
+    def link_pose(self, i: int, link: int) -> np.ndarray:
+        """World pose of a link's URDF frame."""
+        s = self.client.getLinkState(self.arms[i].body, link, computeForwardKinematics=True)
+        return pose_from_pq(s[4], s[5])
+
+    def link_com_pose(self, i: int, link: int) -> np.ndarray:
+        """World pose of a link's inertial (COM) frame."""
+        s = self.client.getLinkState(self.arms[i].body, link, computeForwardKinematics=True)
+        return pose_from_pq(s[0], s[1])
+
+    def tcp_pose(self, i: int) -> np.ndarray:
+        return self.link_pose(i, self.arms[i].tcp)
+
+    def object_pose(self) -> np.ndarray:
+        pos, orn = self.client.getBasePositionAndOrientation(self.object)
+        return pose_from_pq(pos, orn) @ inverse(self._C)
+
+    def object_velocity(self) -> tuple:
+        v, w = self.client.getBaseVelocity(self.object)
+        return np.array(v), np.array(w)
+
+    def set_object_pose(self, T) -> None:
+        pos, orn = pq_from_pose(np.asarray(T, dtype=float) @ self._C)
+        self.client.resetBasePositionAndOrientation(self.object, pos, orn)
+        self.client.resetBaseVelocity(self.object, [0, 0, 0], [0, 0, 0])
+
+    # -- grasps ------------------------------------------------------------
+
+    def holding(self, i: int) -> bool:
+        return self._grasps[i] is not None
+
+    def _child_frame(self, G):
+        """The constraint's frame in the object's COM frame for grasp G (object -> TCP)."""
+        return inverse(self._C) @ G
+
+    def grasp(self, i: int, G, closing_time: float = 0.0) -> None:
+        """Close arm i's hand on the object at grasp ``G`` (object -> TCP, 4x4).
+
+        The constraint starts where the object is now in the hand and moves to
+        ``G`` over ``closing_time`` s of :meth:`step` (at once when 0)."""
+        if self._grasps[i] is not None:
+            raise ValueError(f"arm {self.task.arm_names[i]!r} already holds the object")
+        arm = self.arms[i]
+        G = np.asarray(G, dtype=float)
+        found = inverse(self.object_pose()) @ self.tcp_pose(i)
+        hand_com = self.link_com_pose(i, arm.hand)
+        parent = inverse(hand_com) @ self.tcp_pose(i)          # the TCP in the hand's COM frame (rigid)
+        start = found if closing_time > 0 else G
+        child = self._child_frame(start)
+        pp, po = pq_from_pose(parent)
+        cp, co = pq_from_pose(child)
+        cid = self.client.createConstraint(arm.body, arm.hand, self.object, -1, self.p.JOINT_FIXED, [0, 0, 0],
+                                           pp, cp, po, co)
+        self.client.changeConstraint(cid, maxForce=GRASP_MAX_FORCE)
+        self._grasps[i] = cid
+        self._grasp_targets[i] = G
+        self._closing[i] = (start, G, self.time, float(closing_time)) if closing_time > 0 else None
+
+    def release(self, i: int) -> None:
+        """Open arm i's hand: remove its grasp constraint."""
+        if self._grasps[i] is None:
+            raise ValueError(f"arm {self.task.arm_names[i]!r} does not hold the object")
+        self.client.removeConstraint(self._grasps[i])
+        self._grasps[i] = None
+        self._closing[i] = None
+        self._grasp_targets[i] = None
+
+    def grasp_slip(self, i: int) -> tuple:
+        """(m, rad) between where arm i holds the object and where its grasp
+        constraint wants it (0 for a released arm and while the hand closes)."""
+        if self._grasps[i] is None or self._closing[i] is not None:
+            return 0.0, 0.0
+        from ..geometry import pose_residual
+
+        return pose_residual(inverse(self.object_pose()) @ self.tcp_pose(i), self._grasp_targets[i])
+
+    def _update_closing(self):
+        for i, closing in enumerate(self._closing):
+            if closing is None:
+                continue
+            start, G, t0, T = closing
+            s = min(1.0, (self.time - t0) / T)
+            s = s * s * (3.0 - 2.0 * s)       # smooth step: no jerk at either end
+            cp, co = pq_from_pose(self._child_frame(interpolate_pose(start, G, s)))
+            self.client.changeConstraint(self._grasps[i], jointChildPivot=cp, jointChildFrameOrientation=co,
+                                         maxForce=GRASP_MAX_FORCE)
+            if s >= 1.0:
+                self._closing[i] = None
+
+    def closing(self, i: int) -> bool:
+        return self._closing[i] is not None
+
+    # -- stepping ------------------------------------------------------------
+
+    def step(self) -> None:
+        """One control period: the servos and PyBullet at each of its physics steps."""
+        self._update_closing()
+        for _ in range(SUBSTEPS):
+            self._servo()
+            self.client.stepSimulation()
+        self.time += self.time_step
+
+    def sensor_raw(self, i: int) -> np.ndarray:
+        """PyBullet's reaction wrench of arm i's sensor joint: (force, moment) that the
+        sensor applies on the hand, in the hand's inertial frame, the moment about
+        the hand's centre of mass (checked against the tool's weight in the tests)."""
+        arm = self.arms[i]
+        return np.array(self.client.getJointState(arm.body, arm.sensor_joint)[2], dtype=float)
+
+    def tool_mass_properties(self, i: int) -> tuple:
+        """(mass, COM in the hand's link frame) of the tool behind arm i's sensor."""
+        arm = self.arms[i]
+        H = self.link_pose(i, arm.hand)
+        m_tot, mc = 0.0, np.zeros(3)
+        for link in arm.tool_links:
+            m = self.client.getDynamicsInfo(arm.body, link)[0]
+            c = self.link_com_pose(i, link)[:3, 3]
+            m_tot += m
+            mc += m * c
+        com_world = mc / m_tot
+        return m_tot, (inverse(H) @ np.append(com_world, 1.0))[:3]

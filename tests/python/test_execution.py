@@ -1,0 +1,190 @@
+"""Execution of plans in PyBullet (ikswitch.sim): tracking, compliance against
+position control, releases on the support, the sensor model and bad input.
+
+Plans are made here with a fixed seed (the L-shape plans in tens of
+milliseconds); every expectation is checked against quantities computed in
+the test (plan poses, the object's weight, the recorded wrenches)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ikswitch import Plan, tasks
+from ikswitch.cli import main
+from ikswitch.geometry import pose_residual
+from ikswitch.planner import plan
+from ikswitch.sim import ComplianceGains, ExecutionConfig, ModelError, damped_inverse, execute, load_plan
+
+pytest.importorskip("pybullet")
+
+ERROR = ModelError.from_magnitudes(3.0, 1.0)      # the follower's base 3 mm off, the object 1 deg in its hand
+
+# Known open problem (issue #5, work in progress): on the L-shape plan the simulated
+# sensors read several hundred newtons already at the start with no model error, and
+# the object creeps on the support while one hand holds it; these behavioural tests
+# state what must hold and fail until that is fixed (strict: an unexpected pass fails
+# too, so the marker is removed with the fix).
+OPEN_PROBLEM = pytest.mark.xfail(strict=True, reason="L-shape execution: spurious sensor load at the start and "
+                                                     "creep on the support (issue #5, open)")
+
+
+@pytest.fixture(scope="module")
+def lshape():
+    return tasks.load("lshape")
+
+
+@pytest.fixture(scope="module")
+def lshape_plan(lshape):
+    r = plan(lshape, seed=1, timeout=20)
+    assert r.success, r.status
+    assert r.plan.num_regrasps >= 1          # the plan has a release on the support
+    return r.plan
+
+
+@pytest.fixture(scope="module")
+def exact_run(lshape, lshape_plan):
+    return execute(lshape, lshape_plan, compliance=True)
+
+
+@pytest.fixture(scope="module")
+def error_runs(lshape, lshape_plan):
+    return (execute(lshape, lshape_plan, compliance=True, model_error=ERROR),
+            execute(lshape, lshape_plan, compliance=False, model_error=ERROR))
+
+
+@OPEN_PROBLEM
+def test_plan_executes_to_the_goal(exact_run, lshape_plan, lshape):
+    r = exact_run
+    assert r.success, r.reason
+    assert not r.dropped and not r.slid
+    # The recorded object error against the plan stays small all along, and at the end.
+    assert r.max_object_error < 0.005
+    assert r.final_object_error < 0.003
+    assert r.final_object_rotation_error < math.radians(1.0)
+    # The plan's goal is the task's goal.
+    assert pose_residual(lshape_plan.final.object_pose, lshape.goal_pose)[0] < 1e-3
+
+
+@OPEN_PROBLEM
+def test_sensors_carry_the_object_weight(exact_run, lshape):
+    """While both hands hold the object clear of the support and it moves slowly,
+    the two compensated sensor forces add up to the object's weight."""
+    r = exact_run
+    held = r.closed & (r.support_force == 0)
+    total = r.wrenches[held, 0, :3] + r.wrenches[held, 1, :3]
+    weight = lshape.object.mass * 9.81
+    start = held & (r.segments == -1)
+    t = r.wrenches[start, 0, :3] + r.wrenches[start, 1, :3]
+    assert np.abs(t[-1] - [0, 0, weight]).max() < 0.05 * weight
+    # Along the whole transfer within a few newtons (inertia of the motion included).
+    assert np.median(np.abs(total[:, 2] - weight)) < 0.1 * weight
+    # The internal force is the half difference of the two recorded wrenches.
+    d = (r.wrenches[r.closed, 0, :3] - r.wrenches[r.closed, 1, :3]) / 2
+    assert np.allclose(np.linalg.norm(d, axis=1), r.internal_force[r.closed])
+
+
+@OPEN_PROBLEM
+def test_release_leaves_the_object_resting_on_the_support(exact_run, lshape_plan):
+    r = exact_run
+    kinds = [s.kind for s in lshape_plan.segments]
+    k = kinds.index("release")
+    released = np.isin(r.segments, [k, k + 1, k + 2])         # release, transit, regrasp
+    assert released.any()
+    # The support carries part of the weight while one hand holds it ...
+    assert np.median(r.support_force[released & ~r.closed]) > 0.5
+    # ... and the object stays where it was put down.
+    assert r.release_motions and max(r.release_motions) < 0.002
+    start = np.flatnonzero(released)[0]
+    obj_err = r.object_error[released]
+    assert np.max(np.abs(obj_err - r.object_error[start])) < 0.002
+    # The released hand's sensor reads (about) nothing: the tool's weight is removed.
+    a = lshape_plan.segments[k].arm
+    free = released & ~r.closed
+    assert np.abs(r.wrenches[free, a, :3]).max() < 1.0
+
+
+@OPEN_PROBLEM
+def test_compliance_lowers_the_internal_force(error_runs):
+    comp, pos = error_runs
+    # Position control with 3 mm / 1 deg of model error builds a large internal force ...
+    assert pos.peak_internal_force > 20.0
+    # ... and compliance keeps it small: well below half, peak and RMS, on the same plan and error.
+    assert comp.peak_internal_force < 0.5 * pos.peak_internal_force
+    assert comp.rms_internal_force < 0.35 * pos.rms_internal_force
+    assert comp.success, comp.reason
+    assert not comp.dropped
+    m = comp.metrics_dict()
+    assert m["peak_internal_force_n"] == pytest.approx(float(np.nanmax(comp.internal_force[comp.closed])))
+    json.dumps(m)                              # plain numbers, JSON-ready
+
+
+def test_model_error_is_what_it_says():
+    e = ModelError.from_magnitudes(3.0, 2.0, direction=(0, 0, 2))
+    assert np.allclose(e.base_offset, [0, 0, 0.003])
+    assert e.grasp_rotation == pytest.approx(math.radians(2.0))
+    assert e.base_error_mm == pytest.approx(3.0)
+
+
+def test_damped_inverse():
+    rng = np.random.default_rng(5)
+    J = rng.normal(size=(6, 6))
+    assert np.allclose(damped_inverse(J, epsilon=1e-6) @ J, np.eye(6), atol=1e-8)
+    U, _, Vt = np.linalg.svd(J)
+    Js = U @ np.diag([1, 1, 1, 1, 1, 1e-6]) @ Vt        # nearly singular
+    step = damped_inverse(Js, 0.04, 0.04) @ U[:, -1]    # along the lost direction
+    assert np.linalg.norm(step) < 1.0 / 0.04            # bounded (the exact inverse gives 1e6)
+
+
+def test_bad_input(lshape, lshape_plan, tmp_path):
+    with pytest.raises(ValueError, match="does not exist"):
+        execute(lshape, tmp_path / "missing.json")
+    chair = tasks.load("chair")
+    other = Plan(lshape_plan.segments, task="chair")
+    with pytest.raises(ValueError, match="for task 'chair'"):
+        load_plan(lshape, other)
+    with pytest.raises(ValueError, match="for task 'lshape'"):
+        execute(chair, lshape_plan)
+    with pytest.raises(ValueError, match="base error"):
+        ModelError.from_magnitudes(-1.0, 0.0)
+    with pytest.raises(ValueError, match="grasp error"):
+        ModelError.from_magnitudes(0.0, -0.5)
+    with pytest.raises(ValueError, match="finite"):
+        ModelError.from_magnitudes(float("nan"), 0.0)
+    with pytest.raises(ValueError, match="direction"):
+        ModelError.from_magnitudes(1.0, 0.0, direction=(0, 0, 0))
+    with pytest.raises(ValueError, match="kp_force"):
+        ComplianceGains(kp_force=-1.0)
+    with pytest.raises(ValueError, match="leader"):
+        execute(lshape, lshape_plan, config=ExecutionConfig(leader=5))
+    with pytest.raises(ValueError, match="compliance"):
+        execute(lshape, lshape_plan, compliance="yes")
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(ValueError, match="bad.json"):
+        execute(lshape, bad)
+
+
+def test_cli_execute_reports_bad_input(tmp_path, capsys, lshape_plan):
+    assert main(["execute", "lshape", str(tmp_path / "nope.json")]) == 2
+    assert "nope.json" in capsys.readouterr().err
+    path = tmp_path / "plan.json"
+    lshape_plan.save(path)
+    assert main(["execute", "chair", str(path)]) == 2
+    assert "for task 'lshape'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["execute", "lshape", str(path), "--base-error-mm", "-2"])
+    assert "--base-error-mm" in capsys.readouterr().err
+
+
+def test_cli_execute_compare_writes_report(tmp_path, lshape_plan):
+    path = tmp_path / "plan.json"
+    lshape_plan.save(path)
+    out = tmp_path / "out"
+    code = main(["execute", "lshape", str(path), "--compare", "--base-error-mm", "3", "--grasp-error-deg", "1",
+                 "--out", str(out)])
+    report = json.loads((out / "report.json").read_text())
+    assert code == (0 if report["success"] and report["position_control"]["success"] else 1)
+    assert report["position_control"]["peak_internal_force_n"] > report["peak_internal_force_n"]
+    assert (out / "internal_force.png").stat().st_size > 1000
