@@ -31,6 +31,13 @@ _IKSWITCH_PARAMS = ("step_size", "range", "nearest_k", "goal_configs", "keep_par
                     "placement_perturbation", "regrasp_backoff", "regrasp_penalty", "blacklist_radius")
 
 
+# Task parameters that describe the hardware, not the search: the grip-force bound
+# and the finger friction of the grasps in the static-equilibrium check. They are
+# read from the task only (task.replace(params=...) changes them), so that
+# validate(task, plan) judges a plan under the physics it was planned for.
+PHYSICAL_PARAMS = ("max_grip_force", "finger_friction")
+
+
 @dataclass
 class PlanResult:
     """What :func:`plan` returns.
@@ -127,6 +134,12 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     _check_number("timeout", timeout)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    for name in PHYSICAL_PARAMS:
+        if name in params:
+            raise _core.InvalidInputError(
+                f"planner parameter {name!r} describes the hardware, not the planner: set it in the task "
+                f"(task.replace(params={{..., {name!r}: value}}) or the task file's params) so that "
+                f"validate() checks the plan under the same physics")
     if max_regrasps is None:
         max_regrasps = task.max_regrasps
     if isinstance(max_regrasps, bool) or not isinstance(max_regrasps, (int, np.integer)) or max_regrasps < 0:

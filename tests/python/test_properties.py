@@ -390,7 +390,8 @@ def test_sampling_box_perturbations(lshape, lower, upper, seed):
 TASK_PARAMS = {"step_size": "positive", "rotation_weight": "positive", "blacklist_radius": "positive",
                "velocity_scale": "positive", "nearest_k": "count", "placement_tries": "count",
                "friction": "nonnegative", "regrasp_backoff": "nonnegative", "regrasp_penalty": "nonnegative",
-               "keep_partial": "bool", "plan_regrasps": "bool"}
+               "keep_partial": "bool", "plan_regrasps": "bool",
+               "max_grip_force": "positive", "finger_friction": "positive"}
 param_value = st.one_of(st.floats(-1.0, 3.0), st.integers(-3, 6), st.booleans(),
                         st.sampled_from([math.nan, math.inf, "yes", "0.3", None, [0.3]]))
 
@@ -418,10 +419,25 @@ def test_task_parameter_perturbations(lshape, name, value):
     assert task.params[name] == value
 
 
+@settings(max_examples=24, **SETTINGS)
+@given(name=st.sampled_from(["max_grip_force", "finger_friction"]), value=st.floats(0.05, 3.0),
+       seed=st.integers(0, 1000))
+def test_physical_parameters_are_the_tasks(lshape, name, value, seed):
+    """The grip-force bound and the finger friction describe the hardware: a
+    plan made for a task with other values is validated under those values,
+    and plan() refuses them as planner keywords (the plan would be checked
+    under other physics than it was made for)."""
+    value = value * (100.0 if name == "max_grip_force" else 1.0)
+    with pytest.raises(ikswitch.InvalidInputError, match=f"'{name}' describes the hardware"):
+        plan(lshape, seed=seed, timeout=0.3, **{name: value})
+    task = lshape.replace(params={**lshape.params, name: value})
+    assert_result(task, plan(task, seed=seed, timeout=0.3))
+
+
 # Planner keyword parameters, what each accepts, and a valid range to draw from.
 PLAN_PARAMS = {
     "step_size": "positive", "range": "positive", "velocity_scale": "positive", "transit_timeout": "positive",
-    "max_grip_force": "positive", "finger_friction": "positive", "retreat_distance": "positive",
+    "retreat_distance": "positive",
     "rotation_weight": "nonnegative", "regrasp_backoff": "nonnegative", "regrasp_penalty": "nonnegative",
     "blacklist_radius": "nonnegative",
     "nearest_k": "count", "goal_configs": "count", "placement_tries": "count", "shortcut_attempts": "natural",

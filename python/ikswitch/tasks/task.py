@@ -38,7 +38,7 @@ GRASP_ROTATION_TOLERANCE = 1e-3   # rad
 PACKAGE_PREFIX = "package://ikswitch/urdf/"
 
 # Planner parameters that, when present, must be numbers of a given kind.
-_POSITIVE_PARAMS = ("step_size", "range", "rotation_weight", "velocity_scale", "max_grip_force",
+_POSITIVE_PARAMS = ("step_size", "range", "rotation_weight", "velocity_scale", "max_grip_force", "finger_friction",
                     "blacklist_radius", "time_limit", "check_dt", "retreat_distance",
                     "diff_ik_tolerance_sq")
 _NONNEGATIVE_PARAMS = ("friction", "min_grip_force", "regrasp_backoff", "regrasp_penalty")
