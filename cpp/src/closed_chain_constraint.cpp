@@ -2,6 +2,7 @@
 
 #include <ompl/base/ConstrainedSpaceInformation.h>
 #include <ompl/base/PlannerData.h>
+#include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
@@ -355,7 +356,14 @@ std::string statusString(const ob::PlannerStatus& s, bool stopped) {
 ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
                                   const CompositeConfig& goal, const ProjectedPlanOptions& options,
                                   const std::function<bool()>& should_stop) {
+  return planProjected(std::move(system), start, std::vector<CompositeConfig>{goal}, options, should_stop);
+}
+
+ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
+                                  const std::vector<CompositeConfig>& goals, const ProjectedPlanOptions& options,
+                                  const std::function<bool()>& should_stop) {
   if (!system) throw InvalidInput("projected planning: the system is null");
+  if (goals.empty()) throw InvalidInput("projected planning: no goal configuration");
   checkOptions(options);
   QuietOmplLogs quiet;
 
@@ -363,7 +371,13 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
                                                             options.max_projection_iterations);
   CollisionWorkspace ws(system->world());
   const Eigen::VectorXd xs = prepareEndpoint(*constraint, start, "projected planning start", options.input_tolerance, ws);
-  const Eigen::VectorXd xg = prepareEndpoint(*constraint, goal, "projected planning goal", options.input_tolerance, ws);
+  std::vector<Eigen::VectorXd> xgs;
+  xgs.reserve(goals.size());
+  for (std::size_t i = 0; i < goals.size(); ++i)
+    xgs.push_back(prepareEndpoint(*constraint, goals[i],
+                                  goals.size() == 1 ? std::string("projected planning goal")
+                                                    : "projected planning goal " + std::to_string(i),
+                                  options.input_tolerance, ws));
 
   // Ambient space: all joints, bounded by the joint limits.
   const int n = system->totalDof();
@@ -391,10 +405,16 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
   si->setup();
 
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> s(space), g(space);
+  ob::ScopedState<> s(space);
   s->as<ob::ConstrainedStateSpace::StateType>()->copy(xs);
-  g->as<ob::ConstrainedStateSpace::StateType>()->copy(xg);
-  pdef->setStartAndGoalStates(s, g);
+  pdef->addStartState(s);
+  auto goal_states = std::make_shared<ob::GoalStates>(si);
+  for (const Eigen::VectorXd& xg : xgs) {
+    ob::ScopedState<> g(space);
+    g->as<ob::ConstrainedStateSpace::StateType>()->copy(xg);
+    goal_states->addState(g);
+  }
+  pdef->setGoal(goal_states);
 
   auto planner = std::make_shared<SeededRRTConnect>(si, seed ^ 0x5bd1e995u);
   if (options.range > 0) planner->setRange(options.range);

@@ -102,8 +102,9 @@ def system_of(task) -> _core.ClosedChainSystem:
 def goal_configurations(task) -> list:
     """Collision-free IK combinations at the goal pose, closest to the start in
     joint space first (the C++ ClosedChainSystem.ik_combinations): the goal
-    configurations the IK-switch planner roots its goal tree with, and the
-    baseline's goal configuration (the first). Computed once per task object
+    configurations the IK-switch planner roots its goal tree with (the first
+    ``goal_configs``), and the baseline's goals (all of them, unless its
+    ``goal_configs`` says fewer). Computed once per task object
     (tasks are immutable) and returned as a new list of copies."""
     cached = getattr(task, "_ikswitch_goal_configs", None)
     if cached is None:
@@ -157,14 +158,22 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                                   max_regrasps=int(max_regrasps), **merged)
     else:
         merged = dict(params)
-        goals = goal_configurations(task)
+        # The baseline's goal is the goal pose: every collision-free IK combination
+        # there (OMPL GoalStates), or the first goal_configs of them.
+        n_goals = merged.pop("goal_configs", None)
+        if n_goals is not None and (isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer))
+                                    or n_goals < 1):
+            raise _core.InvalidInputError(f"planner parameter 'goal_configs' must be an integer >= 1, got {n_goals!r}")
+        goals = goal_configurations(task)[:n_goals]
         if not goals:
             raw = {"success": False, "status": "invalid goal: no collision-free IK combination at the goal pose",
                    "stats": {"total_time": 0.0, "global_time": 0.0, "regrasp_time": 0.0, "regrasps": 0,
                              "stage2_failures": 0}, "global_path": None}
         else:
-            raw = _core.plan_projected(system, start_q, start_pose, goals[0], goal_pose, timeout=float(timeout),
+            raw = _core.plan_projected(system, start_q, start_pose, goals, goal_pose, timeout=float(timeout),
                                        seed=int(seed), **merged)
+        if n_goals is not None:
+            merged["goal_configs"] = n_goals
     gp = GlobalPath.from_dict(raw["global_path"]) if raw["success"] else None
     full = None
     if raw["success"] and raw.get("plan") is not None:

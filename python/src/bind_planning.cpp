@@ -423,12 +423,24 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             else throw InvalidInput("unknown parameter of the ompl-projected planner '" + k + "'");
           }
           const CompositeConfig start = config(*s, start_q, start_pose, "start");
-          const CompositeConfig goal = config(*s, goal_q, goal_pose, "goal");
+          // goal_q: one combination (a joint vector per arm) or a list of them (three
+          // levels of nesting), each a goal configuration at goal_pose.
+          std::vector<CompositeConfig> goals;
+          const auto nested = [](const py::handle& h) {
+            return py::isinstance<py::sequence>(h) && !py::isinstance<py::str>(h) && py::len(h) > 0;
+          };
+          if (nested(goal_q) && nested(goal_q[py::int_(0)]) && nested(goal_q[py::int_(0)][py::int_(0)])) {
+            const py::sequence list = py::reinterpret_borrow<py::sequence>(goal_q);
+            for (std::size_t i = 0; i < list.size(); ++i)
+              goals.push_back(config(*s, list[i], goal_pose, "goal " + std::to_string(i)));
+          } else {
+            goals.push_back(config(*s, goal_q, goal_pose, "goal"));
+          }
           InterruptCheck interrupt;
           ProjectedPlanResult r;
           {
             py::gil_scoped_release release;
-            r = planProjected(s, start, goal, o, [&interrupt] { return interrupt(); });
+            r = planProjected(s, start, goals, o, [&interrupt] { return interrupt(); });
           }
           if (interrupt.interrupted) throw py::error_already_set();
           py::dict out;
@@ -459,6 +471,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("goal_q"), py::arg("goal_pose"),
         py::arg("timeout") = 10.0, py::arg("seed") = 1,
         "OMPL's ProjectedStateSpace + RRTConnect with the closed-chain constraint (the baseline). "
+        "goal_q is one goal combination (a joint vector per arm) or a list of them (OMPL GoalStates). "
         "Parameters: range, delta, lambda, partial_extension, validity_resolution.");
 
   m.def("check_static_equilibrium", [](double mass, const py::object& com, const py::sequence& contacts,

@@ -42,6 +42,27 @@ def test_same_component_queries_are_solved_by_both_planners(queries, name):
     assert b.global_path.num_regrasps == 0
 
 
+def test_baseline_goal_is_the_goal_pose(queries):
+    """The baseline ends at one of the goal pose's IK combinations (OMPL
+    GoalStates): with goal_configs=k, one of the first k of
+    goal_configurations (the arms' FK at its end holds the goal pose)."""
+    from ikswitch.planner import goal_configurations
+
+    q = queries["chair-a"]
+    goals = goal_configurations(q)
+    assert len(goals) > 3
+    for k in (1, 3, None):
+        params = {"range": 0.3} if k is None else {"range": 0.3, "goal_configs": k}
+        r = plan(q, seed=2, timeout=30, planner="ompl-projected", **params)
+        assert_valid(q, r)
+        end = r.global_path.transfers[-1].configuration(-1)
+        reached = [i for i, g in enumerate(goals) if all(np.allclose(a, b, atol=1e-6) for a, b in zip(end, g))]
+        assert reached and reached[0] < (k or len(goals)), (k, reached)
+        assert r.params.get("goal_configs") == k
+    with pytest.raises(ikswitch.InvalidInputError, match="'goal_configs' must be an integer >= 1"):
+        plan(q, seed=2, timeout=1, planner="ompl-projected", goal_configs=0)
+
+
 def test_reference_tasks_need_regrasps(task):
     for planner, params in [("ikswitch", {}), ("ompl-projected", {"range": 0.3})]:
         r = plan(task, seed=1, timeout=1.5, max_regrasps=0, planner=planner, **params)

@@ -176,4 +176,12 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
                                   const CompositeConfig& goal, const ProjectedPlanOptions& options = {},
                                   const std::function<bool()>& should_stop = {});
 
+/// The same with several goal configurations (for instance every IK combination of
+/// a goal object pose, ClosedChainSystem::ikCombinations): RRTConnect roots its goal
+/// tree in each of them (ompl::base::GoalStates) and the path ends at the one it
+/// reaches. Every goal is checked and projected as above; `goals` must not be empty.
+ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
+                                  const std::vector<CompositeConfig>& goals, const ProjectedPlanOptions& options = {},
+                                  const std::function<bool()>& should_stop = {});
+
 }  // namespace ikswitch
