@@ -49,7 +49,14 @@ struct CollisionWorld::Impl {
   fcl::CollisionRequestd request;
   fcl::DistanceRequestd distance_request;
 
+  bool moves(const Body& b, const CollisionQuery& q) const {
+    if (b.owner == kEnvironment) return false;
+    if (b.owner == kObject) return q.object_moving;
+    return q.moving.empty() || (b.owner < static_cast<int>(q.moving.size()) && q.moving[b.owner]);
+  }
+
   bool pairActive(const Pair& p, const CollisionQuery& q) const {
+    if (!moves(bodies[p.a], q) && !moves(bodies[p.b], q)) return false;
     if (p.kind == PairKind::ObjectEnvironment) return q.object_environment;
     if (p.kind == PairKind::ArmObject) {
       const Body& arm_body = bodies[p.a].owner >= 0 ? bodies[p.a] : bodies[p.b];
@@ -64,12 +71,20 @@ struct CollisionWorld::Impl {
 struct CollisionWorkspace::Data {
   std::vector<std::vector<Pose>> frames;  // per arm
   std::vector<Pose> poses;                 // per body, world
+  std::vector<Eigen::Vector3d> aabb_min, aabb_max;  // per body, world (static bodies: fixed)
 };
 
 CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::make_unique<Data>()) {
+  const auto& B = world.impl_->bodies;
   data->frames.resize(world.arms().size());
-  data->poses.resize(world.impl_->bodies.size());
-  for (size_t i = 0; i < world.impl_->bodies.size(); ++i) data->poses[i] = world.impl_->bodies[i].local;
+  data->poses.resize(B.size());
+  data->aabb_min.resize(B.size());
+  data->aabb_max.resize(B.size());
+  for (size_t i = 0; i < B.size(); ++i) {
+    data->poses[i] = B[i].local;
+    data->aabb_min[i] = B[i].aabb_min;
+    data->aabb_max[i] = B[i].aabb_max;
+  }
 }
 CollisionWorkspace::~CollisionWorkspace() = default;
 CollisionWorkspace::CollisionWorkspace(CollisionWorkspace&&) noexcept = default;
@@ -178,6 +193,13 @@ void updatePoses(const CollisionWorld& w, const CollisionWorld::Impl& impl, Coll
     const auto& b = impl.bodies[k];
     if (b.owner >= 0) d.poses[k] = d.frames[b.owner][b.frame] * b.local;
     else if (b.owner == kObject) d.poses[k] = *object_pose * b.local;
+    else continue;
+    // World AABB of the shape's local AABB under its pose.
+    const auto& box = b.geometry->aabb_local;
+    const Pose& T = d.poses[k];
+    const Eigen::Vector3d c = T * box.center(), h = T.linear().cwiseAbs() * (0.5 * (box.max_ - box.min_));
+    d.aabb_min[k] = c - h;
+    d.aabb_max[k] = c + h;
   }
 }
 }  // namespace
@@ -192,7 +214,8 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     if (!impl_->pairActive(p, query)) continue;
     const auto &a = B[p.a], &b = B[p.b];
     const Eigen::Vector3d ca = d.poses[p.a].translation(), cb = d.poses[p.b].translation();
-    // Cheap rejection: bounding spheres, or bounding sphere against a static AABB.
+    // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
+    // world-aligned bounding boxes, which are much tighter for long links and bars.
     if (b.owner == kEnvironment) {
       const Eigen::Vector3d nearest = ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max);
       if ((nearest - ca).squaredNorm() > a.radius * a.radius) continue;
@@ -200,6 +223,9 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
       const double r = a.radius + b.radius;
       if ((ca - cb).squaredNorm() > r * r) continue;
     }
+    if ((d.aabb_min[p.a].array() > d.aabb_max[p.b].array()).any() ||
+        (d.aabb_min[p.b].array() > d.aabb_max[p.a].array()).any())
+      continue;
     fcl::CollisionResultd result;
     if (fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request, result) > 0) {
       hit = true;

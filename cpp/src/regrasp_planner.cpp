@@ -170,7 +170,12 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorks
   const auto s32 = ompl32(seed);
   space->setStateSamplerAllocator([s32](const ob::StateSpace* s) { return std::make_shared<SeededRealVectorSampler>(s, s32); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  const CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  // Only the released arm moves: the pairs among the other arms, the object and the
+  // environment keep what the full check of the retreat configurations found.
+  CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  query.moving.assign(system_->numArms(), false);
+  query.moving[arm] = true;
+  query.object_moving = false;
   CollisionWorkspace cws(system_->world());
   CompositeConfig probe = c;
   si->setStateValidityChecker([&](const ob::State* s) {

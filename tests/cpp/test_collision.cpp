@@ -129,3 +129,52 @@ TEST(Collision, DistanceAgreesWithTheBooleanCheck) {
     else EXPECT_GT(d, -1e-6);
   }
 }
+
+TEST(Collision, DistanceAgreesWithTheBooleanCheckWithTheObject) {
+  // The boolean check culls pairs by bounding spheres and world AABBs before FCL;
+  // the distance query does not use the AABBs: both must agree on every sample.
+  const auto w = workcell(true);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  ikswitch::CollisionWorkspace ws(w);
+  int hits = 0;
+  for (int k = 0; k < 400; ++k) {
+    const std::vector<Eigen::VectorXd> q{test::randomQ(w.arms()[0], rng), test::randomQ(w.arms()[1], rng)};
+    Pose object = test::translation(0.3 + 0.4 * u(rng), 0.6 * u(rng), 0.5 + 0.5 * u(rng));
+    object.linear() = Eigen::AngleAxisd(3.14 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng) + 1e-3).normalized())
+                          .toRotationMatrix();
+    CollisionQuery released;
+    released.holding = {false, false};
+    const bool hit = w.inCollision(ws, q, &object, released);
+    const double d = w.distance(ws, q, &object, released).distance;
+    hits += hit;
+    if (hit) EXPECT_LE(d, 1e-6) << k;
+    else EXPECT_GT(d, -1e-6) << k;
+  }
+  EXPECT_GT(hits, 40);   // both outcomes are exercised
+  EXPECT_LT(hits, 360);
+}
+
+TEST(Collision, PairsOfBodiesAtRestAreSkipped) {
+  const auto w = workcell(false);
+  // Left arm folded into itself, right arm reaching into the floor.
+  const std::vector<Eigen::VectorXd> q{q6(0, -30, 155, 0, 0, 0), q6(0, 120, 0, 0, 0, 0)};
+  std::vector<ikswitch::CollisionPairInfo> all, left, right, none;
+  EXPECT_TRUE(w.inCollision(q, nullptr, {}, &all));
+  CollisionQuery q_left, q_right, q_none;
+  q_left.moving = {true, false};
+  q_right.moving = {false, true};
+  q_none.moving = {false, false};
+  EXPECT_TRUE(w.inCollision(q, nullptr, q_left, &left));
+  EXPECT_TRUE(w.inCollision(q, nullptr, q_right, &right));
+  EXPECT_FALSE(w.inCollision(q, nullptr, q_none, &none));
+  for (const auto& c : left) EXPECT_TRUE(c.a.rfind("left/", 0) == 0 || c.b.rfind("left/", 0) == 0) << c.a << " " << c.b;
+  for (const auto& c : right) EXPECT_TRUE(c.a.rfind("right/", 0) == 0 || c.b.rfind("right/", 0) == 0) << c.a << " " << c.b;
+  EXPECT_TRUE(hasKind(left, PairKind::Self));
+  EXPECT_FALSE(hasKind(left, PairKind::ArmEnvironment));
+  EXPECT_TRUE(hasKind(right, PairKind::ArmEnvironment));
+  EXPECT_EQ(left.size() + right.size(), all.size());  // no arm-arm contact here
+  // The checked-pair list follows the same rule.
+  EXPECT_TRUE(w.checkedPairs(q_none).empty());
+  EXPECT_LT(w.checkedPairs(q_left).size(), w.checkedPairs().size());
+}

@@ -43,6 +43,11 @@ struct CollisionQuery {
   std::vector<bool> holding;
   /// Check the object against the environment.
   bool object_environment = true;
+  /// Which arms move (empty: all of them), and whether the object does. A pair of
+  /// bodies that are both at rest is skipped: for a motion of some bodies only,
+  /// such as one arm's transit, whose start configuration was checked in full.
+  std::vector<bool> moving;
+  bool object_moving = true;
 };
 
 enum class PairKind { Self, ArmArm, ArmObject, ArmEnvironment, ObjectEnvironment };
