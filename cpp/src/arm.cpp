@@ -1,6 +1,7 @@
 #include "ikswitch/arm.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -146,31 +147,63 @@ std::vector<Eigen::VectorXd> Arm::ik(const Pose& T) const {
 
 DiffIkResult Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& o) const {
   checkJointVector(q0, dof(), "diffIk start");
+  const int n = dof();
+  // Every iteration needs the tip pose and, unless it has converged, the Jacobian:
+  // one walk down the chain gives both (fk() and jacobian() would walk it twice).
+  // Joint axes and origins live on the stack for the usual arm sizes.
+  constexpr int kStackJoints = 16;
+  std::array<Eigen::Vector3d, kStackJoints> z_stack, p_stack;
+  std::vector<Eigen::Vector3d> z_heap, p_heap;
+  Eigen::Vector3d* z = z_stack.data();
+  Eigen::Vector3d* p = p_stack.data();
+  if (n > kStackJoints) {
+    z_heap.resize(n);
+    p_heap.resize(n);
+    z = z_heap.data();
+    p = p_heap.data();
+  }
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
+  Eigen::VectorXd dq(n);
   DiffIkResult r;
   r.q = q0.cwiseMax(lower_).cwiseMin(upper_);
   for (r.iterations = 0;; ++r.iterations) {
-    const Vector6d e = poseError(fk(r.q), target);
+    Pose T = base_pose_;
+    for (int i = 0; i < n; ++i) {
+      T = T * joints_[i].origin;
+      z[i] = T.linear() * joints_[i].axis;
+      p[i] = T.translation();
+      T = T * jointMotion(joints_[i], r.q[i]);
+    }
+    const Pose tip = T * tip_offset_;
+    const Vector6d e = poseError(tip, target);
     r.error_sq = e.squaredNorm();
     if (r.error_sq < o.tolerance_sq) {
       r.status = DiffIkResult::Status::Converged;
       return r;
     }
     if (r.iterations == o.max_iterations) break;
-    const auto J = jacobian(r.q);
+    const Eigen::Vector3d t = tip.translation();
+    for (int i = 0; i < n; ++i) {
+      if (joints_[i].prismatic)
+        J.col(i) << z[i], Eigen::Vector3d::Zero();
+      else
+        J.col(i) << z[i].cross(t - p[i]), z[i];
+    }
     const Eigen::Matrix<double, 6, 6> A =
         J * J.transpose() + o.damping * o.damping * Eigen::Matrix<double, 6, 6>::Identity();
-    Eigen::VectorXd dq = J.transpose() * A.ldlt().solve(e);
+    dq.noalias() = J.transpose() * A.ldlt().solve(e);
     const double m = dq.cwiseAbs().maxCoeff();
     if (m > o.max_step) dq *= o.max_step / m;
-    Eigen::VectorXd next = r.q + dq;
     r.limit_joint = -1;
-    for (int i = 0; i < dof(); ++i) {
-      if (next[i] < lower_[i] || next[i] > upper_[i]) {
-        next[i] = std::min(upper_[i], std::max(lower_[i], next[i]));
+    for (int i = 0; i < n; ++i) {
+      const double next = r.q[i] + dq[i];
+      if (next < lower_[i] || next > upper_[i]) {
+        r.q[i] = std::min(upper_[i], std::max(lower_[i], next));
         r.limit_joint = i;
+      } else {
+        r.q[i] = next;
       }
     }
-    r.q = next;
   }
   r.status = r.limit_joint >= 0 ? DiffIkResult::Status::JointLimit : DiffIkResult::Status::NotConverged;
   return r;
