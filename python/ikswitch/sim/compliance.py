@@ -17,22 +17,32 @@ Jacobian (world axes, rows v then w) of the planning model. Because ``q_c``
 accumulates, ``k_p`` acts as an integral gain: a constant force error ``e``
 moves the TCP at ``k_p e / dt`` m/s until the error is gone.
 
-Gains (:class:`ComplianceGains`, defaults at the 240 Hz control rate):
+Gains (:class:`ComplianceGains`, defaults at the 240 Hz control rate). They
+are set against the measured stiffness of the closed chain (both arms
+position-controlled holding the L-shape at its start; the 6 x 6 map from a
+follower TCP displacement to the change of ``f_e``): 1.0e4 to 4.9e4 N/m in
+translation, 250 to 600 N m/rad in rotation. A loop ``q_c += J^-1 k_p f_e``
+against a stiffness ``S`` removes the fraction ``S k_p`` of the error per
+cycle; that must stay well below 1, because the sensor filter (15 Hz) and
+the servos lag the TCP by several cycles.
 
-* ``kp_force`` 1.2e-5 m/N per cycle: the TCP yields at 2.9 mm/s per newton
-  of force error. The closed chain under the simulated joint servos is
-  about 2e4 N/m stiff (measured: 20 N of internal force per mm of base
-  offset on the chair), so the loop gain per cycle is about 0.24: a force
-  error decays by e in about 4 cycles (17 ms).
-* ``kp_torque`` 2.4e-3 rad/(N m) per cycle, for moments.
-* ``kv_force``, ``kv_torque`` 0 by default. Because ``q_c`` accumulates, the
-  ``k_v`` term adds ``k_v / dt`` times the force error to the TCP position at
-  once (a proportional admittance); against the chain's stiffness that loop
-  must stay well below 1, and with the sensor's residual noise even
-  ``k_v / dt`` of 2.4 ``k_p`` made the rotational loop oscillate in the
-  tests, so the term is available but off.
+* ``kp_force`` 5e-6 m/N per cycle (1.2 mm/s of TCP correction per newton):
+  0.25 of the error per cycle in the stiffest direction (about 59 1/s),
+  0.05 in the softest.
+* ``kp_torque`` 4e-4 rad/(N m) per cycle: 0.24 per cycle in the stiffest
+  rotation.
+* ``kv_force`` 1e-8 m s/N and ``kv_torque`` 1e-6 rad s/(N m). Because ``q_c``
+  accumulates, the ``k_v`` term adds ``k_v / dt`` times the force error to the
+  TCP position at once (a proportional admittance: 2.4e-6 m/N and 2.4e-4
+  rad/(N m), half of ``k_p``), on top of the integral action of ``k_p``.
+  Measured on the chair flip with 3 mm / 1 deg of model error, it neither
+  helps nor harms at this size; three times more doubles the peak internal
+  torque (sensor noise fed through it), so it stays small.
 * ``max_step`` 0.5 mm and 0.005 rad per cycle: a clamp on ``x_f`` (a safety
   limit as on a real robot; 12 cm/s of correction).
+
+Earlier values (``kp_force`` 1.2e-5, ``kp_torque`` 2.4e-3) were 0.6 and 1.4 of
+the error per cycle: the loop oscillated at about 20 Hz.
 
 The damped inverse is ``J^T (J J^T + lambda^2 I)^-1`` through the SVD, with
 ``lambda^2 = lambda_max^2 (1 - (sigma_min / epsilon)^2)`` when the smallest
@@ -55,10 +65,10 @@ __all__ = ["ComplianceController", "ComplianceGains", "damped_inverse"]
 class ComplianceGains:
     """Gains of :class:`ComplianceController`; see the module docstring for units and values."""
 
-    kp_force: float = 1.2e-5      # m / N per cycle
-    kp_torque: float = 2.4e-3     # rad / (N m) per cycle
-    kv_force: float = 0.0         # m / (N / s)
-    kv_torque: float = 0.0        # rad / (N m / s)
+    kp_force: float = 5.0e-6      # m / N per cycle
+    kp_torque: float = 4.0e-4     # rad / (N m) per cycle
+    kv_force: float = 1.0e-8      # m / (N / s)
+    kv_torque: float = 1.0e-6     # rad / (N m / s)
     max_step: float = 5.0e-4      # m per cycle
     max_rotation_step: float = 5.0e-3   # rad per cycle
     epsilon: float = 0.04         # singular value below which the inverse is damped

@@ -17,11 +17,21 @@ Timeline
 * **release** of arm a: its hand opens (the constraint is removed) and the
   world runs ``release_time`` s with every arm still, the object resting on
   the support and the other hand; how far the object moves from then until
-  arm a has grasped again is the run's ``max_release_motion_m``.
+  arm a's hand starts to close again is the run's ``max_release_motion_m``.
 * **transit** of arm a: open chain, every arm position controlled.
 * **regrasp** of arm a: its hand closes over ``grasp_time`` s (the approach
   ends at the planned grasp; a hand more than :data:`MISS_DISTANCE` off
   misses, and the run fails).
+
+Reference
+---------
+Each moving segment is played through :class:`JointReference`: the planned
+joints, smoothed (a 10 ms Gaussian) so that the servos are not jerked at
+every waypoint, from 40 ms before the segment to 40 ms after it (rest to
+rest at the planned end configurations). During a transfer the follower's
+reference is put back on the leader's closed chain (:meth:`_Run.close_chain`:
+two Newton steps of the planning model), so that without model error the
+two references hold the object at the same pose to within microns.
 
 Compliance runs whenever both arms hold the object (transfers and the
 closing of a regrasp); while the leader is away the follower keeps its
@@ -56,9 +66,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry import inverse, pose_residual, rot_y
+from ..geometry import inverse, pose_residual, rot_y, so3_log
 from ..plan import Plan
-from .compliance import ComplianceController, ComplianceGains
+from .compliance import ComplianceController, ComplianceGains, damped_inverse
 from .ft_sensor import FTSensor, shift_wrench
 from .world import SimWorld
 
@@ -303,6 +313,66 @@ def load_plan(task, plan) -> Plan:
     return plan
 
 
+#: Width (s, the standard deviation) of the Gaussian that smooths the joint reference.
+REFERENCE_SMOOTHING = 0.01
+
+
+class JointReference:
+    """The servo reference along a plan segment: the planned joints, joined
+    linearly between waypoints (:meth:`ikswitch.Segment.at`), sampled every
+    control period and smoothed with a zero-phase Gaussian of
+    :data:`REFERENCE_SMOOTHING` s; velocities and accelerations by central
+    differences of the smoothed samples.
+
+    Why: the waypoints are the planner's check points of a rest-to-rest object
+    motion, unevenly spaced (from under a millisecond to tens of them). Joined
+    linearly, the joint velocity jumps at every waypoint; an interpolating cubic
+    turns those jumps into acceleration spikes of hundreds of rad/s^2 at closely
+    spaced waypoints. A servo with inverse-dynamics feed-forward follows either
+    with a jerk per waypoint, which the stiff closed chain turns into internal
+    force that no model error caused. The Gaussian spreads each velocity jump
+    over about 4 sigma; it moves the reference by well under a millimetre (the
+    follower is then put back on the closed chain, see ``_Run.close_chain``), and
+    both ends stay at rest at the planned end configurations' values (the
+    samples are padded with them).
+
+    ``ref(t)`` (s from the segment's start, clamped) gives ``(q, qd, qdd)``,
+    each ``(arms, joints)``.
+    """
+
+    def __init__(self, seg, dt: float, sigma: float = REFERENCE_SMOOTHING):
+        self.dt = float(dt)
+        self.duration = float(seg.duration)
+        half = max(1, int(math.ceil(4.0 * sigma / self.dt)))
+        n = max(1, int(math.ceil(self.duration / self.dt - 1e-9)))
+        #: Sample times (s from the segment's start): 4 sigma before it to 4 sigma after it.
+        self.times = np.arange(-half, n + half + 1) * self.dt
+        t0 = float(seg.times[0])
+        Q = np.array([np.stack([np.asarray(q, dtype=float) for q in seg.at(t0 + min(max(t, 0.0), self.duration)).joints])
+                      for t in self.times])
+        self.shape = Q.shape[1:]
+        flat = Q.reshape(len(self.times), -1)
+        k = np.exp(-0.5 * ((np.arange(-half, half + 1) * self.dt) / sigma) ** 2)
+        k /= k.sum()
+        pad = half + 2
+        padded = np.concatenate([np.repeat(flat[:1], pad, 0), flat, np.repeat(flat[-1:], pad, 0)])
+        smooth = np.stack([np.convolve(padded[:, c], k, mode="same") for c in range(flat.shape[1])], axis=1)
+        vel = np.gradient(smooth, self.dt, axis=0)
+        acc = np.gradient(vel, self.dt, axis=0)
+        sl = slice(pad, pad + len(self.times))
+        self.q, self.qd, self.qdd = smooth[sl], vel[sl], acc[sl]
+        # The first and last samples are the planned end configurations at rest (to rounding).
+        self.q[0], self.q[-1] = flat[0], flat[-1]
+
+    def __len__(self):
+        return len(self.times)
+
+    def sample(self, j: int):
+        """``(t, q, qd, qdd)`` of sample j (t in s from the segment's start, may be
+        outside [0, duration] by up to 4 sigma)."""
+        return (float(self.times[j]),) + tuple(x[j].reshape(self.shape).copy() for x in (self.q, self.qd, self.qdd))
+
+
 class _Run:
     """The state of one execution (see :func:`execute`)."""
 
@@ -331,6 +401,7 @@ class _Run:
         self.recorder = recorder
         self.progress = progress
         self.total_time = (plan.duration + config.settle_time + config.final_time
+                           + 8.0 * REFERENCE_SMOOTHING * sum(1 for s in plan.segments if s.duration > 0)
                            + sum(config.release_time for s in plan.segments if s.kind == "release")
                            + sum(config.grasp_time for s in plan.segments if s.kind == "regrasp"))
         self.mass = self.world.object_mass
@@ -376,7 +447,7 @@ class _Run:
             if w.holding(i):
                 tcp = self.models[i].fk(q)[:3, 3]
                 tau = tau + self.models[i].jacobian(q).T @ self.ideal_wrench(planned_object, tcp)
-            w.command(i, q, vs[i], tau)
+            w.command(i, q, vs[i], accs[i], tau)
         w.step()
         for s in self.sensors:
             s.update()
@@ -426,17 +497,33 @@ class _Run:
             if self.dropped:
                 return
 
+    def close_chain(self, q_leader, q_follower, iterations: int = 2) -> np.ndarray:
+        """The follower's planned joints between waypoints, on the closed chain of the
+        leader's: Newton steps (planning model, damped inverse) from the interpolated
+        value to the hand pose that holds the object where the leader's planned joints
+        put it. The joint interpolation alone leaves the two hands up to a few tenths of
+        a millimetre apart between waypoints, which a stiff chain turns into newtons of
+        internal force that no model error caused."""
+        L, F = self.leader, self.follower
+        target = self.models[L].fk(q_leader) @ inverse(self.task.grasps[L]) @ self.task.grasps[F]
+        q = np.array(q_follower, dtype=float)
+        for _ in range(iterations):
+            T = self.models[F].fk(q)
+            dx = np.concatenate([target[:3, 3] - T[:3, 3], so3_log(target[:3, :3] @ T[:3, :3].T)])
+            q = q + damped_inverse(self.models[F].jacobian(q)) @ dx
+        return q
+
     def move(self, seg, k, t0):
-        n = max(1, int(math.ceil(seg.duration / self.dt - 1e-9)))
-        at = lambda t: seg.at(seg.times[0] + min(seg.duration, max(0.0, t)))
-        for j in range(1, n + 1):
-            t = min(seg.duration, j * self.dt)
-            a, b, c = at(t - self.dt), at(t), at(t + self.dt)
-            qs = [np.asarray(q) for q in b.joints]
-            # Planned velocity and acceleration by central differences (one control period).
-            vs = [(np.asarray(qc) - qa) / (2 * self.dt) for qa, qc in zip(a.joints, c.joints)]
-            accs = [(np.asarray(qc) - 2 * qb + qa) / self.dt ** 2 for qa, qb, qc in zip(a.joints, qs, c.joints)]
-            self.cycle(qs, vs, accs, t0 + t, k, b.object_pose)
+        ref = JointReference(seg, self.dt)
+        for j in range(len(ref) - 1):
+            # The servos get the reference at the start of the control period and move on along
+            # it; the state is recorded at its end, against the plan at that time.
+            _, q, v, acc = ref.sample(j)
+            qs, vs, accs = ([x[i] for i in range(len(x))] for x in (q, v, acc))
+            if seg.kind == "transfer":
+                qs[self.follower] = self.close_chain(qs[self.leader], qs[self.follower])
+            t = min(max(float(ref.times[j + 1]), 0.0), seg.duration)
+            self.cycle(qs, vs, accs, t0 + t, k, seg.at(seg.times[0] + t).object_pose)
             if self.dropped:
                 return
 
@@ -478,11 +565,12 @@ class _Run:
                     self.failure = (f"segment {k}: arm {task.arm_names[a]!r} reaches the object "
                                     f"{miss * 1000:.0f} mm from the grasp and misses it")
                     break
-                w.grasp(a, self.grasps[a], closing_time=0.75 * cfg.grasp_time)
-                self.hold(cfg.grasp_time, t0, k, seg.configuration(0))
+                # The released phase ends as the hand closes (closing centres the object in it).
                 if self._release is not None:
                     self.release_motions.append(self._release[2])
                     self._release = None
+                w.grasp(a, self.grasps[a], closing_time=0.75 * cfg.grasp_time)
+                self.hold(cfg.grasp_time, t0, k, seg.configuration(0))
         if not (self.dropped or self.failure):
             self.hold(cfg.final_time, self.plan.duration, len(self.plan.segments) - 1, self.plan.final)
         if self._release is not None:

@@ -24,6 +24,30 @@ the bar as a real parallel gripper does, so a hand that arrives a few
 millimetres off (a model error) pulls the object, and the closed chain, by
 that much.
 
+Joint servos
+------------
+The arms are PyBullet multibodies whose joints are driven by torque
+(``TORQUE_CONTROL``; PyBullet's own velocity motors are switched off): a
+position servo per joint, a PD law of finite stiffness (:data:`JOINT_STIFFNESS`)
+plus the feed-forward the caller gives (the arm's inverse dynamics along the
+reference and the expected payload). The PD law is evaluated at the end of
+each physics step (backward Euler, with the arm's joint mass matrix from
+PyBullet): the torque is the PD of the state the arm reaches under it,
+
+    (M + h D + h^2 K) v+ = M (v + h qdd*) + h (K (q* - q) + D qd*),
+    tau = tau_ff + K (q* - q - h v+) + D (qd* - v+),
+
+with q*, qd* the reference at the end of the step. An explicit PD
+(``tau = K (q* - q) + D (qd* - qd)``) was unstable here: the wrist's small
+inertias (the gripper about its own axis, 0.005 kg m^2, against 1e3 N m/rad)
+give modes of 250 to 460 rad/s, beyond what an explicit law integrates at a
+1-2 ms step (near wrist singularities even at 1 ms; at 2 ms the arms
+oscillated into their torque limits within 0.1 s of the start, and the wrist
+sensors read hundreds of newtons with the hands empty). Against a static
+load the implicit servo is slightly softer than K (``M (M + h D + h^2 K)^-1
+K``: about 10 % at the shoulder and elbow, about half at the wrist roll, at
+the 960 Hz physics rate).
+
 All poses are 4x4 world matrices of URDF frames (the object's link frame, not
 its centre of mass, which is what PyBullet's base pose is).
 """
@@ -61,18 +85,16 @@ JOINT_EFFORT = 300.0
 #: PD laws of finite stiffness, as a real position-controlled arm's drives
 #: and gears are (a rigid servo would make the internal force of an
 #: over-constrained chain a matter of the constraint solver). Shoulder and
-#: elbow 2e4 N m/rad, wrist 2e3 / 2e3 / 1e3 N m/rad: about 1e4-3e4 N/m at the
-#: TCP, the order of a small industrial arm with its gripper. The wrist values
-#: are also bounded by the explicit integration of the servo (stable while
-#: sqrt(K / M) dt < 1 at the physics step).
+#: elbow 2e4 N m/rad, wrist 2e3 / 2e3 / 1e3 N m/rad: about 1e4 N/m at the
+#: TCP (measured, see the README), the order of a small industrial arm with
+#: its gripper (no public figure for the VS060's drives was used).
 JOINT_STIFFNESS = (2.0e4, 2.0e4, 1.0e4, 2.0e3, 2.0e3, 1.0e3)
 #: Damping ratio of each joint servo against its own inertia (the diagonal of
-#: the joint mass matrix), capped for the explicit integration at half of
-#: ``M_ii / dt``.
+#: the joint mass matrix at the commanded configuration).
 JOINT_DAMPING_RATIO = 0.7
-#: Physics steps per control cycle: the servos run at 480 Hz, the control
+#: Physics steps per control cycle: the servos run at 960 Hz, the control
 #: (sensors, compliance, plan) at 240 Hz.
-SUBSTEPS = 2
+SUBSTEPS = 4
 #: Friction of the object (PyBullet multiplies the two bodies' coefficients,
 #: so with 1.0 here the object-support contact gets the support's own
 #: coefficient, the task's ``friction``).
@@ -268,18 +290,24 @@ class SimWorld:
         states = self.client.getJointStates(self.arms[i].body, self.arms[i].joints)
         return np.array([s[0] for s in states]), np.array([s[1] for s in states])
 
-    def command(self, i: int, q, qd=None, tau_ff=None) -> None:
-        """Servo targets of arm i until the next command: joint positions ``q``
-        (rad), velocities ``qd`` (rad/s, default 0) and a feed-forward torque
-        ``tau_ff`` (N m, default: gravity of the arm at ``q``, see
-        :meth:`inverse_dynamics`)."""
+    def command(self, i: int, q, qd=None, qdd=None, tau_ff=None) -> None:
+        """Servo reference of arm i for the next control period, from now: joint
+        positions ``q`` (rad), velocities ``qd`` (rad/s) and accelerations ``qdd``
+        (rad/s^2; default 0; the reference moves on with them within the period)
+        and a feed-forward torque ``tau_ff`` (N m, default: the arm's inverse
+        dynamics along q, qd, qdd, see :meth:`inverse_dynamics`)."""
         q = np.asarray(q, dtype=float)
         qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
-        tau = self.inverse_dynamics(i, q) if tau_ff is None else np.asarray(tau_ff, dtype=float)
-        M = np.array(self.client.calculateMassMatrix(self.arms[i].body, [float(v) for v in q]))
-        m = np.diag(M)[:len(q)]
-        damping = np.minimum(2.0 * JOINT_DAMPING_RATIO * np.sqrt(self.stiffness * m), 0.5 * m / self.physics_step)
-        self._targets[i] = (q, qd, tau, damping)
+        qdd = np.zeros_like(q) if qdd is None else np.asarray(qdd, dtype=float)
+        tau = self.inverse_dynamics(i, q, qd, qdd) if tau_ff is None else np.asarray(tau_ff, dtype=float)
+        # The implicit servo's matrices, at the arm's present configuration (they change slowly).
+        q_now = self.joint_positions(i)
+        M = np.array(self.client.calculateMassMatrix(self.arms[i].body, [float(v) for v in q_now]))
+        K = self.stiffness
+        D = 2.0 * JOINT_DAMPING_RATIO * np.sqrt(K * np.diag(M))
+        h = self.physics_step
+        A_inv = np.linalg.inv(M + h * np.diag(D) + h * h * np.diag(K))
+        self._targets[i] = [q, qd, qdd, tau, M, D, A_inv, 0]
 
     def inverse_dynamics(self, i: int, q, qd=None, qdd=None) -> np.ndarray:
         """Joint torques (N m) that move arm i (tool included, no object) along q, qd, qdd."""
@@ -289,13 +317,26 @@ class SimWorld:
         return np.array(self.client.calculateInverseDynamics(self.arms[i].body, [float(v) for v in q], qd, qdd))
 
     def _servo(self):
-        """The joint PD servos (explicit, once per physics step)."""
+        """The joint servos, once per physics step (see the module docstring:
+        the PD law at the end of the step, backward Euler)."""
+        h = self.physics_step
+        K = self.stiffness
         for i, target in enumerate(self._targets):
             if target is None:
                 continue
-            q_star, qd_star, tau_ff, damping = target
+            q_ref, qd_ref, qdd_ref, tau_ff, M, D, A_inv, n = target
+            target[-1] = n + 1
+            t1 = (n + 1) * h                               # the end of this physics step, in the period
+            q_star = q_ref + qd_ref * t1 + 0.5 * qdd_ref * t1 * t1
+            qd_star = qd_ref + qdd_ref * t1
             q, qd = self.joint_state(i)
-            tau = tau_ff + self.stiffness * (q_star - q) + damping * (qd_star - qd)
+            e = q_star - q
+            # The velocity at the end of the step if the feed-forward gives the reference
+            # acceleration and the PD law acts at the end of the step,
+            #   M (v+ - v) = h (M qdd_ref + K (e - h v+) + D (qd* - v+)),
+            # and the PD torque at that velocity.
+            v_next = A_inv @ (M @ (qd + h * qdd_ref) + h * (K * e + D * qd_star))
+            tau = tau_ff + K * (e - h * v_next) + D * (qd_star - v_next)
             tau = np.clip(tau, -JOINT_EFFORT, JOINT_EFFORT)
             self.client.setJointMotorControlArray(self.arms[i].body, self.arms[i].joints, self.p.TORQUE_CONTROL,
                                                   forces=[float(v) for v in tau])
