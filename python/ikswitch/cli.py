@@ -1,4 +1,13 @@
-"""Command line of ikswitch: ``ikswitch demo | plan | validate``."""
+"""Command line of ikswitch: ``ikswitch demo | plan | validate | bench | execute``.
+
+* ``demo``: FK, IK and collision checks on the two-arm workcell, then the chair
+  flip planned, validated and executed in PyBullet (compliance and pure position
+  control, with a small model error), with the animation, the internal-force plot
+  and ``report.json`` written to ``--out`` (default ``out/``);
+* ``plan``, ``validate``: plan a task, re-check a saved result;
+* ``bench``: the planning benchmarks (:mod:`ikswitch.bench.cli`);
+* ``execute``: run a saved plan in PyBullet (:mod:`ikswitch.sim.commands`).
+"""
 
 from __future__ import annotations
 
@@ -69,7 +78,12 @@ def _demo(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     result.plan.save(out / "chair_plan.json")
     print(f"  plan written to {out / 'chair_plan.json'}")
-    return 0 if report.ok else 1
+    if not report.ok:
+        return 1
+    from .sim.commands import demo_execution
+
+    executed = demo_execution(task, result, out)
+    return 0 if executed else 1
 
 
 def _plan(args) -> int:
@@ -113,7 +127,8 @@ def _validate(args) -> int:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell, then plan the chair flip")
+    demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell, then plan, validate "
+                                       "and execute the chair flip in PyBullet (report, plot, animation in --out)")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--out", default="out", help="folder for the demo's files (default: out)")
     demo.set_defaults(func=_demo)

@@ -27,11 +27,16 @@ def lshape():
 
 
 @pytest.fixture(scope="module")
-def lshape_plan(lshape):
+def lshape_result(lshape):
     r = plan(lshape, seed=1, timeout=20)
     assert r.success, r.status
     assert r.plan.num_regrasps >= 1          # the plan has a release on the support
-    return r.plan
+    return r
+
+
+@pytest.fixture(scope="module")
+def lshape_plan(lshape_result):
+    return lshape_result.plan
 
 
 @pytest.fixture(scope="module")
@@ -50,7 +55,7 @@ def test_plan_executes_to_the_goal(exact_run, lshape_plan, lshape):
     assert r.success, r.reason
     assert not r.dropped and not r.slid
     # The recorded object error against the plan stays small all along, and at the end.
-    assert r.max_object_error < 0.005
+    assert r.max_object_error < 0.003
     assert r.final_object_error < 0.003
     assert r.final_object_rotation_error < math.radians(1.0)
     # The plan's goal is the task's goal.
@@ -173,6 +178,12 @@ def test_cli_execute_reports_bad_input(tmp_path, capsys, lshape_plan):
     with pytest.raises(SystemExit):
         main(["execute", "lshape", str(path), "--base-error-mm", "-2"])
     assert "--base-error-mm" in capsys.readouterr().err
+    # An unknown leader (name or index) is named, with the task's arms.
+    assert main(["execute", "lshape", str(path), "--leader", "middle"]) == 2
+    err = capsys.readouterr().err
+    assert "no arm 'middle'" in err and "left, right" in err
+    assert main(["execute", "lshape", str(path), "--leader", "2"]) == 2
+    assert "out of range" in capsys.readouterr().err
 
 
 def test_cli_execute_compare_writes_report(tmp_path, lshape_plan):
@@ -185,3 +196,33 @@ def test_cli_execute_compare_writes_report(tmp_path, lshape_plan):
     assert code == (0 if report["success"] and report["position_control"]["success"] else 1)
     assert report["position_control"]["peak_internal_force_n"] > report["peak_internal_force_n"]
     assert (out / "internal_force.png").stat().st_size > 1000
+
+
+def test_demo_execution_writes_the_report(tmp_path, lshape, lshape_result):
+    """The demo's execution part (as ikswitch demo runs it on the chair), here on
+    the short L-shape plan: both modes, the animation, the plot and report.json."""
+    from PIL import Image
+
+    from ikswitch.sim.commands import DEMO_BASE_ERROR_MM, demo_execution
+
+    ok = demo_execution(lshape, lshape_result, tmp_path)
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert ok == report["success"]
+    assert report["planning"]["regrasps"] == lshape_result.plan.num_regrasps
+    assert report["planning"]["plan_duration_s"] == pytest.approx(lshape_result.plan.duration)
+    assert report["model_error"]["base_error_mm"] == pytest.approx(DEMO_BASE_ERROR_MM)
+    pc = report["position_control"]
+    for key in ("success", "peak_internal_force_n", "rms_internal_force_n", "max_object_error_m", "dropped"):
+        assert key in report and key in pc
+    assert report["compliance"] and not pc["compliance"]
+    assert report["peak_internal_force_n"] < pc["peak_internal_force_n"]
+    with Image.open(tmp_path / "lshape.gif") as gif:
+        # Real-time playback of the simulated run (frames every 12 control cycles at 240 Hz;
+        # the GIF writer merges identical frames, adding up their durations).
+        total = 0
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            total += gif.info["duration"]
+        assert gif.n_frames > 20
+        assert total / 1000 == pytest.approx(report["simulated_time_s"], abs=0.1)
+    assert (tmp_path / "internal_force.png").stat().st_size > 1000

@@ -3,10 +3,10 @@
 ``ikswitch execute TASK PLAN.json`` runs one plan in PyBullet (compliance on
 by default, ``--no-compliance`` for pure position control, ``--compare`` for
 both on the same plan and model error) and prints the metrics;
-:func:`demo_execution` runs both modes on a planned chair flip with a small
-model error and writes the animation, the force plot and ``report.json``;
-it is meant for ``ikswitch demo`` but not wired into it yet (the demo's
-seed-0 plan does not execute: see issue #5).
+:func:`demo_execution` is the execution part of ``ikswitch demo``: both modes
+on the planned chair flip with a small model error (:data:`DEMO_BASE_ERROR_MM`,
+:data:`DEMO_GRASP_ERROR_DEG`), writing the animation of the compliant run, the
+force plot of both and ``report.json``.
 """
 
 from __future__ import annotations

@@ -19,13 +19,14 @@ __all__ = ["Recorder", "save_gif"]
 class Recorder:
     """Camera and frame store for :func:`ikswitch.sim.execute`.
 
-    ``every``: a frame every that many control cycles (240 Hz; the default 16
-    gives 15 frames per simulated second); ``size``: (width, height) pixels;
+    ``every``: a frame every that many control cycles (240 Hz; the default 12
+    gives 20 frames per simulated second, 50 ms each, which a GIF stores
+    exactly: its frame delays are in hundredths of a second); ``size``: (width, height) pixels;
     the camera looks at ``target`` (world, m) from ``distance`` m, ``yaw`` and
     ``pitch`` degrees (PyBullet's debug-camera convention).
     """
 
-    def __init__(self, every: int = 16, size=(320, 240), target=(0.15, 0.0, 0.25), distance: float = 2.0,
+    def __init__(self, every: int = 12, size=(320, 240), target=(0.15, 0.0, 0.25), distance: float = 2.0,
                  yaw: float = 60.0, pitch: float = -25.0):
         if isinstance(every, bool) or not isinstance(every, int) or every < 1:
             raise ValueError(f"Recorder: every must be a positive number of cycles, got {every!r}")
@@ -72,6 +73,8 @@ def save_gif(frames, path, fps: float = 15.0) -> Path:
         raise ValueError(f"save_gif: fps must be a positive number, got {fps!r}")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    # GIF delays are whole hundredths of a second (Pillow truncates): 1000 / fps ms
+    # should be a multiple of 10 for real-time playback (Recorder's default is).
     images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
     # One shared adaptive palette keeps the file small and the colours steady between frames.
     first = images[0].quantize(colors=128, method=Image.Quantize.MEDIANCUT)

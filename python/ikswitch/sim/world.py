@@ -54,7 +54,9 @@ its centre of mass, which is what PyBullet's base pose is).
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
 
 import numpy as np
 
@@ -102,6 +104,38 @@ OBJECT_FRICTION = 1.0
 
 _HAND_LINK = "gripper_base"
 _SENSOR_JOINT = "ft_sensor_joint"
+
+
+@contextlib.contextmanager
+def _quiet_native(streams=("stdout",)):
+    """Silence what PyBullet's C code prints meanwhile on the given streams (its
+    build time on stderr at import; on stdout a warning per URDF link without an
+    <inertial>, which the workcell's fixed boards and pedestals do not need).
+    Python's own output is untouched; a stream without a file descriptor (captured)
+    is left alone."""
+    import ctypes
+
+    saved = []
+    try:
+        libc = ctypes.CDLL(None)
+        for name in streams:
+            stream = getattr(sys, name)
+            try:
+                fd = stream.fileno()
+            except (AttributeError, ValueError, OSError):
+                continue
+            stream.flush()
+            null = os.open(os.devnull, os.O_WRONLY)
+            saved.append((fd, os.dup(fd)))
+            os.dup2(null, fd)
+            os.close(null)
+        yield
+    finally:
+        if saved:
+            libc.fflush(None)                   # what the C library still buffers goes to /dev/null
+        for fd, old in saved:
+            os.dup2(old, fd)
+            os.close(old)
 
 
 def pose_from_pq(pos, quat) -> np.ndarray:
@@ -183,6 +217,12 @@ class SimWorld:
     """
 
     def __init__(self, task, base_offsets=None, gui: bool = False, time_step: float = TIME_STEP):
+        with _quiet_native(("stdout", "stderr")):
+            import pybullet  # noqa: F401  (its build time, once, on stderr)
+        with _quiet_native():
+            self._setup(task, base_offsets, gui, time_step)
+
+    def _setup(self, task, base_offsets, gui, time_step):
         import pybullet as p
         from pybullet_utils.bullet_client import BulletClient
 
