@@ -71,13 +71,22 @@ def test_goal_is_reachable(task):
     assert not world.in_collision(combos[0][0], object_pose=task.goal_pose, holding=[True, True])
 
 
-def test_start_q_is_the_best_collision_free_combination(task):
-    """The start_q written in the files: the collision-free IK combination with the largest score."""
-    best_qs, best_score = task.ik_combinations(task.start_pose)[0]
+def test_start_q_is_a_collision_free_combination(task):
+    """The start_q written in the files is one of the collision-free IK combinations
+    at the start pose (each arm's FK holds the grasp); for the L-shape the one with
+    the largest score. The chair's is the best of those that the baseline does not
+    connect to the goal without a regrasp (chair.yaml says why), not the best."""
+    combos = task.ik_combinations(task.start_pose)
     arms = task.make_arms()
-    assert sum(a.ik_score(q) for a, q in zip(arms, task.start_q)) == pytest.approx(best_score, abs=1e-9)
-    for q, b in zip(task.start_q, best_qs):
-        np.testing.assert_allclose(q, b, atol=1e-9)
+    for arm, q, G in zip(arms, task.start_q, task.grasps):
+        np.testing.assert_allclose(arm.fk(q), task.start_pose @ G, atol=1e-9)
+    matches = [k for k, (qs, _) in enumerate(combos)
+               if all(np.allclose(q, b, atol=1e-9) for q, b in zip(task.start_q, qs))]
+    assert len(matches) == 1
+    if task.name == "lshape":
+        assert matches == [0]
+    else:
+        assert matches[0] > 0
 
 
 def test_workcell_and_parameters(lshape, chair):

@@ -70,14 +70,20 @@ grasps:
 start_pose:
   R: [[0.0142, -0.1105, 0.9938], [-0.9969, 0.0751, 0.0226], [-0.0771, -0.9910, -0.1091]]
   p: [-0.3449, 0.0149, 0.4400]
-# start_q (left, right), chosen: among every IK solution of each arm at start_pose @ grasp
-# (6 per arm, 36 combinations, all collision free with the object held by both arms), the
-# combination with the largest sum of ik_score (q_upper - q)^T (q - q_lower): 87.28.
-# Computed with ikswitch.tasks.workcell_task(..., start_q=None); written out so the file is
-# explicit.
+# start_q (left, right), chosen: the start and the goal must be essentially disconnected
+# (reference section 5: no closed-chain planner without a regrasp connects them in 60 s).
+# The start pose has 6 IK solutions per arm, 36 combinations, all collision free with the
+# object held by both arms. The one with the largest summed ik_score (q_upper - q)^T (q - q_lower),
+# 87.28 (both arms turned away from the object, reaching back over the shoulder), is connected
+# to the goal without a regrasp: the OMPL constrained baseline (ProjectedStateSpace + RRTConnect,
+# towards every goal IK combination) finds a valid path in 1-24 s, sweeping the frame over the
+# arms. So did four of the next five by score within 60 s. This is the combination with the
+# largest score (85.47) that the baseline did not connect in 15 s + 2 x 60 s: the left arm as
+# in the best one, the right arm turned towards the object (J1 -122 deg, leaning forward).
+# Found with `python benchmarks/task_connectivity.py chair` (combination 9 of its listing).
 start_q:
   - [-0.58228785676061, -1.1786907103963205, -1.1229562821092773, -1.9853975308224996, -1.1117158475124531, 0.9299738841132987]
-  - [1.0058733526692176, -1.0096110076166227, -1.9780685675810772, -0.5882952167187145, 1.4699013033264166, 1.5988741716319286]
+  - [-2.135719300920575, 1.0096110076166227, 2.0447105593375716, -0.5855896954494316, -1.5253963001354263, -1.5797202242345147]
 
 # Goal: the reference goal, unchanged (back1 rests 0.2 mm above the board; 12 x 6 = 72 IK
 # combinations, all collision free).
