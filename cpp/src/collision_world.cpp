@@ -7,6 +7,7 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <array>
 #include <limits>
 
 #include "ikswitch/error.hpp"
@@ -49,6 +50,11 @@ struct CollisionWorld::Impl {
   fcl::CollisionRequestd request;
   fcl::DistanceRequestd distance_request;
 
+  /// Moving group of a body: its arm's index, numArms for the object, -1 for the environment.
+  int group(const Body& b, int num_arms) const {
+    return b.owner >= 0 ? b.owner : (b.owner == kObject ? num_arms : -1);
+  }
+
   bool moves(const Body& b, const CollisionQuery& q) const {
     if (b.owner == kEnvironment) return false;
     if (b.owner == kObject) return q.object_moving;
@@ -72,6 +78,13 @@ struct CollisionWorkspace::Data {
   std::vector<std::vector<Pose>> frames;  // per arm
   std::vector<Pose> poses;                 // per body, world
   std::vector<Eigen::Vector3d> aabb_min, aabb_max;  // per body, world (static bodies: fixed)
+  // The pairs a query checks depend on the query only: kept for the last query seen
+  // (a planner asks the same kind of query many times in a row).
+  CollisionQuery last_query;
+  bool has_last_query = false;
+  std::vector<int> active;  // indices into Impl::pairs, for last_query
+  // Per moving group (arm i, then the object): world AABB of all its bodies.
+  std::vector<Eigen::Vector3d> group_min, group_max;
 };
 
 CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::make_unique<Data>()) {
@@ -80,6 +93,8 @@ CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::
   data->poses.resize(B.size());
   data->aabb_min.resize(B.size());
   data->aabb_max.resize(B.size());
+  data->group_min.resize(world.arms().size() + 1);
+  data->group_max.resize(world.arms().size() + 1);
   for (size_t i = 0; i < B.size(); ++i) {
     data->poses[i] = B[i].local;
     data->aabb_min[i] = B[i].aabb_min;
@@ -204,15 +219,64 @@ void updatePoses(const CollisionWorld& w, const CollisionWorld::Impl& impl, Coll
 }
 }  // namespace
 
+namespace {
+// The active pair list of a query, recomputed only when the query differs from the
+// last one seen by this workspace (comparing two queries allocates nothing).
+const std::vector<int>& activePairs(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d,
+                                    const CollisionQuery& query) {
+  const CollisionQuery& last = d.last_query;
+  if (!d.has_last_query || query.holding != last.holding || query.moving != last.moving ||
+      query.object_environment != last.object_environment || query.object_moving != last.object_moving) {
+    d.active.clear();
+    for (int k = 0; k < static_cast<int>(impl.pairs.size()); ++k)
+      if (impl.pairActive(impl.pairs[k], query)) d.active.push_back(k);
+    d.last_query = query;
+    d.has_last_query = true;
+  }
+  return d.active;
+}
+
+// World AABB of each moving group (arm, object): one box test rejects every pair
+// between two groups that are apart (most arm-arm and arm-object pairs).
+void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d, int num_arms) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (auto& v : d.group_min) v.setConstant(inf);
+  for (auto& v : d.group_max) v.setConstant(-inf);
+  for (size_t k = 0; k < impl.bodies.size(); ++k) {
+    const int g = impl.group(impl.bodies[k], num_arms);
+    if (g < 0) continue;
+    d.group_min[g] = d.group_min[g].cwiseMin(d.aabb_min[k]);
+    d.group_max[g] = d.group_max[g].cwiseMax(d.aabb_max[k]);
+  }
+}
+}  // namespace
+
 bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
                                  const CollisionQuery& query, std::vector<CollisionPairInfo>* contacts) const {
   auto& d = *ws.data;
   updatePoses(*this, *impl_, d, q, object_pose);
+  const int num_arms = static_cast<int>(arms_.size());
+  updateGroups(*impl_, d, num_arms);
+  // Overlap of the moving groups' boxes, for the pairs between two groups.
+  const int G = num_arms + 1;
+  std::array<bool, 64> apart_small{};
+  std::vector<bool> apart_large;
+  const bool small = G * G <= static_cast<int>(apart_small.size());
+  if (!small) apart_large.assign(G * G, false);
+  for (int i = 0; i < G; ++i)
+    for (int j = i + 1; j < G; ++j) {
+      const bool apart = (d.group_min[i].array() > d.group_max[j].array()).any() ||
+                         (d.group_min[j].array() > d.group_max[i].array()).any();
+      if (small) apart_small[i * G + j] = apart_small[j * G + i] = apart;
+      else apart_large[i * G + j] = apart_large[j * G + i] = apart;
+    }
   const auto& B = impl_->bodies;
   bool hit = false;
-  for (const auto& p : impl_->pairs) {
-    if (!impl_->pairActive(p, query)) continue;
+  for (int k : activePairs(*impl_, d, query)) {
+    const auto& p = impl_->pairs[k];
     const auto &a = B[p.a], &b = B[p.b];
+    const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
+    if (ga >= 0 && gb >= 0 && ga != gb && (small ? apart_small[ga * G + gb] : apart_large[ga * G + gb])) continue;
     const Eigen::Vector3d ca = d.poses[p.a].translation(), cb = d.poses[p.b].translation();
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars.
