@@ -81,6 +81,9 @@ start_pose:
 # largest score (85.47) that the baseline did not connect in 15 s + 2 x 60 s: the left arm as
 # in the best one, the right arm turned towards the object (J1 -122 deg, leaning forward).
 # Found with `python benchmarks/task_connectivity.py chair` (combination 9 of its listing).
+# Not fully disconnected either: in the benchmark suite the baseline connects it in 2 of 5
+# runs of 60 s (25-28 s, through a contorted motion: the left arm turns to face backwards
+# and reaches over its head, J1 -168 deg); see benchmarks/RESULTS.md.
 start_q:
   - [-0.58228785676061, -1.1786907103963205, -1.1229562821092773, -1.9853975308224996, -1.1117158475124531, 0.9299738841132987]
   - [-2.135719300920575, 1.0096110076166227, 2.0447105593375716, -0.5855896954494316, -1.5253963001354263, -1.5797202242345147]
