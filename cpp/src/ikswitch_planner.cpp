@@ -27,9 +27,35 @@ bool ObjectPoseGoal::isSatisfied(const ob::State* st) const { return isSatisfied
 
 bool ObjectPoseGoal::isSatisfied(const ob::State* st, double* distance) const {
   const auto* space = si_->getStateSpace()->as<CompositeStateSpace>();
-  const double d = se3Distance(space->fromState(st).object, pose_, space->rotationWeight());
+  const CompositeConfig c = space->fromState(st);
+  const double d = se3Distance(c.object, pose_, space->rotationWeight());
   if (distance) *distance = d;
-  return d <= tolerance_;
+  if (d > tolerance_) return false;
+  if (configurations_.empty()) return true;
+  for (const auto& g : configurations_) {
+    bool same = g.q.size() == c.q.size();
+    for (size_t i = 0; same && i < g.q.size(); ++i)
+      same = g.q[i].size() == c.q[i].size() && (g.q[i] - c.q[i]).cwiseAbs().maxCoeff() <= joint_tolerance_;
+    if (same) return true;
+  }
+  return false;
+}
+
+void ObjectPoseGoal::setConfigurations(std::vector<CompositeConfig> configs, double joint_tolerance) {
+  const auto* space = si_->getStateSpace()->as<CompositeStateSpace>();
+  const ClosedChainSystem& sys = space->system();
+  for (size_t k = 0; k < configs.size(); ++k) {
+    const std::string what = "goal configuration " + std::to_string(k);
+    sys.checkConfig(configs[k], what);
+    if (se3Distance(configs[k].object, pose_, space->rotationWeight()) > tolerance_)
+      throw InvalidInput(what + ": its object pose is not the goal pose");
+    const auto r = sys.graspResidual(configs[k]);
+    if (r.position > 1e-4 || r.rotation > 1e-3)
+      throw InvalidInput(what + ": the arms do not hold the object at the goal pose (grasp residual " +
+                         std::to_string(r.position) + " m, " + std::to_string(r.rotation) + " rad)");
+  }
+  configurations_ = std::move(configs);
+  joint_tolerance_ = joint_tolerance;
 }
 
 CompositeValidityChecker::CompositeValidityChecker(const ob::SpaceInformationPtr& si, double position_tolerance,
@@ -514,10 +540,22 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
     I.addVertex(root);
     // Goal composite configurations: every collision-free combination of IK
     // solutions not at a limit, closest to the start in joint space first.
+    // (Or the goal's designated configurations, each checked like the start.)
     std::string why;
-    const auto combos = sys.ikCombinations(I.ws->collision, goal_pose, start.q, tracking_.limit_margin, &why);
+    std::vector<CompositeConfig> combos;
+    if (!goal->configurations().empty()) {
+      for (const auto& g : goal->configurations()) {
+        if (!sys.isValid(I.ws->collision, g))
+          return fail(ob::PlannerStatus::INVALID_GOAL,
+                      "invalid goal: a goal configuration is outside the joint limits or in collision");
+        combos.push_back(g);
+      }
+    } else {
+      combos = sys.ikCombinations(I.ws->collision, goal_pose, start.q, tracking_.limit_margin, &why);
+    }
     if (combos.empty()) return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: " + why + " at the goal pose");
-    for (size_t k = 0; k < combos.size() && static_cast<int>(k) < goal_configs_; ++k) {
+    const size_t n_goal = goal->configurations().empty() ? static_cast<size_t>(goal_configs_) : combos.size();
+    for (size_t k = 0; k < combos.size() && k < n_goal; ++k) {
       Impl::Vertex g;
       g.c = combos[k];
       g.tree = 1;

@@ -27,7 +27,9 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   ob::ScopedState<> start(space);
   space->toState(req.start, start.get());
   pdef->addStartState(start);
-  pdef->setGoal(std::make_shared<ObjectPoseGoal>(si, req.goal));
+  auto goal = std::make_shared<ObjectPoseGoal>(si, req.goal);
+  if (!req.goal_configurations.empty()) goal->setConfigurations(req.goal_configurations);
+  pdef->setGoal(goal);
 
   auto planner = std::make_shared<IKSwitchPlanner>(si);
   planner->setRange(req.range);

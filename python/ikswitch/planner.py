@@ -100,12 +100,15 @@ def system_of(task) -> _core.ClosedChainSystem:
 
 
 def goal_configurations(task) -> list:
-    """Collision-free IK combinations at the goal pose, closest to the start in
+    """The task's designated goal configuration (``task.goal_q``) when it has one,
+    as a list of one. Otherwise the collision-free IK combinations at the goal pose, closest to the start in
     joint space first (the C++ ClosedChainSystem.ik_combinations): the goal
     configurations the IK-switch planner roots its goal tree with (the first
     ``goal_configs``), and the baseline's goals (all of them, unless its
     ``goal_configs`` says fewer). Computed once per task object
     (tasks are immutable) and returned as a new list of copies."""
+    if getattr(task, "goal_q", None) is not None:
+        return [[np.array(q) for q in task.goal_q]]
     cached = getattr(task, "_ikswitch_goal_configs", None)
     if cached is None:
         margin = (task.params or {}).get("limit_margin")
@@ -153,9 +156,13 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     if planner == "ikswitch":
         merged = {k: v for k, v in (task.params or {}).items() if k in _IKSWITCH_PARAMS}
         merged.update(params)
+        if getattr(task, "goal_q", None) is not None:
+            params_core = {**merged, "goal_q": [[np.asarray(q) for q in task.goal_q]]}
+        else:
+            params_core = merged
         raw = _core.plan_ikswitch(system, start_q, start_pose, goal_pose, np.asarray(task.sampling_box.lower),
                                   np.asarray(task.sampling_box.upper), timeout=float(timeout), seed=int(seed),
-                                  max_regrasps=int(max_regrasps), **merged)
+                                  max_regrasps=int(max_regrasps), **params_core)
     else:
         merged = dict(params)
         # The baseline's goal is the goal pose: every collision-free IK combination

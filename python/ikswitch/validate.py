@@ -66,7 +66,8 @@ e. static equilibrium at every release, recomputed: the support contacts are the
    fails too;
 f. continuity: each segment starts where the previous one ends (joints and
    object pose, 1e-6); the plan starts at the task's start_q/start_pose and ends
-   at its goal_pose (1e-4); a release of arm a is followed by one or more
+   at its goal_pose (1e-4), and at its goal_q when the task designates one
+   (1e-4 rad); a release of arm a is followed by one or more
    transits of arm a and its regrasp (one arm at a time, no transfer while an
    arm is released); at most ``task.max_regrasps * num_arms`` regrasp segments;
 g. the plan's ``task`` name is the task's name (exactly).
@@ -481,6 +482,13 @@ def _validate_path(task, path: GlobalPath, fails: _Failures, checks: dict) -> No
     checks["final_position_error"], checks["final_rotation_error"] = dp, dr
     compare_pose(f"transfer {len(path.transfers) - 1} waypoint {len(path.transfers[-1]) - 1} (final)", final,
                  task.goal_pose, "the task's goal_pose", tol=GOAL_TOLERANCE, kind="goal")
+    if getattr(task, "goal_q", None) is not None:
+        last_q = path.transfers[-1].configuration(len(path.transfers[-1]) - 1)
+        for i in range(n):
+            g = gap_q(last_q[i], task.goal_q[i])
+            if g > GOAL_TOLERANCE:
+                fails.add("goal", f"the final waypoint: arm {names[i]!r} joints are {g:.3g} rad from the task's "
+                                  f"goal_q (tolerance {GOAL_TOLERANCE:g})")
     if len(path.regrasps) > task.max_regrasps:
         fails.add("regrasp count", f"the path has {len(path.regrasps)} regrasp(s), more than the task's "
                                    f"max_regrasps = {task.max_regrasps}")
@@ -1121,6 +1129,12 @@ def _validate_plan(task, plan: Plan, fails: _Failures, checks: dict, statics: st
     if dp > GOAL_TOLERANCE or dr > GOAL_TOLERANCE:
         fails.add("goal", f"{where(last)} waypoint {len(segs[last]) - 1} (final): the object pose is {_small(dp)} m "
                           f"and {_small(dr)} rad from the task's goal_pose (tolerance {GOAL_TOLERANCE:g})")
+    if getattr(task, "goal_q", None) is not None:
+        for i in range(n):
+            g = gap_q(plan.final.joints[i], task.goal_q[i])
+            if g > GOAL_TOLERANCE:
+                fails.add("goal", f"{where(last)} (final): arm {names[i]!r} joints are {g:.3g} rad from the task's "
+                                  f"goal_q (tolerance {GOAL_TOLERANCE:g})")
 
     # -- (f) the release / transit / regrasp sequence and the regrasp count
     released = None     # [arm, segment of its release, transits since]

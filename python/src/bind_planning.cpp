@@ -343,6 +343,14 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             if (k == "range" || k == "step_size") req.range = positive(item.second, k);
             else if (k == "nearest_k") req.nearest_k = integer(item.second, k, 1);
             else if (k == "goal_configs") req.goal_configs = integer(item.second, k, 1);
+            else if (k == "goal_q") {
+              // Designated goal configurations: a list of combinations (a joint vector per arm).
+              if (!py::isinstance<py::sequence>(item.second) || py::isinstance<py::str>(item.second))
+                throw InvalidInput("planner parameter 'goal_q' must be a list of goal configurations");
+              const py::sequence list = py::reinterpret_borrow<py::sequence>(item.second);
+              for (std::size_t i = 0; i < list.size(); ++i)
+                req.goal_configurations.push_back(config(*s, list[i], goal_pose, "goal_q " + std::to_string(i)));
+            }
             else if (k == "keep_partial") req.keep_partial = boolean(item.second, k);
             else if (k == "plan_regrasps") req.plan_regrasps = boolean(item.second, k);
             else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);

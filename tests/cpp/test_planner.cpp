@@ -171,6 +171,26 @@ TEST(Planner, TheReferenceTransportNeedsAnIkSwitch) {
   }
 }
 
+TEST(Planner, EndsAtTheDesignatedGoalConfiguration) {
+  const LShape L;
+  ikswitch::CollisionWorkspace ws(L.system->world());
+  const auto combos = L.system->ikCombinations(ws, L.goal, L.start.q);
+  ASSERT_GE(combos.size(), 2u);
+  // Designate the second-closest goal combination: the plan must end in it.
+  auto req = L.request(L.goal, 1, 10.0, 2);
+  req.goal_configurations = {combos[1]};
+  const auto res = ikswitch::planIKSwitch(req);
+  ASSERT_TRUE(res.success) << res.status;
+  expectValidPath(L, res.path, L.goal, 1);
+  for (int i = 0; i < L.system->numArms(); ++i)
+    EXPECT_LT((res.path.transfers.back().back().q[i] - combos[1].q[i]).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_EQ(res.stats.goal_configs, 1);
+  // A designated configuration that does not hold the object at the goal pose is bad input.
+  auto bad = L.request(L.goal, 1, 1.0);
+  bad.goal_configurations = {L.start};
+  EXPECT_THROW(ikswitch::planIKSwitch(bad), ikswitch::InvalidInput);
+}
+
 TEST(Planner, OneSeedOneResult) {
   const LShape L;
   const auto a = ikswitch::planIKSwitch(L.request(L.goal, 1, 10.0, 7));

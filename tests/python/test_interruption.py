@@ -126,8 +126,9 @@ def test_stage2_transits_are_interrupted():
             for seed in range(4) for timeout in (0.2, 0.4)]
     assert any(o[1][3] for o in over), "no timed-out plan reached stage 2"
     assert max(over)[0] < BOUND, f"{max(over)[0] * 1e3:.0f} ms past the timeout {max(over)}"
-    lat = [best_of_3(lambda: (_interrupt_after(0.3, lambda: plan(t, seed=seed, timeout=30, **slow)), seed))
-           for seed in range(3)]
+    # A chair plan can end in 50 ms: signals at several moments, some of them inside stage 2.
+    lat = [best_of_3(lambda: (_interrupt_after(delay, lambda: plan(t, seed=seed, timeout=30, **slow)), seed, delay))
+           for seed in range(3) for delay in (0.02, 0.04, 0.08)]
     lat = [x for x in lat if x[0] is not None]
     assert lat, "every plan finished before the signal"
     assert max(lat)[0] < BOUND, f"{max(lat)[0] * 1e3:.0f} ms from SIGINT to KeyboardInterrupt {max(lat)}"

@@ -190,10 +190,30 @@ def test_goal_ik_combinations_match_an_independent_enumeration(name):
         assert any(all(np.allclose(a, b, atol=1e-12) for a, b in zip(qs, e)) for e in expected)
         for arm, q, grasp in zip(arms, qs, task.grasps):
             np.testing.assert_allclose(arm.fk(q), G @ np.asarray(grasp), atol=1e-9)
+    # The planners' goals: the task's designated goal_q when it has one, else these combinations.
     first = goal_configurations(task)[0]
-    for a, b in zip(first, combos[0]):
+    for a, b in zip(first, combos[0] if task.goal_q is None else task.goal_q):
         np.testing.assert_array_equal(a, b)
+    if task.goal_q is not None:
+        assert len(goal_configurations(task)) == 1
+        assert any(all(np.allclose(a, b, atol=1e-9) for a, b in zip(task.goal_q, e)) for e in expected)
     with pytest.raises(ValueError, match="reference"):
         system_of(task).ik_combinations(G, task.start_q[:1])
     with pytest.raises(ValueError, match="limit_margin"):
         system_of(task).ik_combinations(G, task.start_q, limit_margin=-1.0)
+
+
+def test_plans_end_at_the_designated_goal_configuration():
+    """The chair designates its goal configuration: the plan ends there (checked
+    against the task's goal_q, not the planner's word), and the same plan fails
+    validation for a task that designates another one."""
+    chair = tasks.load("chair")
+    r = plan(chair, seed=0, timeout=30)
+    assert_valid(chair, r)
+    for q, g in zip(r.plan.final.joints, chair.goal_q):
+        assert np.abs(np.asarray(q) - g).max() < 1e-4
+    other = chair.replace(goal_q=[q.tolist() for q in chair.ik_combinations()[1][0]])
+    report = ikswitch.validate(other, r)
+    assert not report.ok and "goal_q" in str(report)
+    b = plan(chair.replace(goal_q=None), seed=0, timeout=30)   # the pose alone: any goal combination
+    assert_valid(chair.replace(goal_q=None), b)

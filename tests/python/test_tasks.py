@@ -71,22 +71,45 @@ def test_goal_is_reachable(task):
     assert not world.in_collision(combos[0][0], object_pose=task.goal_pose, holding=[True, True])
 
 
-def test_start_q_is_a_collision_free_combination(task):
-    """The start_q written in the files is one of the collision-free IK combinations
-    at the start pose (each arm's FK holds the grasp); for the L-shape the one with
-    the largest score. The chair's is the best of those that the baseline does not
-    connect to the goal without a regrasp (chair.yaml says why), not the best."""
-    combos = task.ik_combinations(task.start_pose)
+def test_start_q_is_the_best_collision_free_combination(task):
+    """The start_q written in the files: the collision-free IK combination with the largest score."""
+    best_qs, best_score = task.ik_combinations(task.start_pose)[0]
     arms = task.make_arms()
-    for arm, q, G in zip(arms, task.start_q, task.grasps):
-        np.testing.assert_allclose(arm.fk(q), task.start_pose @ G, atol=1e-9)
-    matches = [k for k, (qs, _) in enumerate(combos)
-               if all(np.allclose(q, b, atol=1e-9) for q, b in zip(task.start_q, qs))]
-    assert len(matches) == 1
-    if task.name == "lshape":
-        assert matches == [0]
-    else:
-        assert matches[0] > 0
+    assert sum(a.ik_score(q) for a, q in zip(arms, task.start_q)) == pytest.approx(best_score, abs=1e-9)
+    for q, b in zip(task.start_q, best_qs):
+        np.testing.assert_allclose(q, b, atol=1e-9)
+
+
+def test_chair_goal_q_is_the_best_goal_combination(chair, lshape):
+    """The chair designates its goal configuration (the paper's c_goal): the goal
+    IK combination with the largest score, each arm's FK at the goal grasp. The
+    L-shape's goal is the pose alone."""
+    assert lshape.goal_q is None
+    best_qs, _ = chair.ik_combinations()[0]
+    for arm, q, b, G in zip(chair.make_arms(), chair.goal_q, best_qs, chair.grasps):
+        np.testing.assert_allclose(q, b, atol=1e-9)
+        np.testing.assert_allclose(arm.fk(q), chair.goal_pose @ G, atol=1e-9)
+
+
+def test_goal_q_is_checked_and_kept(chair, tmp_path):
+    combos = chair.ik_combinations()
+    other = chair.replace(goal_q=[q.tolist() for q in combos[1][0]])
+    assert all(np.array_equal(a, b) for a, b in zip(other.goal_q, combos[1][0]))
+    assert other != chair
+    with pytest.raises(ValueError, match="field 'goal_q' does not match the grasps\\[0\\] of arm 'left' at the goal"):
+        chair.replace(goal_q=[chair.start_q[0], chair.goal_q[1]])
+    with pytest.raises(ValueError, match="field 'goal_q' must have one joint vector per arm"):
+        chair.replace(goal_q=[chair.goal_q[0]])
+    bad = np.array(chair.goal_q[0]); bad[0] = 4.0
+    with pytest.raises(ValueError, match="field 'goal_q\\[0\\]' .*outside its limits"):
+        chair.replace(goal_q=[bad, chair.goal_q[1]])
+    # A new goal pose without a goal_q: any configuration there.
+    assert chair.replace(goal_pose=chair.start_pose).goal_q is None
+    # Files keep it.
+    path = tmp_path / "chair.yaml"
+    chair.save(path)
+    again = tasks.load(path)
+    assert again == chair and again.goal_q is not None
 
 
 def test_workcell_and_parameters(lshape, chair):

@@ -50,9 +50,19 @@ class ObjectPoseGoal : public ompl::base::Goal {
   bool isSatisfied(const ompl::base::State* st, double* distance) const override;
   const Pose& pose() const { return pose_; }
 
+  /// Designated goal configurations (the paper's c_goal: "one goal configuration is
+  /// selected for each task"): when set, the goal is reached only in one of them
+  /// (every joint within `joint_tolerance`), and the IK-switch planner roots its goal
+  /// tree in them instead of the IK combinations of the pose. Each must hold the
+  /// object at the goal pose; empty (the default): any configuration at the pose.
+  void setConfigurations(std::vector<CompositeConfig> configs, double joint_tolerance = 1e-6);
+  const std::vector<CompositeConfig>& configurations() const { return configurations_; }
+
  private:
   Pose pose_;
   double tolerance_;
+  std::vector<CompositeConfig> configurations_;
+  double joint_tolerance_ = 1e-6;
 };
 
 /// Checks a composite state of the SpaceInformation: grasp residual within

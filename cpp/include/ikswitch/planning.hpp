@@ -23,6 +23,9 @@ struct PlanRequest {
   double range = 0.4;
   int nearest_k = 2;
   int goal_configs = 4;
+  /// Designated goal configurations (ObjectPoseGoal::setConfigurations); empty: any
+  /// configuration at the goal pose (the planner roots `goal_configs` of them).
+  std::vector<CompositeConfig> goal_configurations;
   bool keep_partial = true;
   bool plan_regrasps = true;  ///< stage 2: a complete timed plan (false: the global path only)
   int shortcut_attempts = 30;

@@ -70,29 +70,32 @@ grasps:
 start_pose:
   R: [[0.0142, -0.1105, 0.9938], [-0.9969, 0.0751, 0.0226], [-0.0771, -0.9910, -0.1091]]
   p: [-0.3449, 0.0149, 0.4400]
-# start_q (left, right), chosen: the start and the goal must be essentially disconnected
-# (reference section 5: no closed-chain planner without a regrasp connects them in 60 s).
-# The start pose has 6 IK solutions per arm, 36 combinations, all collision free with the
-# object held by both arms. The one with the largest summed ik_score (q_upper - q)^T (q - q_lower),
-# 87.28 (both arms turned away from the object, reaching back over the shoulder), is connected
-# to the goal without a regrasp: the OMPL constrained baseline (ProjectedStateSpace + RRTConnect,
-# towards every goal IK combination) finds a valid path in 1-24 s, sweeping the frame over the
-# arms. So did four of the next five by score within 60 s. This is the combination with the
-# largest score (85.47) that the baseline did not connect in 15 s + 2 x 60 s: the left arm as
-# in the best one, the right arm turned towards the object (J1 -122 deg, leaning forward).
-# Found with `python benchmarks/task_connectivity.py chair` (combination 9 of its listing).
-# Not fully disconnected either: in the benchmark suite the baseline connects it in 2 of 5
-# runs of 60 s (25-28 s, through a contorted motion: the left arm turns to face backwards
-# and reaches over its head, J1 -168 deg); see benchmarks/RESULTS.md.
+# start_q (left, right), chosen: among every IK solution of each arm at start_pose @ grasp
+# (6 per arm, 36 combinations, all collision free with the object held by both arms), the
+# combination with the largest sum of ik_score (q_upper - q)^T (q - q_lower): 87.28.
+# Computed with ikswitch.tasks.workcell_task(..., start_q=None); written out so the file is
+# explicit.
 start_q:
   - [-0.58228785676061, -1.1786907103963205, -1.1229562821092773, -1.9853975308224996, -1.1117158475124531, 0.9299738841132987]
-  - [-2.135719300920575, 1.0096110076166227, 2.0447105593375716, -0.5855896954494316, -1.5253963001354263, -1.5797202242345147]
+  - [1.0058733526692176, -1.0096110076166227, -1.9780685675810772, -0.5882952167187145, 1.4699013033264166, 1.5988741716319286]
 
-# Goal: the reference goal, unchanged (back1 rests 0.2 mm above the board; 12 x 6 = 72 IK
+# Goal: the reference goal pose, unchanged (back1 rests 0.2 mm above the board; 12 x 6 = 72 IK
 # combinations, all collision free).
 goal_pose:
   R: [[0.0038, 0.1403, -0.9901], [-0.9972, 0.0739, 0.0066], [0.0741, 0.9873, 0.1402]]
   p: [0.4820, -0.1426, 0.0649]
+# goal_q (left, right), chosen: the designated goal configuration. The paper selects one goal
+# configuration for the chair and verifies that it and the start are essentially mutually
+# disconnected. This is the goal combination with the largest summed ik_score (97.45), by the
+# same rule as start_q: both arms face forward, away from their limits. The goal pose alone is
+# not enough here, because some of its 72 combinations are connected to the start without a
+# regrasp. The OMPL baseline, aimed at all of them, found such a path in 1-24 s. The paths are
+# contorted: the left arm turns to face backwards and ends 2 deg from its J1 limit, reaching
+# over its head. To this goal_q, neither planner finds a path without a regrasp in 60 s
+# (benchmarks/RESULTS.md).
+goal_q:
+  - [0.2051735598609951, 1.4740486145427592, 0.5658076545458088, -1.4452874548211452, -1.3920566636048357, -0.34279675890863015]
+  - [-0.9424210830960799, 1.0865586554101803, 1.1805223896930424, 0.8758995414719989, -0.87985012408945, 0.8517518276859931]
 
 sampling_box:
   lower: [-0.8, -0.4, -0.2]

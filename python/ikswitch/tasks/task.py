@@ -530,7 +530,7 @@ MISSING = _Missing()
 
 _REQUIRED = ("name", "arms", "object", "grasps", "start_q", "start_pose", "goal_pose", "sampling_box",
              "max_regrasps")
-_OPTIONAL = ("description", "environment", "supports", "params")
+_OPTIONAL = ("description", "environment", "supports", "params", "goal_q")
 # Fields whose change needs the start (grasps, limits, collisions) checked again.
 _START_FIELDS = ("arms", "object", "environment", "grasps", "start_q", "start_pose")
 
@@ -581,6 +581,11 @@ class Task:
     supports: Any = ()
     params: Any = None
     description: str = ""
+    #: The designated goal configuration (one joint vector per arm at the goal pose),
+    #: or None: any collision-free IK combination at the goal pose will do. The
+    #: paper selects one goal configuration per task (section VI); the planners then
+    #: end there, and validate() checks that they do.
+    goal_q: Any = None
 
     # -- construction -----------------------------------------------------
 
@@ -636,6 +641,9 @@ class Task:
         self._set("grasps", tuple(_parse_pose(g, f"grasps[{i}]") for i, g in enumerate(grasps)))
         qs = self._per_arm(self.start_q, "start_q", "joint vector")
         self._set("start_q", tuple(_parse_vector(q, f"start_q[{i}]") for i, q in enumerate(qs)))
+        if self.goal_q is not None:
+            qs = self._per_arm(self.goal_q, "goal_q", "joint vector")
+            self._set("goal_q", tuple(_parse_vector(q, f"goal_q[{i}]") for i, q in enumerate(qs)))
 
         box = self.sampling_box
         if not isinstance(box, SamplingBox):
@@ -731,25 +739,29 @@ class Task:
         return self.__dict__["_world"]
 
     def _check_start(self):
-        for i, (spec, arm, q) in enumerate(zip(self.arms, self._arms, self.start_q)):
+        self._check_configuration("start_q", self.start_q, self.start_pose, "start")
+
+    def _check_configuration(self, field_name, qs, pose, where):
+        """Joint vectors of the right size within the limits, matching the grasps at
+        ``pose``, collision free with the object held by every arm."""
+        for i, (spec, arm, q) in enumerate(zip(self.arms, self._arms, qs)):
             if len(q) != arm.dof:
-                self._fail(f"start_q[{i}]", f"(arm {spec.name!r}) must have {arm.dof} joint values, got {len(q)}")
+                self._fail(f"{field_name}[{i}]", f"(arm {spec.name!r}) must have {arm.dof} joint values, got {len(q)}")
             for j, (v, lo, hi) in enumerate(zip(q, arm.lower, arm.upper)):
                 if not lo <= v <= hi:
-                    self._fail(f"start_q[{i}]", f"(arm {spec.name!r}): joint {arm.joint_names[j]!r} = {v:.6g} rad "
-                                                f"is outside its limits [{lo:.6g}, {hi:.6g}]")
-        for i, (spec, arm, q, G) in enumerate(zip(self.arms, self._arms, self.start_q, self.grasps)):
-            dp, dr = pose_residual(arm.fk(q), self.start_pose @ G)
+                    self._fail(f"{field_name}[{i}]", f"(arm {spec.name!r}): joint {arm.joint_names[j]!r} = {v:.6g} "
+                                                     f"rad is outside its limits [{lo:.6g}, {hi:.6g}]")
+        for i, (spec, arm, q, G) in enumerate(zip(self.arms, self._arms, qs, self.grasps)):
+            dp, dr = pose_residual(arm.fk(q), pose @ G)
             if dp > GRASP_POSITION_TOLERANCE or dr > GRASP_ROTATION_TOLERANCE:
-                self._fail("start_q", f"does not match the grasps[{i}] of arm {spec.name!r} at the start pose: "
-                                      f"fk(start_q[{i}]) is {_small(dp)} m and {_small(dr)} rad away from "
-                                      f"start_pose @ grasps[{i}] (tolerance {GRASP_POSITION_TOLERANCE:g} m, "
-                                      f"{GRASP_ROTATION_TOLERANCE:g} rad)")
-        hits = self._get_world().collisions(list(self.start_q), object_pose=self.start_pose,
-                                        holding=[True] * len(self.arms))
+                self._fail(field_name, f"does not match the grasps[{i}] of arm {spec.name!r} at the {where} pose: "
+                                       f"fk({field_name}[{i}]) is {_small(dp)} m and {_small(dr)} rad away from "
+                                       f"{where}_pose @ grasps[{i}] (tolerance {GRASP_POSITION_TOLERANCE:g} m, "
+                                       f"{GRASP_ROTATION_TOLERANCE:g} rad)")
+        hits = self._get_world().collisions(list(qs), object_pose=pose, holding=[True] * len(self.arms))
         if hits:
             pairs = ", ".join(f"{a} - {b} ({k})" for a, b, k in hits)
-            self._fail("start_q", f"puts the start in collision (object held by every arm): {pairs}")
+            self._fail(field_name, f"puts the {where} in collision (object held by every arm): {pairs}")
 
     def _check_goal(self):
         for i, (spec, arm, G) in enumerate(zip(self.arms, self._arms, self.grasps)):
@@ -762,6 +774,8 @@ class Task:
             pairs = ", ".join(f"{a} - {b}" for a, b, _ in hits[:4])
             self._fail("goal_pose", f"has no collision-free IK combination ({len(combos)} checked; the best-scored "
                                     f"one collides: {pairs})")
+        if self.goal_q is not None:
+            self._check_configuration("goal_q", self.goal_q, self.goal_pose, "goal")
 
     # -- use ----------------------------------------------------------------
 
@@ -798,16 +812,19 @@ class Task:
 
     def replace(self, **changes) -> "Task":
         """A copy with some fields changed. A new goal is checked again but keeps
-        grasps and start; changing the start, the grasps or the models checks
-        everything again."""
+        grasps and start (a new ``goal_pose`` without a ``goal_q`` clears the
+        designated goal configuration); changing the start, the grasps or the
+        models checks everything again."""
         unknown = sorted(set(changes) - set(_REQUIRED) - set(_OPTIONAL))
         if unknown:
             raise ValueError(f"task {self.name!r}: replace() got an unknown field {unknown[0]!r}")
+        if "goal_pose" in changes and "goal_q" not in changes:
+            changes = {**changes, "goal_q": None}   # a new goal pose: any configuration there
         new = object.__new__(Task)
         for f in fields(self):
             object.__setattr__(new, f.name, changes.get(f.name, getattr(self, f.name)))
         start = any(k in changes for k in _START_FIELDS)
-        goal = start or "goal_pose" in changes
+        goal = start or "goal_pose" in changes or "goal_q" in changes
         models_changed = any(k in changes for k in ("arms", "object", "environment"))
         cache = None if models_changed else (self._arms, self.__dict__.get("_world"))
         new._check(start=start, goal=goal, cache=cache)
@@ -830,6 +847,8 @@ class Task:
         d["start_q"] = [[float(v) for v in q] for q in self.start_q]
         d["start_pose"] = _pose_dict(self.start_pose)
         d["goal_pose"] = _pose_dict(self.goal_pose)
+        if self.goal_q is not None:
+            d["goal_q"] = [[float(v) for v in q] for q in self.goal_q]
         d["sampling_box"] = self.sampling_box.to_dict()
         d["max_regrasps"] = self.max_regrasps
         d["params"] = {k: list(v) if isinstance(v, tuple) else v for k, v in self.params.items()}
@@ -905,7 +924,9 @@ class Task:
                 and all(np.array_equal(a, b) for a, b in zip(self.grasps, other.grasps))
                 and all(np.array_equal(a, b) for a, b in zip(self.start_q, other.start_q))
                 and np.array_equal(self.start_pose, other.start_pose)
-                and np.array_equal(self.goal_pose, other.goal_pose))
+                and np.array_equal(self.goal_pose, other.goal_pose)
+                and (self.goal_q is None) == (other.goal_q is None)
+                and (self.goal_q is None or all(np.array_equal(a, b) for a, b in zip(self.goal_q, other.goal_q))))
 
     __hash__ = None
 
