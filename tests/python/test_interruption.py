@@ -98,13 +98,15 @@ def test_sigint_latency(task, planner):
 
     A full plan of the L-shape can end in 20-30 ms on an idle machine, before
     any signal; the same plans with regrasp limit 0 cannot succeed (the tasks
-    need a regrasp) and are certainly still searching when the signal comes."""
+    need a regrasp) and are certainly still searching when the signal comes.
+    Their 3 s timeout is far beyond the latest signal (0.25 s), and bounds the
+    test's time if a signal were lost."""
     latencies = []
     for limit in (None, 0):
         for seed in range(3):
             for delay in (0.03, 0.12, 0.25):
                 lat = best_of_3(lambda: (_interrupt_after(delay, lambda: plan(
-                    task, seed=seed, timeout=20, planner=planner, max_regrasps=limit, **PARAMS[planner])),
+                    task, seed=seed, timeout=3, planner=planner, max_regrasps=limit, **PARAMS[planner])),
                     (seed, delay, limit)))
                 if lat[0] is not None:
                     latencies.append(lat)
@@ -127,7 +129,7 @@ def test_stage2_transits_are_interrupted():
     assert any(o[1][3] for o in over), "no timed-out plan reached stage 2"
     assert max(over)[0] < BOUND, f"{max(over)[0] * 1e3:.0f} ms past the timeout {max(over)}"
     # A chair plan can end in 50 ms: signals at several moments, some of them inside stage 2.
-    lat = [best_of_3(lambda: (_interrupt_after(delay, lambda: plan(t, seed=seed, timeout=30, **slow)), seed, delay))
+    lat = [best_of_3(lambda: (_interrupt_after(delay, lambda: plan(t, seed=seed, timeout=3, **slow)), seed, delay))
            for seed in range(3) for delay in (0.02, 0.04, 0.08)]
     lat = [x for x in lat if x[0] is not None]
     assert lat, "every plan finished before the signal"
