@@ -89,7 +89,7 @@ goal_pose:
 # disconnected. This is the goal combination with the largest summed ik_score (97.45), by the
 # same rule as start_q: both arms face forward, away from their limits. The goal pose alone is
 # not enough here, because some of its 72 combinations are connected to the start without a
-# regrasp. The OMPL baseline, aimed at all of them, found such a path in 1-24 s. The paths are
+# regrasp: the OMPL baseline found such a path in every run tried (1-24 s). The paths are
 # contorted: the left arm turns to face backwards and ends 2 deg from its J1 limit, reaching
 # over its head. To this goal_q, neither planner finds a path without a regrasp in 60 s
 # (benchmarks/RESULTS.md).
