@@ -4,16 +4,19 @@
 
 For every collision-free IK combination at the task's start pose (one IK
 solution per arm, the arms holding the object), runs the OMPL constrained
-baseline (ProjectedStateSpace + RRTConnect, range 0.3) from it towards every
-collision-free IK combination at the goal pose (OMPL GoalStates) with regrasp
-limit 0, for ``--timeout`` seconds and ``--seeds`` seeds. A combination the
-baseline connects is in the goal's component. The others are then run with
-``--confirm`` seconds (the reference's 60 s) and, with the IK-switch planner,
-at the task's regrasp limit (they must stay solvable).
+baseline (ProjectedStateSpace + RRTConnect, range 0.3) from it towards the
+task's goal with regrasp limit 0, for ``--timeout`` seconds and ``--seeds``
+seeds. The goal is the task's designated goal configuration (``goal_q``) when
+it has one, else every collision-free IK combination at the goal pose (OMPL
+GoalStates). A combination the baseline connects is in the goal's component.
+The others are then run with ``--confirm`` seconds (the reference's 60 s) and,
+with the IK-switch planner, at the task's regrasp limit (they must stay
+solvable).
 
-This is how a task's start configuration is chosen so that start and goal are
-"essentially mutually disconnected" (reference data, section 5): the chair's
-start_q in python/ikswitch/tasks/chair.yaml says which combination it is.
+This checks that a task's start and goal are "essentially mutually
+disconnected" (reference data, section 5). It showed that the chair's goal
+pose alone is not: most start combinations reach some of its IK combinations
+without a regrasp, which is why chair.yaml designates its goal configuration.
 Prints one line per combination and a summary; nothing is written.
 """
 
