@@ -15,8 +15,10 @@ solvable).
 
 This checks that a task's start and goal are "essentially mutually
 disconnected" (reference data, section 5). It showed that the chair's goal
-pose alone is not: each start combination run long enough (six of them) reached some of its IK combinations
-without a regrasp, which is why chair.yaml designates its goal configuration.
+pose alone is not: each start combination run long enough (six of them)
+reached some of its IK combinations without a regrasp, which is why
+chair.yaml designates its goal configuration.
+
 Prints one line per combination and a summary; nothing is written.
 """
 
