@@ -7,7 +7,6 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
-#include <array>
 #include <limits>
 
 #include "ikswitch/error.hpp"
@@ -83,8 +82,10 @@ struct CollisionWorkspace::Data {
   CollisionQuery last_query;
   bool has_last_query = false;
   std::vector<int> active;  // indices into Impl::pairs, for last_query
-  // Per moving group (arm i, then the object): world AABB of all its bodies.
+  // Per moving group (arm i, then the object): world AABB of all its bodies, and
+  // for each pair of groups (row-major) whether their boxes are apart.
   std::vector<Eigen::Vector3d> group_min, group_max;
+  std::vector<char> groups_apart;
 };
 
 CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::make_unique<Data>()) {
@@ -93,8 +94,10 @@ CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::
   data->poses.resize(B.size());
   data->aabb_min.resize(B.size());
   data->aabb_max.resize(B.size());
-  data->group_min.resize(world.arms().size() + 1);
-  data->group_max.resize(world.arms().size() + 1);
+  const size_t groups = world.arms().size() + 1;
+  data->group_min.resize(groups);
+  data->group_max.resize(groups);
+  data->groups_apart.assign(groups * groups, 0);
   for (size_t i = 0; i < B.size(); ++i) {
     data->poses[i] = B[i].local;
     data->aabb_min[i] = B[i].aabb_min;
@@ -248,6 +251,12 @@ void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d,
     d.group_min[g] = d.group_min[g].cwiseMin(d.aabb_min[k]);
     d.group_max[g] = d.group_max[g].cwiseMax(d.aabb_max[k]);
   }
+  const int G = num_arms + 1;
+  for (int i = 0; i < G; ++i)
+    for (int j = i + 1; j < G; ++j)
+      d.groups_apart[i * G + j] = d.groups_apart[j * G + i] =
+          (d.group_min[i].array() > d.group_max[j].array()).any() ||
+          (d.group_min[j].array() > d.group_max[i].array()).any();
 }
 }  // namespace
 
@@ -257,26 +266,14 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
   updatePoses(*this, *impl_, d, q, object_pose);
   const int num_arms = static_cast<int>(arms_.size());
   updateGroups(*impl_, d, num_arms);
-  // Overlap of the moving groups' boxes, for the pairs between two groups.
   const int G = num_arms + 1;
-  std::array<bool, 64> apart_small{};
-  std::vector<bool> apart_large;
-  const bool small = G * G <= static_cast<int>(apart_small.size());
-  if (!small) apart_large.assign(G * G, false);
-  for (int i = 0; i < G; ++i)
-    for (int j = i + 1; j < G; ++j) {
-      const bool apart = (d.group_min[i].array() > d.group_max[j].array()).any() ||
-                         (d.group_min[j].array() > d.group_max[i].array()).any();
-      if (small) apart_small[i * G + j] = apart_small[j * G + i] = apart;
-      else apart_large[i * G + j] = apart_large[j * G + i] = apart;
-    }
   const auto& B = impl_->bodies;
   bool hit = false;
   for (int k : activePairs(*impl_, d, query)) {
     const auto& p = impl_->pairs[k];
     const auto &a = B[p.a], &b = B[p.b];
     const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
-    if (ga >= 0 && gb >= 0 && ga != gb && (small ? apart_small[ga * G + gb] : apart_large[ga * G + gb])) continue;
+    if (ga >= 0 && gb >= 0 && ga != gb && d.groups_apart[ga * G + gb]) continue;
     const Eigen::Vector3d ca = d.poses[p.a].translation(), cb = d.poses[p.b].translation();
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars.

@@ -37,6 +37,24 @@ CompositeConfig config(const ClosedChainSystem& s, const py::handle& qs, const p
   return c;
 }
 
+// Goal configurations at `pose`: one combination (a joint vector per arm) or a list
+// of them (three levels of nesting).
+std::vector<CompositeConfig> configList(const ClosedChainSystem& s, const py::handle& qs, const py::handle& pose,
+                                        const std::string& what) {
+  const auto nested = [](const py::handle& h) {
+    return py::isinstance<py::sequence>(h) && !py::isinstance<py::str>(h) && py::len(h) > 0;
+  };
+  if (!nested(qs)) throw InvalidInput(what + " must be a list of goal configurations");
+  std::vector<CompositeConfig> out;
+  if (nested(qs[py::int_(0)]) && nested(qs[py::int_(0)][py::int_(0)])) {
+    const py::sequence list = py::reinterpret_borrow<py::sequence>(qs);
+    for (std::size_t i = 0; i < list.size(); ++i) out.push_back(config(s, list[i], pose, what + " " + std::to_string(i)));
+  } else {
+    out.push_back(config(s, qs, pose, what));
+  }
+  return out;
+}
+
 py::list jointsOf(const CompositeConfig& c) {
   py::list l;
   for (const auto& q : c.q) l.append(Eigen::VectorXd(q));
@@ -343,14 +361,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             if (k == "range" || k == "step_size") req.range = positive(item.second, k);
             else if (k == "nearest_k") req.nearest_k = integer(item.second, k, 1);
             else if (k == "goal_configs") req.goal_configs = integer(item.second, k, 1);
-            else if (k == "goal_q") {
-              // Designated goal configurations: a list of combinations (a joint vector per arm).
-              if (!py::isinstance<py::sequence>(item.second) || py::isinstance<py::str>(item.second))
-                throw InvalidInput("planner parameter 'goal_q' must be a list of goal configurations");
-              const py::sequence list = py::reinterpret_borrow<py::sequence>(item.second);
-              for (std::size_t i = 0; i < list.size(); ++i)
-                req.goal_configurations.push_back(config(*s, list[i], goal_pose, "goal_q " + std::to_string(i)));
-            }
+            else if (k == "goal_q") req.goal_configurations = configList(*s, item.second, goal_pose, "goal_q");
             else if (k == "keep_partial") req.keep_partial = boolean(item.second, k);
             else if (k == "plan_regrasps") req.plan_regrasps = boolean(item.second, k);
             else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);
@@ -431,19 +442,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             else throw InvalidInput("unknown parameter of the ompl-projected planner '" + k + "'");
           }
           const CompositeConfig start = config(*s, start_q, start_pose, "start");
-          // goal_q: one combination (a joint vector per arm) or a list of them (three
-          // levels of nesting), each a goal configuration at goal_pose.
-          std::vector<CompositeConfig> goals;
-          const auto nested = [](const py::handle& h) {
-            return py::isinstance<py::sequence>(h) && !py::isinstance<py::str>(h) && py::len(h) > 0;
-          };
-          if (nested(goal_q) && nested(goal_q[py::int_(0)]) && nested(goal_q[py::int_(0)][py::int_(0)])) {
-            const py::sequence list = py::reinterpret_borrow<py::sequence>(goal_q);
-            for (std::size_t i = 0; i < list.size(); ++i)
-              goals.push_back(config(*s, list[i], goal_pose, "goal " + std::to_string(i)));
-          } else {
-            goals.push_back(config(*s, goal_q, goal_pose, "goal"));
-          }
+          const std::vector<CompositeConfig> goals = configList(*s, goal_q, goal_pose, "goal");
           InterruptCheck interrupt;
           ProjectedPlanResult r;
           {
