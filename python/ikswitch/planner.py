@@ -107,7 +107,7 @@ def goal_configurations(task) -> list:
     ``goal_configs``), and the baseline's goals (all of them, unless its
     ``goal_configs`` says fewer). Computed once per task object
     (tasks are immutable) and returned as a new list of copies."""
-    if getattr(task, "goal_q", None) is not None:
+    if task.goal_q is not None:
         return [[np.array(q) for q in task.goal_q]]
     cached = getattr(task, "_ikswitch_goal_configs", None)
     if cached is None:
@@ -156,13 +156,11 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     if planner == "ikswitch":
         merged = {k: v for k, v in (task.params or {}).items() if k in _IKSWITCH_PARAMS}
         merged.update(params)
-        if getattr(task, "goal_q", None) is not None:
-            params_core = {**merged, "goal_q": [[np.asarray(q) for q in task.goal_q]]}
-        else:
-            params_core = merged
+        # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
+        designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}
         raw = _core.plan_ikswitch(system, start_q, start_pose, goal_pose, np.asarray(task.sampling_box.lower),
                                   np.asarray(task.sampling_box.upper), timeout=float(timeout), seed=int(seed),
-                                  max_regrasps=int(max_regrasps), **params_core)
+                                  max_regrasps=int(max_regrasps), **merged, **designated)
     else:
         merged = dict(params)
         # The baseline's goal is the goal pose: every collision-free IK combination

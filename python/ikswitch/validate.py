@@ -311,6 +311,17 @@ def _check_waypoint_structure(where: str, joints, object_poses, arms, names, fai
             fails.add("structure", f"{where} waypoint {j}: {e}")
 
 
+def _check_goal_q(where: str, final_joints, task, names, fails: _Failures) -> None:
+    """The final joints against the task's designated goal configuration, if it has one."""
+    if task.goal_q is None:
+        return
+    for i, (q, g) in enumerate(zip(final_joints, task.goal_q)):
+        gap = float(np.abs(np.asarray(q) - np.asarray(g)).max())
+        if gap > GOAL_TOLERANCE:
+            fails.add("goal", f"{where}: arm {names[i]!r} joints are {gap:.3g} rad from the task's goal_q "
+                              f"(tolerance {GOAL_TOLERANCE:g})")
+
+
 def _validate_path(task, path: GlobalPath, fails: _Failures, checks: dict) -> None:
     arms = task.make_arms()
     world = task.make_world(arms)
@@ -482,13 +493,8 @@ def _validate_path(task, path: GlobalPath, fails: _Failures, checks: dict) -> No
     checks["final_position_error"], checks["final_rotation_error"] = dp, dr
     compare_pose(f"transfer {len(path.transfers) - 1} waypoint {len(path.transfers[-1]) - 1} (final)", final,
                  task.goal_pose, "the task's goal_pose", tol=GOAL_TOLERANCE, kind="goal")
-    if getattr(task, "goal_q", None) is not None:
-        last_q = path.transfers[-1].configuration(len(path.transfers[-1]) - 1)
-        for i in range(n):
-            g = gap_q(last_q[i], task.goal_q[i])
-            if g > GOAL_TOLERANCE:
-                fails.add("goal", f"the final waypoint: arm {names[i]!r} joints are {g:.3g} rad from the task's "
-                                  f"goal_q (tolerance {GOAL_TOLERANCE:g})")
+    _check_goal_q("the final waypoint", path.transfers[-1].configuration(len(path.transfers[-1]) - 1), task, names,
+                  fails)
     if len(path.regrasps) > task.max_regrasps:
         fails.add("regrasp count", f"the path has {len(path.regrasps)} regrasp(s), more than the task's "
                                    f"max_regrasps = {task.max_regrasps}")
@@ -1129,12 +1135,7 @@ def _validate_plan(task, plan: Plan, fails: _Failures, checks: dict, statics: st
     if dp > GOAL_TOLERANCE or dr > GOAL_TOLERANCE:
         fails.add("goal", f"{where(last)} waypoint {len(segs[last]) - 1} (final): the object pose is {_small(dp)} m "
                           f"and {_small(dr)} rad from the task's goal_pose (tolerance {GOAL_TOLERANCE:g})")
-    if getattr(task, "goal_q", None) is not None:
-        for i in range(n):
-            g = gap_q(plan.final.joints[i], task.goal_q[i])
-            if g > GOAL_TOLERANCE:
-                fails.add("goal", f"{where(last)} (final): arm {names[i]!r} joints are {g:.3g} rad from the task's "
-                                  f"goal_q (tolerance {GOAL_TOLERANCE:g})")
+    _check_goal_q(f"{where(last)} (final)", plan.final.joints, task, names, fails)
 
     # -- (f) the release / transit / regrasp sequence and the regrasp count
     released = None     # [arm, segment of its release, transits since]
