@@ -16,16 +16,41 @@ include(GoogleTest)
 gtest_discover_tests(ikswitch_cpp_tests DISCOVERY_TIMEOUT 60)
 
 # An outside project built against the installed package: install into a
-# scratch prefix, then configure and build tests/package_consumer against it.
+# scratch prefix, move the prefix elsewhere (a relocated install), then
+# configure and build tests/package_consumer against it.
 # Not in the sanitizer build: the consumer is an ordinary (uninstrumented)
 # project, which cannot load an ASan-instrumented library (the ASan runtime
 # must be linked first), and packaging does not depend on the sanitizer.
+#
+# The consumer runs with the CMake of this build and, where they exist and are
+# other versions, with Debian's /usr/bin/cmake (what a user of the distribution
+# has) and with IKSWITCH_CONSUMER_CMAKE (scripts/dev passes the cmake its
+# caller's PATH names): a package config must work with CMake 3.25 as well as
+# with current releases.
 if(NOT IKSWITCH_SANITIZE)
-add_test(NAME package_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
-    -DBUILD_DIR=${CMAKE_BINARY_DIR}
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
-    -DGENERATOR=${CMAKE_GENERATOR}
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer.cmake)
+  set(IKSWITCH_CONSUMER_CMAKE "" CACHE FILEPATH "Another cmake to build the package consumer test with")
+  set(_consumer_versions "${CMAKE_VERSION}")
+  add_test(NAME package_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DINSTALL_CMAKE=${CMAKE_COMMAND}
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer -DGENERATOR=${CMAKE_GENERATOR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer.cmake)
+  foreach(_cmake /usr/bin/cmake ${IKSWITCH_CONSUMER_CMAKE})
+    if(NOT EXISTS "${_cmake}")
+      continue()
+    endif()
+    execute_process(COMMAND "${_cmake}" --version OUTPUT_VARIABLE _out RESULT_VARIABLE _rc)
+    string(REGEX MATCH "cmake version ([0-9.]+)" _match "${_out}")
+    set(_version "${CMAKE_MATCH_1}")
+    if(_rc OR NOT _version OR _version IN_LIST _consumer_versions)
+      continue()
+    endif()
+    list(APPEND _consumer_versions "${_version}")
+    # Installed by this build's CMake (its install scripts are its own), consumed by the other one.
+    add_test(NAME package_consumer_cmake_${_version}
+      COMMAND "${_cmake}"
+        -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DINSTALL_CMAKE=${CMAKE_COMMAND}
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer_${_version} -DGENERATOR=${CMAKE_GENERATOR}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/package_consumer.cmake)
+  endforeach()
 endif()
