@@ -22,9 +22,9 @@
 // Times are per call (one iteration = one query), in microseconds; items/s = calls/s.
 #include <benchmark/benchmark.h>
 
-#include <ikswitch/arm.hpp>
-#include <ikswitch/collision_world.hpp>
-#include <ikswitch/geometry.hpp>
+#include <ikswitch/model/arm.hpp>
+#include <ikswitch/collision/collision_world.hpp>
+#include <ikswitch/model/geometry.hpp>
 
 #include <optional>
 #include <random>

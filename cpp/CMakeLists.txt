@@ -1,23 +1,31 @@
 # The ikswitch C++ library. Public headers use Eigen and OMPL; KDL, FCL and
 # urdfdom stay private.
+# Sources by pipeline stage (the headers in include/ikswitch/ mirror them):
+#   core/      poses, errors, OMPL helpers
+#   model/     arms (URDF, FK, IK), rigid bodies, the closed-chain system
+#   collision/ the FCL collision world
+#   stage1/    closed-chain tracking and the IK-switch planner (object SE(3) trees)
+#   stage2/    IK-switch moves: placements, static equilibrium, the free arm's transit
+#   timing/    time parameterisation
+#   baseline/  the OMPL constrained-planning peer
 set(IKSWITCH_SOURCES
-  src/arm.cpp
-  src/pose_utils.cpp
-  src/opw_ik.cpp
-  src/numeric_ik.cpp
-  src/urdf_loader.cpp
-  src/geometry.cpp
-  src/collision_world.cpp
-  src/closed_chain_system.cpp
-  src/closed_chain_path.cpp
-  src/composite_state_space.cpp
-  src/closed_chain_constraint.cpp
-  src/ikswitch_planner.cpp
+  src/core/pose_utils.cpp
+  src/model/arm.cpp
+  src/model/opw_ik.cpp
+  src/model/numeric_ik.cpp
+  src/model/urdf_loader.cpp
+  src/model/geometry.cpp
+  src/model/closed_chain_system.cpp
+  src/collision/collision_world.cpp
+  src/stage1/closed_chain_path.cpp
+  src/stage1/composite_state_space.cpp
+  src/stage1/ikswitch_planner.cpp
+  src/stage2/regrasp_planner.cpp
+  src/stage2/static_equilibrium.cpp
+  src/stage2/placement.cpp
+  src/timing/time_parameterization.cpp
+  src/baseline/closed_chain_constraint.cpp
   src/planning.cpp
-  src/regrasp_planner.cpp
-  src/static_equilibrium.cpp
-  src/placement.cpp
-  src/time_parameterization.cpp
 )
 
 # The Python module links the library statically (one self-contained extension);
@@ -34,6 +42,8 @@ add_library(ikswitch::ikswitch ALIAS ikswitch)
 target_include_directories(ikswitch PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Internal headers (src/<stage>/*.hpp) are included as "<stage>/name.hpp".
+target_include_directories(ikswitch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ikswitch
   PUBLIC Eigen3::Eigen ikswitch_deps::ompl
   PRIVATE $<BUILD_INTERFACE:ikswitch_deps::kdl> $<BUILD_INTERFACE:ikswitch_deps::urdfdom> $<BUILD_INTERFACE:fcl>

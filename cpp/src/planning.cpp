@@ -4,8 +4,8 @@
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 
-#include "ikswitch/error.hpp"
-#include "ompl_log.hpp"
+#include "ikswitch/core/error.hpp"
+#include "core/ompl_log.hpp"
 
 namespace ikswitch {
 

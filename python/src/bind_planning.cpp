@@ -4,15 +4,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <ikswitch/closed_chain_constraint.hpp>
-#include <ikswitch/closed_chain_path.hpp>
-#include <ikswitch/closed_chain_system.hpp>
-#include <ikswitch/error.hpp>
+#include <ikswitch/baseline/closed_chain_constraint.hpp>
+#include <ikswitch/stage1/closed_chain_path.hpp>
+#include <ikswitch/model/closed_chain_system.hpp>
+#include <ikswitch/core/error.hpp>
 #include <ikswitch/planning.hpp>
-#include <ikswitch/static_equilibrium.hpp>
+#include <ikswitch/stage2/static_equilibrium.hpp>
 
 #include <chrono>
 
+#include "bindings.hpp"
 #include "convert.hpp"
 
 namespace py = pybind11;
@@ -233,7 +234,7 @@ struct InterruptCheck {
 
 }  // namespace
 
-void bindPlanning(py::module_& m) {
+void py_bind::bindPlanning(py::module_& m) {
   py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
 
 ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,

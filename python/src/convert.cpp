@@ -1,6 +1,6 @@
 #include "convert.hpp"
 
-#include <ikswitch/error.hpp>
+#include <ikswitch/core/error.hpp>
 
 #include <sstream>
 

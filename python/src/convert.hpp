@@ -5,8 +5,8 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
-#include <ikswitch/geometry.hpp>
-#include <ikswitch/pose_utils.hpp>
+#include <ikswitch/model/geometry.hpp>
+#include <ikswitch/core/pose_utils.hpp>
 
 #include <Eigen/Core>
 #include <string>

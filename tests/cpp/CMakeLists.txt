@@ -1,15 +1,16 @@
 find_package(GTest REQUIRED)
 
+# One folder per pipeline stage, as in cpp/.
 add_executable(ikswitch_cpp_tests
-  test_kinematics.cpp
-  test_ik.cpp
-  test_collision.cpp
+  model/test_kinematics.cpp
+  model/test_ik.cpp
+  collision/test_collision.cpp
   test_bad_input.cpp
-  test_planner.cpp
-  test_closed_chain_constraint.cpp
-  test_static_equilibrium.cpp
-  test_placement.cpp
-  test_time_parameterization.cpp)
+  stage1/test_planner.cpp
+  stage2/test_static_equilibrium.cpp
+  stage2/test_placement.cpp
+  timing/test_time_parameterization.cpp
+  baseline/test_closed_chain_constraint.cpp)
 target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 include(GoogleTest)

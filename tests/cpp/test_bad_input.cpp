@@ -1,7 +1,7 @@
 // Bad input gets an ikswitch::InvalidInput naming what is wrong.
 #include <gtest/gtest.h>
 
-#include <ikswitch/error.hpp>
+#include <ikswitch/core/error.hpp>
 
 #include <cmath>
 

@@ -1,7 +1,7 @@
 // Shared helpers of the C++ tests.
 #pragma once
 
-#include <ikswitch/arm.hpp>
+#include <ikswitch/model/arm.hpp>
 
 #include <random>
 #include <string>

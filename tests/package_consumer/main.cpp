@@ -1,5 +1,5 @@
 // Loads the installed VS060 model, solves IK for a pose and checks one solution by FK.
-#include <ikswitch/arm.hpp>
+#include <ikswitch/model/arm.hpp>
 
 #include <iostream>
 

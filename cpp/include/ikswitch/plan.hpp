@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "ikswitch/closed_chain_system.hpp"
-#include "ikswitch/static_equilibrium.hpp"
+#include "ikswitch/model/closed_chain_system.hpp"
+#include "ikswitch/stage2/static_equilibrium.hpp"
 
 namespace ikswitch {
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "ikswitch/ikswitch_planner.hpp"
+#include "ikswitch/stage1/ikswitch_planner.hpp"
 
 namespace ikswitch {
 

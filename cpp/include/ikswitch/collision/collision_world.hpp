@@ -1,0 +1,111 @@
+// A collision world (FCL) of several arms, at most one grasped object and
+// static environment bodies, all made of URDF primitives.
+//
+// The model is immutable after construction and can be shared by threads; the
+// per-query buffers live in a CollisionWorkspace owned by the caller (one per
+// thread), in the manner of Pinocchio's Model / Data split.
+//
+// Checked pairs, fixed at construction:
+//   self:        links of one arm whose moving frames are at least two joints apart
+//                (adjacent links and links on one frame are excluded);
+//   arm-arm:     every link of one arm against every link of another;
+//   arm-object:  every link against the object, except the arm's grasp links
+//                (the closing fingers) while that arm holds the object;
+//   arm-env:     every link but the base frame (the base stands on the environment);
+//   object-env:  the object against the environment, unless a query allows it
+//                (an object placed on a support surface touches it).
+// Any further pair can be excluded by name with `allowed_pairs`.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ikswitch/model/arm.hpp"
+#include "ikswitch/model/geometry.hpp"
+
+namespace ikswitch {
+
+struct CollisionWorldOptions {
+  std::vector<std::string> arm_names;  ///< default "arm0", "arm1", ...
+  /// Links of each arm allowed to touch the object while the arm holds it.
+  std::vector<std::string> grasp_links{"left_finger", "right_finger"};
+  /// Pairs never checked, by body name ("arm0/link3", "object/bar_a", "env/floor")
+  /// or by owner ("arm0", "object", "env"): a pair matches when each side matches.
+  std::vector<std::pair<std::string, std::string>> allowed_pairs;
+};
+
+struct CollisionQuery {
+  /// Which arms hold the object (empty: all of them). Their grasp links may touch it.
+  std::vector<bool> holding;
+  /// Check the object against the environment.
+  bool object_environment = true;
+  /// Which arms move (empty: all of them), and whether the object does. A pair of
+  /// bodies that are both at rest is skipped: for a motion of some bodies only,
+  /// such as one arm's transit, whose start configuration was checked in full.
+  std::vector<bool> moving;
+  bool object_moving = true;
+};
+
+enum class PairKind { Self, ArmArm, ArmObject, ArmEnvironment, ObjectEnvironment };
+
+struct CollisionPairInfo {
+  std::string a, b;  ///< body names
+  PairKind kind = PairKind::Self;
+  double distance = 0.0;  ///< for distance queries; negative in penetration
+};
+
+class CollisionWorkspace;
+
+class CollisionWorld {
+ public:
+  /// `environment` bodies are placed at the given world poses; `object` is the
+  /// grasped object, placed per query.
+  CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> object,
+                 std::vector<std::pair<RigidBody, Pose>> environment, CollisionWorldOptions options = {});
+  ~CollisionWorld();
+
+  const std::vector<Arm>& arms() const { return arms_; }
+  bool hasObject() const { return has_object_; }
+  std::vector<std::string> bodyNames() const;
+  /// The pairs a query with these settings checks.
+  std::vector<CollisionPairInfo> checkedPairs(const CollisionQuery& query = {}) const;
+
+  /// True when any checked pair collides. `q` has one joint vector per arm;
+  /// `object_pose` is required when the world has an object. When `contacts`
+  /// is given, every colliding pair is listed (otherwise the check stops at the first).
+  bool inCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                   const CollisionQuery& query = {}, std::vector<CollisionPairInfo>* contacts = nullptr) const;
+  bool inCollision(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose, const CollisionQuery& query = {},
+                   std::vector<CollisionPairInfo>* contacts = nullptr) const;
+
+  /// Smallest distance over the checked pairs (negative when penetrating: the
+  /// penetration depth) and the closest pair.
+  CollisionPairInfo distance(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                             const CollisionQuery& query = {}) const;
+  CollisionPairInfo distance(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                             const CollisionQuery& query = {}) const;
+
+  struct Impl;
+
+ private:
+  friend class CollisionWorkspace;
+  std::vector<Arm> arms_;
+  bool has_object_ = false;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Per-thread scratch buffers of a CollisionWorld query.
+class CollisionWorkspace {
+ public:
+  explicit CollisionWorkspace(const CollisionWorld& world);
+  ~CollisionWorkspace();
+  CollisionWorkspace(CollisionWorkspace&&) noexcept;
+  struct Data;
+  std::unique_ptr<Data> data;
+};
+
+}  // namespace ikswitch

@@ -1,0 +1,97 @@
+// Placement configurations of the object on support surfaces: the paper's
+// SamplePlacementConfig (Xian et al., RA-L 2017, section IV-B). Given an
+// object pose, the object is rotated a little so that a feature of its convex
+// hull (a vertex, an edge or a face) touches a support surface alone, then
+// translated along the surface normal until it touches, and copies translated
+// by small random perturbations parallel to the surface are returned. Each
+// candidate lists its contact points (the feature's vertices), ready for
+// checkStaticEquilibrium (static_equilibrium.hpp); checking reachability and
+// equilibrium is the caller's job.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "ikswitch/model/closed_chain_system.hpp"
+#include "ikswitch/model/geometry.hpp"
+#include "ikswitch/core/pose_utils.hpp"
+#include "ikswitch/stage2/static_equilibrium.hpp"
+
+namespace ikswitch {
+
+/// A convex polytope in the object frame. Faces are maximal (coplanar
+/// triangles merged) convex polygons, vertices counter-clockwise seen from
+/// outside; `edges` are the polygon sides (i < j); every vertex is a corner.
+struct ConvexHull {
+  struct Face {
+    std::vector<int> vertices;
+    Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< outward unit normal
+  };
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::pair<int, int>> edges;
+  std::vector<Face> faces;
+};
+
+/// Convex hull (Qhull) of a body's collision shapes, in its root frame. Boxes
+/// give their 8 corners; a cylinder a 16-gon prism and a sphere a geodesic
+/// polyhedron (a once-subdivided icosahedron, 42 points), both circumscribed so
+/// that the hull contains the shape. Throws InvalidInput if the body has no
+/// shape or its shapes are flat (no 3D hull).
+ConvexHull computeConvexHull(const RigidBody& body);
+
+/// Qhull hull of arbitrary points (same output conventions). Throws InvalidInput
+/// on fewer than 4 points, non-finite points or a flat set.
+ConvexHull computeConvexHull(const std::vector<Eigen::Vector3d>& points);
+
+struct Placement {
+  enum class Contact { Vertex, Edge, Face };
+  Pose pose = Pose::Identity();          ///< object pose (world)
+  Contact type = Contact::Face;
+  std::vector<SupportContact> contacts;  ///< the feature's vertices, surface normal and friction
+  int support = -1;                      ///< index of the support surface
+  int feature = -1;                      ///< index of the hull vertex / edge / face that touches
+  double rotation = 0.0;                 ///< angle of the rotation applied to the input pose (rad)
+};
+
+struct PlacementOptions {
+  int lateral_samples = 4;            ///< copies per feature; the first is not perturbed
+  double lateral_perturbation = 0.03; ///< m, radius of the disc of lateral perturbations
+  bool vertex = true, edge = true, face = true;
+  double max_rotation = M_PI / 3;     ///< rad, do not tilt more than this to make a feature touch
+  double max_drop = 0.5;              ///< m, the object's lowest point must be within this above the surface
+  /// rad: an edge or vertex placement keeps the downward direction at least this
+  /// far inside the feature's normal cone, so that the other hull vertices clear
+  /// the surface (by about this angle times their distance to the feature).
+  double feature_margin = 0.05;
+};
+
+/// Placement candidates near `object_pose` (world) on every support surface
+/// below the object: its lowest hull point at most `max_drop` above the surface
+/// plane and not below it (1e-6 tolerance), and its projection within the
+/// surface extents grown by `lateral_perturbation`. Per surface, for each
+/// enabled contact type in the order Face, Edge, Vertex: the feature needing
+/// the least rotation (the one lowest along the surface normal) is chosen;
+///  - Face: the face whose outward normal is closest to -n is turned to -n;
+///  - Edge: the object is turned the least so that the edge is parallel to the
+///    surface and the downward direction lies inside the arc of the normals of
+///    its two faces (by feature_margin), so the edge alone touches;
+///  - Vertex: the lowest vertex; if it does not touch alone (by
+///    feature_margin), the object is turned a little towards the vertex's
+///    normal-cone centre;
+/// the rotation is about the feature's centre and at most max_rotation; the
+/// object is then translated along -n until the feature lies on the plane (the
+/// rest of the hull above it). `lateral_samples` copies follow, translated
+/// parallel to the plane by a uniform sample of the disc of radius
+/// `lateral_perturbation` (the first copy unperturbed); those whose contact
+/// points all lie inside the surface extents are returned. Contact normals are
+/// the surface normal (into the object), friction the surface's.
+/// Throws InvalidInput on a malformed hull (indices out of range, an edge not
+/// shared by two faces), a pose that is not a rigid transform, or bad options.
+std::vector<Placement> placementCandidates(const ConvexHull& hull, const Pose& object_pose,
+                                           const std::vector<SupportSurface>& supports, std::mt19937_64& rng,
+                                           const PlacementOptions& options = {});
+
+}  // namespace ikswitch

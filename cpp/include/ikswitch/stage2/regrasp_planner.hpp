@@ -1,0 +1,92 @@
+// Stage 2 of the IK-switch planner (Algorithm 3, PlanIKSwitch, of Xian et al.,
+// RA-L 2017): turns one IK-switch request of the global path into motions.
+//
+// For a request at object pose T (arms A switch from `before` to `after`):
+//   1. sample a placement near T: the object rests on a support surface through
+//      a vertex, an edge or a face of its convex hull (placementCandidates);
+//   2. check static equilibrium with each switching arm released in turn (the
+//      other arms hold: finger contacts with friction, bounded grip force);
+//   3. ComputePath2: the closed-chain path from `before` down to the placement
+//      and the one from `after` down to it (the new IK branches), tracked;
+//   4. for each switching arm, one at a time: release, transit (retreat along
+//      the approach axis, OMPL RRTConnect in joint space to the new IK solution's
+//      retreat configuration, approach), regrasp. The object and the holding
+//      arms are obstacles;
+//   5. the closed-chain path back up to T with the new branches.
+// Up to `placement_tries` perturbed poses are tried (the first unperturbed).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "ikswitch/stage1/closed_chain_path.hpp"
+#include "ikswitch/stage2/placement.hpp"
+#include "ikswitch/plan.hpp"
+#include "ikswitch/stage2/static_equilibrium.hpp"
+
+namespace ikswitch {
+
+struct RegraspOptions {
+  int placement_tries = 5;               ///< perturbed object poses tried per request (paper: 5)
+  int candidates_per_try = 6;            ///< placements (contact types, lateral shifts) tried per pose
+  double pose_perturbation = 0.03;       ///< m, translation perturbation of the retries
+  double rotation_perturbation = 0.15;   ///< rad, rotation perturbation of the retries
+  PlacementOptions placement;
+  double placement_clearance = 0.002;    ///< m: the last part of the descent, where object-support contact is allowed
+  double retreat_distance = 0.05;        ///< m along -z of the TCP before and after the transit
+  double transit_timeout = 0.5;          ///< s of RRTConnect per transit
+  double transit_resolution = 0.02;      ///< rad, joint step of the transit waypoints and their collision checks
+  double finger_friction = 0.5;          ///< finger pad - object Coulomb coefficient (chosen: rubber pads)
+  double max_grip_force = 100.0;         ///< N (reference: 100 N)
+  double pad_half_length = 0.01;         ///< m, half length of a finger pad along TCP x
+  EquilibriumOptions equilibrium;
+};
+
+struct RegraspStats {
+  int placements_tried = 0, equilibrium_failures = 0, path_failures = 0, transit_failures = 0;
+};
+
+class RegraspPlanner {
+ public:
+  RegraspPlanner(std::shared_ptr<const ClosedChainSystem> system, std::shared_ptr<const ClosedChainTracker> tracker,
+                 RegraspOptions options = {});
+  const RegraspOptions& options() const { return options_; }
+
+  /// The segments of one IK switch: a transfer down to the placement; release,
+  /// transit and regrasp of each switching arm; a transfer back up. Empty optional
+  /// (and `why`) when no placement works. Times are not set (see timePlan()).
+  /// `stop` (may be empty) is polled between placements and inside every transit
+  /// search; once it returns true, plan() returns nothing with `why` "stopped".
+  std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const RegraspRequest& request,
+                                               std::mt19937_64& rng, const std::function<bool()>& stop,
+                                               RegraspStats& stats, std::string& why) const;
+
+  /// Distance from each arm's TCP to the object surface along its TCP y (the finger
+  /// half opening on the object), from the object's collision boxes.
+  const std::vector<double>& graspHalfWidths() const { return half_widths_; }
+
+  /// The static-equilibrium check of the object at `object_pose` on `contacts`,
+  /// held by every arm except `released`.
+  EquilibriumResult equilibrium(const Pose& object_pose, const std::vector<SupportContact>& contacts,
+                                int released) const;
+
+ private:
+  std::optional<std::vector<CompositeConfig>> descend(TrackerWorkspace& ws, const CompositeConfig& from,
+                                                      const Placement& place, std::vector<double>& times) const;
+  std::optional<std::vector<CompositeConfig>> transit(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
+                                                      const Eigen::VectorXd& goal, std::uint64_t seed,
+                                                      const std::function<bool()>& stop) const;
+  std::optional<std::vector<CompositeConfig>> retreat(TrackerWorkspace& ws, const CompositeConfig& c, int arm) const;
+
+  std::shared_ptr<const ClosedChainSystem> system_;
+  std::shared_ptr<const ClosedChainTracker> tracker_;
+  RegraspOptions options_;
+  ConvexHull hull_;
+  std::vector<double> half_widths_;
+};
+
+}  // namespace ikswitch

@@ -1,0 +1,337 @@
+#include "ikswitch/collision/collision_world.hpp"
+
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "ikswitch/core/error.hpp"
+
+namespace ikswitch {
+
+namespace {
+constexpr int kObject = -1;
+constexpr int kEnvironment = -2;
+
+std::shared_ptr<fcl::CollisionGeometryd> makeGeometry(const Shape& s) {
+  std::shared_ptr<fcl::CollisionGeometryd> g;
+  switch (s.type) {
+    case Shape::Type::Box: g = std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z()); break;
+    case Shape::Type::Cylinder: g = std::make_shared<fcl::Cylinderd>(s.size.x(), s.size.y()); break;
+    case Shape::Type::Sphere: g = std::make_shared<fcl::Sphered>(s.size.x()); break;
+  }
+  g->computeLocalAABB();
+  return g;
+}
+}  // namespace
+
+struct CollisionWorld::Impl {
+  struct Body {
+    std::string name, owner_name;
+    int owner = kEnvironment;  // arm index, kObject or kEnvironment
+    int frame = 0;             // arm frame index (arms only)
+    bool grasp_link = false;
+    Pose local = Pose::Identity();  // in the owner's frame (world for the environment)
+    std::shared_ptr<fcl::CollisionGeometryd> geometry;
+    double radius = 0;
+    Eigen::Vector3d aabb_min, aabb_max;  // static bodies: world AABB
+  };
+  struct Pair {
+    int a, b;
+    PairKind kind;
+  };
+  std::vector<Body> bodies;
+  std::vector<Pair> pairs;
+  fcl::CollisionRequestd request;
+  fcl::DistanceRequestd distance_request;
+
+  /// Moving group of a body: its arm's index, numArms for the object, -1 for the environment.
+  int group(const Body& b, int num_arms) const {
+    return b.owner >= 0 ? b.owner : (b.owner == kObject ? num_arms : -1);
+  }
+
+  bool moves(const Body& b, const CollisionQuery& q) const {
+    if (b.owner == kEnvironment) return false;
+    if (b.owner == kObject) return q.object_moving;
+    return q.moving.empty() || (b.owner < static_cast<int>(q.moving.size()) && q.moving[b.owner]);
+  }
+
+  bool pairActive(const Pair& p, const CollisionQuery& q) const {
+    if (!moves(bodies[p.a], q) && !moves(bodies[p.b], q)) return false;
+    if (p.kind == PairKind::ObjectEnvironment) return q.object_environment;
+    if (p.kind == PairKind::ArmObject) {
+      const Body& arm_body = bodies[p.a].owner >= 0 ? bodies[p.a] : bodies[p.b];
+      if (!arm_body.grasp_link) return true;
+      const bool holds = q.holding.empty() || (arm_body.owner < static_cast<int>(q.holding.size()) && q.holding[arm_body.owner]);
+      return !holds;
+    }
+    return true;
+  }
+};
+
+struct CollisionWorkspace::Data {
+  std::vector<std::vector<Pose>> frames;  // per arm
+  std::vector<Pose> poses;                 // per body, world
+  std::vector<Eigen::Vector3d> aabb_min, aabb_max;  // per body, world (static bodies: fixed)
+  // The pairs a query checks depend on the query only: kept for the last query seen
+  // (a planner asks the same kind of query many times in a row).
+  CollisionQuery last_query;
+  bool has_last_query = false;
+  std::vector<int> active;  // indices into Impl::pairs, for last_query
+  // Per moving group (arm i, then the object): world AABB of all its bodies, and
+  // for each pair of groups (row-major) whether their boxes are apart.
+  std::vector<Eigen::Vector3d> group_min, group_max;
+  std::vector<char> groups_apart;
+};
+
+CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::make_unique<Data>()) {
+  const auto& B = world.impl_->bodies;
+  data->frames.resize(world.arms().size());
+  data->poses.resize(B.size());
+  data->aabb_min.resize(B.size());
+  data->aabb_max.resize(B.size());
+  const size_t groups = world.arms().size() + 1;
+  data->group_min.resize(groups);
+  data->group_max.resize(groups);
+  data->groups_apart.assign(groups * groups, 0);
+  for (size_t i = 0; i < B.size(); ++i) {
+    data->poses[i] = B[i].local;
+    data->aabb_min[i] = B[i].aabb_min;
+    data->aabb_max[i] = B[i].aabb_max;
+  }
+}
+CollisionWorkspace::~CollisionWorkspace() = default;
+CollisionWorkspace::CollisionWorkspace(CollisionWorkspace&&) noexcept = default;
+
+CollisionWorld::~CollisionWorld() = default;
+
+CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> object,
+                               std::vector<std::pair<RigidBody, Pose>> environment, CollisionWorldOptions options)
+    : arms_(std::move(arms)), has_object_(object.has_value()), impl_(std::make_unique<Impl>()) {
+  auto& B = impl_->bodies;
+  if (options.arm_names.empty())
+    for (size_t i = 0; i < arms_.size(); ++i) options.arm_names.push_back("arm" + std::to_string(i));
+  if (options.arm_names.size() != arms_.size())
+    throw InvalidInput("collision world: " + std::to_string(options.arm_names.size()) + " arm names for " +
+                       std::to_string(arms_.size()) + " arms");
+  auto add = [&](int owner, const std::string& owner_name, int frame, const PlacedShape& s) {
+    Impl::Body b;
+    b.owner = owner;
+    b.owner_name = owner_name;
+    b.name = owner_name + "/" + s.name;
+    b.frame = frame;
+    b.local = s.local;
+    b.geometry = makeGeometry(s.shape);
+    b.radius = s.shape.boundingRadius();
+    b.grasp_link = owner >= 0 && std::find(options.grasp_links.begin(), options.grasp_links.end(), s.link) != options.grasp_links.end();
+    B.push_back(b);
+  };
+  for (size_t i = 0; i < arms_.size(); ++i)
+    for (const auto& ls : arms_[i].linkShapes()) add(static_cast<int>(i), options.arm_names[i], ls.frame, ls.placed);
+  if (object)
+    for (const auto& s : object->shapes) add(kObject, "object", 0, s);
+  for (const auto& [body, pose] : environment) {
+    for (const auto& s : body.shapes) {
+      PlacedShape w = s;
+      w.local = pose * s.local;
+      add(kEnvironment, "env", 0, w);
+      auto& b = B.back();
+      // World AABB of the local AABB under the body's rigid placement.
+      const auto& box = b.geometry->aabb_local;
+      const Eigen::Vector3d c = b.local * box.center(), h = b.local.linear().cwiseAbs() * (0.5 * (box.max_ - box.min_));
+      b.aabb_min = c - h;
+      b.aabb_max = c + h;
+    }
+  }
+  // Unique names: a URDF may repeat collision names; suffix the repeats.
+  for (size_t i = 0; i < B.size(); ++i) {
+    int k = 1;
+    for (size_t j = i + 1; j < B.size(); ++j)
+      if (B[j].name == B[i].name) B[j].name += "#" + std::to_string(k++);
+  }
+
+  auto matches = [](const Impl::Body& b, const std::string& pattern) { return b.name == pattern || b.owner_name == pattern; };
+  auto allowed = [&](const Impl::Body& a, const Impl::Body& b) {
+    for (const auto& [x, y] : options.allowed_pairs)
+      if ((matches(a, x) && matches(b, y)) || (matches(a, y) && matches(b, x))) return true;
+    return false;
+  };
+  for (int i = 0; i < static_cast<int>(B.size()); ++i) {
+    for (int j = i + 1; j < static_cast<int>(B.size()); ++j) {
+      const auto &a = B[i], &b = B[j];
+      std::optional<PairKind> kind;
+      if (a.owner >= 0 && b.owner >= 0) {
+        if (a.owner != b.owner) kind = PairKind::ArmArm;
+        else if (std::abs(a.frame - b.frame) >= 2) kind = PairKind::Self;
+      } else if (a.owner >= 0 && b.owner == kObject) {
+        kind = PairKind::ArmObject;
+      } else if (a.owner >= 0 && b.owner == kEnvironment) {
+        if (a.frame > 0) kind = PairKind::ArmEnvironment;
+      } else if (a.owner == kObject && b.owner == kEnvironment) {
+        kind = PairKind::ObjectEnvironment;
+      }
+      if (kind && !allowed(a, b)) impl_->pairs.push_back({i, j, *kind});
+    }
+  }
+  impl_->request.num_max_contacts = 1;
+  // libccd's boolean test stops at overlap; FCL's own GJK solver always runs EPA
+  // for the penetration depth after an overlap, which doubles the cost.
+  impl_->request.gjk_solver_type = fcl::GST_LIBCCD;
+  impl_->distance_request.enable_signed_distance = true;
+  impl_->distance_request.gjk_solver_type = fcl::GST_LIBCCD;
+}
+
+std::vector<std::string> CollisionWorld::bodyNames() const {
+  std::vector<std::string> n;
+  for (const auto& b : impl_->bodies) n.push_back(b.name);
+  return n;
+}
+
+std::vector<CollisionPairInfo> CollisionWorld::checkedPairs(const CollisionQuery& query) const {
+  std::vector<CollisionPairInfo> out;
+  for (const auto& p : impl_->pairs)
+    if (impl_->pairActive(p, query)) out.push_back({impl_->bodies[p.a].name, impl_->bodies[p.b].name, p.kind, 0.0});
+  return out;
+}
+
+namespace {
+void updatePoses(const CollisionWorld& w, const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d,
+                 const std::vector<Eigen::VectorXd>& q, const Pose* object_pose) {
+  if (q.size() != w.arms().size())
+    throw InvalidInput("collision query: expected " + std::to_string(w.arms().size()) + " joint vectors, got " +
+                       std::to_string(q.size()));
+  if (w.hasObject() && !object_pose) throw InvalidInput("collision query: the world has an object but no object pose was given");
+  if (object_pose && !object_pose->matrix().allFinite()) throw InvalidInput("collision query: the object pose has NaN entries");
+  for (size_t i = 0; i < q.size(); ++i) w.arms()[i].framePoses(q[i], d.frames[i]);
+  for (size_t k = 0; k < impl.bodies.size(); ++k) {
+    const auto& b = impl.bodies[k];
+    if (b.owner >= 0) d.poses[k] = d.frames[b.owner][b.frame] * b.local;
+    else if (b.owner == kObject) d.poses[k] = *object_pose * b.local;
+    else continue;
+    // World AABB of the shape's local AABB under its pose.
+    const auto& box = b.geometry->aabb_local;
+    const Pose& T = d.poses[k];
+    const Eigen::Vector3d c = T * box.center(), h = T.linear().cwiseAbs() * (0.5 * (box.max_ - box.min_));
+    d.aabb_min[k] = c - h;
+    d.aabb_max[k] = c + h;
+  }
+}
+}  // namespace
+
+namespace {
+// The active pair list of a query, recomputed only when the query differs from the
+// last one seen by this workspace (comparing two queries allocates nothing).
+const std::vector<int>& activePairs(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d,
+                                    const CollisionQuery& query) {
+  const CollisionQuery& last = d.last_query;
+  if (!d.has_last_query || query.holding != last.holding || query.moving != last.moving ||
+      query.object_environment != last.object_environment || query.object_moving != last.object_moving) {
+    d.active.clear();
+    for (int k = 0; k < static_cast<int>(impl.pairs.size()); ++k)
+      if (impl.pairActive(impl.pairs[k], query)) d.active.push_back(k);
+    d.last_query = query;
+    d.has_last_query = true;
+  }
+  return d.active;
+}
+
+// World AABB of each moving group (arm, object): one box test rejects every pair
+// between two groups that are apart (most arm-arm and arm-object pairs).
+void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d, int num_arms) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (auto& v : d.group_min) v.setConstant(inf);
+  for (auto& v : d.group_max) v.setConstant(-inf);
+  for (size_t k = 0; k < impl.bodies.size(); ++k) {
+    const int g = impl.group(impl.bodies[k], num_arms);
+    if (g < 0) continue;
+    d.group_min[g] = d.group_min[g].cwiseMin(d.aabb_min[k]);
+    d.group_max[g] = d.group_max[g].cwiseMax(d.aabb_max[k]);
+  }
+  const int G = num_arms + 1;
+  for (int i = 0; i < G; ++i)
+    for (int j = i + 1; j < G; ++j)
+      d.groups_apart[i * G + j] = d.groups_apart[j * G + i] =
+          (d.group_min[i].array() > d.group_max[j].array()).any() ||
+          (d.group_min[j].array() > d.group_max[i].array()).any();
+}
+}  // namespace
+
+bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                                 const CollisionQuery& query, std::vector<CollisionPairInfo>* contacts) const {
+  auto& d = *ws.data;
+  updatePoses(*this, *impl_, d, q, object_pose);
+  const int num_arms = static_cast<int>(arms_.size());
+  updateGroups(*impl_, d, num_arms);
+  const int G = num_arms + 1;
+  const auto& B = impl_->bodies;
+  bool hit = false;
+  for (int k : activePairs(*impl_, d, query)) {
+    const auto& p = impl_->pairs[k];
+    const auto &a = B[p.a], &b = B[p.b];
+    const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
+    if (ga >= 0 && gb >= 0 && ga != gb && d.groups_apart[ga * G + gb]) continue;
+    const Eigen::Vector3d ca = d.poses[p.a].translation(), cb = d.poses[p.b].translation();
+    // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
+    // world-aligned bounding boxes, which are much tighter for long links and bars.
+    if (b.owner == kEnvironment) {
+      const Eigen::Vector3d nearest = ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max);
+      if ((nearest - ca).squaredNorm() > a.radius * a.radius) continue;
+    } else {
+      const double r = a.radius + b.radius;
+      if ((ca - cb).squaredNorm() > r * r) continue;
+    }
+    if ((d.aabb_min[p.a].array() > d.aabb_max[p.b].array()).any() ||
+        (d.aabb_min[p.b].array() > d.aabb_max[p.a].array()).any())
+      continue;
+    fcl::CollisionResultd result;
+    if (fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request, result) > 0) {
+      hit = true;
+      if (!contacts) return true;
+      contacts->push_back({a.name, b.name, p.kind, 0.0});
+    }
+  }
+  return hit;
+}
+
+bool CollisionWorld::inCollision(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                                 const CollisionQuery& query, std::vector<CollisionPairInfo>* contacts) const {
+  CollisionWorkspace ws(*this);
+  return inCollision(ws, q, object_pose, query, contacts);
+}
+
+CollisionPairInfo CollisionWorld::distance(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q,
+                                           const Pose* object_pose, const CollisionQuery& query) const {
+  auto& d = *ws.data;
+  updatePoses(*this, *impl_, d, q, object_pose);
+  const auto& B = impl_->bodies;
+  CollisionPairInfo best;
+  best.distance = std::numeric_limits<double>::infinity();
+  for (const auto& p : impl_->pairs) {
+    if (!impl_->pairActive(p, query)) continue;
+    const auto &a = B[p.a], &b = B[p.b];
+    // Lower bound from the bounding spheres (AABB for static bodies): skip pairs that cannot beat the best.
+    double bound;
+    const Eigen::Vector3d ca = d.poses[p.a].translation();
+    if (b.owner == kEnvironment)
+      bound = (ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max) - ca).norm() - a.radius;
+    else
+      bound = (ca - d.poses[p.b].translation()).norm() - a.radius - b.radius;
+    if (bound >= best.distance) continue;
+    fcl::DistanceResultd result;
+    fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->distance_request, result);
+    if (result.min_distance < best.distance) best = {a.name, b.name, p.kind, result.min_distance};
+  }
+  return best;
+}
+
+CollisionPairInfo CollisionWorld::distance(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                                           const CollisionQuery& query) const {
+  CollisionWorkspace ws(*this);
+  return distance(ws, q, object_pose, query);
+}
+
+}  // namespace ikswitch

@@ -1,0 +1,525 @@
+#include "ikswitch/stage2/placement.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+
+#include "ikswitch/core/error.hpp"
+
+// Qhull's reentrant C API (headers carry their own extern "C").
+#include <libqhull_r/libqhull_r.h>
+#include <libqhull_r/poly_r.h>
+
+namespace ikswitch {
+
+namespace {
+
+constexpr double kNormalMergeTol = 1e-9;  // triangles whose outward normals differ by less form one face
+
+// ---------------------------------------------------------------- Qhull
+
+/// Outward normal and input point ids of each (triangulated) Qhull facet.
+struct Facet {
+  Eigen::Vector3d normal;
+  std::vector<int> points;
+};
+
+std::vector<Facet> qhullFacets(const std::vector<Eigen::Vector3d>& points) {
+  std::vector<coordT> coords(3 * points.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    for (int k = 0; k < 3; ++k) coords[3 * i + k] = points[i][k];
+
+  // Qhull's messages go to a memory stream, for the exception text.
+  char* err_buf = nullptr;
+  size_t err_len = 0;
+  FILE* err = open_memstream(&err_buf, &err_len);
+  qhT qh_qh;
+  qhT* qh = &qh_qh;
+  qh_zero(qh, err);
+  char flags[] = "qhull Qt";  // triangulated output; coplanar triangles are merged into faces below
+  const int code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, flags, nullptr, err);
+  std::vector<Facet> facets;
+  if (code == 0) {
+    facetT* facet;
+    vertexT *vertex, **vertexp;
+    FORALLfacets {
+      Facet f;
+      f.normal = Eigen::Vector3d(facet->normal[0], facet->normal[1], facet->normal[2]);
+      FOREACHvertex_(facet->vertices) f.points.push_back(qh_pointid(qh, vertex->point));
+      facets.push_back(std::move(f));
+    }
+  }
+  qh_freeqhull(qh, !qh_ALL);
+  int curlong, totlong;
+  qh_memfreeshort(qh, &curlong, &totlong);
+  std::string message;
+  if (err) {
+    std::fclose(err);
+    if (err_buf) message.assign(err_buf, err_len);
+  }
+  std::free(err_buf);
+
+  if (code != 0) {
+    message = message.substr(0, message.find('\n'));
+    throw InvalidInput("convex hull: Qhull failed (exit code " + std::to_string(code) +
+                       "), e.g. the points are flat: " + message);
+  }
+  return facets;
+}
+
+/// Points of the 2D convex hull of `pts` (indices into it), counter-clockwise,
+/// collinear points dropped (Andrew's monotone chain).
+std::vector<int> convexPolygon(const std::vector<Eigen::Vector2d>& pts, double eps) {
+  std::vector<int> order(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return pts[a].x() < pts[b].x() || (pts[a].x() == pts[b].x() && pts[a].y() < pts[b].y());
+  });
+  auto cross = [&](int o, int a, int b) {
+    const Eigen::Vector2d p = pts[a] - pts[o], q = pts[b] - pts[o];
+    return p.x() * q.y() - p.y() * q.x();
+  };
+  std::vector<int> hull(2 * order.size());
+  size_t k = 0;
+  for (int i : order) {  // lower chain
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], i) <= eps) --k;
+    hull[k++] = i;
+  }
+  for (size_t j = order.size() - 1, t = k + 1; j-- > 0;) {  // upper chain
+    const int i = order[j];
+    while (k >= t && cross(hull[k - 2], hull[k - 1], i) <= eps) --k;
+    hull[k++] = i;
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  return hull;
+}
+
+// ---------------------------------------------------------------- shapes
+
+/// Unit vectors of a once-subdivided icosahedron (42 points) and the distance
+/// from the origin to the nearest face of their hull.
+const std::pair<std::vector<Eigen::Vector3d>, double>& geodesicSphere() {
+  static const std::pair<std::vector<Eigen::Vector3d>, double> sphere = [] {
+    const double phi = 0.5 * (1.0 + std::sqrt(5.0));
+    std::vector<Eigen::Vector3d> ico;
+    for (double a : {-1.0, 1.0})
+      for (double b : {-phi, phi}) {
+        ico.emplace_back(0, a, b);
+        ico.emplace_back(a, b, 0);
+        ico.emplace_back(b, 0, a);
+      }
+    std::vector<Eigen::Vector3d> pts;
+    for (const auto& v : ico) pts.push_back(v.normalized());
+    for (size_t i = 0; i < ico.size(); ++i)
+      for (size_t j = i + 1; j < ico.size(); ++j)
+        if (std::abs((ico[i] - ico[j]).squaredNorm() - 4.0) < 1e-9) pts.push_back((ico[i] + ico[j]).normalized());
+    const ConvexHull h = computeConvexHull(pts);
+    double inradius = 1.0;
+    for (const auto& f : h.faces) inradius = std::min(inradius, f.normal.dot(h.vertices[f.vertices[0]]));
+    return std::make_pair(pts, inradius);
+  }();
+  return sphere;
+}
+
+void appendShapePoints(const PlacedShape& s, std::vector<Eigen::Vector3d>& out) {
+  const Eigen::Vector3d& d = s.shape.size;
+  switch (s.shape.type) {
+    case Shape::Type::Box:
+      for (int i = 0; i < 8; ++i)
+        out.push_back(s.local * Eigen::Vector3d((i & 1 ? 0.5 : -0.5) * d.x(), (i & 2 ? 0.5 : -0.5) * d.y(),
+                                                (i & 4 ? 0.5 : -0.5) * d.z()));
+      break;
+    case Shape::Type::Cylinder: {
+      constexpr int n = 16;
+      const double r = d.x() / std::cos(M_PI / n);  // circumscribed 16-gon
+      for (int i = 0; i < n; ++i) {
+        const double a = 2.0 * M_PI * i / n;
+        for (double z : {-0.5 * d.y(), 0.5 * d.y()})
+          out.push_back(s.local * Eigen::Vector3d(r * std::cos(a), r * std::sin(a), z));
+      }
+      break;
+    }
+    case Shape::Type::Sphere: {
+      const auto& [unit, inradius] = geodesicSphere();
+      for (const auto& u : unit) out.push_back(s.local * Eigen::Vector3d(d.x() / inradius * u));
+      break;
+    }
+  }
+}
+
+// ---------------------------------------------------------------- placement helpers
+
+double clampUnit(double c) { return std::max(-1.0, std::min(1.0, c)); }
+double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::acos(clampUnit(a.dot(b))); }
+
+struct Topology {
+  std::vector<std::array<int, 2>> edge_faces;
+  std::vector<std::vector<int>> neighbours;      // per vertex
+  std::vector<std::vector<int>> vertex_faces;    // per vertex
+};
+
+Topology topology(const ConvexHull& h) {
+  const int nv = static_cast<int>(h.vertices.size());
+  if (nv < 4 || h.faces.size() < 4 || h.edges.size() < 6)
+    throw InvalidInput("placement: the convex hull needs >= 4 vertices, 6 edges and 4 faces");
+  for (const auto& v : h.vertices)
+    if (!v.allFinite()) throw InvalidInput("placement: a hull vertex has NaN or infinite entries");
+  Topology t;
+  t.edge_faces.assign(h.edges.size(), {-1, -1});
+  t.neighbours.resize(nv);
+  t.vertex_faces.resize(nv);
+  std::map<std::pair<int, int>, int> edge_of;
+  for (size_t e = 0; e < h.edges.size(); ++e) {
+    auto [a, b] = h.edges[e];
+    if (a < 0 || b < 0 || a >= nv || b >= nv || a == b) throw InvalidInput("placement: a hull edge has a bad vertex index");
+    edge_of[{std::min(a, b), std::max(a, b)}] = static_cast<int>(e);
+    t.neighbours[a].push_back(b);
+    t.neighbours[b].push_back(a);
+  }
+  for (size_t f = 0; f < h.faces.size(); ++f) {
+    const auto& face = h.faces[f];
+    if (face.vertices.size() < 3) throw InvalidInput("placement: a hull face has fewer than 3 vertices");
+    if (!face.normal.allFinite() || std::abs(face.normal.norm() - 1.0) > 1e-6)
+      throw InvalidInput("placement: a hull face normal is not a unit vector");
+    for (size_t i = 0; i < face.vertices.size(); ++i) {
+      const int a = face.vertices[i], b = face.vertices[(i + 1) % face.vertices.size()];
+      if (a < 0 || a >= nv || b < 0 || b >= nv) throw InvalidInput("placement: a hull face has a bad vertex index");
+      t.vertex_faces[a].push_back(static_cast<int>(f));
+      auto it = edge_of.find({std::min(a, b), std::max(a, b)});
+      if (it == edge_of.end()) throw InvalidInput("placement: a hull face side is not in the edge list");
+      auto& ef = t.edge_faces[it->second];
+      if (ef[0] < 0)
+        ef[0] = static_cast<int>(f);
+      else if (ef[1] < 0)
+        ef[1] = static_cast<int>(f);
+      else
+        throw InvalidInput("placement: a hull edge is shared by more than two faces");
+    }
+  }
+  for (const auto& ef : t.edge_faces)
+    if (ef[1] < 0) throw InvalidInput("placement: a hull edge is not shared by two faces");
+  return t;
+}
+
+/// A feature chosen for one contact type: its target downward direction in the
+/// object frame (the object is turned so that it points along -n), vertices and centre.
+struct Feature {
+  int index = -1;
+  Eigen::Vector3d target;
+  std::vector<int> vertices;
+  Eigen::Vector3d centre;
+  double angle = 0.0;
+};
+
+/// The face whose outward normal is closest to the downward direction u.
+Feature faceFeature(const ConvexHull& h, const Eigen::Vector3d& u) {
+  Feature best;
+  double best_dot = -2;
+  for (size_t f = 0; f < h.faces.size(); ++f) {
+    const double d = h.faces[f].normal.dot(u);
+    if (d > best_dot) {
+      best_dot = d;
+      best.index = static_cast<int>(f);
+    }
+  }
+  const auto& face = h.faces[best.index];
+  best.target = face.normal;
+  best.vertices = face.vertices;
+  best.centre.setZero();
+  for (int v : face.vertices) best.centre += h.vertices[v];
+  best.centre /= static_cast<double>(face.vertices.size());
+  best.angle = angleBetween(u, best.target);
+  return best;
+}
+
+/// The edge reached by the least rotation of u into the (margin-shrunk) arc of
+/// the normals of its two faces: the edge then touches alone, parallel to the plane.
+Feature edgeFeature(const ConvexHull& h, const Topology& t, const Eigen::Vector3d& u, double margin) {
+  Feature best;
+  double best_low = -1e300;
+  best.angle = 1e300;
+  for (size_t e = 0; e < h.edges.size(); ++e) {
+    const auto [a, b] = h.edges[e];
+    const Eigen::Vector3d d = (h.vertices[b] - h.vertices[a]).normalized();
+    Eigen::Vector3d n1 = h.faces[t.edge_faces[e][0]].normal, n2 = h.faces[t.edge_faces[e][1]].normal;
+    n1 = (n1 - n1.dot(d) * d).normalized();
+    n2 = (n2 - n2.dot(d) * d).normalized();
+    const Eigen::Vector3d w = (n2 - n2.dot(n1) * n1).normalized();
+    const double arc = std::atan2(n2.dot(w), n2.dot(n1));  // in (0, pi)
+    const double lo = arc > 2 * margin ? margin : 0.5 * arc, hi = arc > 2 * margin ? arc - margin : 0.5 * arc;
+    const double ua = u.dot(n1), ub = u.dot(w);
+    double phi;
+    if (std::hypot(ua, ub) < 1e-12) {
+      phi = 0.5 * arc;  // u along the edge: every direction of the arc is as far
+    } else {
+      const double pu = std::atan2(ub, ua);
+      if (pu >= lo && pu <= hi) {
+        phi = pu;
+      } else {
+        auto circ = [](double x) { return std::abs(std::remainder(x, 2 * M_PI)); };
+        phi = circ(pu - lo) <= circ(pu - hi) ? lo : hi;
+      }
+    }
+    const Eigen::Vector3d target = std::cos(phi) * n1 + std::sin(phi) * w;
+    const double angle = angleBetween(u, target);
+    const Eigen::Vector3d mid = 0.5 * (h.vertices[a] + h.vertices[b]);
+    const double low = u.dot(mid);  // larger = lower
+    if (angle < best.angle - 1e-12 || (angle < best.angle + 1e-12 && low > best_low)) {
+      best.index = static_cast<int>(e);
+      best.target = target;
+      best.vertices = {a, b};
+      best.centre = mid;
+      best.angle = angle;
+      best_low = low;
+    }
+  }
+  return best;
+}
+
+/// The lowest vertex (least rotation among ties); u is turned, if needed, along
+/// the geodesic towards the centre of the vertex's normal cone until it lies
+/// `margin` inside the cone (every neighbour w: x . (v - w)/|v - w| >= sin margin).
+Feature vertexFeature(const ConvexHull& h, const Topology& t, const Eigen::Vector3d& u, double margin, double tie) {
+  double top = -1e300;
+  for (const auto& v : h.vertices) top = std::max(top, u.dot(v));
+  Feature best;
+  best.angle = 1e300;
+  const double s = std::sin(margin);
+  for (size_t i = 0; i < h.vertices.size(); ++i) {
+    const Eigen::Vector3d& v = h.vertices[i];
+    if (u.dot(v) < top - tie) continue;
+    std::vector<Eigen::Vector3d> dirs;
+    for (int w : t.neighbours[i]) dirs.push_back((v - h.vertices[w]).normalized());
+    auto inside = [&](const Eigen::Vector3d& x) {
+      for (const auto& e : dirs)
+        if (x.dot(e) < s) return false;
+      return true;
+    };
+    Eigen::Vector3d target = u;
+    if (!inside(u)) {
+      Eigen::Vector3d c = Eigen::Vector3d::Zero();
+      for (int f : t.vertex_faces[i]) c += h.faces[f].normal;
+      c.normalize();
+      target = c;
+      if (inside(c)) {  // the feasible part of the geodesic u -> c is [tau*, 1]: bisect tau*
+        const double omega = angleBetween(u, c);
+        Eigen::Vector3d perp = c - c.dot(u) * u;
+        if (omega > 1e-12 && perp.norm() > 1e-12) {
+          perp.normalize();
+          double lo = 0.0, hi = 1.0;
+          for (int it = 0; it < 50; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            const Eigen::Vector3d x = std::cos(mid * omega) * u + std::sin(mid * omega) * perp;
+            (inside(x) ? hi : lo) = mid;
+          }
+          target = std::cos(hi * omega) * u + std::sin(hi * omega) * perp;
+        }
+      }
+    }
+    const double angle = angleBetween(u, target);
+    if (angle < best.angle) {
+      best.index = static_cast<int>(i);
+      best.target = target;
+      best.vertices = {static_cast<int>(i)};
+      best.centre = v;
+      best.angle = angle;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- hull
+
+ConvexHull computeConvexHull(const std::vector<Eigen::Vector3d>& points) {
+  if (points.size() < 4) throw InvalidInput("convex hull: needs at least 4 points");
+  for (const auto& p : points)
+    if (!p.allFinite()) throw InvalidInput("convex hull: a point has NaN or infinite entries");
+  const std::vector<Facet> facets = qhullFacets(points);
+
+  Eigen::Vector3d lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double size = std::max((hi - lo).norm(), 1e-300);
+
+  // Group the triangles by outward normal: on a convex polytope one normal is one face.
+  struct Group {
+    Eigen::Vector3d normal;
+    std::vector<int> points;
+  };
+  std::vector<Group> groups;
+  for (const auto& f : facets) {
+    auto it = std::find_if(groups.begin(), groups.end(),
+                           [&](const Group& g) { return (g.normal - f.normal).norm() < kNormalMergeTol; });
+    if (it == groups.end()) {
+      groups.push_back({f.normal, {}});
+      it = groups.end() - 1;
+    }
+    it->points.insert(it->points.end(), f.points.begin(), f.points.end());
+  }
+
+  ConvexHull hull;
+  std::map<int, int> vertex_of;  // input point id -> hull vertex
+  std::map<std::pair<int, int>, bool> edge_seen;
+  for (auto& g : groups) {
+    std::sort(g.points.begin(), g.points.end());
+    g.points.erase(std::unique(g.points.begin(), g.points.end()), g.points.end());
+    const Eigen::Vector3d n = g.normal.normalized();
+    Eigen::Index k;
+    n.cwiseAbs().minCoeff(&k);
+    const Eigen::Vector3d e1 = n.cross(Eigen::Vector3d::Unit(k)).normalized(), e2 = n.cross(e1);  // e1 x e2 = n
+    std::vector<Eigen::Vector2d> flat;
+    for (int id : g.points) flat.emplace_back(e1.dot(points[id]), e2.dot(points[id]));
+    const std::vector<int> poly = convexPolygon(flat, 1e-12 * size * size);
+    if (poly.size() < 3) continue;  // a sliver of zero area
+    ConvexHull::Face face;
+    face.normal = n;
+    for (int j : poly) {
+      const int id = g.points[j];
+      auto [it, fresh] = vertex_of.emplace(id, static_cast<int>(hull.vertices.size()));
+      if (fresh) hull.vertices.push_back(points[id]);
+      face.vertices.push_back(it->second);
+    }
+    for (size_t i = 0; i < face.vertices.size(); ++i) {
+      const int a = face.vertices[i], b = face.vertices[(i + 1) % face.vertices.size()];
+      if (!edge_seen.emplace(std::make_pair(std::min(a, b), std::max(a, b)), true).second) continue;
+      hull.edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+    hull.faces.push_back(std::move(face));
+  }
+  const long euler = static_cast<long>(hull.vertices.size()) - static_cast<long>(hull.edges.size()) +
+                     static_cast<long>(hull.faces.size());
+  if (euler != 2 || hull.faces.size() < 4)
+    throw InvalidInput("convex hull: degenerate result (V - E + F = " + std::to_string(euler) + ")");
+  return hull;
+}
+
+ConvexHull computeConvexHull(const RigidBody& body) {
+  if (body.shapes.empty()) throw InvalidInput("convex hull: body '" + body.name + "' has no collision shape");
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& s : body.shapes) {
+    if (!s.shape.size.allFinite() || (s.shape.size.array() < 0).any())
+      throw InvalidInput("convex hull: shape '" + s.name + "' has a negative or non-finite size");
+    appendShapePoints(s, points);
+  }
+  return computeConvexHull(points);
+}
+
+// ---------------------------------------------------------------- placement
+
+std::vector<Placement> placementCandidates(const ConvexHull& hull, const Pose& object_pose,
+                                           const std::vector<SupportSurface>& supports, std::mt19937_64& rng,
+                                           const PlacementOptions& o) {
+  const Pose X = checkedPose(object_pose.matrix(), "placement: object pose");
+  if (o.lateral_samples < 1) throw InvalidInput("placement: lateral_samples must be >= 1");
+  if (!std::isfinite(o.lateral_perturbation) || o.lateral_perturbation < 0)
+    throw InvalidInput("placement: lateral_perturbation must be finite and >= 0");
+  if (!(o.max_rotation >= 0 && o.max_rotation <= M_PI)) throw InvalidInput("placement: max_rotation must be in [0, pi]");
+  if (!std::isfinite(o.max_drop) || o.max_drop < 0) throw InvalidInput("placement: max_drop must be finite and >= 0");
+  if (!(o.feature_margin >= 0 && o.feature_margin < M_PI / 4))
+    throw InvalidInput("placement: feature_margin must be in [0, pi/4)");
+  const Topology topo = topology(hull);
+
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& v : hull.vertices) centroid += v;
+  centroid /= static_cast<double>(hull.vertices.size());
+  double radius = 0;
+  for (const auto& v : hull.vertices) radius = std::max(radius, (v - centroid).norm());
+  const double tie = 1e-9 * std::max(radius, 1.0);
+
+  std::vector<Placement> out;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (size_t si = 0; si < supports.size(); ++si) {
+    const SupportSurface& s = supports[si];
+    const std::string what = "placement: support '" + s.name + "'";
+    const Pose S = checkedPose(s.pose.matrix(), what + " pose");
+    if (!s.half_extents.allFinite() || (s.half_extents.array() < 0).any())
+      throw InvalidInput(what + ": half_extents must be finite and >= 0");
+    if (!std::isfinite(s.friction) || s.friction < 0) throw InvalidInput(what + ": friction must be finite and >= 0");
+    const Eigen::Vector3d n = S.linear().col(2), o_s = S.translation();
+    const Pose S_inv = S.inverse();
+    auto height = [&](const Pose& P, const Eigen::Vector3d& v) { return n.dot(P * v - o_s); };
+    auto inExtents = [&](const Eigen::Vector3d& world, double grow) {
+      const Eigen::Vector3d q = S_inv * world;
+      return std::abs(q.x()) <= s.half_extents.x() + grow && std::abs(q.y()) <= s.half_extents.y() + grow;
+    };
+
+    // Is the object above this surface?
+    int lowest = 0;
+    double h_min = 1e300;
+    for (size_t i = 0; i < hull.vertices.size(); ++i) {
+      const double h = height(X, hull.vertices[i]);
+      if (h < h_min) {
+        h_min = h;
+        lowest = static_cast<int>(i);
+      }
+    }
+    if (h_min < -1e-6 || h_min > o.max_drop) continue;
+    if (!inExtents(X * hull.vertices[lowest], o.lateral_perturbation + 1e-12)) continue;
+
+    const Eigen::Vector3d u = X.linear().transpose() * (-n);  // downward direction, object frame
+    for (Placement::Contact type : {Placement::Contact::Face, Placement::Contact::Edge, Placement::Contact::Vertex}) {
+      Feature f;
+      if (type == Placement::Contact::Face) {
+        if (!o.face) continue;
+        f = faceFeature(hull, u);
+      } else if (type == Placement::Contact::Edge) {
+        if (!o.edge) continue;
+        f = edgeFeature(hull, topo, u, o.feature_margin);
+      } else {
+        if (!o.vertex) continue;
+        f = vertexFeature(hull, topo, u, o.feature_margin, tie);
+      }
+      if (f.index < 0 || f.angle > o.max_rotation + 1e-12) continue;
+
+      // Turn the object about the feature's centre so that the target direction points along -n ...
+      const Eigen::Matrix3d W =
+          Eigen::Quaterniond::FromTwoVectors(X.linear() * f.target, -n).normalized().toRotationMatrix();
+      const Eigen::Vector3d c = X * f.centre;
+      Pose P = Pose::Identity();
+      P.linear() = W * X.linear();
+      P.translation() = c + W * (X.translation() - c);
+      // ... and translate it along -n until its lowest point (the feature) is on the plane.
+      double low = 1e300;
+      for (const auto& v : hull.vertices) low = std::min(low, height(P, v));
+      P.translation() -= low * n;
+
+      for (int k = 0; k < o.lateral_samples; ++k) {
+        Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+        if (k > 0) {
+          const double r = o.lateral_perturbation * std::sqrt(unit(rng)), a = 2.0 * M_PI * unit(rng);
+          shift = r * (std::cos(a) * S.linear().col(0) + std::sin(a) * S.linear().col(1));
+        }
+        Placement pl;
+        pl.pose = P;
+        pl.pose.translation() += shift;
+        pl.type = type;
+        pl.support = static_cast<int>(si);
+        pl.feature = f.index;
+        pl.rotation = f.angle;
+        bool inside = true;
+        for (int v : f.vertices) {
+          Eigen::Vector3d p = pl.pose * hull.vertices[v];
+          p -= height(pl.pose, hull.vertices[v]) * n;  // exactly on the plane (removes rounding)
+          if (!inExtents(p, 1e-12)) {
+            inside = false;
+            break;
+          }
+          pl.contacts.push_back({p, n, s.friction});
+        }
+        if (inside) out.push_back(std::move(pl));
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace ikswitch

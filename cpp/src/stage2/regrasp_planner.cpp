@@ -1,0 +1,354 @@
+#include "ikswitch/stage2/regrasp_planner.hpp"
+
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "ikswitch/core/error.hpp"
+#include "core/seeded_ompl.hpp"
+
+namespace ikswitch {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+// Exit distance of the ray p + t d (t > 0) from an origin-centred box of full sizes s.
+double exitDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Eigen::Vector3d& s) {
+  double t = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 3; ++k)
+    if (std::abs(d[k]) > 1e-12) t = std::min(t, ((d[k] > 0 ? 0.5 : -0.5) * s[k] - p[k]) / d[k]);
+  return t;
+}
+
+
+CollisionQuery releasedQuery(int n_arms, int released) {
+  CollisionQuery q;
+  q.holding.assign(n_arms, true);
+  q.holding[released] = false;
+  q.object_environment = false;  // the object rests on its support
+  return q;
+}
+
+// Distinct features first, least rotation first: the lateral copies of one
+// feature mostly share its fate (the rotation decides whether the chain can
+// reach it), so every feature's unperturbed placement is tried before any copy.
+std::vector<Placement> orderedByRotation(std::vector<Placement> c) {
+  std::vector<int> copy(c.size(), 0);
+  for (size_t k = 1; k < c.size(); ++k)
+    for (size_t j = 0; j < k; ++j)
+      if (c[j].support == c[k].support && c[j].type == c[k].type && c[j].feature == c[k].feature) ++copy[k];
+  std::vector<size_t> idx(c.size());
+  for (size_t k = 0; k < idx.size(); ++k) idx[k] = k;
+  std::stable_sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+    return copy[a] != copy[b] ? copy[a] < copy[b] : c[a].rotation < c[b].rotation;
+  });
+  std::vector<Placement> out;
+  out.reserve(c.size());
+  for (size_t k : idx) out.push_back(std::move(c[k]));
+  return out;
+}
+
+}  // namespace
+
+RegraspPlanner::RegraspPlanner(std::shared_ptr<const ClosedChainSystem> system,
+                               std::shared_ptr<const ClosedChainTracker> tracker, RegraspOptions options)
+    : system_(std::move(system)), tracker_(std::move(tracker)), options_(options) {
+  const auto& o = options_;
+  if (o.placement_tries < 1 || o.candidates_per_try < 1) throw InvalidInput("regrasp options: tries must be >= 1");
+  if (!(o.retreat_distance >= 0) || !(o.transit_timeout > 0) || !(o.transit_resolution > 0) ||
+      !(o.max_grip_force > 0) || !(o.finger_friction >= 0) || !(o.placement_clearance >= 0))
+    throw InvalidInput("regrasp options: distances, timeouts, forces and friction must be positive");
+  hull_ = computeConvexHull(system_->object());
+  for (int i = 0; i < system_->numArms(); ++i) {
+    // The finger pads close on the object surface along TCP y: find the box holding the TCP.
+    const Pose& G = system_->grasp(i);
+    double w = 0.02;  // fallback: no box contains the TCP
+    for (const auto& s : system_->object().shapes) {
+      if (s.shape.type != Shape::Type::Box) continue;
+      const Pose Li = s.local.inverse();
+      const Eigen::Vector3d p = Li * G.translation(), d = Li.linear() * G.linear().col(1);
+      if (((p.cwiseAbs() - 0.5 * s.shape.size).array() > 1e-9).any()) continue;
+      w = 0.5 * (exitDistance(p, d, s.shape.size) + exitDistance(p, -d, s.shape.size));
+      break;
+    }
+    half_widths_.push_back(w);
+  }
+}
+
+EquilibriumResult RegraspPlanner::equilibrium(const Pose& object_pose, const std::vector<SupportContact>& contacts,
+                                              int released) const {
+  std::vector<GraspContactModel> grasps;
+  for (int i = 0; i < system_->numArms(); ++i) {
+    if (i == released) continue;
+    GraspContactModel g;
+    g.tcp = system_->tcpTarget(i, object_pose);
+    g.half_width = half_widths_[i];
+    g.pad_half_length = options_.pad_half_length;
+    g.friction = options_.finger_friction;
+    g.max_grip_force = options_.max_grip_force;
+    grasps.push_back(g);
+  }
+  return checkStaticEquilibrium(system_->object().mass, object_pose * system_->object().com, contacts, grasps,
+                                options_.equilibrium);
+}
+
+std::optional<std::vector<CompositeConfig>> RegraspPlanner::descend(TrackerWorkspace& ws, const CompositeConfig& from,
+                                                                    const Placement& place,
+                                                                    std::vector<double>& times) const {
+  // Down to just above the support with every check, then the last millimetres
+  // with object-support contact allowed.
+  Pose above = place.pose;
+  const Eigen::Vector3d n = place.contacts.empty() ? Eigen::Vector3d::UnitZ() : place.contacts.front().normal;
+  above.translation() += options_.placement_clearance * n;
+  const TrackResult r1 = tracker_->track(ws, from, above, false);
+  if (r1.status != TrackStatus::Reached) return std::nullopt;
+  CollisionQuery touching;
+  touching.object_environment = false;
+  const TrackResult r2 = tracker_->track(ws, r1.waypoints.back(), place.pose, false, touching);
+  if (r2.status != TrackStatus::Reached) return std::nullopt;
+  std::vector<CompositeConfig> out{from};
+  times = {0.0};
+  out.insert(out.end(), r1.waypoints.begin(), r1.waypoints.end());
+  times.insert(times.end(), r1.times.begin(), r1.times.end());
+  const double t1 = times.back();
+  out.insert(out.end(), r2.waypoints.begin(), r2.waypoints.end());
+  for (double t : r2.times) times.push_back(t1 + t);
+  return out;
+}
+
+std::optional<std::vector<CompositeConfig>> RegraspPlanner::retreat(TrackerWorkspace& ws, const CompositeConfig& c,
+                                                                    int arm) const {
+  const Arm& a = system_->arm(arm);
+  const Pose T0 = a.fk(c.q[arm]);
+  const CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  const int n = std::max(1, static_cast<int>(std::ceil(options_.retreat_distance / 0.005)));
+  std::vector<CompositeConfig> out{c};
+  DiffIkOptions dik = tracker_->options().diff_ik;
+  for (int k = 1; k <= n; ++k) {
+    Pose target = T0;
+    target.translation() -= T0.linear().col(2) * (options_.retreat_distance * k / n);  // back along the approach axis
+    CompositeConfig next = out.back();
+    const auto r = a.diffIk(target, next.q[arm], dik);
+    if (r.status != DiffIkResult::Status::Converged) return std::nullopt;
+    next.q[arm] = r.q;
+    if (system_->world().inCollision(ws.collision, next.q, &next.object, query)) return std::nullopt;
+    out.push_back(next);
+  }
+  return out;
+}
+
+std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorkspace& ws, const CompositeConfig& c,
+                                                                    int arm, const Eigen::VectorXd& goal,
+                                                                    std::uint64_t seed,
+                                                                    const std::function<bool()>& stop) const {
+  auto away = retreat(ws, c, arm);
+  if (!away) return std::nullopt;
+  CompositeConfig cg = c;
+  cg.q[arm] = goal;
+  auto back = retreat(ws, cg, arm);
+  if (!back) return std::nullopt;
+
+  // Free motion between the two retreat configurations: RRTConnect in the arm's joint space.
+  const Arm& a = system_->arm(arm);
+  const int n = a.dof();
+  auto space = std::make_shared<ob::RealVectorStateSpace>(n);
+  ob::RealVectorBounds bounds(n);
+  for (int i = 0; i < n; ++i) {
+    bounds.low[i] = std::isfinite(a.lower()[i]) ? a.lower()[i] : -M_PI;
+    bounds.high[i] = std::isfinite(a.upper()[i]) ? a.upper()[i] : M_PI;
+  }
+  space->setBounds(bounds);
+  const auto s32 = ompl32(seed);
+  space->setStateSamplerAllocator([s32](const ob::StateSpace* s) { return std::make_shared<SeededRealVectorSampler>(s, s32); });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  // Only the released arm moves: the pairs among the other arms, the object and the
+  // environment keep what the full check of the retreat configurations found.
+  CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  query.moving.assign(system_->numArms(), false);
+  query.moving[arm] = true;
+  query.object_moving = false;
+  CollisionWorkspace cws(system_->world());
+  CompositeConfig probe = c;
+  si->setStateValidityChecker([&](const ob::State* s) {
+    const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+    for (int i = 0; i < n; ++i) probe.q[arm][i] = v->values[i];
+    if (!a.withinLimits(probe.q[arm])) return false;
+    return !system_->world().inCollision(cws, probe.q, &probe.object, query);
+  });
+  si->setStateValidityCheckingResolution(options_.transit_resolution / space->getMaximumExtent());
+  si->setup();
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  ob::ScopedState<> from(space), to(space);
+  for (int i = 0; i < n; ++i) {
+    from[i] = away->back().q[arm][i];
+    to[i] = back->back().q[arm][i];
+  }
+  pdef->setStartAndGoalStates(from, to);
+  auto rrt = std::make_shared<SeededRRTConnect>(si, s32 ^ 0x5bd1e995u);
+  rrt->setProblemDefinition(pdef);
+  rrt->setup();
+  // The transit's own time budget, or sooner when the whole planner must stop.
+  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(options_.transit_timeout);
+  if (stop) ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition(stop));
+  if (rrt->solve(ptc) != ob::PlannerStatus::EXACT_SOLUTION) return std::nullopt;
+  if (stop && stop()) return std::nullopt;
+  auto path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+  SeededSimplifier simplifier(si, s32 ^ 0x9e3779b9u);
+  simplifier.shortcutPath(path);  // bounded: as many attempts as the path has states
+  if (stop && stop()) return std::nullopt;
+  simplifier.reduceVertices(path);
+  double length = 0;
+  for (size_t k = 1; k < path.getStateCount(); ++k) {
+    const auto* p = path.getState(k - 1)->as<ob::RealVectorStateSpace::StateType>();
+    const auto* q = path.getState(k)->as<ob::RealVectorStateSpace::StateType>();
+    double d = 0;
+    for (int i = 0; i < n; ++i) d = std::max(d, std::abs(q->values[i] - p->values[i]));
+    length += d;
+  }
+  path.interpolate(std::max<unsigned>(2, static_cast<unsigned>(std::ceil(length / options_.transit_resolution)) + 1));
+
+  std::vector<CompositeConfig> out = *away;
+  for (size_t k = 1; k < path.getStateCount(); ++k) {
+    CompositeConfig x = away->back();
+    const auto* v = path.getState(k)->as<ob::RealVectorStateSpace::StateType>();
+    for (int i = 0; i < n; ++i) x.q[arm][i] = v->values[i];
+    out.push_back(x);
+  }
+  out.back().q[arm] = back->back().q[arm];
+  for (auto it = back->rbegin() + 1; it != back->rend(); ++it) out.push_back(*it);
+  // Check the final waypoints densely (no joint moves more than a quarter of the
+  // resolution between samples): interpolation after simplification adds states
+  // the motion validator did not visit.
+  const double fine = 0.25 * options_.transit_resolution;
+  for (size_t k = 1; k < out.size(); ++k) {
+    const Eigen::VectorXd d = out[k].q[arm] - out[k - 1].q[arm];
+    const int steps = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / fine)));
+    for (int s = 1; s <= steps; ++s) {
+      probe.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s) / steps);
+      if (system_->world().inCollision(cws, probe.q, &probe.object, query)) return std::nullopt;
+    }
+  }
+  return out;
+}
+
+std::optional<std::vector<PlanSegment>> RegraspPlanner::plan(TrackerWorkspace& ws, const RegraspRequest& req,
+                                                             std::mt19937_64& rng, const std::function<bool()>& stop,
+                                                             RegraspStats& stats, std::string& why) const {
+  const Pose T = req.before.object;
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int attempt = 0; attempt < options_.placement_tries; ++attempt) {
+    Pose Tt = T;
+    if (attempt > 0) {  // the paper's small random perturbation of the request pose
+      Eigen::Vector3d dp(g(rng), g(rng), g(rng)), w(g(rng), g(rng), g(rng));
+      Tt.translation() += options_.pose_perturbation / std::sqrt(3.0) * dp;
+      Tt.linear() = expSO3(options_.rotation_perturbation / std::sqrt(3.0) * w) * Tt.linear();
+    }
+    const auto candidates = orderedByRotation(placementCandidates(hull_, Tt, system_->supports(), rng, options_.placement));
+    for (size_t k = 0; k < candidates.size() && static_cast<int>(k) < options_.candidates_per_try; ++k) {
+      if (stop && stop()) {
+        why = "stopped";
+        return std::nullopt;
+      }
+      const Placement& place = candidates[k];
+      ++stats.placements_tried;
+      std::vector<EquilibriumResult> eq;
+      for (int j : req.arms) {
+        eq.push_back(equilibrium(place.pose, place.contacts, j));
+        if (!eq.back().feasible) break;
+      }
+      if (eq.size() < req.arms.size() || !eq.back().feasible) {
+        ++stats.equilibrium_failures;
+        continue;
+      }
+      std::vector<double> t_go, t_back;
+      auto go = descend(ws, req.before, place, t_go);
+      auto back = go ? descend(ws, req.after, place, t_back) : std::nullopt;
+      if (!back) {
+        ++stats.path_failures;
+        continue;
+      }
+      // The arms that do not switch hold the object in one branch all along: snap
+      // the end of the way back onto the way down (they differ by tracking noise).
+      CompositeConfig c = go->back();
+      for (int i = 0; i < system_->numArms(); ++i)
+        if (std::find(req.arms.begin(), req.arms.end(), i) == req.arms.end()) back->back().q[i] = c.q[i];
+      std::vector<PlanSegment> segs;
+      PlanSegment down;
+      down.kind = PlanSegment::Kind::Transfer;
+      down.configs = *go;
+      down.times = t_go;
+      segs.push_back(std::move(down));
+      bool ok = true;
+      for (size_t m = 0; m < req.arms.size() && ok; ++m) {
+        const int j = req.arms[m];
+        PlanSegment rel;
+        rel.kind = PlanSegment::Kind::Release;
+        rel.arm = j;
+        rel.configs = {c};
+        rel.times = {0.0};
+        rel.contacts = place.contacts;
+        rel.equilibrium = eq[m];
+        auto tr = transit(ws, c, j, back->back().q[j], rng(), stop);
+        if (stop && stop()) {
+          why = "stopped";
+          return std::nullopt;
+        }
+        if (!tr) {
+          ok = false;
+          break;
+        }
+        segs.push_back(std::move(rel));
+        PlanSegment move;
+        move.kind = PlanSegment::Kind::Transit;
+        move.arm = j;
+        move.configs = *tr;
+        segs.push_back(std::move(move));
+        c.q[j] = back->back().q[j];
+        PlanSegment re;
+        re.kind = PlanSegment::Kind::Regrasp;
+        re.arm = j;
+        re.configs = {c};
+        re.times = {0.0};
+        segs.push_back(std::move(re));
+      }
+      if (!ok) {
+        ++stats.transit_failures;
+        continue;
+      }
+      PlanSegment up;
+      up.kind = PlanSegment::Kind::Transfer;
+      up.configs.assign(back->rbegin(), back->rend());
+      const double T_back = t_back.back();
+      for (auto it = t_back.rbegin(); it != t_back.rend(); ++it) up.times.push_back(T_back - *it);
+      segs.push_back(std::move(up));
+      return segs;
+    }
+  }
+  std::ostringstream s;
+  s << "no IK switch found: " << stats.placements_tried << " placements tried (" << stats.equilibrium_failures
+    << " not in equilibrium, " << stats.path_failures << " without a closed-chain path, " << stats.transit_failures
+    << " without a transit)";
+  why = s.str();
+  return std::nullopt;
+}
+
+const char* segmentKindName(PlanSegment::Kind k) {
+  switch (k) {
+    case PlanSegment::Kind::Transfer: return "transfer";
+    case PlanSegment::Kind::Release: return "release";
+    case PlanSegment::Kind::Transit: return "transit";
+    case PlanSegment::Kind::Regrasp: return "regrasp";
+  }
+  return "?";
+}
+
+}  // namespace ikswitch

@@ -1,0 +1,148 @@
+// Bindings of the collision world.
+#include <pybind11/pybind11.h>
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <string>
+
+#include <ikswitch/collision/collision_world.hpp>
+#include <ikswitch/core/error.hpp>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+
+namespace py = pybind11;
+using namespace ikswitch;
+using namespace ikswitch::py_convert;
+
+namespace ikswitch::py_bind {
+
+namespace {
+
+const char* kindName(PairKind k) {
+  switch (k) {
+    case PairKind::Self: return "self";
+    case PairKind::ArmArm: return "arm-arm";
+    case PairKind::ArmObject: return "arm-object";
+    case PairKind::ArmEnvironment: return "arm-environment";
+    case PairKind::ObjectEnvironment: return "object-environment";
+  }
+  return "?";
+}
+
+
+std::vector<Eigen::VectorXd> jointVectors(const CollisionWorld& w, const py::handle& qs) {
+  std::vector<Eigen::VectorXd> out;
+  if (!py::hasattr(qs, "__len__"))
+    throw InvalidInput("joint vectors: expected one joint vector per arm");
+  if (static_cast<size_t>(py::len(qs)) != w.arms().size())
+    throw InvalidInput("joint vectors: expected " + std::to_string(w.arms().size()) + " (one per arm), got " +
+                       std::to_string(py::len(qs)));
+  for (size_t i = 0; i < w.arms().size(); ++i)
+    out.push_back(toJointVector(qs[py::int_(i)], w.arms()[i].dof(), "joint vector of arm " + std::to_string(i)));
+  return out;
+}
+
+struct QueryArgs {
+  std::vector<Eigen::VectorXd> q;
+  std::optional<Pose> object;
+  CollisionQuery query;
+};
+
+QueryArgs queryArgs(const CollisionWorld& w, const py::handle& qs, const py::object& object_pose,
+                    const py::object& holding, bool object_environment) {
+  QueryArgs a;
+  a.q = jointVectors(w, qs);
+  if (!object_pose.is_none()) {
+    if (!w.hasObject()) throw InvalidInput("object_pose given but the collision world has no object");
+    a.object = toPose(object_pose, "object_pose");
+  } else if (w.hasObject()) {
+    throw InvalidInput("the collision world has an object: give object_pose");
+  }
+  if (!holding.is_none()) {
+    for (auto h : holding) {
+      if (!isBool(h)) throw InvalidInput("holding: expected True or False per arm, got " + std::string(py::repr(h)));
+      a.query.holding.push_back(h.cast<bool>());
+    }
+    if (a.query.holding.size() != w.arms().size())
+      throw InvalidInput("holding: expected one flag per arm (" + std::to_string(w.arms().size()) + ")");
+  }
+  a.query.object_environment = object_environment;
+  return a;
+}
+
+py::tuple pairTuple(const CollisionPairInfo& p) { return py::make_tuple(p.a, p.b, kindName(p.kind)); }
+
+}  // namespace
+
+void bindCollision(py::module_& m) {
+  py::class_<CollisionWorld>(m, "CollisionWorld", R"doc(Collision checking (FCL) of arms, one grasped object and a static environment.
+
+CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=())
+  environment: URDF paths, or (urdf_path, 4x4 pose) pairs.
+  grasp_links: links allowed to touch the object while their arm holds it
+               (default: left_finger, right_finger).
+  allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
+                 or an owner ("left", "object", "env").)doc")
+      .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::object& environment,
+                       const py::object& arm_names, const py::object& grasp_links, const py::object& allowed) {
+             std::optional<RigidBody> obj;
+             if (!object_urdf.is_none()) obj = RigidBody::fromUrdfFile(object_urdf.cast<std::string>());
+             auto env = toEnvironment(environment);
+             CollisionWorldOptions o;
+             if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
+             if (!grasp_links.is_none()) o.grasp_links = grasp_links.cast<std::vector<std::string>>();
+             o.allowed_pairs = allowed.cast<std::vector<std::pair<std::string, std::string>>>();
+             return std::make_unique<CollisionWorld>(std::move(arms), std::move(obj), std::move(env), o);
+           }),
+           py::arg("arms"), py::arg("object_urdf") = py::none(), py::arg("environment") = py::tuple(),
+           py::arg("arm_names") = py::none(), py::arg("grasp_links") = py::none(), py::arg("allowed_pairs") = py::tuple())
+      .def_property_readonly("arms", &CollisionWorld::arms)
+      .def_property_readonly("has_object", &CollisionWorld::hasObject)
+      .def_property_readonly("body_names", &CollisionWorld::bodyNames)
+      .def("checked_pairs", [](const CollisionWorld& w, const py::object& holding, bool object_environment) {
+             CollisionQuery q;
+             if (!holding.is_none())
+               for (auto h : holding) q.holding.push_back(h.cast<bool>());
+             q.object_environment = object_environment;
+             py::list l;
+             for (const auto& p : w.checkedPairs(q)) l.append(pairTuple(p));
+             return l;
+           }, py::arg("holding") = py::none(), py::arg("object_environment") = true)
+      .def("in_collision", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
+                              const py::object& holding, bool object_environment) {
+             const auto a = queryArgs(w, qs, object_pose, holding, object_environment);
+             py::gil_scoped_release release;
+             return w.inCollision(a.q, a.object ? &*a.object : nullptr, a.query);
+           }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
+           py::arg("object_environment") = true,
+           "True when any checked pair collides. qs: one joint vector per arm; holding: one flag per arm (default all).")
+      .def("collisions", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
+                            const py::object& holding, bool object_environment) {
+             const auto a = queryArgs(w, qs, object_pose, holding, object_environment);
+             std::vector<CollisionPairInfo> c;
+             {
+               py::gil_scoped_release release;
+               w.inCollision(a.q, a.object ? &*a.object : nullptr, a.query, &c);
+             }
+             py::list l;
+             for (const auto& p : c) l.append(pairTuple(p));
+             return l;
+           }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
+           py::arg("object_environment") = true, "Every colliding pair as (body_a, body_b, kind).")
+      .def("distance", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
+                          const py::object& holding, bool object_environment) {
+             const auto a = queryArgs(w, qs, object_pose, holding, object_environment);
+             CollisionPairInfo d;
+             {
+               py::gil_scoped_release release;
+               d = w.distance(a.q, a.object ? &*a.object : nullptr, a.query);
+             }
+             return py::make_tuple(d.distance, d.a, d.b, kindName(d.kind));
+           }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
+           py::arg("object_environment") = true,
+           "(distance, body_a, body_b, kind) of the closest checked pair; negative distance is penetration.");
+}
+
+}  // namespace ikswitch::py_bind

@@ -1,0 +1,206 @@
+// Bindings of the model: rigid bodies (objects, environments) and arms.
+#include <algorithm>
+#include <pybind11/pybind11.h>
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include <ikswitch/core/error.hpp>
+#include <ikswitch/model/arm.hpp>
+#include <ikswitch/model/geometry.hpp>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+
+namespace py = pybind11;
+using namespace ikswitch;
+using namespace ikswitch::py_convert;
+
+namespace ikswitch::py_bind {
+
+py::dict shapeDict(const PlacedShape& s) {
+  py::dict d;
+  d["link"] = s.link;
+  d["name"] = s.name;
+  d["type"] = s.shape.type == Shape::Type::Box ? "box" : s.shape.type == Shape::Type::Cylinder ? "cylinder" : "sphere";
+  d["size"] = std::vector<double>{s.shape.size.x(), s.shape.size.y(), s.shape.size.z()};
+  d["pose"] = fromPose(s.local);
+  return d;
+}
+
+void bindModel(py::module_& m) {
+  py::class_<RigidBody>(m, "RigidBody", "A rigid body (object or environment) read from a URDF with fixed joints only.")
+      .def_static("from_urdf", &RigidBody::fromUrdfFile, py::arg("path"))
+      .def_readonly("name", &RigidBody::name)
+      .def_readonly("root_link", &RigidBody::root_link)
+      .def_readonly("mass", &RigidBody::mass)
+      .def_property_readonly("com", [](const RigidBody& b) { return Eigen::Vector3d(b.com); })
+      .def_property_readonly("inertia", [](const RigidBody& b) { return Eigen::Matrix3d(b.inertia); })
+      .def_property_readonly("shapes", [](const RigidBody& b) {
+        py::list l;
+        for (const auto& s : b.shapes) l.append(shapeDict(s));
+        return l;
+      });
+
+  py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
+
+Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None)
+  base_pose: 4x4 world pose of the base link (identity by default).
+  acceleration_limits: one value per joint, or a dict {joint name: value}.
+  expected_dof: when given, a chain with another number of joints is an error.)doc")
+      .def(py::init([](const std::string& path, const std::string& base, const std::string& tip,
+                       const py::object& base_pose, const py::object& acc, const py::object& expected_dof) {
+             const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
+             int expected = -1;
+             if (!expected_dof.is_none()) {
+               if (isBool(expected_dof) || !py::isinstance<py::int_>(expected_dof) || expected_dof.cast<long long>() < 1)
+                 throw InvalidInput("expected_dof must be a positive integer, got " + std::string(py::repr(expected_dof)));
+               expected = static_cast<int>(std::min<long long>(expected_dof.cast<long long>(), 1 << 20));
+             }
+             Arm a(path, base, tip, B);
+             if (expected >= 0 && a.dof() != expected) {
+               std::string joints;
+               for (const auto& j : a.jointNames()) joints += (joints.empty() ? "" : ", ") + j;
+               throw InvalidInput("arm chain '" + base + "' -> '" + tip + "' has " + std::to_string(a.dof()) +
+                                  " joints (" + joints + "), expected_dof is " + std::to_string(expected));
+             }
+             if (py::isinstance<py::dict>(acc)) {  // {joint name: limit}
+               auto d = acc.cast<py::dict>();
+               Eigen::VectorXd v(a.dof());
+               const auto names = a.jointNames();
+               for (int i = 0; i < a.dof(); ++i) {
+                 if (!d.contains(names[i])) throw InvalidInput("acceleration_limits: no value for joint '" + names[i] + "'");
+                 v[i] = d[py::str(names[i])].cast<double>();
+               }
+               a = a.withAccelerationLimits(v);
+             } else if (!acc.is_none()) {
+               a = a.withAccelerationLimits(toJointVector(acc, a.dof(), "acceleration_limits"));
+             }
+             return a;
+           }),
+           py::arg("urdf_path"), py::arg("base_link"), py::arg("tip_link"), py::arg("base_pose") = py::none(),
+           py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none())
+      .def_property_readonly("dof", &Arm::dof)
+      .def_property_readonly("name", &Arm::name)
+      .def_property_readonly("base_link", &Arm::baseLink)
+      .def_property_readonly("tip_link", &Arm::tipLink)
+      .def_property_readonly("base_pose", [](const Arm& a) { return fromPose(a.basePose()); })
+      .def_property_readonly("joint_names", &Arm::jointNames)
+      .def_property_readonly("lower", [](const Arm& a) { return Eigen::VectorXd(a.lower()); })
+      .def_property_readonly("upper", [](const Arm& a) { return Eigen::VectorXd(a.upper()); })
+      .def_property_readonly("velocity_limits", [](const Arm& a) { return Eigen::VectorXd(a.velocityLimits()); })
+      .def_property_readonly("acceleration_limits", [](const Arm& a) { return Eigen::VectorXd(a.accelerationLimits()); })
+      .def_property_readonly("has_analytic_ik", &Arm::hasAnalyticIk)
+      .def_property_readonly("analytic_ik_reason", &Arm::analyticIkReason)
+      .def("with_base_pose", [](const Arm& a, const py::object& T) { return a.withBasePose(toPose(T, "base_pose")); },
+           py::arg("base_pose"), "The same arm at another base pose.")
+      .def("within_limits", [](const Arm& a, const py::object& q, double tol) {
+             return a.withinLimits(toJointVector(q, a.dof(), "q"), tol);
+           }, py::arg("q"), py::arg("tol") = 0.0)
+      .def("fk", [](const Arm& a, const py::object& q) { return fromPose(a.fk(toJointVector(q, a.dof(), "q"))); },
+           py::arg("q"), "World pose (4x4) of the tip.")
+      .def("fk_batch", [](const Arm& a, const py::object& qs) {
+             const Eigen::MatrixXd Q = toJointBatch(qs, a.dof(), "qs");
+             py::array_t<double> out({static_cast<py::ssize_t>(Q.rows()), py::ssize_t(4), py::ssize_t(4)});
+             double* p = out.mutable_data();
+             {
+               py::gil_scoped_release release;
+               for (Eigen::Index k = 0; k < Q.rows(); ++k, p += 16) {
+                 Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> out_k(p);
+                 out_k = a.fk(Q.row(k).transpose()).matrix();
+               }
+             }
+             return out;
+           }, py::arg("qs"), "Tip poses of an (m, n) batch: an (m, 4, 4) array.")
+      .def("frame_poses", [](const Arm& a, const py::object& q) {
+             std::vector<Pose> f;
+             a.framePoses(toJointVector(q, a.dof(), "q"), f);
+             py::list l;
+             for (const auto& T : f) l.append(fromPose(T));
+             return l;
+           }, py::arg("q"), "World poses of the base frame and of the frame after each joint.")
+      .def("jacobian", [](const Arm& a, const py::object& q) {
+             return Eigen::MatrixXd(a.jacobian(toJointVector(q, a.dof(), "q")));
+           }, py::arg("q"), "Geometric Jacobian (6 x n) at the tip, world axes, rows (v; w).")
+      .def("jacobian_batch", [](const Arm& a, const py::object& qs) {
+             const Eigen::MatrixXd Q = toJointBatch(qs, a.dof(), "qs");
+             const int n = a.dof();
+             py::array_t<double> out({static_cast<py::ssize_t>(Q.rows()), py::ssize_t(6), py::ssize_t(n)});
+             double* p = out.mutable_data();
+             {
+               py::gil_scoped_release release;
+               for (Eigen::Index k = 0; k < Q.rows(); ++k, p += 6 * n) {
+                 Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>> out_k(p, 6, n);
+                 out_k = a.jacobian(Q.row(k).transpose());
+               }
+             }
+             return out;
+           }, py::arg("qs"), "Jacobians of an (m, n) batch: an (m, 6, n) array.")
+      .def("ik", [](const Arm& a, const py::object& T) {
+             const Pose P = toPose(T, "ik target");
+             std::vector<Eigen::VectorXd> s;
+             {
+               py::gil_scoped_release release;
+               s = a.ik(P);
+             }
+             return fromRows(s, a.dof());
+           }, py::arg("T"), "Every IK solution of a world tip pose within the limits: an (m, n) array (m = 0 when unreachable).")
+      .def("ik_batch", [](const Arm& a, const py::object& Ts) {
+             const auto poses = toPoseBatch(Ts, "ik targets");
+             std::vector<std::vector<Eigen::VectorXd>> all(poses.size());
+             {
+               py::gil_scoped_release release;
+               for (size_t k = 0; k < poses.size(); ++k) all[k] = a.ik(poses[k]);
+             }
+             py::list l;
+             for (const auto& s : all) l.append(fromRows(s, a.dof()));
+             return l;
+           }, py::arg("Ts"), "IK of an (m, 4, 4) batch: a list of (k_i, n) arrays.")
+      .def("ik_analytic", [](const Arm& a, const py::object& T) { return fromRows(a.ikAnalytic(toPose(T, "ik target")), a.dof()); },
+           py::arg("T"), "The closed-form solver alone (raises UnsupportedModelError for other arms).")
+      .def("ik_numeric", [](const Arm& a, const py::object& T, int restarts, unsigned seed) {
+             const Pose P = toPose(T, "ik target");
+             std::vector<Eigen::VectorXd> s;
+             {
+               py::gil_scoped_release release;
+               s = a.ikNumeric(P, restarts, seed);
+             }
+             return fromRows(s, a.dof());
+           }, py::arg("T"), py::arg("restarts") = 64, py::arg("seed") = 1,
+           "The multi-start numeric solver alone (deduplicated, within limits).")
+      .def("diff_ik", [](const Arm& a, const py::object& T, const py::object& q0, int max_iterations, double tolerance_sq, double damping) {
+             DiffIkOptions o;
+             if (max_iterations < 0) throw InvalidInput("max_iterations must be >= 0");
+             if (!(tolerance_sq > 0)) throw InvalidInput("tolerance_sq must be positive");
+             if (!(damping >= 0)) throw InvalidInput("damping must be >= 0");
+             o.max_iterations = max_iterations;
+             o.tolerance_sq = tolerance_sq;
+             o.damping = damping;
+             const auto r = a.diffIk(toPose(T, "diff_ik target"), toJointVector(q0, a.dof(), "q0"), o);
+             py::dict d;
+             d["status"] = r.status == DiffIkResult::Status::Converged ? "converged"
+                           : r.status == DiffIkResult::Status::JointLimit ? "joint_limit" : "not_converged";
+             d["q"] = r.q;
+             d["error_sq"] = r.error_sq;
+             d["iterations"] = r.iterations;
+             d["limit_joint"] = r.limit_joint;
+             return d;
+           }, py::arg("T"), py::arg("q0"), py::arg("max_iterations") = 8, py::arg("tolerance_sq") = 1e-7,
+           py::arg("damping") = 1e-3,
+           "Damped least-squares iterations from q0 towards T; returns a dict (status, q, error_sq, iterations, limit_joint).")
+      .def("ik_score", [](const Arm& a, const py::object& q) { return a.ikScore(toJointVector(q, a.dof(), "q")); },
+           py::arg("q"), "(q_upper - q)^T (q - q_lower): larger is farther from the limits.")
+      .def_property_readonly("link_shapes", [](const Arm& a) {
+        py::list l;
+        for (const auto& s : a.linkShapes()) {
+          py::dict d = shapeDict(s.placed);
+          d["frame"] = s.frame;
+          l.append(d);
+        }
+        return l;
+      });
+
+}
+
+}  // namespace ikswitch::py_bind
