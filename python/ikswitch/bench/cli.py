@@ -2,7 +2,7 @@
 :func:`add_parser` in :mod:`ikswitch.cli`).
 
     ikswitch bench TASK [--runs 50] [--timeout 30] [--planner ikswitch|ompl-projected] [--max-regrasps R]
-                        [--param KEY=VALUE] [--jobs N] [--out DIR] [--seed-start S]
+                        [--param KEY=VALUE] [--jobs N | --ray [ADDRESS]] [--out DIR] [--seed-start S]
     ikswitch bench suite [--runs 50] [--timeout 30] [--runs-limit0 5] [--timeout-limit0 60]
                          [--query-runs 20] [--query-timeout 30] [--jobs N] [--out DIR] [--seed-start S]
 
@@ -82,6 +82,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--runs", type=_positive_int, default=50, help="seeds per benchmark (default 50)")
     p.add_argument("--timeout", type=_positive_seconds, default=30.0, help="seconds per run (default 30)")
     p.add_argument("--jobs", type=_positive_int, default=1, help="worker processes (default 1)")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="run the seeds as Ray tasks (needs 'pip install ikswitch[ray]'): on a local Ray instance "
+                        "started for the benchmark, or on the cluster at ADDRESS (auto, HOST:PORT, ray://HOST:PORT; "
+                        "every node must have ikswitch installed); a lost worker's seed is run again and reported")
+    p.add_argument("--ray-retries", type=_nonneg_int, default=None,
+                   help="with --ray: times a seed whose worker or node was lost is run again (default 2)")
     p.add_argument("--out", help="output folder (default out/bench/<task>-<planner>, or out/bench/suite)")
     p.add_argument("--seed-start", type=_nonneg_int, default=0, help="first seed (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -135,12 +141,19 @@ def _run_task(args) -> int:
         return _fail(f"{', '.join(suite_only)}: only for 'ikswitch bench suite'")
     planner = args.planner or "ikswitch"
     params = dict(args.param or [])
+    if args.ray_retries is not None and args.ray is None:
+        return _fail("--ray-retries: only with --ray")
+    ray_kw = {} if args.ray is None else {"ray": args.ray, "ray_retries": args.ray_retries}
     cfg = BenchConfig(args.task, planner=planner, runs=args.runs, timeout=args.timeout,
-                      max_regrasps=args.max_regrasps, seed_start=args.seed_start, jobs=args.jobs, params=params)
+                      max_regrasps=args.max_regrasps, seed_start=args.seed_start, jobs=args.jobs, params=params,
+                      **ray_kw)
     cfg.check()
     out = Path(args.out or f"out/bench/{_slug(args.task)}-{planner}")
     cmd = ["ikswitch", "bench", args.task, "--planner", planner, "--runs", str(args.runs), "--timeout",
-           f"{args.timeout:g}", "--seed-start", str(args.seed_start), "--jobs", str(args.jobs)]
+           f"{args.timeout:g}", "--seed-start", str(args.seed_start)]
+    cmd += ["--jobs", str(args.jobs)] if cfg.ray is None else (
+        ["--ray"] + ([] if cfg.ray == "local" else [cfg.ray])
+        + ([] if cfg.ray_retries is None else ["--ray-retries", str(cfg.ray_retries)]))
     if args.max_regrasps is not None:
         cmd += ["--max-regrasps", str(args.max_regrasps)]
     for k, v in params.items():
@@ -162,7 +175,8 @@ def _run_suite(args) -> int:
     from .suite import SuiteConfig, run_suite
 
     single = [flag for flag, v in (("--planner", args.planner), ("--max-regrasps", args.max_regrasps),
-                                   ("--param", args.param)) if v is not None]
+                                   ("--param", args.param), ("--ray", args.ray), ("--ray-retries", args.ray_retries))
+              if v is not None]
     if single:
         return _fail(f"{', '.join(single)}: not for 'ikswitch bench suite' (it runs both planners at the "
                      "regrasp limits it lists)")

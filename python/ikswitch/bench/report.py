@@ -31,7 +31,8 @@ PAPER = {
 
 RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "success", "total_time", "global_time",
               "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
-              "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems"]
+              "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
+              "lost_workers"]
 
 
 def _mean(v):
@@ -65,6 +66,9 @@ def summarize(result) -> dict:
         "timeout_s": cfg.timeout,
         "seeds": [cfg.seed_start, cfg.seed_start + cfg.runs - 1],
         "jobs": cfg.jobs,
+        "ray": cfg.ray,
+        # Ray runs: seeds whose worker or node was lost and that were run again.
+        "lost_workers": {str(r["seed"]): r["lost_workers"] for r in recs if r.get("lost_workers")},
         "runs": len(recs),
         "successes": len(ok),
         "planner_successes": sum(r["planner_success"] for r in recs),
@@ -137,12 +141,20 @@ def table_rows(s: dict, label: str | None = None) -> list:
     return rows
 
 
+def _execution(s: dict) -> str:
+    """How the runs were spread: worker processes or Ray tasks."""
+    ray = s.get("ray")
+    if not ray:
+        return f"{s['jobs']} job(s), "
+    return "Ray tasks (" + ("a local Ray instance" if ray == "local" else f"the cluster at {ray}") + "), "
+
+
 def table_markdown(s: dict, machine: dict | None = None) -> str:
     """The benchmark's table (Markdown), with its notes."""
     lines = [f"# {s['task']}: {s['planner']}, regrasp limit {s['max_regrasps']}",
              "",
              f"{s['runs']} runs (seeds {s['seeds'][0]}-{s['seeds'][1]}), timeout {s['timeout_s']:g} s, "
-             f"{s['jobs']} job(s), {s['wall_time_s']:.1f} s wall time.",
+             + _execution(s) + f"{s['wall_time_s']:.1f} s wall time.",
              "",
              TABLE_HEADER, *table_rows(s), ""]
     notes = ["Statistics over the successful runs (planner success and a plan that passes `ikswitch.validate`). "
@@ -155,6 +167,8 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
                  f"total with failures counted at the timeout: {fmt(s['median_total_censored_s'])} s.")
     for inv in s["invalid"]:
         notes.append(f"INVALID plan, seed {inv['seed']}: " + "; ".join(inv["problems"][:2]))
+    for seed, lost in sorted(s.get("lost_workers", {}).items(), key=lambda kv: int(kv[0])):
+        notes.append(f"Seed {seed} lost its Ray worker {len(lost)} time(s) and was run again ({lost[-1]}).")
     if machine:
         b = machine.get("build", {})
         notes.append(f"Machine: {machine['cpu']}, {machine['cpus_usable']} usable CPU(s), {machine['os']}, Python "

@@ -2,9 +2,10 @@
 
 Every run is one call of :func:`ikswitch.planner.plan` with its own seed; a
 run the planner reports as solved is re-checked with :func:`ikswitch.validate`
-and counts as a success only when that check passes. Runs go serially or in
-``jobs`` worker processes (each loads the task once); the records come back
-ordered by seed either way.
+and counts as a success only when that check passes. Runs go serially, in
+``jobs`` worker processes (each loads the task once), or as Ray tasks on a
+local Ray instance or a cluster (``ray``, :mod:`.ray_runner`); the records come
+back ordered by seed in every case.
 """
 
 from __future__ import annotations
@@ -69,6 +70,13 @@ class BenchConfig:
     seed_start: int = 0
     jobs: int = 1
     params: dict = field(default_factory=dict)
+    #: Run the seeds as Ray tasks: None (no Ray), ``"local"`` (a local Ray instance
+    #: started for the benchmark) or a cluster address (``auto``, ``HOST:PORT``,
+    #: ``ray://HOST:PORT``); see :mod:`.ray_runner`.
+    ray: str | None = None
+    #: With Ray: how many times a seed whose worker or node was lost is run again
+    #: (None: 2).
+    ray_retries: int | None = None
 
     def check(self) -> None:
         """Raises ValueError naming the first bad field."""
@@ -90,6 +98,16 @@ class BenchConfig:
             raise ValueError(f"jobs must be a positive integer, got {self.jobs!r}")
         if not isinstance(self.params, dict):
             raise ValueError(f"params must be a dict, got {type(self.params).__name__}")
+        if self.ray is not None and (not isinstance(self.ray, str) or not self.ray.strip()):
+            raise ValueError(f"ray must be 'local' or a Ray cluster address, got {self.ray!r}")
+        if self.ray is not None and self.jobs != 1:
+            raise ValueError("jobs runs seeds in worker processes of this machine; with ray, Ray schedules them "
+                             "on its CPUs (a local instance: all of this machine's): give one or the other")
+        if self.ray_retries is not None:
+            if self.ray is None:
+                raise ValueError("ray_retries applies to Ray runs only: give ray too")
+            if not _is_int(self.ray_retries) or self.ray_retries < 0:
+                raise ValueError(f"ray_retries must be a non-negative integer, got {self.ray_retries!r}")
 
     @property
     def seeds(self) -> list:
@@ -170,12 +188,21 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
     except ValueError:  # bad input (a parameter): the benchmark stops with its message
         raise
     except Exception as e:  # the planner failed on this seed: a failed run, as OMPL's "Crash"
-        from ..planner import PlanResult
+        r = failed_result(task.name, cfg, seed, f"error: {type(e).__name__}: {e}", time.perf_counter() - t0)
+    return record_of(task, r, seed, time.perf_counter() - t0)
 
-        r = PlanResult(success=False, status=f"error: {type(e).__name__}: {e}",
-                       stats={"total_time": time.perf_counter() - t0}, global_path=None, planner=cfg.planner,
-                       task=task.name, seed=int(seed))
-    wall = time.perf_counter() - t0
+
+def failed_result(task_name: str, cfg: BenchConfig, seed: int, status: str, total_time: float):
+    """The PlanResult of a run that ended without the planner's own answer (an
+    exception, a lost worker): a failure with ``status``."""
+    from ..planner import PlanResult
+
+    return PlanResult(success=False, status=status, stats={"total_time": total_time}, global_path=None,
+                      planner=cfg.planner, task=task_name, seed=int(seed))
+
+
+def record_of(task, r, seed: int, wall: float) -> dict:
+    """The record of one run from its PlanResult ``r``; a success is validated here."""
     s = r.stats
     rec = {
         "seed": int(seed),
@@ -309,7 +336,12 @@ def run_benchmark(cfg: BenchConfig, progress: bool = True, label: str | None = N
     load0 = _load()
     t0 = time.perf_counter()
     records = {}
-    if cfg.jobs == 1 or len(seeds) == 1:
+    if cfg.ray is not None:
+        from .ray_runner import run_seeds_on_ray
+
+        records = run_seeds_on_ray(cfg, seeds, bar.update, address=cfg.ray,
+                                   retries=2 if cfg.ray_retries is None else cfg.ray_retries)
+    elif cfg.jobs == 1 or len(seeds) == 1:
         for seed in seeds:
             rec = run_one(task, cfg, seed)
             records[seed] = rec
