@@ -4,9 +4,10 @@
 #   core/      poses, errors, OMPL helpers
 #   model/     arms (URDF, FK, IK), rigid bodies, the closed-chain system
 #   collision/ the FCL collision world
-#   stage1/    closed-chain tracking and the IK-switch planner (object SE(3) trees)
+#   stage1/    closed-chain tracking, the goal, the search trees, the global path and
+#              the IK-switch planner (object SE(3) trees)
 #   stage2/    IK-switch moves: placements, static equilibrium, the free arm's transit
-#   timing/    time parameterisation
+#   timing/    post-processing: shortcuts and time parameterisation
 #   baseline/  the OMPL constrained-planning peer
 set(IKSWITCH_SOURCES
   src/core/pose_utils.cpp
@@ -19,11 +20,16 @@ set(IKSWITCH_SOURCES
   src/collision/collision_world.cpp
   src/stage1/closed_chain_path.cpp
   src/stage1/composite_state_space.cpp
+  src/stage1/object_pose_goal.cpp
+  src/stage1/composite_validity_checker.cpp
+  src/stage1/global_path.cpp
+  src/stage1/search_trees.cpp
   src/stage1/ikswitch_planner.cpp
   src/stage2/regrasp_planner.cpp
   src/stage2/static_equilibrium.cpp
   src/stage2/placement.cpp
   src/timing/time_parameterization.cpp
+  src/timing/post_processing.cpp
   src/baseline/closed_chain_constraint.cpp
   src/planning.cpp
 )

@@ -341,6 +341,33 @@ std::optional<std::vector<PlanSegment>> RegraspPlanner::plan(TrackerWorkspace& w
   return std::nullopt;
 }
 
+std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segs) {
+  std::vector<PlanSegment> out(segs.rbegin(), segs.rend());
+  for (auto& s : out) {
+    std::reverse(s.configs.begin(), s.configs.end());
+    if (s.kind == PlanSegment::Kind::Transfer && !s.times.empty()) {
+      const double T = s.times.back();
+      std::vector<double> t;
+      for (auto it = s.times.rbegin(); it != s.times.rend(); ++it) t.push_back(T - *it);
+      s.times = std::move(t);
+    } else if (s.kind == PlanSegment::Kind::Transit) {
+      s.times.clear();  // timed later (timeSegments)
+    } else if (s.kind == PlanSegment::Kind::Regrasp) {
+      s.kind = PlanSegment::Kind::Release;
+      for (const auto& r : segs)
+        if (r.kind == PlanSegment::Kind::Release && r.arm == s.arm) {
+          s.contacts = r.contacts;
+          s.equilibrium = r.equilibrium;
+        }
+    } else if (s.kind == PlanSegment::Kind::Release) {
+      s.kind = PlanSegment::Kind::Regrasp;
+      s.contacts.clear();
+      s.equilibrium = {};
+    }
+  }
+  return out;
+}
+
 const char* segmentKindName(PlanSegment::Kind k) {
   switch (k) {
     case PlanSegment::Kind::Transfer: return "transfer";

@@ -25,7 +25,6 @@
 // gives one result whatever other planners run in other threads.
 #pragma once
 
-#include <ompl/base/Goal.h>
 #include <ompl/base/Planner.h>
 
 #include <cstdint>
@@ -35,74 +34,16 @@
 #include <string>
 #include <vector>
 
+#include "ikswitch/plan.hpp"
 #include "ikswitch/stage1/closed_chain_path.hpp"
 #include "ikswitch/stage1/composite_state_space.hpp"
-#include "ikswitch/plan.hpp"
+#include "ikswitch/stage1/composite_validity_checker.hpp"
+#include "ikswitch/stage1/global_path.hpp"
+#include "ikswitch/stage1/object_pose_goal.hpp"
+#include "ikswitch/stage1/planner_stats.hpp"
 #include "ikswitch/stage2/regrasp_planner.hpp"
 
 namespace ikswitch {
-
-/// The goal of a closed-chain query: the object at a pose.
-class ObjectPoseGoal : public ompl::base::Goal {
- public:
-  ObjectPoseGoal(const ompl::base::SpaceInformationPtr& si, const Pose& pose, double tolerance = 1e-6);
-  bool isSatisfied(const ompl::base::State* st) const override;
-  bool isSatisfied(const ompl::base::State* st, double* distance) const override;
-  const Pose& pose() const { return pose_; }
-
-  /// Designated goal configurations (the paper's c_goal: "one goal configuration is
-  /// selected for each task"): when set, the goal is reached only in one of them
-  /// (every joint within `joint_tolerance`), and the IK-switch planner roots its goal
-  /// tree in them instead of the IK combinations of the pose. Each must hold the
-  /// object at the goal pose; empty (the default): any configuration at the pose.
-  void setConfigurations(std::vector<CompositeConfig> configs, double joint_tolerance = 1e-6);
-  const std::vector<CompositeConfig>& configurations() const { return configurations_; }
-
- private:
-  Pose pose_;
-  double tolerance_;
-  std::vector<CompositeConfig> configurations_;
-  double joint_tolerance_ = 1e-6;
-};
-
-/// Checks a composite state of the SpaceInformation: grasp residual within
-/// tolerance, joint limits, no collision (all arms holding the object).
-class CompositeValidityChecker : public ompl::base::StateValidityChecker {
- public:
-  CompositeValidityChecker(const ompl::base::SpaceInformationPtr& si, double position_tolerance = 1e-4,
-                           double rotation_tolerance = 1e-3);
-  bool isValid(const ompl::base::State* s) const override;
-
- private:
-  const CompositeStateSpace* space_;
-  double position_tolerance_, rotation_tolerance_;
-};
-
-/// A stage-1 global path: `transfers[k]` are closed-chain waypoints (the first
-/// is the configuration the transfer starts from), `regrasps[k]` the IK switch
-/// between `transfers[k]` and `transfers[k + 1]`.
-struct GlobalPath {
-  std::vector<std::vector<CompositeConfig>> transfers;
-  std::vector<std::vector<double>> times;  ///< per transfer: seconds from its start (first = 0)
-  std::vector<RegraspRequest> regrasps;
-  bool empty() const { return transfers.empty(); }
-};
-
-struct PlannerStats {
-  /// s: stage 1 (global path), stage 2 (IK-switch moves), smoothing and time
-  /// parameterisation; total = all three.
-  double total_time = 0, global_time = 0, regrasp_time = 0, postprocess_time = 0;
-  std::uint64_t iterations = 0;
-  std::size_t start_tree = 0, goal_tree = 0;  ///< vertices
-  int regrasps = 0;          ///< IK switches on the returned path
-  int stage2_failures = 0;
-  int goal_configs = 0;      ///< goal composite configurations rooted in the goal tree
-  std::uint64_t tracking_calls = 0;
-  /// Stage 2 in detail: IK switches planned (switch_cache_hits of them reused
-  /// from an earlier global path), placements tried and why they were rejected.
-  int switch_plans = 0, switch_cache_hits = 0;
-  int placements_tried = 0, equilibrium_failures = 0, path_failures = 0, transit_failures = 0;
-};
 
 class IKSwitchPlanner : public ompl::base::Planner {
  public:
@@ -178,7 +119,6 @@ class IKSwitchPlanner : public ompl::base::Planner {
   int shortcut_attempts_ = 30;
   double regrasp_penalty_ = 0.5;
   double blacklist_radius_ = 0.0;
-  std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments, const std::function<bool()>& stop);
   GlobalPath path_;
   Plan plan_;
   PlannerStats stats_;

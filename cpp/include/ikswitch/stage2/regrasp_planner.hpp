@@ -89,4 +89,13 @@ class RegraspPlanner {
   std::vector<double> half_widths_;
 };
 
+/// The segments of an IK switch (RegraspPlanner::plan) played backwards, the
+/// switch from `after` to `before`: transfers and transits run the other way
+/// (a transfer's times become T - t; a transit's are cleared, to be set by
+/// the time parameterisation), each regrasp becomes the release of the same arm
+/// at the same placement (with that release's contacts and equilibrium, which
+/// depend on the object pose and the released arm only) and each release a
+/// regrasp.
+std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segments);
+
 }  // namespace ikswitch

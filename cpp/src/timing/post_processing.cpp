@@ -1,0 +1,90 @@
+#include "ikswitch/timing/post_processing.hpp"
+
+#include <stdexcept>
+
+#include "ikswitch/stage1/global_path.hpp"
+#include "ikswitch/timing/time_parameterization.hpp"
+
+namespace ikswitch {
+
+namespace {
+
+// Summed joint-space length (all arms) of cs[i..j].
+double jointLength(const std::vector<CompositeConfig>& cs, size_t i, size_t j) {
+  double L = 0;
+  for (size_t k = i + 1; k <= j; ++k)
+    for (size_t a = 0; a < cs[k].q.size(); ++a) L += (cs[k].q[a] - cs[k - 1].q[a]).norm();
+  return L;
+}
+
+}  // namespace
+
+std::vector<PlanSegment> mergeTransfers(std::vector<PlanSegment> segments) {
+  std::vector<PlanSegment> merged;
+  for (auto& seg : segments) {
+    if (!merged.empty() && seg.kind == PlanSegment::Kind::Transfer && merged.back().kind == PlanSegment::Kind::Transfer) {
+      auto& last = merged.back();
+      last.configs.insert(last.configs.end(), seg.configs.begin() + 1, seg.configs.end());
+    } else {
+      merged.push_back(std::move(seg));
+    }
+  }
+  return merged;
+}
+
+void shortcutTransfers(std::vector<PlanSegment>& segments, const ClosedChainTracker& tracker, TrackerWorkspace& ws,
+                       std::mt19937_64& rng, int attempts, const std::function<bool()>& stop) {
+  for (auto& seg : segments) {
+    if (seg.kind != PlanSegment::Kind::Transfer) continue;
+    auto& cs = seg.configs;
+    for (int t = 0; t < attempts && cs.size() > 3 && !(stop && stop()); ++t) {
+      std::uniform_int_distribution<size_t> pick(0, cs.size() - 1);
+      size_t i = pick(rng), j = pick(rng);
+      if (i > j) std::swap(i, j);
+      if (j < i + 3) continue;
+      const TrackResult r = tracker.track(ws, cs[i], cs[j].object, false);
+      if (r.status != TrackStatus::Reached || !differingArms(r.waypoints.back(), cs[j], 1e-3).empty()) continue;
+      std::vector<CompositeConfig> repl(r.waypoints.begin(), r.waypoints.end());
+      repl.back() = cs[j];
+      std::vector<CompositeConfig> trial{cs[i]};
+      trial.insert(trial.end(), repl.begin(), repl.end());
+      if (jointLength(trial, 0, trial.size() - 1) >= jointLength(cs, i, j)) continue;
+      cs.erase(cs.begin() + i + 1, cs.begin() + j + 1);
+      cs.insert(cs.begin() + i + 1, repl.begin(), repl.end());
+    }
+  }
+}
+
+void timeSegments(std::vector<PlanSegment>& segments, const ClosedChainSystem& sys) {
+  Eigen::VectorXd vmax(sys.totalDof()), amax(sys.totalDof());
+  int k = 0;
+  for (const auto& arm : sys.arms()) {
+    vmax.segment(k, arm.dof()) = arm.velocityLimits();
+    amax.segment(k, arm.dof()) = arm.accelerationLimits();
+    k += arm.dof();
+  }
+  for (auto& seg : segments) {
+    if (seg.configs.size() < 2) {
+      seg.times.assign(seg.configs.size(), 0.0);
+      continue;
+    }
+    Eigen::MatrixXd W(seg.configs.size(), sys.totalDof());
+    for (size_t r = 0; r < seg.configs.size(); ++r) W.row(r) = sys.flatten(seg.configs[r].q).transpose();
+    // Within the limits as the waypoints are followed (finite differences), not
+    // only in TOPP-RA's corner model: see parameterizeTimeForWaypoints.
+    const TimedPath tp = parameterizeTimeForWaypoints(W, vmax, amax);
+    if (!tp.ok) throw std::runtime_error("time parameterisation failed: " + tp.reason);
+    seg.times = tp.times;
+  }
+}
+
+std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments, const ClosedChainTracker& tracker,
+                                    TrackerWorkspace& ws, std::mt19937_64& rng, int shortcut_attempts,
+                                    const std::function<bool()>& stop) {
+  std::vector<PlanSegment> plan = mergeTransfers(std::move(segments));
+  shortcutTransfers(plan, tracker, ws, rng, shortcut_attempts, stop);
+  timeSegments(plan, tracker.system());
+  return plan;
+}
+
+}  // namespace ikswitch
