@@ -39,7 +39,7 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   planner->setKeepPartial(req.keep_partial);
   planner->setSeed(req.seed);
   planner->setTrackingOptions(req.tracking);
-  planner->setRegraspOptions(req.regrasp);
+  planner->setSwitchOptions(req.switch_options);
   planner->setPlanRegrasps(req.plan_regrasps);
   planner->setShortcutAttempts(req.shortcut_attempts);
   planner->setRegraspPenalty(req.regrasp_penalty);

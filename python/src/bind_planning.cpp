@@ -84,7 +84,7 @@ py::dict transferDict(const ClosedChainSystem& s, const std::vector<CompositeCon
   return d;
 }
 
-py::dict regraspDict(const RegraspRequest& r) {
+py::dict switchDict(const SwitchRequest& r) {
   py::dict d;
   d["arms"] = r.arms;
   d["object_pose"] = fromPose(r.before.object);
@@ -94,7 +94,7 @@ py::dict regraspDict(const RegraspRequest& r) {
 }
 
 const char* statusName(TrackStatus s) {
-  return s == TrackStatus::Reached ? "reached" : s == TrackStatus::NeedRegrasp ? "need_regrasp" : "trapped";
+  return s == TrackStatus::Reached ? "reached" : s == TrackStatus::NeedSwitch ? "need_regrasp" : "trapped";
 }
 
 // A real number (not a bool, which Python would also turn into 0 or 1).
@@ -159,8 +159,8 @@ TrackingOptions trackingOptions(py::dict& params) {
 }
 
 // Stage-2 options from keyword parameters; consumed keys are removed from `params`.
-RegraspOptions regraspOptions(py::dict& params) {
-  RegraspOptions o;
+SwitchOptions switchOptions(py::dict& params) {
+  SwitchOptions o;
   auto take = [&](const char* key, auto setter) {
     if (params.contains(key)) {
       setter(params[key]);
@@ -315,7 +315,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
            "joint-vector lists. The IK-switch planner roots its goal tree with the first of these.");
 
   m.def("track", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q, const py::object& start_pose,
-                    const py::object& target, bool allow_regrasp, py::kwargs kw) {
+                    const py::object& target, bool allow_switch, py::kwargs kw) {
           py::dict params(kw);
           const TrackingOptions o = trackingOptions(params);
           if (params.size()) throw InvalidInput("track: unknown parameter '" + std::string(py::str(params.begin()->first)) + "'");
@@ -326,12 +326,12 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             py::gil_scoped_release release;
             ClosedChainTracker tracker(s, o);
             TrackerWorkspace ws(*s);
-            r = tracker.track(ws, c, T, allow_regrasp);
+            r = tracker.track(ws, c, T, allow_switch);
           }
           py::dict d = transferDict(*s, r.waypoints, r.times);
           d["status"] = statusName(r.status);
           d["reason"] = r.reason;
-          d["regrasp"] = r.regrasp ? py::object(regraspDict(*r.regrasp)) : py::object(py::none());
+          d["regrasp"] = r.switch_request ? py::object(switchDict(*r.switch_request)) : py::object(py::none());
           return d;
         },
         py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("target_pose"), py::arg("allow_regrasp") = true,
@@ -356,7 +356,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
           req.max_regrasps = max_regrasps;
           py::dict params(kw);
           req.tracking = trackingOptions(params);
-          req.regrasp = regraspOptions(params);
+          req.switch_options = switchOptions(params);
           for (auto item : params) {
             const std::string k = py::str(item.first);
             if (k == "range" || k == "step_size") req.range = positive(item.second, k);
@@ -403,7 +403,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
           if (r.success) {
             py::list transfers, regrasps;
             for (size_t k = 0; k < r.path.transfers.size(); ++k) transfers.append(transferDict(*s, r.path.transfers[k], r.path.times[k]));
-            for (const auto& g : r.path.regrasps) regrasps.append(regraspDict(g));
+            for (const auto& g : r.path.switches) regrasps.append(switchDict(g));
             py::dict gp;
             gp["transfers"] = transfers;
             gp["regrasps"] = regrasps;

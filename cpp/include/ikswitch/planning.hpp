@@ -32,7 +32,7 @@ struct PlanRequest {
   double regrasp_penalty = 0.5;
   double blacklist_radius = 0.0;  ///< 0: range / 20
   TrackingOptions tracking;
-  RegraspOptions regrasp;
+  SwitchOptions switch_options;  ///< stage 2
   /// Polled by the planning thread at every iteration (a few milliseconds apart);
   /// returning true stops the planner (e.g. Ctrl-C). Rate-limit expensive checks inside.
   std::function<bool()> should_stop;

@@ -49,8 +49,8 @@ bool nearLimit(const Arm& arm, const Eigen::VectorXd& q, double margin) {
 }
 }  // namespace
 
-std::optional<Eigen::VectorXd> ClosedChainTracker::regraspSolution(TrackerWorkspace& ws, const CompositeConfig& c,
-                                                                   int arm_index, const Pose& next_object) const {
+std::optional<Eigen::VectorXd> ClosedChainTracker::switchSolution(TrackerWorkspace& ws, const CompositeConfig& c,
+                                                                  int arm_index, const Pose& next_object) const {
   const Arm& arm = system_->arm(arm_index);
   auto sols = arm.ik(system_->tcpTarget(arm_index, c.object));
   std::sort(sols.begin(), sols.end(),
@@ -70,7 +70,7 @@ std::optional<Eigen::VectorXd> ClosedChainTracker::regraspSolution(TrackerWorksp
 }
 
 TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfig& start, const Pose& target,
-                                      bool allow_regrasp, const CollisionQuery& query) const {
+                                      bool allow_switch, const CollisionQuery& query) const {
   const auto& o = options_;
   const double vs = o.velocity_scale;
   const ObjectPath path(start.object, target, o.max_object_speed * vs, o.max_object_angular_speed * vs);
@@ -96,17 +96,17 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
       const auto r = arm.diffIk(system_->tcpTarget(i, next.object), prev.q[i], o.diff_ik);
       if (r.status != DiffIkResult::Status::Converged) {
         const bool at_limit = r.status == DiffIkResult::Status::JointLimit || nearLimit(arm, r.q, o.limit_margin);
-        if (at_limit && allow_regrasp) {
+        if (at_limit && allow_switch) {
           // Back off along the tracked path before switching (see regrasp_backoff).
           size_t keep = res.waypoints.size();
           while (keep > 0 && se3Distance(res.waypoints[keep - 1].object, prev.object, o.rotation_weight) < o.regrasp_backoff)
             --keep;
           const CompositeConfig& at = keep > 0 ? res.waypoints[keep - 1] : start;
           const Pose& towards = keep < res.waypoints.size() ? res.waypoints[keep].object : next.object;
-          if (auto s = regraspSolution(ws, at, i, towards)) {
-            res.status = TrackStatus::NeedRegrasp;
-            res.regrasp = RegraspRequest{{i}, at, at};
-            res.regrasp->after.q[i] = *s;
+          if (auto s = switchSolution(ws, at, i, towards)) {
+            res.status = TrackStatus::NeedSwitch;
+            res.switch_request = SwitchRequest{{i}, at, at};
+            res.switch_request->after.q[i] = *s;
             res.waypoints.resize(keep);
             res.times.resize(keep);
             res.reason = "arm '" + system_->armNames()[i] + "' reached a joint limit";

@@ -58,7 +58,7 @@ GlobalPath assembleGlobalPath(const std::vector<PathPiece>& pieces, const Compos
   g.times.push_back({0.0});
   for (const auto& m : pieces) {
     if (m.is_switch) {
-      g.regrasps.push_back(RegraspRequest{m.arms, m.configs[0], m.configs[1]});
+      g.switches.push_back(SwitchRequest{m.arms, m.configs[0], m.configs[1]});
       g.transfers.push_back({m.configs[1]});
       g.times.push_back({0.0});
     } else {

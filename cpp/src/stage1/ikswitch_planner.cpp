@@ -46,7 +46,7 @@ struct IKSwitchPlanner::Impl {
   const CompositeStateSpace* space = nullptr;
   std::shared_ptr<const ClosedChainSystem> system;
   std::shared_ptr<const ClosedChainTracker> tracker;
-  std::unique_ptr<RegraspPlanner> regrasp;
+  std::unique_ptr<SwitchPlanner> switch_planner;
   std::unique_ptr<TrackerWorkspace> ws;
   std::mt19937_64 rng;
   SearchTrees trees;
@@ -139,8 +139,8 @@ void IKSwitchPlanner::setTrackingOptions(const TrackingOptions& o) {
   tracking_ = o;
   impl_->tracker.reset();
 }
-void IKSwitchPlanner::setRegraspOptions(const RegraspOptions& o) {
-  regrasp_options_ = o;
+void IKSwitchPlanner::setSwitchOptions(const SwitchOptions& o) {
+  switch_options_ = o;
   impl_->tracker.reset();
 }
 void IKSwitchPlanner::setBlacklistRadius(double r) {
@@ -163,7 +163,7 @@ void IKSwitchPlanner::setup() {
   if (!impl_->space) throw InvalidInput("IKSwitchPlanner needs a CompositeStateSpace");
   impl_->system = impl_->space->systemPtr();
   impl_->tracker = std::make_shared<ClosedChainTracker>(impl_->system, tracking_);
-  impl_->regrasp = std::make_unique<RegraspPlanner>(impl_->system, impl_->tracker, regrasp_options_);
+  impl_->switch_planner = std::make_unique<SwitchPlanner>(impl_->system, impl_->tracker, switch_options_);
   impl_->ws = std::make_unique<TrackerWorkspace>(*impl_->system);
 }
 
@@ -270,20 +270,20 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
       CompositeConfig c;
       if (r.status == TrackStatus::Reached) {
         c = r.waypoints.back();
-      } else if (r.status == TrackStatus::NeedRegrasp && !I.blacklisted(r.regrasp->before.object, blacklist_radius)) {
-        c = r.regrasp->after;
+      } else if (r.status == TrackStatus::NeedSwitch && !I.blacklisted(r.switch_request->before.object, blacklist_radius)) {
+        c = r.switch_request->after;
       } else if (keep_partial_ && !r.waypoints.empty() &&
                  4 * se3Distance(V.c.object, r.waypoints.back().object, I.space->rotationWeight()) >=
                      std::min(d, range_)) {
         c = r.waypoints.back();
-        r.regrasp.reset();
+        r.switch_request.reset();
       } else {
         continue;
       }
       std::vector<PathPiece> edge;
       if (!r.waypoints.empty()) edge.push_back(transferPiece(V.c, r.waypoints, r.times));
-      if (r.status == TrackStatus::NeedRegrasp && r.regrasp)
-        edge.push_back(switchPiece(r.regrasp->before, r.regrasp->after, r.regrasp->arms));
+      if (r.status == TrackStatus::NeedSwitch && r.switch_request)
+        edge.push_back(switchPiece(r.switch_request->before, r.switch_request->after, r.switch_request->arms));
       v_new = I.trees.addVertex(v, c, std::move(edge));
       break;
     }
@@ -340,7 +340,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
           segments.push_back(std::move(seg));
           continue;
         }
-        RegraspRequest req{m.arms, m.configs[0], m.configs[1]};
+        SwitchRequest req{m.arms, m.configs[0], m.configs[1]};
         ++stats_.switch_plans;
         if (auto cached = I.solvedSwitch(req.before, req.after)) {
           ++stats_.switch_cache_hits;
@@ -348,8 +348,8 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
           continue;
         }
         std::string why;
-        RegraspStats rs;
-        auto segs = I.regrasp->plan(*I.ws, req, I.rng, stop, rs, why);
+        SwitchStats rs;
+        auto segs = I.switch_planner->plan(*I.ws, req, I.rng, stop, rs, why);
         stats_.placements_tried += rs.placements_tried;
         stats_.equilibrium_failures += rs.equilibrium_failures;
         stats_.path_failures += rs.path_failures;
@@ -398,7 +398,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
     return ob::PlannerStatus::TIMEOUT;
   }
   reason_.clear();
-  stats_.regrasps = static_cast<int>(path_.regrasps.size());
+  stats_.regrasps = static_cast<int>(path_.switches.size());
   plan_ = {};
   if (plan_regrasps_) {
     const auto tp = Clock::now();

@@ -1,5 +1,5 @@
 // The IK-switch planner (stage 1) on the L-shape workcell: same-component
-// queries solved without regrasps and re-checked from scratch here, a query
+// queries solved without IK switches and re-checked from scratch here, a query
 // that needs an IK switch, determinism, PlannerData and ompl::tools::Benchmark.
 #include <gtest/gtest.h>
 
@@ -86,8 +86,8 @@ struct LShape {
 // waypoint, continuity between pieces, the start and the goal.
 void expectValidPath(const LShape& L, const ikswitch::GlobalPath& g, const Pose& goal, int max_regrasps) {
   const auto& sys = *L.system;
-  ASSERT_EQ(g.transfers.size(), g.regrasps.size() + 1);
-  EXPECT_LE(static_cast<int>(g.regrasps.size()), max_regrasps);
+  ASSERT_EQ(g.transfers.size(), g.switches.size() + 1);
+  EXPECT_LE(static_cast<int>(g.switches.size()), max_regrasps);
   ikswitch::CollisionWorkspace ws(sys.world());
   auto check = [&](const CompositeConfig& c) {
     const auto r = sys.graspResidual(c);
@@ -98,8 +98,8 @@ void expectValidPath(const LShape& L, const ikswitch::GlobalPath& g, const Pose&
   for (size_t k = 0; k < g.transfers.size(); ++k) {
     ASSERT_FALSE(g.transfers[k].empty());
     for (const auto& c : g.transfers[k]) check(c);
-    if (k < g.regrasps.size()) {
-      const auto& rg = g.regrasps[k];
+    if (k < g.switches.size()) {
+      const auto& rg = g.switches[k];
       EXPECT_TRUE((g.transfers[k].back().object.matrix() - rg.before.object.matrix()).isZero(1e-9));
       for (int i = 0; i < sys.numArms(); ++i) {
         EXPECT_TRUE((g.transfers[k].back().q[i] - rg.before.q[i]).isZero(1e-9));
@@ -116,7 +116,7 @@ void expectValidPath(const LShape& L, const ikswitch::GlobalPath& g, const Pose&
 
 }  // namespace
 
-TEST(Planner, SolvesSameComponentQueriesWithoutRegrasps) {
+TEST(Planner, SolvesSameComponentQueriesWithoutIkSwitches) {
   const LShape L;
   // Goals reached by tracking from the start through an intermediate pose: in the start's component.
   ikswitch::ClosedChainTracker tracker(L.system);

@@ -59,11 +59,11 @@ struct TrackingOptions {
 };
 
 /// What a tracking run ended with.
-enum class TrackStatus { Reached, NeedRegrasp, Trapped };
+enum class TrackStatus { Reached, NeedSwitch, Trapped };
 
-/// An IK switch of one arm at a fixed object pose: `before` and `after` differ in
-/// the joint vector of `arm` only.
-struct RegraspRequest {
+/// An IK-switch request at a fixed object pose: `before` and `after` differ in
+/// the joint vectors of `arms` only.
+struct SwitchRequest {
   std::vector<int> arms;  ///< arms that switch (one from tracking; a tree connection may need several)
   CompositeConfig before, after;
 };
@@ -73,8 +73,8 @@ struct TrackResult {
   /// Check-point configurations after the start (the start itself excluded), all valid.
   std::vector<CompositeConfig> waypoints;
   std::vector<double> times;  ///< time of each waypoint on the object path (s)
-  std::optional<RegraspRequest> regrasp;  ///< when status == NeedRegrasp
-  std::string reason;  ///< why it stopped (Trapped / NeedRegrasp)
+  std::optional<SwitchRequest> switch_request;  ///< when status == NeedSwitch
+  std::string reason;  ///< why it stopped (Trapped / NeedSwitch)
 };
 
 /// Per-thread buffers of a tracker.
@@ -91,17 +91,17 @@ class ClosedChainTracker {
   double checkPeriod() const { return options_.check_period / options_.velocity_scale; }
 
   /// Tracks the object from `start.object` to `target`. `start` must be valid.
-  /// With `allow_regrasp`, a tracking failure with a joint at its limit becomes
-  /// NeedRegrasp with the most flexible other IK solution of that arm.
+  /// With `allow_switch`, a tracking failure with a joint at its limit becomes
+  /// NeedSwitch with the most flexible other IK solution of that arm.
   /// `query` sets the collision checks of every check point (by default: all arms
   /// hold the object, object-environment contact checked).
   TrackResult track(TrackerWorkspace& ws, const CompositeConfig& start, const Pose& target,
-                    bool allow_regrasp = true, const CollisionQuery& query = {}) const;
+                    bool allow_switch = true, const CollisionQuery& query = {}) const;
 
   /// The best other IK solution of `arm` at `c.object` (largest IK score, not at a
   /// limit, collision free, and able to track towards `next_object`), if any.
-  std::optional<Eigen::VectorXd> regraspSolution(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
-                                                 const Pose& next_object) const;
+  std::optional<Eigen::VectorXd> switchSolution(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
+                                                const Pose& next_object) const;
 
  private:
   std::shared_ptr<const ClosedChainSystem> system_;

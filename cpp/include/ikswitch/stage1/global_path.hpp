@@ -11,12 +11,12 @@
 namespace ikswitch {
 
 /// A stage-1 global path: `transfers[k]` are closed-chain waypoints (the first
-/// is the configuration the transfer starts from), `regrasps[k]` the IK switch
+/// is the configuration the transfer starts from), `switches[k]` the IK switch
 /// between `transfers[k]` and `transfers[k + 1]`.
 struct GlobalPath {
   std::vector<std::vector<CompositeConfig>> transfers;
   std::vector<std::vector<double>> times;  ///< per transfer: seconds from its start (first = 0)
-  std::vector<RegraspRequest> regrasps;
+  std::vector<SwitchRequest> switches;
   bool empty() const { return transfers.empty(); }
 };
 

@@ -8,11 +8,11 @@
 // its limit becomes an IK-switch request: the vertex stores the configuration
 // before and after the switch (the stuck arm moves to its most flexible other
 // IK solution of the same grasp pose). Nearest neighbours are restricted by the
-// regrasp budget, and a tree connection whose arm configurations do not match
+// IK-switch budget (max_regrasps), and a tree connection whose arm configurations do not match
 // becomes one more switch request. The result is a global path: closed-chain
 // transfers separated by IK-switch requests.
 //
-// With max regrasps 0 this is a plain closed-chain BiRRT.
+// With max_regrasps 0 this is a plain closed-chain BiRRT.
 //
 // The goal is an object pose (ObjectPoseGoal). The goal tree is rooted at goal
 // composite configurations chosen by a heuristic: every combination of the
@@ -41,7 +41,7 @@
 #include "ikswitch/stage1/global_path.hpp"
 #include "ikswitch/stage1/object_pose_goal.hpp"
 #include "ikswitch/stage1/planner_stats.hpp"
-#include "ikswitch/stage2/regrasp_planner.hpp"
+#include "ikswitch/stage2/switch_planner.hpp"
 
 namespace ikswitch {
 
@@ -59,7 +59,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
   /// Extension step: the largest SE(3) distance of one tree edge (paper: 0.3-0.4).
   void setRange(double range);
   double getRange() const { return range_; }
-  /// Largest number of IK switches on a path (the regrasp limit).
+  /// Largest number of IK switches on a path (the paper's regrasp limit R_max).
   void setMaxRegrasps(int n);
   int getMaxRegrasps() const { return max_regrasps_; }
   /// Nearest vertices tried per extension or connection (paper: 2).
@@ -81,11 +81,11 @@ class IKSwitchPlanner : public ompl::base::Planner {
   /// transit) and return a complete timed plan. Off: stop at the global path.
   void setPlanRegrasps(bool on) { plan_regrasps_ = on; }
   bool getPlanRegrasps() const { return plan_regrasps_; }
-  void setRegraspOptions(const RegraspOptions& o);
-  const RegraspOptions& getRegraspOptions() const { return regrasp_options_; }
+  void setSwitchOptions(const SwitchOptions& o);
+  const SwitchOptions& getSwitchOptions() const { return switch_options_; }
   /// Nearest-neighbour bias towards vertices with fewer IK switches: each switch
   /// adds this many `range`s to a vertex's distance (0: the paper's plain
-  /// distance). Keeps the trees from spending the regrasp budget early.
+  /// distance). Keeps the trees from spending the IK-switch budget early.
   void setRegraspPenalty(double p);
   double getRegraspPenalty() const { return regrasp_penalty_; }
   /// Radius (SE(3) tracking metric) of the region blacklisted around the pose of
@@ -115,7 +115,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
   std::uint64_t seed_ = 1;
   TrackingOptions tracking_;
   bool plan_regrasps_ = true;
-  RegraspOptions regrasp_options_;
+  SwitchOptions switch_options_;
   int shortcut_attempts_ = 30;
   double regrasp_penalty_ = 0.5;
   double blacklist_radius_ = 0.0;

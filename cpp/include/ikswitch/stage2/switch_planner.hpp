@@ -30,7 +30,7 @@
 
 namespace ikswitch {
 
-struct RegraspOptions {
+struct SwitchOptions {
   int placement_tries = 5;               ///< perturbed object poses tried per request (paper: 5)
   int candidates_per_try = 6;            ///< placements (contact types, lateral shifts) tried per pose
   double pose_perturbation = 0.03;       ///< m, translation perturbation of the retries
@@ -46,24 +46,24 @@ struct RegraspOptions {
   EquilibriumOptions equilibrium;
 };
 
-struct RegraspStats {
+struct SwitchStats {
   int placements_tried = 0, equilibrium_failures = 0, path_failures = 0, transit_failures = 0;
 };
 
-class RegraspPlanner {
+class SwitchPlanner {
  public:
-  RegraspPlanner(std::shared_ptr<const ClosedChainSystem> system, std::shared_ptr<const ClosedChainTracker> tracker,
-                 RegraspOptions options = {});
-  const RegraspOptions& options() const { return options_; }
+  SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system, std::shared_ptr<const ClosedChainTracker> tracker,
+                SwitchOptions options = {});
+  const SwitchOptions& options() const { return options_; }
 
   /// The segments of one IK switch: a transfer down to the placement; release,
   /// transit and regrasp of each switching arm; a transfer back up. Empty optional
   /// (and `why`) when no placement works. Times are not set (see timePlan()).
   /// `stop` (may be empty) is polled between placements and inside every transit
   /// search; once it returns true, plan() returns nothing with `why` "stopped".
-  std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const RegraspRequest& request,
+  std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const SwitchRequest& request,
                                                std::mt19937_64& rng, const std::function<bool()>& stop,
-                                               RegraspStats& stats, std::string& why) const;
+                                               SwitchStats& stats, std::string& why) const;
 
   /// Distance from each arm's TCP to the object surface along its TCP y (the finger
   /// half opening on the object), from the object's collision boxes.
@@ -84,12 +84,12 @@ class RegraspPlanner {
 
   std::shared_ptr<const ClosedChainSystem> system_;
   std::shared_ptr<const ClosedChainTracker> tracker_;
-  RegraspOptions options_;
+  SwitchOptions options_;
   ConvexHull hull_;
   std::vector<double> half_widths_;
 };
 
-/// The segments of an IK switch (RegraspPlanner::plan) played backwards, the
+/// The segments of an IK switch (SwitchPlanner::plan) played backwards, the
 /// switch from `after` to `before`: transfers and transits run the other way
 /// (a transfer's times become T - t; a transit's are cleared, to be set by
 /// the time parameterisation), each regrasp becomes the release of the same arm

@@ -1,4 +1,4 @@
-#include "ikswitch/stage2/regrasp_planner.hpp"
+#include "ikswitch/stage2/switch_planner.hpp"
 
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -59,14 +59,14 @@ std::vector<Placement> orderedByRotation(std::vector<Placement> c) {
 
 }  // namespace
 
-RegraspPlanner::RegraspPlanner(std::shared_ptr<const ClosedChainSystem> system,
-                               std::shared_ptr<const ClosedChainTracker> tracker, RegraspOptions options)
+SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
+                             std::shared_ptr<const ClosedChainTracker> tracker, SwitchOptions options)
     : system_(std::move(system)), tracker_(std::move(tracker)), options_(options) {
   const auto& o = options_;
-  if (o.placement_tries < 1 || o.candidates_per_try < 1) throw InvalidInput("regrasp options: tries must be >= 1");
+  if (o.placement_tries < 1 || o.candidates_per_try < 1) throw InvalidInput("IK-switch options: tries must be >= 1");
   if (!(o.retreat_distance >= 0) || !(o.transit_timeout > 0) || !(o.transit_resolution > 0) ||
       !(o.max_grip_force > 0) || !(o.finger_friction >= 0) || !(o.placement_clearance >= 0))
-    throw InvalidInput("regrasp options: distances, timeouts, forces and friction must be positive");
+    throw InvalidInput("IK-switch options: distances, timeouts, forces and friction must be positive");
   hull_ = computeConvexHull(system_->object());
   for (int i = 0; i < system_->numArms(); ++i) {
     // The finger pads close on the object surface along TCP y: find the box holding the TCP.
@@ -84,8 +84,8 @@ RegraspPlanner::RegraspPlanner(std::shared_ptr<const ClosedChainSystem> system,
   }
 }
 
-EquilibriumResult RegraspPlanner::equilibrium(const Pose& object_pose, const std::vector<SupportContact>& contacts,
-                                              int released) const {
+EquilibriumResult SwitchPlanner::equilibrium(const Pose& object_pose, const std::vector<SupportContact>& contacts,
+                                             int released) const {
   std::vector<GraspContactModel> grasps;
   for (int i = 0; i < system_->numArms(); ++i) {
     if (i == released) continue;
@@ -101,9 +101,9 @@ EquilibriumResult RegraspPlanner::equilibrium(const Pose& object_pose, const std
                                 options_.equilibrium);
 }
 
-std::optional<std::vector<CompositeConfig>> RegraspPlanner::descend(TrackerWorkspace& ws, const CompositeConfig& from,
-                                                                    const Placement& place,
-                                                                    std::vector<double>& times) const {
+std::optional<std::vector<CompositeConfig>> SwitchPlanner::descend(TrackerWorkspace& ws, const CompositeConfig& from,
+                                                                   const Placement& place,
+                                                                   std::vector<double>& times) const {
   // Down to just above the support with every check, then the last millimetres
   // with object-support contact allowed.
   Pose above = place.pose;
@@ -125,8 +125,8 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::descend(TrackerWorks
   return out;
 }
 
-std::optional<std::vector<CompositeConfig>> RegraspPlanner::retreat(TrackerWorkspace& ws, const CompositeConfig& c,
-                                                                    int arm) const {
+std::optional<std::vector<CompositeConfig>> SwitchPlanner::retreat(TrackerWorkspace& ws, const CompositeConfig& c,
+                                                                   int arm) const {
   const Arm& a = system_->arm(arm);
   const Pose T0 = a.fk(c.q[arm]);
   const CollisionQuery query = releasedQuery(system_->numArms(), arm);
@@ -146,10 +146,10 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::retreat(TrackerWorks
   return out;
 }
 
-std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorkspace& ws, const CompositeConfig& c,
-                                                                    int arm, const Eigen::VectorXd& goal,
-                                                                    std::uint64_t seed,
-                                                                    const std::function<bool()>& stop) const {
+std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorkspace& ws, const CompositeConfig& c,
+                                                                   int arm, const Eigen::VectorXd& goal,
+                                                                   std::uint64_t seed,
+                                                                   const std::function<bool()>& stop) const {
   auto away = retreat(ws, c, arm);
   if (!away) return std::nullopt;
   CompositeConfig cg = c;
@@ -240,9 +240,9 @@ std::optional<std::vector<CompositeConfig>> RegraspPlanner::transit(TrackerWorks
   return out;
 }
 
-std::optional<std::vector<PlanSegment>> RegraspPlanner::plan(TrackerWorkspace& ws, const RegraspRequest& req,
-                                                             std::mt19937_64& rng, const std::function<bool()>& stop,
-                                                             RegraspStats& stats, std::string& why) const {
+std::optional<std::vector<PlanSegment>> SwitchPlanner::plan(TrackerWorkspace& ws, const SwitchRequest& req,
+                                                            std::mt19937_64& rng, const std::function<bool()>& stop,
+                                                            SwitchStats& stats, std::string& why) const {
   const Pose T = req.before.object;
   std::normal_distribution<double> g(0.0, 1.0);
   for (int attempt = 0; attempt < options_.placement_tries; ++attempt) {
