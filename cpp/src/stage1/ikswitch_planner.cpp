@@ -40,6 +40,20 @@ Eigen::Matrix3d randomRotation(std::mt19937_64& rng) {
   return Eigen::Quaterniond(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3)).toRotationMatrix();
 }
 
+// The pose at SE(3) distance `range` from `from` towards `to` (geodesic in
+// rotation, straight in translation), or `to` itself if it is nearer; `d` is
+// their distance.
+Pose steer(const Pose& from, const Pose& to, double d, double range) {
+  if (d <= range) return to;
+  const double f = range / d;
+  Pose T = to;
+  T.translation() = from.translation() + f * (to.translation() - from.translation());
+  T.linear() = from.linear() * expSO3(f * logSO3(from.linear().transpose() * to.linear()));
+  return T;
+}
+
+double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
 }  // namespace
 
 struct IKSwitchPlanner::Impl {
@@ -60,6 +74,7 @@ struct IKSwitchPlanner::Impl {
   };
   std::vector<SolvedSwitch> solved_switches;
   bool trees_ready = false;
+  Clock::time_point solve_start;
   // OMPL states of the vertices for PlannerData (which keeps pointers, not copies).
   ob::SpaceInformation* si = nullptr;
   mutable std::vector<ob::State*> states;
@@ -175,218 +190,260 @@ void IKSwitchPlanner::clear() {
   reason_.clear();
 }
 
+// Algorithm 1 (Plan) in RRTConnect's shape: sample, grow one tree, connect the
+// other, plan the switches of the global path or reorganise, swap the trees.
 ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& ptc) {
-  const auto t_start = Clock::now();
+  impl_->solve_start = Clock::now();
   checkValidity();
   if (!impl_->tracker) setup();
   auto& I = *impl_;
-  const auto& sys = *I.system;
   path_ = {};
   reason_.clear();
   stats_ = {};
-  auto fail = [&](ob::PlannerStatus::StatusType st, const std::string& why) {
-    reason_ = why;
-    stats_.total_time = stats_.global_time = std::chrono::duration<double>(Clock::now() - t_start).count();
-    return ob::PlannerStatus(st);
-  };
-
-  // Start and goal.
-  const ob::State* st = pdef_->getStartState(0);
-  if (!st) return fail(ob::PlannerStatus::INVALID_START, "no start state");
-  const CompositeConfig start = I.space->fromState(st);
-  {
-    const auto r = sys.graspResidual(start);
-    if (r.position > 1e-4 || r.rotation > 1e-3) {
-      std::ostringstream s;
-      s << "invalid start: arm '" << sys.armNames()[r.arm] << "' does not match its grasp (residual " << r.position
-        << " m, " << r.rotation << " rad)";
-      return fail(ob::PlannerStatus::INVALID_START, s.str());
-    }
-    if (!sys.isValid(I.ws->collision, start))
-      return fail(ob::PlannerStatus::INVALID_START, "invalid start: outside the joint limits or in collision");
-  }
+  CompositeConfig start;
+  auto status = checkStart(start);
   auto goal = std::dynamic_pointer_cast<ObjectPoseGoal>(pdef_->getGoal());
-  if (!goal) return fail(ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE, "the goal must be an ObjectPoseGoal");
-  const Pose goal_pose = goal->pose();
+  if (status == ob::PlannerStatus::UNKNOWN && !goal) {
+    status = ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+    reason_ = "the goal must be an ObjectPoseGoal";
+  }
+  if (status == ob::PlannerStatus::UNKNOWN) status = rootTrees(start, *goal);
+  if (status != ob::PlannerStatus::UNKNOWN) {
+    stats_.total_time = stats_.global_time = secondsSince(I.solve_start);
+    return status;
+  }
+  I.trees.setSwitchPenalty(regrasp_penalty_ * range_);
 
+  std::vector<PlanSegment> segments;  // the complete plan, once stage 2 succeeds
+  bool solved = false;
+  int tree = 0;  // the tree grown in this iteration (T_f); the other one is T_b
+  while (!ptc && !solved) {
+    ++stats_.iterations;
+    int v_new = -1;
+    Connection connection;
+    if (growTree(tree, sampleObjectPose(), v_new) != GrowStatus::Trapped &&
+        connectTree(1 - tree, v_new, connection) == ConnectStatus::Connected) {
+      const bool from_start = tree == 0;  // the grown vertex is in the start tree
+      const std::vector<PathPiece> path =
+          from_start ? I.trees.pathThrough(connection.grown, connection.other, reversed(connection.other_to_grown))
+                     : I.trees.pathThrough(connection.other, connection.grown, connection.other_to_grown);
+      int failed_owner = -1;
+      if (planSwitches(path, ptc, segments, failed_owner) == SwitchesStatus::Planned) {
+        path_ = assembleGlobalPath(path, start);
+        solved = true;
+      } else if (!ptc) {
+        reorganizeTrees(connection, failed_owner);
+      }
+    }
+    tree = 1 - tree;
+  }
+  return finishSolve(solved, std::move(segments), ptc);
+}
+
+ob::PlannerStatus::StatusType IKSwitchPlanner::checkStart(CompositeConfig& start) {
+  const ob::State* st = pdef_->getStartState(0);
+  if (!st) {
+    reason_ = "no start state";
+    return ob::PlannerStatus::INVALID_START;
+  }
+  const auto& sys = *impl_->system;
+  start = impl_->space->fromState(st);
+  const auto r = sys.graspResidual(start);
+  if (r.position > 1e-4 || r.rotation > 1e-3) {
+    std::ostringstream s;
+    s << "invalid start: arm '" << sys.armNames()[r.arm] << "' does not match its grasp (residual " << r.position
+      << " m, " << r.rotation << " rad)";
+    reason_ = s.str();
+    return ob::PlannerStatus::INVALID_START;
+  }
+  if (!sys.isValid(impl_->ws->collision, start)) {
+    reason_ = "invalid start: outside the joint limits or in collision";
+    return ob::PlannerStatus::INVALID_START;
+  }
+  return ob::PlannerStatus::UNKNOWN;
+}
+
+// The start tree at the start; the goal tree at the goal composite
+// configurations: every collision-free combination of IK solutions not at a
+// limit, closest to the start in joint space first (or the goal's designated
+// configurations, each checked like the start). Once per query: a later
+// solve() goes on with the trees of the earlier one.
+ob::PlannerStatus::StatusType IKSwitchPlanner::rootTrees(const CompositeConfig& start, const ObjectPoseGoal& goal) {
+  auto& I = *impl_;
+  const auto& sys = *I.system;
   if (!I.trees_ready) {
     I.reset();
     I.rng.seed(seed_);
     I.trees = SearchTrees(I.space->rotationWeight());
     I.trees.addRoot(0, start);
-    // Goal composite configurations: every collision-free combination of IK
-    // solutions not at a limit, closest to the start in joint space first.
-    // (Or the goal's designated configurations, each checked like the start.)
     std::string why;
     std::vector<CompositeConfig> combos;
-    if (!goal->configurations().empty()) {
-      for (const auto& g : goal->configurations()) {
-        if (!sys.isValid(I.ws->collision, g))
-          return fail(ob::PlannerStatus::INVALID_GOAL,
-                      "invalid goal: a goal configuration is outside the joint limits or in collision");
+    if (!goal.configurations().empty()) {
+      for (const auto& g : goal.configurations()) {
+        if (!sys.isValid(I.ws->collision, g)) {
+          reason_ = "invalid goal: a goal configuration is outside the joint limits or in collision";
+          return ob::PlannerStatus::INVALID_GOAL;
+        }
         combos.push_back(g);
       }
     } else {
-      combos = sys.ikCombinations(I.ws->collision, goal_pose, start.q, tracking_.limit_margin, &why);
+      combos = sys.ikCombinations(I.ws->collision, goal.pose(), start.q, tracking_.limit_margin, &why);
     }
-    if (combos.empty()) return fail(ob::PlannerStatus::INVALID_GOAL, "invalid goal: " + why + " at the goal pose");
-    const size_t n_goal = goal->configurations().empty() ? static_cast<size_t>(goal_configs_) : combos.size();
+    if (combos.empty()) {
+      reason_ = "invalid goal: " + why + " at the goal pose";
+      return ob::PlannerStatus::INVALID_GOAL;
+    }
+    const size_t n_goal = goal.configurations().empty() ? static_cast<size_t>(goal_configs_) : combos.size();
     for (size_t k = 0; k < combos.size() && k < n_goal; ++k) I.trees.addRoot(1, combos[k]);
     I.trees_ready = true;
   }
   stats_.goal_configs = static_cast<int>(I.trees.members(1).size());
+  return ob::PlannerStatus::UNKNOWN;
+}
 
+// SampleSE3Config: a uniform rotation, a uniform position in the sampling box.
+Pose IKSwitchPlanner::sampleObjectPose() {
+  auto& I = *impl_;
   const auto& box = I.space->box();
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  const double blacklist_radius = blacklist_radius_ > 0 ? blacklist_radius_ : range_ / 20.0;
-  I.trees.setSwitchPenalty(regrasp_penalty_ * range_);
-  int a = 0;  // the tree being extended (T_f)
-  bool solved = false;
+  Pose T = Pose::Identity();
+  T.linear() = randomRotation(I.rng);
+  for (int i = 0; i < 3; ++i) T.translation()[i] = box.lower[i] + u01(I.rng) * (box.upper[i] - box.lower[i]);
+  return T;
+}
 
-  std::vector<PlanSegment> segments;  // the complete plan, once stage 2 succeeds
-  double stage2_time = 0;
-  auto stop = [&ptc] { return static_cast<bool>(ptc); };
-
-  while (!ptc && !solved) {
-    ++stats_.iterations;
-    Pose T_rand = Pose::Identity();
-    T_rand.linear() = randomRotation(I.rng);
-    for (int i = 0; i < 3; ++i) T_rand.translation()[i] = box.lower[i] + u01(I.rng) * (box.upper[i] - box.lower[i]);
-
-    // Extend T_f towards T_rand.
-    int v_new = -1;
-    for (int v : I.trees.nearest(a, T_rand, nearest_k_, max_regrasps_)) {
-      const TreeVertex& V = I.trees.vertex(v);
-      const double d = se3Distance(V.c.object, T_rand, I.space->rotationWeight());
-      Pose T_goal = T_rand;
-      if (d > range_) {  // geodesic step of length range_
-        const double f = range_ / d;
-        T_goal.translation() = V.c.object.translation() + f * (T_rand.translation() - V.c.object.translation());
-        T_goal.linear() = V.c.object.linear() * expSO3(f * logSO3(V.c.object.linear().transpose() * T_rand.linear()));
-      }
-      ++stats_.tracking_calls;
-      const bool may_switch = V.switches < max_regrasps_;
-      TrackResult r = I.tracker->track(*I.ws, V.c, T_goal, may_switch);
-      CompositeConfig c;
-      if (r.status == TrackStatus::Reached) {
-        c = r.waypoints.back();
-      } else if (r.status == TrackStatus::NeedSwitch && !I.blacklisted(r.switch_request->before.object, blacklist_radius)) {
-        c = r.switch_request->after;
-      } else if (keep_partial_ && !r.waypoints.empty() &&
-                 4 * se3Distance(V.c.object, r.waypoints.back().object, I.space->rotationWeight()) >=
-                     std::min(d, range_)) {
-        c = r.waypoints.back();
-        r.switch_request.reset();
-      } else {
-        continue;
-      }
-      std::vector<PathPiece> edge;
-      if (!r.waypoints.empty()) edge.push_back(transferPiece(V.c, r.waypoints, r.times));
-      if (r.status == TrackStatus::NeedSwitch && r.switch_request)
-        edge.push_back(switchPiece(r.switch_request->before, r.switch_request->after, r.switch_request->arms));
-      v_new = I.trees.addVertex(v, c, std::move(edge));
-      break;
-    }
-    if (v_new < 0) {
-      a = 1 - a;
+IKSwitchPlanner::GrowStatus IKSwitchPlanner::growTree(int tree, const Pose& target, int& new_vertex) {
+  auto& I = *impl_;
+  const double c = I.space->rotationWeight();
+  for (int v : I.trees.nearest(tree, target, nearest_k_, max_regrasps_)) {
+    const TreeVertex& V = I.trees.vertex(v);
+    const double d = se3Distance(V.c.object, target, c);
+    ++stats_.tracking_calls;
+    TrackResult r = I.tracker->track(*I.ws, V.c, steer(V.c.object, target, d, range_), V.switches < max_regrasps_);
+    CompositeConfig end;
+    GrowStatus status = GrowStatus::Advanced;
+    if (r.status == TrackStatus::Reached) {
+      end = r.waypoints.back();
+      if (d <= range_) status = GrowStatus::Reached;
+    } else if (r.status == TrackStatus::NeedSwitch && !I.blacklisted(r.switch_request->before.object, blacklistRadius())) {
+      end = r.switch_request->after;
+    } else if (keep_partial_ && !r.waypoints.empty() &&
+               4 * se3Distance(V.c.object, r.waypoints.back().object, c) >= std::min(d, range_)) {
+      end = r.waypoints.back();
+      r.switch_request.reset();
+    } else {
       continue;
     }
-
-    // Connect T_b to the new vertex.
-    const int b = 1 - a;
-    for (int u : I.trees.nearest(b, I.trees.vertex(v_new).c.object, nearest_k_,
-                                 max_regrasps_ - I.trees.vertex(v_new).switches)) {
-      const TreeVertex& Vn = I.trees.vertex(v_new);
-      const TreeVertex& U = I.trees.vertex(u);
-      ++stats_.tracking_calls;
-      TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
-      if (r.status != TrackStatus::Reached) continue;
-      const CompositeConfig e = r.waypoints.back();
-      // The arms that stay on their branch snap onto the vertex (they differ by
-      // tracking noise only); the others switch at the junction.
-      const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
-      if (!switching.empty() &&
-          (Vn.switches + U.switches >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklist_radius)))
-        continue;
-      CompositeConfig joint = Vn.c;
-      for (int i : switching) joint.q[i] = e.q[i];
-      r.waypoints.back() = joint;
-      std::vector<PathPiece> to_vn{transferPiece(U.c, r.waypoints, r.times)};  // from U's configuration to Vn's
-      if (!switching.empty()) to_vn.push_back(switchPiece(joint, Vn.c, switching));
-      const std::vector<PathPiece> to_u = reversed(to_vn);
-
-      // The global path, start to goal.
-      const int vs = a == 0 ? v_new : u, vg = a == 0 ? u : v_new;
-      std::vector<PathPiece> moves = I.trees.chain(vs);
-      const auto& bridge = a == 0 ? to_u : to_vn;
-      moves.insert(moves.end(), bridge.begin(), bridge.end());
-      for (auto& m : reversed(I.trees.chain(vg))) moves.push_back(m);
-
-      if (!plan_regrasps_) {
-        path_ = assembleGlobalPath(moves, start);
-        solved = true;
-        break;
-      }
-      // Stage 2: plan every IK switch of the global path, start to goal.
-      const auto t2 = Clock::now();
-      segments.clear();
-      int failed_owner = -2;
-      for (const auto& m : moves) {
-        if (!m.is_switch) {
-          PlanSegment seg;
-          seg.kind = PlanSegment::Kind::Transfer;
-          seg.configs = m.configs;
-          seg.times = m.times;
-          segments.push_back(std::move(seg));
-          continue;
-        }
-        SwitchRequest req{m.arms, m.configs[0], m.configs[1]};
-        ++stats_.switch_plans;
-        if (auto cached = I.solvedSwitch(req.before, req.after)) {
-          ++stats_.switch_cache_hits;
-          segments.insert(segments.end(), cached->begin(), cached->end());
-          continue;
-        }
-        std::string why;
-        SwitchStats rs;
-        auto segs = I.switch_planner->plan(*I.ws, req, I.rng, stop, rs, why);
-        stats_.placements_tried += rs.placements_tried;
-        stats_.equilibrium_failures += rs.equilibrium_failures;
-        stats_.path_failures += rs.path_failures;
-        stats_.transit_failures += rs.transit_failures;
-        if (!segs) {
-          failed_owner = m.owner;
-          I.blacklist.push_back(req.before.object);
-          reason_ = why;
-          break;
-        }
-        segments.insert(segments.end(), segs->begin(), segs->end());
-        I.solved_switches.push_back({req.before, req.after, std::move(*segs)});
-      }
-      stage2_time += std::chrono::duration<double>(Clock::now() - t2).count();
-      if (failed_owner == -2) {
-        path_ = assembleGlobalPath(moves, start);
-        solved = true;
-        break;
-      }
-      ++stats_.stage2_failures;
-      if (ptc) break;
-      // Reorganise: the failed vertex's subtree joins the other tree through this connection.
-      if (failed_owner >= 0) {
-        const int ft = I.trees.vertex(failed_owner).tree;
-        const int x = ft == I.trees.vertex(v_new).tree ? v_new : u, y = x == v_new ? u : v_new;
-        I.trees.reorganize(failed_owner, x, y, x == v_new ? to_vn : to_u);
-      }
-      break;  // back to stage 1
-    }
-    a = 1 - a;  // swap the trees
+    std::vector<PathPiece> edge;
+    if (!r.waypoints.empty()) edge.push_back(transferPiece(V.c, r.waypoints, r.times));
+    if (r.switch_request)
+      edge.push_back(switchPiece(r.switch_request->before, r.switch_request->after, r.switch_request->arms));
+    new_vertex = I.trees.addVertex(v, end, std::move(edge));
+    return status;
   }
+  return GrowStatus::Trapped;
+}
 
+IKSwitchPlanner::ConnectStatus IKSwitchPlanner::connectTree(int tree, int vertex, Connection& connection) {
+  auto& I = *impl_;
+  const TreeVertex& Vn = I.trees.vertex(vertex);
+  for (int u : I.trees.nearest(tree, Vn.c.object, nearest_k_, max_regrasps_ - Vn.switches)) {
+    const TreeVertex& U = I.trees.vertex(u);
+    ++stats_.tracking_calls;
+    TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
+    if (r.status != TrackStatus::Reached) continue;
+    const CompositeConfig e = r.waypoints.back();
+    // The arms that stay on their branch snap onto the vertex (they differ by
+    // tracking noise only); the others switch at the junction.
+    const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
+    if (!switching.empty() &&
+        (Vn.switches + U.switches >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklistRadius())))
+      continue;
+    CompositeConfig joint = Vn.c;
+    for (int i : switching) joint.q[i] = e.q[i];
+    r.waypoints.back() = joint;
+    connection.grown = vertex;
+    connection.other = u;
+    connection.other_to_grown = {transferPiece(U.c, r.waypoints, r.times)};
+    if (!switching.empty()) connection.other_to_grown.push_back(switchPiece(joint, Vn.c, switching));
+    return ConnectStatus::Connected;
+  }
+  return ConnectStatus::Trapped;
+}
+
+IKSwitchPlanner::SwitchesStatus IKSwitchPlanner::planSwitches(const std::vector<PathPiece>& path,
+                                                              const ob::PlannerTerminationCondition& ptc,
+                                                              std::vector<PlanSegment>& segments, int& failed_owner) {
+  if (!plan_regrasps_) return SwitchesStatus::Planned;
+  const auto t0 = Clock::now();
+  const std::function<bool()> stop = [&ptc] { return static_cast<bool>(ptc); };
+  SwitchesStatus status = SwitchesStatus::Planned;
+  segments.clear();
+  for (const auto& m : path) {
+    if (!m.is_switch) {
+      PlanSegment seg;
+      seg.kind = PlanSegment::Kind::Transfer;
+      seg.configs = m.configs;
+      seg.times = m.times;
+      segments.push_back(std::move(seg));
+    } else if (!planSwitch(m, stop, segments)) {
+      failed_owner = m.owner;
+      status = SwitchesStatus::Failed;
+      ++stats_.stage2_failures;
+      break;
+    }
+  }
+  stats_.regrasp_time += secondsSince(t0);
+  return status;
+}
+
+// One IK switch of the global path: reused if an earlier global path planned it
+// (either way round), else planned by stage 2 (and remembered); on failure its
+// pose is blacklisted.
+bool IKSwitchPlanner::planSwitch(const PathPiece& piece, const std::function<bool()>& stop,
+                                 std::vector<PlanSegment>& segments) {
+  auto& I = *impl_;
+  const SwitchRequest req{piece.arms, piece.configs[0], piece.configs[1]};
+  ++stats_.switch_plans;
+  if (auto cached = I.solvedSwitch(req.before, req.after)) {
+    ++stats_.switch_cache_hits;
+    segments.insert(segments.end(), cached->begin(), cached->end());
+    return true;
+  }
+  SwitchStats rs;
+  auto segs = I.switch_planner->plan(*I.ws, req, I.rng, stop, rs, reason_);
+  stats_.placements_tried += rs.placements_tried;
+  stats_.equilibrium_failures += rs.equilibrium_failures;
+  stats_.path_failures += rs.path_failures;
+  stats_.transit_failures += rs.transit_failures;
+  if (!segs) {
+    I.blacklist.push_back(req.before.object);
+    return false;
+  }
+  segments.insert(segments.end(), segs->begin(), segs->end());
+  I.solved_switches.push_back({req.before, req.after, std::move(*segs)});
+  return true;
+}
+
+ReorganizeStatus IKSwitchPlanner::reorganizeTrees(const Connection& connection, int failed_owner) {
+  if (failed_owner < 0) return ReorganizeStatus::Unchanged;  // the junction's switch: no edge to drop
+  auto& trees = impl_->trees;
+  // x: the end of the connection in the failed vertex's tree; y: the other end.
+  const bool grown_side = trees.vertex(failed_owner).tree == trees.vertex(connection.grown).tree;
+  const int x = grown_side ? connection.grown : connection.other;
+  const int y = grown_side ? connection.other : connection.grown;
+  return trees.reorganize(failed_owner, x, y,
+                          grown_side ? connection.other_to_grown : reversed(connection.other_to_grown));
+}
+
+// Statistics, the failure reason or the post-processed plan, and the OMPL solution path.
+ob::PlannerStatus IKSwitchPlanner::finishSolve(bool solved, std::vector<PlanSegment> segments,
+                                               const ob::PlannerTerminationCondition& ptc) {
+  auto& I = *impl_;
   stats_.start_tree = I.trees.members(0).size();
   stats_.goal_tree = I.trees.members(1).size();
-  stats_.total_time = std::chrono::duration<double>(Clock::now() - t_start).count();
-  stats_.regrasp_time = stage2_time;
-  stats_.global_time = stats_.total_time - stage2_time;
+  stats_.total_time = secondsSince(I.solve_start);
+  stats_.global_time = stats_.total_time - stats_.regrasp_time;
   if (!solved) {
     std::ostringstream s;
     s << "timeout: no path found in " << stats_.iterations << " iterations (trees of " << stats_.start_tree << " and "
@@ -401,24 +458,25 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   stats_.regrasps = static_cast<int>(path_.switches.size());
   plan_ = {};
   if (plan_regrasps_) {
-    const auto tp = Clock::now();
-    plan_.segments = finishPlan(std::move(segments), *I.tracker, *I.ws, I.rng, shortcut_attempts_, stop);
-    stats_.postprocess_time = std::chrono::duration<double>(Clock::now() - tp).count();
+    const auto t0 = Clock::now();
+    plan_.segments = finishPlan(std::move(segments), *I.tracker, *I.ws, I.rng, shortcut_attempts_,
+                                [&ptc] { return static_cast<bool>(ptc); });
+    stats_.postprocess_time = secondsSince(t0);
     stats_.total_time += stats_.postprocess_time;
   }
-
   auto gp = std::make_shared<ompl::geometric::PathGeometric>(si_);
   ob::State* tmp = si_->allocState();
-  for (size_t k = 0; k < path_.transfers.size(); ++k) {
-    for (const auto& c : path_.transfers[k]) {
+  for (const auto& transfer : path_.transfers)
+    for (const auto& c : transfer) {
       I.space->toState(c, tmp);
       gp->append(tmp);
     }
-  }
   si_->freeState(tmp);
   pdef_->addSolutionPath(gp, false, 0.0, getName());
   return ob::PlannerStatus::EXACT_SOLUTION;
 }
+
+const SearchTrees& IKSwitchPlanner::trees() const { return impl_->trees; }
 
 void IKSwitchPlanner::getPlannerData(ob::PlannerData& data) const {
   ob::Planner::getPlannerData(data);

@@ -66,6 +66,13 @@ std::vector<PathPiece> SearchTrees::chain(int v) const {
   return pieces;
 }
 
+std::vector<PathPiece> SearchTrees::pathThrough(int s, int g, const std::vector<PathPiece>& s_to_g) const {
+  std::vector<PathPiece> pieces = chain(s);
+  pieces.insert(pieces.end(), s_to_g.begin(), s_to_g.end());
+  for (auto& m : reversed(chain(g))) pieces.push_back(std::move(m));
+  return pieces;
+}
+
 ReorganizeStatus SearchTrees::reorganize(int failed, int x, int y, std::vector<PathPiece> y_to_x) {
   if (x < 0 || x >= size() || y < 0 || y >= size() || vertices_[x].tree == vertices_[y].tree)
     throw InvalidInput("search trees: reorganize needs a connection between the two trees");

@@ -1,25 +1,40 @@
 // IKSwitchPlanner: the two-stage closed-chain planner of
 //   Z. Xian, P. Lertkultanon, Q.-C. Pham, "Closed-Chain Manipulation of Large
-//   Objects by Multi-Arm Robotic Systems", IEEE RA-L 2(4), 2017 (Algorithm 1).
+//   Objects by Multi-Arm Robotic Systems", IEEE RA-L 2(4), 2017 (section IV,
+//   Algorithm 1, Plan), an OMPL planner in the shape of RRTConnect.
 //
-// Stage 1 grows two trees (BiRRT) in the object's SE(3) space; the arms follow
-// every object path with differential IK (ClosedChainTracker), so each edge is
-// a closed-chain motion inside one component. Tracking that ends with a joint at
-// its limit becomes an IK-switch request: the vertex stores the configuration
-// before and after the switch (the stuck arm moves to its most flexible other
-// IK solution of the same grasp pose). Nearest neighbours are restricted by the
-// IK-switch budget (max_regrasps), and a tree connection whose arm configurations do not match
-// becomes one more switch request. The result is a global path: closed-chain
-// transfers separated by IK-switch requests.
+// solve() is a short loop over named steps, each returning a small status:
+//   growTree     (Extend) one tree towards a sampled object pose: the arms follow
+//                the object path with differential IK (ClosedChainTracker), so
+//                each edge is a closed-chain motion inside one component.
+//                Tracking that ends with a joint at its limit becomes an IK-switch
+//                request: the new vertex holds the configuration after the switch
+//                (the stuck arm at its most flexible other IK solution of the same
+//                grasp pose). Trapped / Advanced / Reached.
+//   connectTree  (Connect) the other tree to the new vertex; a connection whose
+//                arm configurations do not match becomes one more switch
+//                request. Trapped / Connected. A connection gives a global path:
+//                closed-chain transfers separated by IK-switch requests.
+//   planSwitches (PlanIKSwitch, Algorithm 3; stage 2) every IK switch of the
+//                global path, start to goal (SwitchPlanner). Planned / Failed.
+//   reorganizeTrees  after a failed switch (section IV-C): the failed vertex's
+//                subtree joins the other tree through the connection, and the
+//                switch's region is blacklisted. Moved / Unchanged.
+// Nearest neighbours are restricted by the IK-switch budget (max_regrasps).
+// With max_regrasps 0 this is a plain closed-chain BiRRT. After success, the
+// plan is post-processed (timing/post_processing.hpp).
 //
-// With max_regrasps 0 this is a plain closed-chain BiRRT.
+// The pieces live in their own headers, all included here: the goal
+// (object_pose_goal.hpp), the validity checker (composite_validity_checker.hpp),
+// the trees (search_trees.hpp), the global path (global_path.hpp), the
+// statistics (planner_stats.hpp) and stage 2 (stage2/switch_planner.hpp).
 //
 // The goal is an object pose (ObjectPoseGoal). The goal tree is rooted at goal
 // composite configurations chosen by a heuristic: every combination of the
 // arms' IK solutions at the goal pose that is within limits (not at them) and
 // collision free, closest to the start configuration in joint space first
 // (they are the likeliest to share the start's component); at most
-// `goal_configs` of them.
+// `goal_configs` of them. (Or at the goal's designated configurations.)
 //
 // The planner keeps its own random generator, seeded by `seed`, so one seed
 // gives one result whatever other planners run in other threads.
@@ -41,6 +56,7 @@
 #include "ikswitch/stage1/global_path.hpp"
 #include "ikswitch/stage1/object_pose_goal.hpp"
 #include "ikswitch/stage1/planner_stats.hpp"
+#include "ikswitch/stage1/search_trees.hpp"
 #include "ikswitch/stage2/switch_planner.hpp"
 
 namespace ikswitch {
@@ -103,10 +119,63 @@ class IKSwitchPlanner : public ompl::base::Planner {
   const PlannerStats& stats() const { return stats_; }
   /// Why the last solve() failed (empty after success).
   const std::string& failureReason() const { return reason_; }
+  /// The search trees as the last solve() left them.
+  const SearchTrees& trees() const;
 
   struct Impl;
 
+ protected:
+  /// The state of a tree after an attempt to grow it (RRTConnect's GrowState).
+  enum class GrowStatus {
+    Trapped,   ///< no new vertex
+    Advanced,  ///< a new vertex short of the target: one `range` step, a kept partial
+               ///< extension, or the configuration after an IK-switch request
+    Reached,   ///< a new vertex at the target
+  };
+  /// The result of connecting a tree to a new vertex of the other one.
+  enum class ConnectStatus {
+    Trapped,    ///< no vertex of the tree reached it
+    Connected,  ///< the trees are joined: a candidate global path
+  };
+  /// The result of stage 2 on a candidate global path.
+  enum class SwitchesStatus {
+    Planned,  ///< every IK switch of the path is planned (or stage 2 is off)
+    Failed,   ///< one could not be planned (or the planner must stop)
+  };
+
+  /// A connection of the two trees found by connectTree.
+  struct Connection {
+    int grown = -1;  ///< the new vertex of the tree that was grown
+    int other = -1;  ///< the vertex of the other tree that reached it
+    std::vector<PathPiece> other_to_grown;  ///< from other's configuration to grown's
+  };
+
+  /// Extend: grows `tree` from (one of) its `nearest_k` vertices nearest to
+  /// `target` by at most `range`; the new vertex's id goes to `new_vertex`.
+  GrowStatus growTree(int tree, const Pose& target, int& new_vertex);
+  /// Connect: tracks from (one of) the nearest vertices of `tree` to vertex
+  /// `vertex` of the other tree; an arm that arrives in another IK branch
+  /// switches at the junction (within the IK-switch budget, outside the blacklist).
+  ConnectStatus connectTree(int tree, int vertex, Connection& connection);
+  /// Stage 2 on `path` (start to goal): the plan's segments in `segments`; on
+  /// failure, the vertex whose edge holds the switch that failed in `failed_owner`
+  /// (-1: the junction's own switch), its pose blacklisted, why in failureReason().
+  SwitchesStatus planSwitches(const std::vector<PathPiece>& path, const ompl::base::PlannerTerminationCondition& ptc,
+                              std::vector<PlanSegment>& segments, int& failed_owner);
+  /// After planSwitches failed on the path through `connection`: the trees keep
+  /// the connection and drop the failed vertex's edge (SearchTrees::reorganize).
+  ReorganizeStatus reorganizeTrees(const Connection& connection, int failed_owner);
+
  private:
+  // solve()'s set-up and wrap-up (below) and stage 2 of one switch.
+  ompl::base::PlannerStatus::StatusType checkStart(CompositeConfig& start);
+  ompl::base::PlannerStatus::StatusType rootTrees(const CompositeConfig& start, const ObjectPoseGoal& goal);
+  Pose sampleObjectPose();
+  double blacklistRadius() const { return blacklist_radius_ > 0 ? blacklist_radius_ : range_ / 20.0; }
+  bool planSwitch(const PathPiece& piece, const std::function<bool()>& stop, std::vector<PlanSegment>& segments);
+  ompl::base::PlannerStatus finishSolve(bool solved, std::vector<PlanSegment> segments,
+                                        const ompl::base::PlannerTerminationCondition& ptc);
+
   double range_ = 0.4;
   int max_regrasps_ = 3;
   int nearest_k_ = 2;

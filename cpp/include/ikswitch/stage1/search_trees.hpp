@@ -70,6 +70,11 @@ class SearchTrees {
   /// names the vertex whose edge holds it (PathPiece::owner).
   std::vector<PathPiece> chain(int v) const;
 
+  /// The pieces of the path from the root of start-tree vertex `s` to the root
+  /// of goal-tree vertex `g` through their connection, `s_to_g` the pieces from
+  /// s's configuration to g's: chain(s), `s_to_g`, then chain(g) reversed.
+  std::vector<PathPiece> pathThrough(int s, int g, const std::vector<PathPiece>& s_to_g) const;
+
   /// Reorganisation after the IK switch on the edge of vertex `failed` could not
   /// be planned (section IV-C). The trees were connected through `x` (in
   /// failed's tree) and `y` (in the other); `y_to_x` are the pieces from y's
