@@ -57,6 +57,14 @@ std::vector<Placement> orderedByRotation(std::vector<Placement> c) {
   return out;
 }
 
+PlanSegment segment(PlanSegment::Kind kind, int arm, std::vector<CompositeConfig> configs) {
+  PlanSegment s;
+  s.kind = kind;
+  s.arm = arm;
+  s.configs = std::move(configs);
+  return s;
+}
+
 }  // namespace
 
 SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
@@ -156,8 +164,44 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorksp
   cg.q[arm] = goal;
   auto back = retreat(ws, cg, arm);
   if (!back) return std::nullopt;
+  // Only the released arm moves: the pairs among the other arms, the object and the
+  // environment keep what the full check of the retreat configurations found.
+  CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  query.moving.assign(system_->numArms(), false);
+  query.moving[arm] = true;
+  query.object_moving = false;
+  CollisionWorkspace cws(system_->world());
+  const auto free = freeMotion(cws, query, away->back(), arm, back->back().q[arm], seed, stop);
+  if (!free) return std::nullopt;
+  std::vector<CompositeConfig> out = *away;
+  for (size_t k = 1; k < free->size(); ++k) {
+    CompositeConfig x = away->back();
+    x.q[arm] = (*free)[k];
+    out.push_back(x);
+  }
+  out.back().q[arm] = back->back().q[arm];
+  for (auto it = back->rbegin() + 1; it != back->rend(); ++it) out.push_back(*it);
+  // Check the final waypoints densely (no joint moves more than a quarter of the
+  // resolution between samples): interpolation after simplification adds states
+  // the motion validator did not visit.
+  const double fine = 0.25 * options_.transit_resolution;
+  CompositeConfig probe = c;
+  for (size_t k = 1; k < out.size(); ++k) {
+    const Eigen::VectorXd d = out[k].q[arm] - out[k - 1].q[arm];
+    const int steps = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / fine)));
+    for (int s = 1; s <= steps; ++s) {
+      probe.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s) / steps);
+      if (system_->world().inCollision(cws, probe.q, &probe.object, query)) return std::nullopt;
+    }
+  }
+  return out;
+}
 
-  // Free motion between the two retreat configurations: RRTConnect in the arm's joint space.
+std::optional<std::vector<Eigen::VectorXd>> SwitchPlanner::freeMotion(CollisionWorkspace& cws,
+                                                                      const CollisionQuery& query,
+                                                                      const CompositeConfig& c, int arm,
+                                                                      const Eigen::VectorXd& goal, std::uint64_t seed,
+                                                                      const std::function<bool()>& stop) const {
   const Arm& a = system_->arm(arm);
   const int n = a.dof();
   auto space = std::make_shared<ob::RealVectorStateSpace>(n);
@@ -170,13 +214,6 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorksp
   const auto s32 = ompl32(seed);
   space->setStateSamplerAllocator([s32](const ob::StateSpace* s) { return std::make_shared<SeededRealVectorSampler>(s, s32); });
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  // Only the released arm moves: the pairs among the other arms, the object and the
-  // environment keep what the full check of the retreat configurations found.
-  CollisionQuery query = releasedQuery(system_->numArms(), arm);
-  query.moving.assign(system_->numArms(), false);
-  query.moving[arm] = true;
-  query.object_moving = false;
-  CollisionWorkspace cws(system_->world());
   CompositeConfig probe = c;
   si->setStateValidityChecker([&](const ob::State* s) {
     const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
@@ -189,8 +226,8 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorksp
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   ob::ScopedState<> from(space), to(space);
   for (int i = 0; i < n; ++i) {
-    from[i] = away->back().q[arm][i];
-    to[i] = back->back().q[arm][i];
+    from[i] = c.q[arm][i];
+    to[i] = goal[i];
   }
   pdef->setStartAndGoalStates(from, to);
   auto rrt = std::make_shared<SeededRRTConnect>(si, s32 ^ 0x5bd1e995u);
@@ -215,27 +252,10 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorksp
     length += d;
   }
   path.interpolate(std::max<unsigned>(2, static_cast<unsigned>(std::ceil(length / options_.transit_resolution)) + 1));
-
-  std::vector<CompositeConfig> out = *away;
-  for (size_t k = 1; k < path.getStateCount(); ++k) {
-    CompositeConfig x = away->back();
+  std::vector<Eigen::VectorXd> out;
+  for (size_t k = 0; k < path.getStateCount(); ++k) {
     const auto* v = path.getState(k)->as<ob::RealVectorStateSpace::StateType>();
-    for (int i = 0; i < n; ++i) x.q[arm][i] = v->values[i];
-    out.push_back(x);
-  }
-  out.back().q[arm] = back->back().q[arm];
-  for (auto it = back->rbegin() + 1; it != back->rend(); ++it) out.push_back(*it);
-  // Check the final waypoints densely (no joint moves more than a quarter of the
-  // resolution between samples): interpolation after simplification adds states
-  // the motion validator did not visit.
-  const double fine = 0.25 * options_.transit_resolution;
-  for (size_t k = 1; k < out.size(); ++k) {
-    const Eigen::VectorXd d = out[k].q[arm] - out[k - 1].q[arm];
-    const int steps = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / fine)));
-    for (int s = 1; s <= steps; ++s) {
-      probe.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s) / steps);
-      if (system_->world().inCollision(cws, probe.q, &probe.object, query)) return std::nullopt;
-    }
+    out.push_back(Eigen::Map<const Eigen::VectorXd>(v->values, n));
   }
   return out;
 }
@@ -258,79 +278,13 @@ std::optional<std::vector<PlanSegment>> SwitchPlanner::plan(TrackerWorkspace& ws
         why = "stopped";
         return std::nullopt;
       }
-      const Placement& place = candidates[k];
-      ++stats.placements_tried;
-      std::vector<EquilibriumResult> eq;
-      for (int j : req.arms) {
-        eq.push_back(equilibrium(place.pose, place.contacts, j));
-        if (!eq.back().feasible) break;
+      std::vector<PlanSegment> segments;
+      const SwitchStatus status = planAtPlacement(ws, req, candidates[k], rng, stop, segments, stats);
+      if (status == SwitchStatus::Planned) return segments;
+      if (status == SwitchStatus::Stopped) {
+        why = "stopped";
+        return std::nullopt;
       }
-      if (eq.size() < req.arms.size() || !eq.back().feasible) {
-        ++stats.equilibrium_failures;
-        continue;
-      }
-      std::vector<double> t_go, t_back;
-      auto go = descend(ws, req.before, place, t_go);
-      auto back = go ? descend(ws, req.after, place, t_back) : std::nullopt;
-      if (!back) {
-        ++stats.path_failures;
-        continue;
-      }
-      // The arms that do not switch hold the object in one branch all along: snap
-      // the end of the way back onto the way down (they differ by tracking noise).
-      CompositeConfig c = go->back();
-      for (int i = 0; i < system_->numArms(); ++i)
-        if (std::find(req.arms.begin(), req.arms.end(), i) == req.arms.end()) back->back().q[i] = c.q[i];
-      std::vector<PlanSegment> segs;
-      PlanSegment down;
-      down.kind = PlanSegment::Kind::Transfer;
-      down.configs = *go;
-      down.times = t_go;
-      segs.push_back(std::move(down));
-      bool ok = true;
-      for (size_t m = 0; m < req.arms.size() && ok; ++m) {
-        const int j = req.arms[m];
-        PlanSegment rel;
-        rel.kind = PlanSegment::Kind::Release;
-        rel.arm = j;
-        rel.configs = {c};
-        rel.times = {0.0};
-        rel.contacts = place.contacts;
-        rel.equilibrium = eq[m];
-        auto tr = transit(ws, c, j, back->back().q[j], rng(), stop);
-        if (stop && stop()) {
-          why = "stopped";
-          return std::nullopt;
-        }
-        if (!tr) {
-          ok = false;
-          break;
-        }
-        segs.push_back(std::move(rel));
-        PlanSegment move;
-        move.kind = PlanSegment::Kind::Transit;
-        move.arm = j;
-        move.configs = *tr;
-        segs.push_back(std::move(move));
-        c.q[j] = back->back().q[j];
-        PlanSegment re;
-        re.kind = PlanSegment::Kind::Regrasp;
-        re.arm = j;
-        re.configs = {c};
-        re.times = {0.0};
-        segs.push_back(std::move(re));
-      }
-      if (!ok) {
-        ++stats.transit_failures;
-        continue;
-      }
-      PlanSegment up;
-      up.kind = PlanSegment::Kind::Transfer;
-      up.configs.assign(back->rbegin(), back->rend());
-      const double T_back = t_back.back();
-      for (auto it = t_back.rbegin(); it != t_back.rend(); ++it) up.times.push_back(T_back - *it);
-      segs.push_back(std::move(up));
-      return segs;
     }
   }
   std::ostringstream s;
@@ -339,6 +293,57 @@ std::optional<std::vector<PlanSegment>> SwitchPlanner::plan(TrackerWorkspace& ws
     << " without a transit)";
   why = s.str();
   return std::nullopt;
+}
+
+SwitchStatus SwitchPlanner::planAtPlacement(TrackerWorkspace& ws, const SwitchRequest& req, const Placement& place,
+                                            std::mt19937_64& rng, const std::function<bool()>& stop,
+                                            std::vector<PlanSegment>& segments, SwitchStats& stats) const {
+  ++stats.placements_tried;
+  std::vector<EquilibriumResult> eq;
+  for (int j : req.arms) {
+    eq.push_back(equilibrium(place.pose, place.contacts, j));
+    if (!eq.back().feasible) {
+      ++stats.equilibrium_failures;
+      return SwitchStatus::NoEquilibrium;
+    }
+  }
+  std::vector<double> t_go, t_back;
+  auto go = descend(ws, req.before, place, t_go);
+  auto back = go ? descend(ws, req.after, place, t_back) : std::nullopt;
+  if (!back) {
+    ++stats.path_failures;
+    return SwitchStatus::NoPath;
+  }
+  // The arms that do not switch hold the object in one branch all along: snap
+  // the end of the way back onto the way down (they differ by tracking noise).
+  CompositeConfig c = go->back();
+  for (int i = 0; i < system_->numArms(); ++i)
+    if (std::find(req.arms.begin(), req.arms.end(), i) == req.arms.end()) back->back().q[i] = c.q[i];
+  std::vector<PlanSegment> segs{segment(PlanSegment::Kind::Transfer, -1, *go)};
+  segs.back().times = t_go;
+  for (size_t m = 0; m < req.arms.size(); ++m) {
+    const int j = req.arms[m];
+    auto tr = transit(ws, c, j, back->back().q[j], rng(), stop);
+    if (stop && stop()) return SwitchStatus::Stopped;
+    if (!tr) {
+      ++stats.transit_failures;
+      return SwitchStatus::NoTransit;
+    }
+    segs.push_back(segment(PlanSegment::Kind::Release, j, {c}));
+    segs.back().times = {0.0};
+    segs.back().contacts = place.contacts;
+    segs.back().equilibrium = eq[m];
+    segs.push_back(segment(PlanSegment::Kind::Transit, j, std::move(*tr)));
+    c.q[j] = back->back().q[j];
+    segs.push_back(segment(PlanSegment::Kind::Regrasp, j, {c}));
+    segs.back().times = {0.0};
+  }
+  // The way back up: the way from `after` down, reversed.
+  segs.push_back(segment(PlanSegment::Kind::Transfer, -1, {back->rbegin(), back->rend()}));
+  const double T_back = t_back.back();
+  for (auto it = t_back.rbegin(); it != t_back.rend(); ++it) segs.back().times.push_back(T_back - *it);
+  segments = std::move(segs);
+  return SwitchStatus::Planned;
 }
 
 std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segs) {

@@ -13,7 +13,9 @@
 //      retreat configuration, approach), regrasp. The object and the holding
 //      arms are obstacles;
 //   5. the closed-chain path back up to T with the new branches.
-// Up to `placement_tries` perturbed poses are tried (the first unperturbed).
+// Up to `placement_tries` perturbed poses are tried (the first unperturbed),
+// `candidates_per_try` placements each (plan); steps 2-5 at one given placement
+// are planAtPlacement.
 #pragma once
 
 #include <functional>
@@ -50,6 +52,15 @@ struct SwitchStats {
   int placements_tried = 0, equilibrium_failures = 0, path_failures = 0, transit_failures = 0;
 };
 
+/// The result of an IK switch at one placement (SwitchPlanner::planAtPlacement).
+enum class SwitchStatus {
+  Planned,        ///< the segments are planned
+  NoEquilibrium,  ///< the object is not in static equilibrium with a switching arm released
+  NoPath,         ///< no closed-chain path down to the placement from `before` or from `after`
+  NoTransit,      ///< a switching arm found no collision-free transit
+  Stopped,        ///< the caller's stop condition became true
+};
+
 class SwitchPlanner {
  public:
   SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system, std::shared_ptr<const ClosedChainTracker> tracker,
@@ -58,12 +69,25 @@ class SwitchPlanner {
 
   /// The segments of one IK switch: a transfer down to the placement; release,
   /// transit and regrasp of each switching arm; a transfer back up. Empty optional
-  /// (and `why`) when no placement works. Times are not set (see timePlan()).
+  /// (and `why`) when no placement works. Transfers carry the tracker's times,
+  /// releases and regrasps {0}, transits none (timeSegments in
+  /// timing/post_processing.hpp times the whole plan).
   /// `stop` (may be empty) is polled between placements and inside every transit
   /// search; once it returns true, plan() returns nothing with `why` "stopped".
   std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const SwitchRequest& request,
                                                std::mt19937_64& rng, const std::function<bool()>& stop,
                                                SwitchStats& stats, std::string& why) const;
+
+  /// Steps 2-5 at one given placement (object pose and support contacts, as from
+  /// placementCandidates): static equilibrium with each switching arm released,
+  /// the closed-chain paths down from `before` and from `after`, and for each
+  /// switching arm in `request.arms` order a release, a transit and a regrasp,
+  /// then the path back up. On Planned, `segments` holds them (as plan() returns
+  /// them); otherwise it is left unchanged. Counts the placement and its failure
+  /// in `stats`. Draws one transit seed per switching arm from `rng`.
+  SwitchStatus planAtPlacement(TrackerWorkspace& ws, const SwitchRequest& request, const Placement& placement,
+                               std::mt19937_64& rng, const std::function<bool()>& stop,
+                               std::vector<PlanSegment>& segments, SwitchStats& stats) const;
 
   /// Distance from each arm's TCP to the object surface along its TCP y (the finger
   /// half opening on the object), from the object's collision boxes.
@@ -81,6 +105,12 @@ class SwitchPlanner {
                                                       const Eigen::VectorXd& goal, std::uint64_t seed,
                                                       const std::function<bool()>& stop) const;
   std::optional<std::vector<CompositeConfig>> retreat(TrackerWorkspace& ws, const CompositeConfig& c, int arm) const;
+  // RRTConnect in the joint space of `arm` from its joints in `c` to `goal` (the
+  // other arms and the object as in `c`), shortcut and interpolated at
+  // transit_resolution: the arm's joint vectors, first and last included.
+  std::optional<std::vector<Eigen::VectorXd>> freeMotion(CollisionWorkspace& cws, const CollisionQuery& query,
+                                                         const CompositeConfig& c, int arm, const Eigen::VectorXd& goal,
+                                                         std::uint64_t seed, const std::function<bool()>& stop) const;
 
   std::shared_ptr<const ClosedChainSystem> system_;
   std::shared_ptr<const ClosedChainTracker> tracker_;
