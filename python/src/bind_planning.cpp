@@ -216,6 +216,29 @@ py::dict planDict(const ClosedChainSystem& s, const Plan& plan) {
   return out;
 }
 
+// The IK-switch planner's statistics as the Python dict (its keys are the Python API).
+py::dict statsDict(const PlannerStats& st) {
+  py::dict stats;
+  stats["total_time"] = st.total_time;
+  stats["global_time"] = st.global_time;
+  stats["regrasp_time"] = st.regrasp_time;
+  stats["postprocess_time"] = st.postprocess_time;
+  stats["iterations"] = st.iterations;
+  stats["start_tree"] = st.start_tree;
+  stats["goal_tree"] = st.goal_tree;
+  stats["regrasps"] = st.regrasps;
+  stats["stage2_failures"] = st.stage2_failures;
+  stats["goal_configs"] = st.goal_configs;
+  stats["tracking_calls"] = st.tracking_calls;
+  stats["switch_plans"] = st.switch_plans;
+  stats["switch_cache_hits"] = st.switch_cache_hits;
+  stats["placements_tried"] = st.placements_tried;
+  stats["equilibrium_failures"] = st.equilibrium_failures;
+  stats["path_failures"] = st.path_failures;
+  stats["transit_failures"] = st.transit_failures;
+  return stats;
+}
+
 // Ctrl-C: the planner polls this from the calling (main) thread; every 20 ms it
 // takes the GIL and lets Python run its signal handlers.
 struct InterruptCheck {
@@ -232,9 +255,7 @@ struct InterruptCheck {
   }
 };
 
-}  // namespace
-
-void py_bind::bindPlanning(py::module_& m) {
+void bindSystem(py::module_& m) {
   py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
 
 ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
@@ -313,7 +334,9 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
            "Every collision-free combination of the arms' IK solutions at the object pose (each joint at least "
            "limit_margin inside its limits), closest to the reference joint vectors first: a list of per-arm "
            "joint-vector lists. The IK-switch planner roots its goal tree with the first of these.");
+}
 
+void bindTrack(py::module_& m) {
   m.def("track", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q, const py::object& start_pose,
                     const py::object& target, bool allow_switch, py::kwargs kw) {
           py::dict params(kw);
@@ -336,7 +359,9 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         },
         py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("target_pose"), py::arg("allow_regrasp") = true,
         "Closed-chain tracking of the object from start_pose to target_pose (ComputePath of the paper).");
+}
 
+void bindPlanIKSwitch(py::module_& m) {
   m.def("plan_ikswitch", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q,
                             const py::object& start_pose, const py::object& goal_pose, const py::object& box_lower,
                             const py::object& box_upper, double timeout, std::uint64_t seed, int max_regrasps,
@@ -378,24 +403,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
             r = planIKSwitch(req);
           }
           if (interrupt.interrupted) throw py::error_already_set();
-          py::dict stats;
-          stats["total_time"] = r.stats.total_time;
-          stats["global_time"] = r.stats.global_time;
-          stats["regrasp_time"] = r.stats.regrasp_time;
-          stats["postprocess_time"] = r.stats.postprocess_time;
-          stats["iterations"] = r.stats.iterations;
-          stats["start_tree"] = r.stats.start_tree;
-          stats["goal_tree"] = r.stats.goal_tree;
-          stats["regrasps"] = r.stats.regrasps;
-          stats["stage2_failures"] = r.stats.stage2_failures;
-          stats["goal_configs"] = r.stats.goal_configs;
-          stats["tracking_calls"] = r.stats.tracking_calls;
-          stats["switch_plans"] = r.stats.switch_plans;
-          stats["switch_cache_hits"] = r.stats.switch_cache_hits;
-          stats["placements_tried"] = r.stats.placements_tried;
-          stats["equilibrium_failures"] = r.stats.equilibrium_failures;
-          stats["path_failures"] = r.stats.path_failures;
-          stats["transit_failures"] = r.stats.transit_failures;
+          py::dict stats = statsDict(r.stats);
           py::dict out;
           out["success"] = r.success;
           out["status"] = r.status;
@@ -419,7 +427,9 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         py::arg("box_upper"), py::arg("timeout") = 10.0, py::arg("seed") = 1, py::arg("max_regrasps") = 3,
         "The IK-switch planner (stage 1 for now). Parameters: range/step_size, nearest_k, goal_configs, keep_partial, "
         "and the tracking options (velocity_scale, check_period, max_object_speed, ...). Returns a dict.");
+}
 
+void bindPlanProjected(py::module_& m) {
   m.def("plan_projected", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q,
                              const py::object& start_pose, const py::object& goal_q, const py::object& goal_pose,
                              double timeout, std::uint64_t seed, py::kwargs kw) {
@@ -481,7 +491,9 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         "OMPL's ProjectedStateSpace + RRTConnect with the closed-chain constraint (the baseline). "
         "goal_q is one goal combination (a joint vector per arm) or a list of them (OMPL GoalStates). "
         "Parameters: range, delta, lambda, partial_extension, validity_resolution.");
+}
 
+void bindStaticEquilibrium(py::module_& m) {
   m.def("check_static_equilibrium", [](double mass, const py::object& com, const py::sequence& contacts,
                                        const py::sequence& grasps, int cone_edges) {
           std::vector<SupportContact> cs;
@@ -509,4 +521,14 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         py::arg("cone_edges") = 8,
         "Static equilibrium LP (COIN-OR Clp): support contacts (point, normal into the object, friction) and "
         "parallel grasps (tcp pose, half width, finger friction, max grip force). Returns a dict.");
+}
+
+}  // namespace
+
+void py_bind::bindPlanning(py::module_& m) {
+  bindSystem(m);
+  bindTrack(m);
+  bindPlanIKSwitch(m);
+  bindPlanProjected(m);
+  bindStaticEquilibrium(m);
 }
