@@ -14,73 +14,14 @@
 
 #include <thread>
 
+#include "../lshape_fixture.hpp"
 #include "../test_common.hpp"
 
 using ikswitch::CompositeConfig;
 using ikswitch::Pose;
+using test::LShape;
 
 namespace {
-
-Pose rz(double a) {
-  Pose T = Pose::Identity();
-  T.linear() = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return T;
-}
-
-// The L-shape of reference Task 1 held from above by both arms (as python/ikswitch/tasks/lshape.yaml).
-struct LShape {
-  std::shared_ptr<ikswitch::ClosedChainSystem> system;
-  CompositeConfig start;
-  Pose goal;  // the reference goal, 0.6 m in -x: needs an IK switch
-  ikswitch::SamplingBox box;
-
-  LShape() {
-    std::vector<ikswitch::Arm> arms{test::vs060(test::translation(0, -0.536, 0)), test::vs060(test::translation(0, 0.536, 0))};
-    std::vector<Pose> grasps{test::translation(-0.16, 0.06, 0) * rz(M_PI / 2), test::translation(0.12, 0, 0)};
-    ikswitch::CollisionWorldOptions o;
-    o.arm_names = {"left", "right"};
-    system = std::make_shared<ikswitch::ClosedChainSystem>(
-        arms, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")), grasps,
-        std::vector<std::pair<ikswitch::RigidBody, Pose>>{{ikswitch::RigidBody::fromUrdfFile(test::urdf("workcell.urdf")), Pose::Identity()}},
-        std::vector<ikswitch::SupportSurface>{{"board", test::translation(0.10, 0, 0), {0.85, 1.0}, 0.4}}, o);
-    start.object = pose(0.37, 0.005, 0.159, 0);
-    // Start: the valid IK combination with the largest summed IK score.
-    double best = -1;
-    ikswitch::CollisionWorkspace ws(system->world());
-    for (const auto& ql : arms[0].ik(system->tcpTarget(0, start.object)))
-      for (const auto& qr : arms[1].ik(system->tcpTarget(1, start.object))) {
-        CompositeConfig c{{ql, qr}, start.object};
-        const double s = arms[0].ikScore(ql) + arms[1].ikScore(qr);
-        if (s > best && system->isValid(ws, c)) {
-          best = s;
-          start = c;
-        }
-      }
-    goal = pose(-0.23, 0.005, 0.159, 0);
-    box.lower << -0.5, -0.5, 0.0;
-    box.upper << 0.7, 0.5, 1.2;
-  }
-  // The reference orientation (object z down), rotated by `yaw` about world z, at p.
-  static Pose pose(double x, double y, double z, double yaw) {
-    Pose T = Pose::Identity();
-    T.linear() << 0, 1, 0, 1, 0, 0, 0, 0, -1;
-    T = rz(yaw) * T;
-    T.translation() << x, y, z;
-    return T;
-  }
-  ikswitch::PlanRequest request(const Pose& g, int max_regrasps, double timeout, std::uint64_t seed = 1) const {
-    ikswitch::PlanRequest r;
-    r.system = system;
-    r.start = start;
-    r.goal = g;
-    r.box = box;
-    r.timeout = timeout;
-    r.seed = seed;
-    r.max_regrasps = max_regrasps;
-    r.range = 0.3;
-    return r;
-  }
-};
 
 // Independent re-check of a global path: grasps, limits and collisions at every
 // waypoint, continuity between pieces, the start and the goal.
