@@ -7,6 +7,8 @@ add_executable(ikswitch_cpp_tests
   collision/test_collision.cpp
   test_bad_input.cpp
   stage1/test_planner.cpp
+  stage1/test_search_trees.cpp
+  stage2/test_switch_planner.cpp
   stage2/test_static_equilibrium.cpp
   stage2/test_placement.cpp
   timing/test_time_parameterization.cpp

@@ -432,8 +432,10 @@ ReorganizeStatus IKSwitchPlanner::reorganizeTrees(const Connection& connection, 
   const bool grown_side = trees.vertex(failed_owner).tree == trees.vertex(connection.grown).tree;
   const int x = grown_side ? connection.grown : connection.other;
   const int y = grown_side ? connection.other : connection.grown;
-  return trees.reorganize(failed_owner, x, y,
-                          grown_side ? connection.other_to_grown : reversed(connection.other_to_grown));
+  const ReorganizeStatus status =
+      trees.reorganize(failed_owner, x, y, grown_side ? connection.other_to_grown : reversed(connection.other_to_grown));
+  stats_.reorganizations += status == ReorganizeStatus::Moved;
+  return status;
 }
 
 // Statistics, the failure reason or the post-processed plan, and the OMPL solution path.

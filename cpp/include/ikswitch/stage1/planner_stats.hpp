@@ -18,6 +18,7 @@ struct PlannerStats {
   std::size_t start_tree = 0, goal_tree = 0;  ///< vertices
   int regrasps = 0;          ///< IK switches on the returned path
   int stage2_failures = 0;
+  int reorganizations = 0;   ///< stage-2 failures after which a subtree moved to the other tree (section IV-C)
   int goal_configs = 0;      ///< goal composite configurations rooted in the goal tree
   std::uint64_t tracking_calls = 0;
   /// Stage 2 in detail: IK switches planned (switch_cache_hits of them reused
