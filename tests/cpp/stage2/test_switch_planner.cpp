@@ -232,7 +232,8 @@ TEST(SwitchPlanner, OneArmAtAGivenPlacement) {
 TEST(SwitchPlanner, BothArmsInTheRequestedOrder) {
   Stage2 S;
   const SwitchPlanner sp(S.L.system, S.tracker);
-  const Placement& place = S.placement(Placement::Contact::Face);
+  // On an edge: the holding arm must grip (a face placement could stand alone).
+  const Placement& place = S.placement(Placement::Contact::Edge);
   for (const std::vector<int>& arms : {std::vector<int>{0, 1}, std::vector<int>{1, 0}}) {
     const SwitchRequest req = S.request(arms);
     std::mt19937_64 rng(3);
@@ -240,6 +241,7 @@ TEST(SwitchPlanner, BothArmsInTheRequestedOrder) {
     SwitchStats stats;
     ASSERT_EQ(sp.planAtPlacement(S.ws, req, place, rng, {}, segs, stats), SwitchStatus::Planned);
     expectSwitch(S, sp, req, place, segs);
+    for (size_t k : {1, 4}) EXPECT_GT(segs[k].equilibrium.grip_forces.at(0), 1.0);
     // The second arm's transit happens with the first one regrasped in its new branch.
     const int first = arms[0];
     const auto& regrasped = segs[3].configs.front().q[first];
