@@ -18,9 +18,6 @@ namespace ikswitch {
 namespace ob = ompl::base;
 using Clock = std::chrono::steady_clock;
 
-// ---------------------------------------------------------------------------
-// Planner internals
-
 namespace {
 
 // Exactly the same configuration (the planner copies configurations, it does
@@ -201,18 +198,10 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   reason_.clear();
   stats_ = {};
   CompositeConfig start;
-  auto status = checkStart(start);
-  auto goal = std::dynamic_pointer_cast<ObjectPoseGoal>(pdef_->getGoal());
-  if (status == ob::PlannerStatus::UNKNOWN && !goal) {
-    status = ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
-    reason_ = "the goal must be an ObjectPoseGoal";
-  }
-  if (status == ob::PlannerStatus::UNKNOWN) status = rootTrees(start, *goal);
-  if (status != ob::PlannerStatus::UNKNOWN) {
+  if (const auto invalid = setUpQuery(start); invalid != ob::PlannerStatus::UNKNOWN) {
     stats_.total_time = stats_.global_time = secondsSince(I.solve_start);
-    return status;
+    return invalid;
   }
-  I.trees.setSwitchPenalty(regrasp_penalty_ * range_);
 
   std::vector<PlanSegment> segments;  // the complete plan, once stage 2 succeeds
   bool solved = false;
@@ -235,9 +224,23 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
         reorganizeTrees(connection, failed_owner);
       }
     }
-    tree = 1 - tree;
+    tree = 1 - tree;  // swap the trees
   }
   return finishSolve(solved, std::move(segments), ptc);
+}
+
+// The start and the goal checked, the trees rooted (once per query); UNKNOWN
+// when the query is valid, else why not (failureReason()).
+ob::PlannerStatus::StatusType IKSwitchPlanner::setUpQuery(CompositeConfig& start) {
+  if (const auto invalid = checkStart(start); invalid != ob::PlannerStatus::UNKNOWN) return invalid;
+  const auto goal = std::dynamic_pointer_cast<ObjectPoseGoal>(pdef_->getGoal());
+  if (!goal) {
+    reason_ = "the goal must be an ObjectPoseGoal";
+    return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+  }
+  const auto status = rootTrees(start, *goal);
+  impl_->trees.setSwitchPenalty(regrasp_penalty_ * range_);
+  return status;
 }
 
 ob::PlannerStatus::StatusType IKSwitchPlanner::checkStart(CompositeConfig& start) {

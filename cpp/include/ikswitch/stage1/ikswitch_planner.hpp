@@ -168,6 +168,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
 
  private:
   // solve()'s set-up and wrap-up (below) and stage 2 of one switch.
+  ompl::base::PlannerStatus::StatusType setUpQuery(CompositeConfig& start);
   ompl::base::PlannerStatus::StatusType checkStart(CompositeConfig& start);
   ompl::base::PlannerStatus::StatusType rootTrees(const CompositeConfig& start, const ObjectPoseGoal& goal);
   Pose sampleObjectPose();
