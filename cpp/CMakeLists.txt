@@ -12,7 +12,12 @@
 set(IKSWITCH_SOURCES
   src/core/pose_utils.cpp
   src/model/arm.cpp
+  src/model/ik_geometry.cpp
   src/model/opw_ik.cpp
+  src/model/ur_ik.cpp
+  src/model/pieper_ik.cpp
+  src/model/analytic_ik.cpp
+  src/model/redundant_ik.cpp
   src/model/numeric_ik.cpp
   src/model/urdf_loader.cpp
   src/model/geometry.cpp

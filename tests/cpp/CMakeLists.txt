@@ -4,6 +4,7 @@ find_package(GTest REQUIRED)
 add_executable(ikswitch_cpp_tests
   model/test_kinematics.cpp
   model/test_ik.cpp
+  model/test_ik_families.cpp
   collision/test_collision.cpp
   test_bad_input.cpp
   stage1/test_planner.cpp
@@ -15,6 +16,11 @@ add_executable(ikswitch_cpp_tests
   baseline/test_closed_chain_constraint.cpp)
 target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+# Robot descriptions from PyPI (UR, Panda, iiwa, ...) for the tests of other arm families.
+include(IkswitchRobotData)
+target_compile_definitions(ikswitch_cpp_tests PRIVATE
+  IKSWITCH_EXAMPLE_ROBOT_DATA_DIR="${IKSWITCH_EXAMPLE_ROBOT_DATA_DIR}"
+  IKSWITCH_PYBULLET_DATA_DIR="${IKSWITCH_PYBULLET_DATA_DIR}")
 include(GoogleTest)
 gtest_discover_tests(ikswitch_cpp_tests DISCOVERY_TIMEOUT 60)
 

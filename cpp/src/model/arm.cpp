@@ -6,14 +6,16 @@
 #include <limits>
 
 #include "ikswitch/core/error.hpp"
+#include "model/analytic_ik.hpp"
+#include "model/ik_geometry.hpp"
 #include "model/numeric_ik.hpp"
-#include "model/opw_ik.hpp"
+#include "model/redundant_ik.hpp"
 #include "model/urdf_loader.hpp"
 
 namespace ikswitch {
 
 using detail::NumericIk;
-using detail::OpwIk;
+using detail::RedundantIk;
 
 Arm::Arm(const std::string& urdf_path, const std::string& base_link, const std::string& tip_link, const Pose& base_pose)
     : Arm(fromUrdfString(detail::readFile(urdf_path, "URDF '" + urdf_path + "'"), base_link, tip_link, base_pose)) {
@@ -42,9 +44,125 @@ Arm Arm::fromUrdfString(const std::string& xml, const std::string& base_link, co
   return a;
 }
 
-void Arm::finalize() {
-  opw_ = OpwIk::fromChain(joints_, tip_offset_, lower_, upper_, opw_reason_);
+void Arm::finalize() { configureIk({}); }
+
+namespace {
+// The grid of a redundancy joint: the centres of `n` equal cells of its range.
+std::vector<double> redundancyGrid(double lo, double hi, int n) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) {
+    lo = -detail::kPi;
+    hi = detail::kPi;
+  }
+  std::vector<double> v;
+  for (int k = 0; k < n; ++k) v.push_back(lo + (k + 0.5) * (hi - lo) / n);
+  return v;
+}
+}  // namespace
+
+void Arm::configureIk(const IkOptions& options) {
+  const int n = dof();
+  const std::string what = "IK options of arm '" + name_ + "'";
+  if (options.redundancy && n != 7)
+    throw InvalidInput(what + ": 'redundancy' applies to arms with 7 joints; this chain has " + std::to_string(n));
+  analytic6_.reset();
+  redundant_.reset();
+  analytic_reason_.clear();
   numeric_ = std::make_shared<NumericIk>(joints_, tip_offset_);
+  ik_options_ = options;
+  std::string prismatic;
+  for (const auto& j : joints_)
+    if (j.prismatic && prismatic.empty()) prismatic = j.name;
+  if (n == 6) {
+    if (!prismatic.empty())
+      analytic_reason_ = "joint '" + prismatic + "' is prismatic";
+    else
+      analytic6_ = detail::makeAnalytic6(detail::toChain6(detail::chainGeometry(joints_, tip_offset_)), analytic_reason_);
+    return;
+  }
+  if (n != 7) {
+    analytic_reason_ = "the chain has " + std::to_string(n) + " joints (closed forms are for 6, or 7 with one held)";
+    return;
+  }
+
+  RedundancyOptions r = options.redundancy.value_or(RedundancyOptions{});
+  if (r.samples && !r.values.empty())
+    throw InvalidInput(what + ": give the redundancy 'samples' or its 'values', not both");
+  if (r.samples && (*r.samples < 1 || *r.samples > 10000))
+    throw InvalidInput(what + ": redundancy 'samples' must be between 1 and 10000, got " + std::to_string(*r.samples));
+  int joint = -1;
+  if (!r.joint.empty()) {
+    for (int i = 0; i < n; ++i)
+      if (joints_[i].name == r.joint) joint = i;
+    if (joint < 0) {
+      std::string names;
+      for (const auto& j : joints_) names += (names.empty() ? "" : ", ") + j.name;
+      throw InvalidInput(what + ": redundancy joint '" + r.joint + "' is not a joint of the chain (joints: " + names + ")");
+    }
+  }
+  const int samples = r.samples.value_or(kDefaultRedundancySamples);
+  const auto g = detail::chainGeometry(joints_, tip_offset_);
+  std::string first_reason;
+  if (joint < 0 && prismatic.empty()) {
+    for (int j : {2, 6, 0, 4, 1, 3, 5}) {
+      std::string why;
+      const auto values = r.values.empty() ? redundancyGrid(lower_[j], upper_[j], samples) : r.values;
+      if (RedundantIk::closedFormWhenHeld(g, j, values, lower_[j], upper_[j], why)) {
+        joint = j;
+        break;
+      }
+      if (first_reason.empty()) first_reason = "joint '" + joints_[j].name + "' held: " + why;
+    }
+  }
+  if (joint < 0) joint = 2;
+  std::vector<double> values = r.values;
+  for (double v : values)
+    if (!std::isfinite(v) || v < lower_[joint] || v > upper_[joint])
+      throw InvalidInput(what + ": redundancy value " + std::to_string(v) + " is outside the limits of joint '" +
+                         joints_[joint].name + "' [" + std::to_string(lower_[joint]) + ", " +
+                         std::to_string(upper_[joint]) + "] or not finite");
+  double cell = 0.0;
+  if (values.empty()) {
+    values = redundancyGrid(lower_[joint], upper_[joint], samples);
+    cell = (std::isfinite(lower_[joint]) && std::isfinite(upper_[joint]) ? upper_[joint] - lower_[joint] : 2 * detail::kPi) /
+           samples;
+  }
+  redundant_ = std::make_shared<RedundantIk>(joints_, tip_offset_, joint, values, cell);
+  if (!redundant_->analytic()) {
+    analytic_reason_ = !prismatic.empty() ? "joint '" + prismatic + "' is prismatic"
+                       : !first_reason.empty() ? "no joint whose holding leaves a closed form; " + first_reason
+                                               : "joint '" + joints_[joint].name + "' held: " + redundant_->description();
+  }
+  RedundancyOptions resolved;
+  resolved.joint = joints_[joint].name;
+  if (r.values.empty()) resolved.samples = samples;
+  resolved.values = values;
+  ik_options_.redundancy = resolved;
+}
+
+Arm Arm::withIkOptions(const IkOptions& options) const {
+  Arm a(*this);
+  a.configureIk(options);
+  return a;
+}
+
+bool Arm::hasAnalyticIk() const { return analytic6_ != nullptr || (redundant_ && redundant_->analytic()); }
+
+int Arm::redundancyJoint() const { return redundant_ ? redundant_->joint() : -1; }
+
+const std::vector<double>& Arm::redundancyValues() const {
+  static const std::vector<double> none;
+  return redundant_ ? redundant_->values() : none;
+}
+
+std::string Arm::ikMethod() const {
+  if (analytic6_) return "closed form: " + analytic6_->family();
+  if (redundant_) {
+    const std::string held = "joint '" + joints_[redundant_->joint()].name + "' held at " +
+                             std::to_string(redundant_->values().size()) + " values, the other six ";
+    return redundant_->analytic() ? held + "in closed form: " + redundant_->description()
+                                  : held + "numeric (KDL Levenberg-Marquardt, 64 starts per value)";
+  }
+  return "numeric (KDL Levenberg-Marquardt, 64 starts)";
 }
 
 Arm::~Arm() = default;
@@ -124,25 +242,58 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> Arm::jacobian(const Eigen::VectorXd& q)
   return J;
 }
 
+namespace {
+void checkTarget(const Pose& T, const char* what) {
+  if (!T.matrix().allFinite()) throw InvalidInput(std::string(what) + ": the pose has NaN or infinite entries");
+}
+}  // namespace
+
 std::vector<Eigen::VectorXd> Arm::ikAnalytic(const Pose& T) const {
-  if (!opw_) throw UnsupportedModel("analytic IK for '" + name_ + "': " + opw_reason_);
+  checkTarget(T, "ikAnalytic");
+  if (!hasAnalyticIk()) throw UnsupportedModel("analytic IK for '" + name_ + "': " + analytic_reason_);
+  const Pose local = base_pose_.inverse() * T;
+  std::vector<Eigen::VectorXd> out;
+  if (redundant_) {
+    redundant_->solveAnalytic(local, lower_, upper_, out);
+    return out;
+  }
   std::vector<detail::Solution6> raw;
   raw.reserve(16);
-  opw_->solve(base_pose_.inverse() * T, raw);
-  std::vector<Eigen::VectorXd> out;
-  out.reserve(raw.size());
-  for (const auto& s : raw) out.emplace_back(Eigen::Map<const Eigen::VectorXd>(s.data(), 6));
+  analytic6_->solve(local, raw);
+  out.reserve(2 * raw.size());
+  detail::expandBranches(raw, lower_, upper_, out);
   return out;
 }
 
 std::vector<Eigen::VectorXd> Arm::ikNumeric(const Pose& T, int restarts, unsigned seed) const {
+  checkTarget(T, "ikNumeric");
   if (restarts <= 0) throw InvalidInput("ikNumeric: restarts must be positive");
-  return numeric_->solve(*this, base_pose_.inverse() * T, restarts, seed);
+  const Pose local = base_pose_.inverse() * T;
+  if (redundant_) {
+    std::vector<Eigen::VectorXd> out;
+    redundant_->solveNumeric(*this, local, restarts, seed, out);
+    return out;
+  }
+  return numeric_->solve(*this, local, restarts, seed);
 }
 
 std::vector<Eigen::VectorXd> Arm::ik(const Pose& T) const {
-  if (!T.matrix().allFinite()) throw InvalidInput("ik: the pose has NaN or infinite entries");
-  return opw_ ? ikAnalytic(T) : ikNumeric(T);
+  checkTarget(T, "ik");
+  return hasAnalyticIk() ? ikAnalytic(T) : ikNumeric(T);
+}
+
+std::vector<Eigen::VectorXd> Arm::ikAt(const Pose& T, double value) const {
+  checkTarget(T, "ikAt");
+  if (!redundant_)
+    throw InvalidInput("ikAt: arm '" + name_ + "' has " + std::to_string(dof()) +
+                       " joints; a redundancy value applies to arms with 7");
+  const int j = redundant_->joint();
+  if (!std::isfinite(value) || value < lower_[j] || value > upper_[j])
+    throw InvalidInput("ikAt: value " + std::to_string(value) + " is outside the limits of redundancy joint '" +
+                       joints_[j].name + "' or not finite");
+  std::vector<Eigen::VectorXd> out;
+  redundant_->solveAt(*this, base_pose_.inverse() * T, value, 64, 1, out);
+  return out;
 }
 
 DiffIkResult Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& o) const {

@@ -1,89 +1,35 @@
 #include "model/opw_ik.hpp"
 
 #include <cmath>
-#include <sstream>
 
 namespace ikswitch::detail {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kAxisTol = 1e-7;   // on unit-vector products
-constexpr double kPointTol = 1e-7;  // metres
-
-// Rotation about the unit axis w by angle t (Rodrigues).
-inline Eigen::Matrix3d rot(const Eigen::Vector3d& w, double t) {
-  return Eigen::AngleAxisd(t, w).toRotationMatrix();
-}
-
-// Paden-Kahan subproblem 1: the angle of the rotation about unit w that takes u to v
-// (their components normal to w). Returns false when u is on the axis.
-inline bool subproblem1(const Eigen::Vector3d& w, const Eigen::Vector3d& u, const Eigen::Vector3d& v, double& t) {
-  const Eigen::Vector3d up = u - w * w.dot(u), vp = v - w * w.dot(v);
-  if (up.squaredNorm() < 1e-20 || vp.squaredNorm() < 1e-20) return false;
-  t = std::atan2(w.dot(up.cross(vp)), up.dot(vp));
-  return true;
-}
-
-// Closest points of two lines; returns the distance between them.
-double lineLineDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& u, const Eigen::Vector3d& b,
-                        const Eigen::Vector3d& v, Eigen::Vector3d& mid) {
-  const Eigen::Vector3d r = a - b;
-  const double uv = u.dot(v), den = 1 - uv * uv;
-  if (den < 1e-12) {
-    mid = a;
-    return (r - v * v.dot(r)).norm();
-  }
-  const double s = (uv * v.dot(r) - u.dot(r)) / den, t = (v.dot(r) - uv * u.dot(r)) / den;
-  const Eigen::Vector3d pa = a + s * u, pb = b + t * v;
-  mid = 0.5 * (pa + pb);
-  return (pa - pb).norm();
-}
 
 inline double angleXZ(const Eigen::Vector2d& v) { return std::atan2(v.x(), v.y()); }  // from z towards x
 inline Eigen::Vector2d rotXZ(const Eigen::Vector2d& v, double t) {  // rotation about +y
   const double c = std::cos(t), s = std::sin(t);
   return {c * v.x() + s * v.y(), -s * v.x() + c * v.y()};
 }
-// Into (-pi, pi]; the inputs are sums of a few atan2 results, so a loop of
-// conditional steps is cheaper than std::remainder.
-inline double wrapPi(double t) {
-  while (t > kPi) t -= 2 * kPi;
-  while (t <= -kPi) t += 2 * kPi;
-  return t;
-}
 
 }  // namespace
 
-std::shared_ptr<const OpwIk> OpwIk::fromChain(const std::vector<ArmJoint>& joints, const Pose& tip_offset,
-                                              const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
-                                              std::string& reason) {
+std::shared_ptr<const OpwIk> OpwIk::fromChain(const Chain6& chain, std::string& reason) {
   auto fail = [&](const std::string& r) {
-    reason = "not an ortho-parallel arm with a spherical wrist: " + r;
+    reason = r;
     return std::shared_ptr<const OpwIk>();
   };
-  if (joints.size() != 6) return fail("it has " + std::to_string(joints.size()) + " joints, not 6");
-  for (const auto& j : joints)
-    if (j.prismatic) return fail("joint '" + j.name + "' is prismatic");
-
   std::shared_ptr<OpwIk> s(new OpwIk());
-  std::array<Eigen::Vector3d, 6> p;
-  Pose T = Pose::Identity();
-  for (int i = 0; i < 6; ++i) {
-    T = T * joints[i].origin;
-    s->w_[i] = (T.linear() * joints[i].axis).normalized();
-    p[i] = T.translation();
-    s->lo_[i] = lower[i];
-    s->hi_[i] = upper[i];
-  }
-  const Pose tip0 = T * tip_offset;
+  s->w_ = chain.w;
+  const auto& p = chain.p;
+  const Pose& tip0 = chain.M;
   const auto& w = s->w_;
   if (std::abs(w[0].dot(w[1])) > kAxisTol) return fail("axes 1 and 2 are not perpendicular");
   if (w[1].cross(w[2]).norm() > kAxisTol) return fail("axes 2 and 3 are not parallel");
   if (w[3].cross(w[4]).norm() < 1e-3 || w[4].cross(w[5]).norm() < 1e-3)
     return fail("consecutive wrist axes are parallel");
   Eigen::Vector3d c45, c56;
-  if (lineLineDistance(p[3], w[3], p[4], w[4], c45) > kPointTol ||
-      lineLineDistance(p[4], w[4], p[5], w[5], c56) > kPointTol || (c45 - c56).norm() > kPointTol)
+  if (lineDistance(p[3], w[3], p[4], w[4], c45) > kPointTol ||
+      lineDistance(p[4], w[4], p[5], w[5], c56) > kPointTol || (c45 - c56).norm() > kPointTol)
     return fail("axes 4, 5 and 6 do not meet in one point");
   const Eigen::Vector3d pw = 0.5 * (c45 + c56);
 
@@ -116,7 +62,6 @@ void OpwIk::solve(const Pose& T, std::vector<Solution6>& out) const {
 
   const Eigen::Vector2d u = pw_ - p3_, v = p3_ - p2_;
   const double nu = u.norm(), nv = v.norm(), au = angleXZ(u), av = angleXZ(v);
-  const size_t first = out.size();
 
   for (int shoulder = 0; shoulder < 2; ++shoulder) {
     const double r = shoulder == 0 ? std::sqrt(r2) : -std::sqrt(r2);
@@ -156,36 +101,7 @@ void OpwIk::solve(const Pose& T, std::vector<Solution6>& out) const {
         const Eigen::Matrix3d R45 = rot(wa, q4) * rot(wb, q5);
         subproblem1(pp, v6_, R45.transpose() * (M * v6_), q6);
 
-        // Every combination of 2*pi shifts inside the limits.
-        const std::array<double, 6> base{wrapPi(q1), wrapPi(q2), wrapPi(q3), wrapPi(q4), wrapPi(q5), wrapPi(q6)};
-        std::array<std::array<double, 4>, 6> cand;
-        std::array<int, 6> n{};
-        bool any = true;
-        for (int i = 0; i < 6 && any; ++i) {
-          constexpr double tol = 1e-10;
-          for (double k = std::ceil((lo_[i] - tol - base[i]) / (2 * kPi)); n[i] < 4; k += 1) {
-            double val = base[i] + 2 * kPi * k;
-            if (val > hi_[i] + tol) break;
-            cand[i][n[i]++] = std::min(hi_[i], std::max(lo_[i], val));
-          }
-          any = n[i] > 0;
-        }
-        if (!any) continue;
-        std::array<int, 6> idx{};
-        while (true) {
-          Solution6 sol;
-          for (int i = 0; i < 6; ++i) sol[i] = cand[i][idx[i]];
-          bool dup = false;
-          for (size_t k = first; k < out.size() && !dup; ++k) {
-            double d = 0;
-            for (int i = 0; i < 6; ++i) d = std::max(d, std::abs(out[k][i] - sol[i]));
-            dup = d < 1e-9;
-          }
-          if (!dup) out.push_back(sol);
-          int i = 0;
-          while (i < 6 && ++idx[i] == n[i]) idx[i++] = 0;
-          if (i == 6) break;
-        }
+        appendBranch({q1, q2, q3, q4, q5, q6}, out);
       }
     }
   }

@@ -10,32 +10,23 @@
 //                and q2, q3 (two branches, elbow up/down): planar geometry.
 //   orientation: q4, q5 from Paden-Kahan subproblem 2, q6 from subproblem 1
 //                (two branches, wrist flip).
-// Up to 8 branches; each joint then gets its 2*pi-shifted copies inside the limits.
+// Up to 8 branches (ik_geometry.hpp expands them into 2*pi-shifted copies).
 #pragma once
 
-#include <Eigen/Core>
-#include <array>
 #include <memory>
 #include <string>
-#include <vector>
 
-#include "ikswitch/model/arm.hpp"
+#include "model/ik_geometry.hpp"
 
 namespace ikswitch::detail {
 
-using Solution6 = std::array<double, 6>;
-
-class OpwIk {
+class OpwIk : public Analytic6 {
  public:
-  /// Derives the solver from the chain at q = 0 (joint axes and points in the arm
-  /// base frame). Returns null and sets `reason` when the chain is not of the class.
-  static std::shared_ptr<const OpwIk> fromChain(const std::vector<ArmJoint>& joints, const Pose& tip_offset,
-                                                const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
-                                                std::string& reason);
-
-  /// Appends every solution of the tip pose `T` (in the arm base frame) that lies
-  /// within the limits, 2*pi shifts included, without duplicates.
-  void solve(const Pose& T, std::vector<Solution6>& out) const;
+  /// Derives the solver from the chain at q = 0. Returns null and sets `reason`
+  /// when the chain is not of the class.
+  static std::shared_ptr<const OpwIk> fromChain(const Chain6& chain, std::string& reason);
+  void solve(const Pose& T, std::vector<Solution6>& out) const override;
+  std::string family() const override { return "ortho-parallel basis, spherical wrist (OPW)"; }
 
  private:
   OpwIk() = default;
@@ -48,7 +39,6 @@ class OpwIk {
   Eigen::Vector3d d0_;                // wrist centre -> tip at q = 0
   Eigen::Matrix3d R0_;                // tip rotation at q = 0
   Eigen::Vector3d v6_;                // a unit vector normal to w6 (for q6)
-  std::array<double, 6> lo_, hi_;
 };
 
 }  // namespace ikswitch::detail

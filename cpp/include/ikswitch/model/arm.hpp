@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,9 @@
 namespace ikswitch {
 
 namespace detail {
-class OpwIk;
+class Analytic6;
 class NumericIk;
+class RedundantIk;
 }  // namespace detail
 
 /// One movable joint of the chain.
@@ -36,6 +38,35 @@ struct DiffIkOptions {
   double tolerance_sq = 1e-7;   ///< on |p error|^2 + |rotation error|^2
   double damping = 1e-3;        ///< lambda of J^T (J J^T + lambda^2 I)^-1
   double max_step = 0.5;        ///< cap on |dq|_inf per iteration (rad or m)
+};
+
+/// How Arm::ik resolves the redundancy of a 7-joint arm: one joint (the
+/// redundancy joint) is held at each value of a grid and the other six are
+/// solved in every branch (closed form where the six-joint chain left has one,
+/// numeric otherwise). A pose then has a finite set of solutions spread over its
+/// self-motion: the held joint's values cover its range evenly (one per cell of
+/// equal cells), and at each value every branch of the other six joints is there.
+struct RedundancyOptions {
+  /// The joint held, by name. Empty: the first of joints 3, 7, 1, 5, 2, 4, 6 (in
+  /// that order) whose holding leaves a closed form for the other six (KUKA iiwa:
+  /// joint 3, Franka Panda: joint 7), else joint 3.
+  std::string joint;
+  /// Grid size: the values are the centres of `samples` equal cells of the joint's
+  /// range ([-pi, pi) for a continuous joint). Unset: kDefaultRedundancySamples.
+  /// Not with `values`.
+  std::optional<int> samples;
+  /// Explicit values instead of a grid (each within the joint's limits).
+  std::vector<double> values;
+};
+/// The default grid size: 8 values (for a 340 deg joint range, 42.5 deg apart), up to
+/// 64 branches per pose. Enough for IK switches to reach every part of the self-motion,
+/// and small enough for the combinations of two or three arms (ClosedChainSystem::ikCombinations).
+inline constexpr int kDefaultRedundancySamples = 8;
+
+/// Options of Arm::ik.
+struct IkOptions {
+  /// Arms with 7 joints only (an error for others; unset: the defaults of RedundancyOptions).
+  std::optional<RedundancyOptions> redundancy;
 };
 
 struct DiffIkResult {
@@ -93,17 +124,36 @@ class Arm {
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(const Eigen::VectorXd& q) const;
 
   /// Every IK solution of the world tip pose `T` within the joint limits,
-  /// 2*pi-shifted copies included. Analytic for ortho-parallel arms with a
-  /// spherical wrist, numeric (multi-start, deduplicated) otherwise.
-  /// An unreachable pose gives an empty vector.
+  /// 2*pi-shifted copies included. 6 joints: closed form for ortho-parallel arms
+  /// with a spherical wrist (OPW), arms with three parallel axes (UR type) and arms
+  /// with a spherical wrist or shoulder and two intersecting axes (Pieper), numeric
+  /// (multi-start, deduplicated) otherwise. 7 joints: the redundancy joint at each
+  /// of its values (RedundancyOptions), the other six as for 6 joints. An
+  /// unreachable pose gives an empty vector; a pose with NaN is InvalidInput.
   std::vector<Eigen::VectorXd> ik(const Pose& T) const;
-  /// The numeric solver alone: `restarts` random starts (seeded), deduplicated.
+  /// The numeric solver alone: `restarts` random starts (seeded), deduplicated
+  /// (7 joints: at each redundancy value, `restarts` starts each).
   std::vector<Eigen::VectorXd> ikNumeric(const Pose& T, int restarts = 64, unsigned seed = 1) const;
-  bool hasAnalyticIk() const { return opw_ != nullptr; }
+  bool hasAnalyticIk() const;
   /// Why the analytic solver does not apply (empty when it does).
-  const std::string& analyticIkReason() const { return opw_reason_; }
+  const std::string& analyticIkReason() const { return analytic_reason_; }
   /// The analytic solver; throws UnsupportedModel (with the reason) when it does not apply.
   std::vector<Eigen::VectorXd> ikAnalytic(const Pose& T) const;
+  /// Which solver ik() uses, in words (e.g. "closed form: three parallel axes (UR type)").
+  std::string ikMethod() const;
+
+  /// The same model with other IK options (the solvers are rebuilt). Throws
+  /// InvalidInput for options that do not apply or are out of range.
+  Arm withIkOptions(const IkOptions& options) const;
+  /// The IK options in force, resolved: for a 7-joint arm the redundancy joint's
+  /// name and its values (`samples` set when they are a grid).
+  const IkOptions& ikOptions() const { return ik_options_; }
+  /// Index of the redundancy joint (-1 unless the arm has 7 joints) and its values.
+  int redundancyJoint() const;
+  const std::vector<double>& redundancyValues() const;
+  /// 7-joint arms: every solution with the redundancy joint at `value` (any value
+  /// within its limits), as ik() at one value of the grid.
+  std::vector<Eigen::VectorXd> ikAt(const Pose& T, double value) const;
 
   /// Damped least-squares iterations from `q0` towards `target` (world tip pose),
   /// clamping at the joint limits.
@@ -123,6 +173,7 @@ class Arm {
  private:
   Arm() = default;
   void finalize();
+  void configureIk(const IkOptions& options);
 
   std::string name_, base_link_, tip_link_, source_;
   Pose base_pose_ = Pose::Identity();
@@ -130,8 +181,10 @@ class Arm {
   Pose tip_offset_ = Pose::Identity();
   Eigen::VectorXd lower_, upper_, velocity_, acceleration_;
   std::vector<LinkShape> shapes_;
-  std::shared_ptr<const detail::OpwIk> opw_;
-  std::string opw_reason_;
+  IkOptions ik_options_;
+  std::shared_ptr<const detail::Analytic6> analytic6_;     // 6 joints, closed form
+  std::shared_ptr<const detail::RedundantIk> redundant_;  // 7 joints
+  std::string analytic_reason_;
   std::shared_ptr<const detail::NumericIk> numeric_;
 };
 
