@@ -17,6 +17,22 @@
 //                         visited (the worst case, and the common one for a planner's edges).
 //   BM_ValidityCheckColliding  the same on colliding samples only (exit at the first hit).
 //
+// Other arm families, read from their own URDFs without meshes (tests/cpp/robot_models.hpp;
+// skipped when example-robot-data or pybullet_data were not found at configure time):
+//   BM_IkFamily/<arm>     Arm::ik of poses reached by fk: closed form for UR3/UR5/UR10
+//                         (three parallel axes; "ur5" has +-2 pi limits, so 2*pi copies
+//                         multiply the 8 branches, "ur5_joint_limited" +-pi), Z1, Kinova
+//                         Jaco 2 (OPW, continuous joints), the
+//                         default redundancy grid for Panda and iiwa (7 DOF: 8 values of
+//                         the held joint x up to 8 branches), numeric for xArm6.
+//   BM_IkNumeric/<arm>    Arm::ikNumeric (KDL LMA, 64 random starts; 7 DOF: 64 per grid
+//                         value) on 50 poses; counter `found_fraction`: the share of the
+//                         closed-form solutions (2*pi copies included) that it finds.
+//   BM_IkCombinations/<arm>  ClosedChainSystem::ikCombinations for two such arms holding a
+//                         bar (the models carry no collision geometry here, so this is the
+//                         IK and enumeration part; counter `combinations`: how many
+//                         collision checks a full model would add).
+//
 // Each benchmark cycles through a pool of 1000 inputs drawn once, uniformly within the
 // joint limits, from std::mt19937 with a fixed seed, so runs are reproducible.
 // Times are per call (one iteration = one query), in microseconds; items/s = calls/s.
@@ -24,7 +40,13 @@
 
 #include <ikswitch/model/arm.hpp>
 #include <ikswitch/collision/collision_world.hpp>
+#include <ikswitch/model/closed_chain_system.hpp>
 #include <ikswitch/model/geometry.hpp>
+
+#include <map>
+#include <memory>
+
+#include "robot_models.hpp"
 
 #include <optional>
 #include <random>
@@ -228,7 +250,145 @@ void BM_ValidityCheckColliding(benchmark::State& state) {
   runValidity(state, d.colliding);
 }
 
+// Arms of other families and poses reached by fk.
+struct FamilyData {
+  Arm arm;
+  std::vector<Pose> poses;
+  explicit FamilyData(Arm a) : arm(std::move(a)) {
+    std::mt19937 rng(kSeed + 2);
+    for (size_t k = 0; k < kPool; ++k) poses.push_back(arm.fk(robots::randomQ(arm, rng)));
+  }
+  static const FamilyData& get(const std::string& name) {
+    static std::map<std::string, std::unique_ptr<FamilyData>> cache;
+    auto& d = cache[name];
+    if (!d) {
+      if (name == "vs060") d = std::make_unique<FamilyData>(vs060());
+      else if (name == "panda") d = std::make_unique<FamilyData>(robots::panda());
+      else if (name == "iiwa") d = std::make_unique<FamilyData>(robots::iiwa());
+      else if (name == "z1") d = std::make_unique<FamilyData>(robots::z1());
+      else if (name == "xarm6") d = std::make_unique<FamilyData>(robots::xarm6());
+      else if (name == "jaco") d = std::make_unique<FamilyData>(robots::jaco());
+      else d = std::make_unique<FamilyData>(robots::ur(name));
+    }
+    return *d;
+  }
+};
+
+void BM_IkFamily(benchmark::State& state, const std::string& name) {
+  if (name != "vs060" && !robots::available()) {
+    state.SkipWithError("robot data not found at configure time");
+    return;
+  }
+  const auto& d = FamilyData::get(name);
+  const size_t pool = d.arm.hasAnalyticIk() ? d.poses.size() : 20;  // the numeric solver is slow
+  size_t i = 0;
+  double solutions = 0;
+  for (auto _ : state) {
+    auto sols = d.arm.ik(d.poses[i]);
+    solutions += static_cast<double>(sols.size());
+    benchmark::DoNotOptimize(sols.data());
+    if (++i == pool) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["mean_solutions"] = benchmark::Counter(solutions, benchmark::Counter::kAvgIterations);
+  state.counters["analytic"] = d.arm.hasAnalyticIk() ? 1 : 0;
+}
+
+void BM_IkNumeric(benchmark::State& state, const std::string& name) {
+  if (name != "vs060" && !robots::available()) {
+    state.SkipWithError("robot data not found at configure time");
+    return;
+  }
+  const auto& d = FamilyData::get(name);
+  constexpr size_t kPoses = 50;
+  size_t i = 0;
+  double found = 0, reference = 0, numeric = 0;
+  for (auto _ : state) {
+    auto sols = d.arm.ikNumeric(d.poses[i], 64, static_cast<unsigned>(i + 1));
+    state.PauseTiming();
+    numeric += static_cast<double>(sols.size());
+    if (d.arm.hasAnalyticIk()) {
+      const auto all = d.arm.ikAnalytic(d.poses[i]);
+      reference += static_cast<double>(all.size());
+      for (const auto& a : all)
+        for (const auto& s : sols)
+          if ((a - s).cwiseAbs().maxCoeff() < 1e-6) {
+            found += 1;
+            break;
+          }
+    }
+    state.ResumeTiming();
+    if (++i == kPoses) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["mean_solutions"] = benchmark::Counter(numeric, benchmark::Counter::kAvgIterations);
+  if (reference > 0) {
+    state.counters["analytic_solutions"] = benchmark::Counter(reference, benchmark::Counter::kAvgIterations);
+    state.counters["found_fraction"] = found / reference;
+  }
+}
+
+void BM_IkCombinations(benchmark::State& state, const std::string& name) {
+  if (!robots::available()) {
+    state.SkipWithError("robot data not found at configure time");
+    return;
+  }
+  const Arm arm = FamilyData::get(name).arm;
+  std::vector<Arm> arms{arm.withBasePose(translation(0, -0.45, 0)), arm.withBasePose(translation(0, 0.45, 0))};
+  const auto bar = ikswitch::RigidBody::fromUrdfString(R"(<robot name="bar"><link name="bar">
+      <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+      <collision><geometry><box size="0.04 0.5 0.04"/></geometry></collision></link></robot>)");
+  Pose g0 = Pose::Identity(), g1 = Pose::Identity();
+  g0.linear() = Eigen::AngleAxisd(3.14159265358979, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  g1.linear() = g0.linear();
+  g0.translation() << 0, -0.2, 0;
+  g1.translation() << 0, 0.2, 0;
+  const ikswitch::ClosedChainSystem sys(arms, bar, {g0, g1}, {});
+  CollisionWorkspace ws(sys.world());
+  std::vector<Pose> poses;  // bar poses in front of both arms, random heights and yaw
+  std::mt19937 rng(kSeed + 3);
+  for (int k = 0; k < 50; ++k) {
+    Pose T = translation(std::uniform_real_distribution<double>(0.3, 0.6)(rng), 0,
+                         std::uniform_real_distribution<double>(0.1, 0.6)(rng));
+    T.linear() = Eigen::AngleAxisd(std::uniform_real_distribution<double>(-0.3, 0.3)(rng), Eigen::Vector3d::UnitZ())
+                     .toRotationMatrix();
+    poses.push_back(T);
+  }
+  const std::vector<Eigen::VectorXd> ref(2, Eigen::VectorXd::Zero(arm.dof()));
+  size_t i = 0;
+  double combos = 0;
+  for (auto _ : state) {
+    const auto c = sys.ikCombinations(ws, poses[i], ref, 1e-3);
+    combos += static_cast<double>(c.size());
+    benchmark::DoNotOptimize(c.data());
+    if (++i == poses.size()) i = 0;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["combinations"] = benchmark::Counter(combos, benchmark::Counter::kAvgIterations);
+}
+
 }  // namespace
+
+BENCHMARK_CAPTURE(BM_IkFamily, ur3, std::string("ur3"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, ur5, std::string("ur5"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, ur5_joint_limited, std::string("ur5_joint_limited"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, ur10, std::string("ur10"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, z1, std::string("z1"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, jaco, std::string("jaco"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, panda, std::string("panda"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, iiwa, std::string("iiwa"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkFamily, xarm6, std::string("xarm6"))->Unit(benchmark::kMicrosecond)->Iterations(20);
+BENCHMARK_CAPTURE(BM_IkNumeric, vs060, std::string("vs060"))->Unit(benchmark::kMillisecond)->Iterations(50);
+BENCHMARK_CAPTURE(BM_IkNumeric, ur5_joint_limited, std::string("ur5_joint_limited"))->Unit(benchmark::kMillisecond)->Iterations(50);
+BENCHMARK_CAPTURE(BM_IkNumeric, ur5, std::string("ur5"))->Unit(benchmark::kMillisecond)->Iterations(50);
+BENCHMARK_CAPTURE(BM_IkNumeric, z1, std::string("z1"))->Unit(benchmark::kMillisecond)->Iterations(50);
+BENCHMARK_CAPTURE(BM_IkNumeric, jaco, std::string("jaco"))->Unit(benchmark::kMillisecond)->Iterations(50);
+BENCHMARK_CAPTURE(BM_IkNumeric, panda, std::string("panda"))->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK_CAPTURE(BM_IkNumeric, iiwa, std::string("iiwa"))->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK_CAPTURE(BM_IkNumeric, xarm6, std::string("xarm6"))->Unit(benchmark::kMillisecond)->Iterations(20);
+BENCHMARK_CAPTURE(BM_IkCombinations, panda, std::string("panda"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkCombinations, iiwa, std::string("iiwa"))->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_IkCombinations, ur5_joint_limited, std::string("ur5_joint_limited"))->Unit(benchmark::kMicrosecond);
 
 BENCHMARK(BM_Fk)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Jacobian)->Unit(benchmark::kMicrosecond);

@@ -17,16 +17,28 @@ class Arm(_core.Arm):
     bundled VS060); otherwise they are infinite. With ``expected_dof`` a chain
     with another number of joints raises InvalidInputError.
 
+    ``redundancy`` (keyword only, 7-joint arms): how ``ik`` resolves the
+    redundancy, ``{"joint": name, "samples": n}`` or ``{"joint": name, "values":
+    [...]}``. The joint is held at each value, by default the centres of 8 equal
+    cells of its range, and the other six joints are solved in every branch
+    (closed form where the remaining chain has one: KUKA iiwa with joint 3
+    held, Franka Panda with joint 7; numeric otherwise). The default joint is
+    the first of joints 3, 7, 1, 5, 2, 4, 6 whose holding leaves a closed form.
+    ``arm.redundancy`` gives the options in force, ``arm.ik_at(T, value)`` the
+    solutions at any one value.
+
     Queries: ``fk(q)`` (4x4), ``jacobian(q)`` (6 x n, world axes, rows v then w),
     ``ik(T)`` (every solution within limits as an (m, n) array), ``diff_ik``,
     ``ik_score``, and batch versions ``fk_batch``, ``jacobian_batch``, ``ik_batch``.
     """
 
-    def __init__(self, urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None):
+    def __init__(self, urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None,
+                 *, redundancy=None):
         urdf_path = str(urdf_path)
         if acceleration_limits is None:
             acceleration_limits = _limits_file(urdf_path)
-        super().__init__(urdf_path, base_link, tip_link, base_pose, acceleration_limits, expected_dof)
+        super().__init__(urdf_path, base_link, tip_link, base_pose, acceleration_limits, expected_dof,
+                         redundancy=redundancy)
 
     def __repr__(self):
         return f"Arm({self.name!r}, {self.base_link!r} -> {self.tip_link!r}, dof={self.dof})"

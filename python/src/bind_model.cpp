@@ -4,6 +4,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
 #include <string>
 
 #include <ikswitch/core/error.hpp>
@@ -29,6 +30,53 @@ py::dict shapeDict(const PlacedShape& s) {
   return d;
 }
 
+// Redundancy options from Python: None, or a dict with 'joint' (str), 'samples' (int)
+// and/or 'values' (numbers); anything else names what is wrong.
+std::optional<RedundancyOptions> toRedundancy(const py::object& obj) {
+  if (obj.is_none()) return std::nullopt;
+  if (!py::isinstance<py::dict>(obj))
+    throw InvalidInput("redundancy must be a dict with 'joint', 'samples' or 'values' (or None), got " +
+                       std::string(py::repr(obj)));
+  RedundancyOptions r;
+  for (const auto& kv : obj.cast<py::dict>()) {
+    const std::string key = py::str(kv.first);
+    const py::handle v = kv.second;
+    if (key == "joint") {
+      if (v.is_none()) continue;
+      if (!py::isinstance<py::str>(v)) throw InvalidInput("redundancy 'joint' must be a joint name, got " + std::string(py::repr(v)));
+      r.joint = v.cast<std::string>();
+    } else if (key == "samples") {
+      if (v.is_none()) continue;
+      if (isBool(v) || !py::isinstance<py::int_>(v))
+        throw InvalidInput("redundancy 'samples' must be an integer, got " + std::string(py::repr(v)));
+      const long long n = v.cast<long long>();
+      r.samples = static_cast<int>(std::max<long long>(std::min<long long>(n, 1 << 30), -1));
+    } else if (key == "values") {
+      if (v.is_none()) continue;
+      if (py::isinstance<py::str>(v) || !py::isinstance<py::sequence>(v) || py::len(v) == 0)
+        throw InvalidInput("redundancy 'values' must be a non-empty list of numbers, got " + std::string(py::repr(v)));
+      for (const auto& x : v.cast<py::sequence>()) {
+        if (isBool(x) || !(py::isinstance<py::float_>(x) || py::isinstance<py::int_>(x)))
+          throw InvalidInput("redundancy 'values' must be numbers, got " + std::string(py::repr(x)));
+        r.values.push_back(x.cast<double>());
+      }
+    } else {
+      throw InvalidInput("redundancy: unknown key '" + key + "' (known: joint, samples, values)");
+    }
+  }
+  return r;
+}
+
+py::object fromRedundancy(const Arm& a) {
+  const auto& r = a.ikOptions().redundancy;
+  if (!r) return py::none();
+  py::dict d;
+  d["joint"] = r->joint;
+  d["samples"] = r->samples ? py::object(py::int_(*r->samples)) : py::object(py::none());
+  d["values"] = r->values;
+  return std::move(d);
+}
+
 void bindModel(py::module_& m) {
   py::class_<RigidBody>(m, "RigidBody", "A rigid body (object or environment) read from a URDF with fixed joints only.")
       .def_static("from_urdf", &RigidBody::fromUrdfFile, py::arg("path"))
@@ -45,12 +93,18 @@ void bindModel(py::module_& m) {
 
   py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
 
-Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None)
+Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None, *, redundancy=None)
   base_pose: 4x4 world pose of the base link (identity by default).
   acceleration_limits: one value per joint, or a dict {joint name: value}.
-  expected_dof: when given, a chain with another number of joints is an error.)doc")
+  expected_dof: when given, a chain with another number of joints is an error.
+  redundancy: 7-joint arms only: how ik() resolves the redundancy, a dict
+    {"joint": name, "samples": n} or {"joint": name, "values": [...]}: the joint is
+    held at each value (default: the centres of 8 equal cells of its range) and the
+    other six are solved in every branch. Default joint: the first of joints 3, 7,
+    1, 5, 2, 4, 6 whose holding leaves a closed form (iiwa: 3, Panda: 7), else 3.)doc")
       .def(py::init([](const std::string& path, const std::string& base, const std::string& tip,
-                       const py::object& base_pose, const py::object& acc, const py::object& expected_dof) {
+                       const py::object& base_pose, const py::object& acc, const py::object& expected_dof,
+                       const py::object& redundancy) {
              const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
              int expected = -1;
              if (!expected_dof.is_none()) {
@@ -77,10 +131,16 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
              } else if (!acc.is_none()) {
                a = a.withAccelerationLimits(toJointVector(acc, a.dof(), "acceleration_limits"));
              }
+             if (!redundancy.is_none()) {
+               IkOptions o;
+               o.redundancy = toRedundancy(redundancy);
+               a = a.withIkOptions(o);
+             }
              return a;
            }),
            py::arg("urdf_path"), py::arg("base_link"), py::arg("tip_link"), py::arg("base_pose") = py::none(),
-           py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none())
+           py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none(), py::kw_only(),
+           py::arg("redundancy") = py::none())
       .def_property_readonly("dof", &Arm::dof)
       .def_property_readonly("name", &Arm::name)
       .def_property_readonly("base_link", &Arm::baseLink)
@@ -93,6 +153,26 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
       .def_property_readonly("acceleration_limits", [](const Arm& a) { return Eigen::VectorXd(a.accelerationLimits()); })
       .def_property_readonly("has_analytic_ik", &Arm::hasAnalyticIk)
       .def_property_readonly("analytic_ik_reason", &Arm::analyticIkReason)
+      .def_property_readonly("ik_method", &Arm::ikMethod, "Which solver ik() uses, in words.")
+      .def_property_readonly("redundancy", &fromRedundancy,
+                             "7-joint arms: the redundancy in force, {'joint', 'samples', 'values'}; None otherwise.")
+      .def_property_readonly("redundancy_joint", &Arm::redundancyJoint,
+                             "Index of the joint held by ik() (-1 unless the arm has 7 joints).")
+      .def("with_redundancy", [](const Arm& a, const py::object& redundancy) {
+             IkOptions o;
+             o.redundancy = toRedundancy(redundancy);
+             return a.withIkOptions(o);
+           }, py::arg("redundancy"), "The same arm with other redundancy options (see the class docstring; None: the defaults).")
+      .def("ik_at", [](const Arm& a, const py::object& T, double value) {
+             const Pose P = toPose(T, "ik target");
+             std::vector<Eigen::VectorXd> s;
+             {
+               py::gil_scoped_release release;
+               s = a.ikAt(P, value);
+             }
+             return fromRows(s, a.dof());
+           }, py::arg("T"), py::arg("value"),
+           "7-joint arms: every IK solution with the redundancy joint at `value`: an (m, 7) array.")
       .def("with_base_pose", [](const Arm& a, const py::object& T) { return a.withBasePose(toPose(T, "base_pose")); },
            py::arg("base_pose"), "The same arm at another base pose.")
       .def("within_limits", [](const Arm& a, const py::object& q, double tol) {

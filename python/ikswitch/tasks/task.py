@@ -151,6 +151,26 @@ def _parse_name(value: Any, name: str) -> str:
     return value
 
 
+def _parse_redundancy(value: Any, name: str) -> Mapping:
+    """A redundancy mapping ``{joint, samples | values}`` (7-joint arms)."""
+    if not isinstance(value, Mapping):
+        raise FieldError(name, f"must be a mapping {{joint, samples}} or {{joint, values}}, got {value!r}")
+    _check_keys(value, name, (), ("joint", "samples", "values"))
+    out = {}
+    if "joint" in value:
+        out["joint"] = _parse_name(value["joint"], f"{name}.joint")
+    if "samples" in value and "values" in value:
+        raise FieldError(name, "gives both 'samples' and 'values'; give one")
+    if "samples" in value:
+        out["samples"] = _parse_count(value["samples"], f"{name}.samples", positive=True)
+    if "values" in value:
+        v = _parse_vector(value["values"], f"{name}.values")
+        if len(v) == 0:
+            raise FieldError(f"{name}.values", "must hold at least one value")
+        out["values"] = [float(x) for x in v]
+    return out
+
+
 def resolve_urdf(ref: Any, base_dir: str | os.PathLike | None = None, name: str = "urdf") -> str:
     """Absolute path of a URDF reference.
 
@@ -231,6 +251,15 @@ class ArmSpec:
     number of joints in the ``<urdf stem>_limits.json`` beside the URDF (the
     joints of the robot, as for the bundled VS060), or not checked without one;
     a chain that ends at the wrong link then fails to build with a clear error.
+
+    ``redundancy`` (7-joint arms): how IK resolves the redundancy, a mapping
+    ``{joint: name, samples: n}`` or ``{joint: name, values: [...]}`` (see
+    :class:`ikswitch.Arm`); by default one joint is held at the centres of 8
+    equal cells of its range. A task file writes it under the arm::
+
+        arms:
+          - {name: left, urdf: panda.urdf, base_link: panda_link0, tip_link: panda_grasptarget,
+             redundancy: {joint: panda_joint7, samples: 12}}
     """
 
     name: str
@@ -239,6 +268,7 @@ class ArmSpec:
     tip_link: str = "tcp"
     base_pose: Any = None
     dof: Any = None
+    redundancy: Any = None
 
     def __post_init__(self):
         try:
@@ -250,6 +280,8 @@ class ArmSpec:
                                                               "base_pose"))
             if self.dof is not None:
                 object.__setattr__(self, "dof", _parse_count(self.dof, "dof", positive=True))
+            if self.redundancy is not None:
+                object.__setattr__(self, "redundancy", _parse_redundancy(self.redundancy, "redundancy"))
         except FieldError as e:
             raise FieldError(e.field, e.problem, "ArmSpec") from None
 
@@ -264,10 +296,13 @@ class ArmSpec:
     def make_arm(self) -> Arm:
         """The arm; raises ValueError when its chain does not have ``expected_dof`` joints."""
         expected = self.expected_dof
+        redundancy = None if self.redundancy is None else dict(self.redundancy)
         try:
             return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose),
-                       expected_dof=expected)
+                       expected_dof=expected, redundancy=redundancy)
         except ValueError as e:
+            if redundancy is not None and "IK options" in str(e):
+                raise FieldError("redundancy", f"does not apply: {e}", "ArmSpec") from None
             if expected is not None and self.dof is None and "expected_dof" in str(e):
                 limits = Path(self.urdf).stem + "_limits.json"
                 raise type(e)(f"{e} (the joints listed in {limits}; give the arm a 'dof' to use another "
@@ -279,18 +314,21 @@ class ArmSpec:
              "tip_link": self.tip_link, "base_pose": _pose_dict(self.base_pose)}
         if self.dof is not None:
             d["dof"] = self.dof
+        if self.redundancy is not None:
+            d["redundancy"] = {k: (list(v) if isinstance(v, list) else v) for k, v in self.redundancy.items()}
         return d
 
     @classmethod
     def from_dict(cls, d: Mapping, base_dir=None) -> "ArmSpec":
-        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose", "dof"))
+        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose", "dof", "redundancy"))
         return cls(d["name"], resolve_urdf(d["urdf"], base_dir), d.get("base_link", "base_link"),
-                   d.get("tip_link", "tcp"), d.get("base_pose"), d.get("dof"))
+                   d.get("tip_link", "tcp"), d.get("base_pose"), d.get("dof"), d.get("redundancy"))
 
     def __eq__(self, other):
-        return isinstance(other, ArmSpec) and (self.name, self.urdf, self.base_link, self.tip_link, self.dof) == (
-            other.name, other.urdf, other.base_link, other.tip_link, other.dof) and np.array_equal(self.base_pose,
-                                                                                                other.base_pose)
+        return isinstance(other, ArmSpec) and (self.name, self.urdf, self.base_link, self.tip_link, self.dof,
+                                               self.redundancy) == (
+            other.name, other.urdf, other.base_link, other.tip_link, other.dof, other.redundancy) and np.array_equal(
+                self.base_pose, other.base_pose)
 
     __hash__ = None
 

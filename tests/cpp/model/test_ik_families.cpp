@@ -140,10 +140,15 @@ TEST(IkFamilies, ClosedFormsAreFoundFromTheUrdf) {
   EXPECT_EQ(panda.redundancyValues().size(), static_cast<size_t>(ikswitch::kDefaultRedundancySamples));
 }
 
-TEST(IkFamilies, UrSolutionsReachThePoseAndIncludeTheOriginal) {
+TEST(IkFamilies, ClosedFormSolutionsReachThePoseAndIncludeTheOriginal) {
   REQUIRE_ROBOT_DATA();
   for (const std::string m : {"ur3", "ur5", "ur10", "ur5_joint_limited"}) checkRoundTrip(robots::ur(m), 300, 11);
   checkRoundTrip(robots::z1(), 300, 12);
+  // Kinova Jaco 2 (6 DOF, spherical wrist, continuous joints 1, 4, 6): OPW with a lateral offset.
+  const Arm jaco = robots::jaco();
+  ASSERT_TRUE(jaco.hasAnalyticIk()) << jaco.analyticIkReason();
+  EXPECT_NE(jaco.ikMethod().find("OPW"), std::string::npos) << jaco.ikMethod();
+  checkRoundTrip(jaco, 300, 14);
 }
 
 TEST(IkFamilies, UrBaseFrameAndUnreachablePoses) {
