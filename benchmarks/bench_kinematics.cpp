@@ -19,7 +19,8 @@
 //
 // Other arm families, read from their own URDFs without meshes (tests/cpp/robot_models.hpp;
 // skipped when example-robot-data or pybullet_data were not found at configure time):
-//   BM_IkFamily/<arm>     Arm::ik of poses reached by fk: closed form for UR3/UR5/UR10
+//   BM_IkFamily/<arm>     Arm::ik(pose, out) of poses reached by fk, `out` kept between
+//                         calls (its joint vectors reused): closed form for UR3/UR5/UR10
 //                         (three parallel axes; "ur5" has +-2 pi limits, so 2*pi copies
 //                         multiply the 8 branches, "ur5_joint_limited" +-pi), Z1, Kinova
 //                         Jaco 2 (OPW, continuous joints), the
@@ -283,8 +284,9 @@ void BM_IkFamily(benchmark::State& state, const std::string& name) {
   const size_t pool = d.arm.hasAnalyticIk() ? d.poses.size() : 20;  // the numeric solver is slow
   size_t i = 0;
   double solutions = 0;
+  std::vector<Eigen::VectorXd> sols;  // reused, as a planner's loop would
   for (auto _ : state) {
-    auto sols = d.arm.ik(d.poses[i]);
+    d.arm.ik(d.poses[i], sols);
     solutions += static_cast<double>(sols.size());
     benchmark::DoNotOptimize(sols.data());
     if (++i == pool) i = 0;
@@ -369,6 +371,7 @@ void BM_IkCombinations(benchmark::State& state, const std::string& name) {
 
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_IkFamily, vs060, std::string("vs060"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_IkFamily, ur3, std::string("ur3"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_IkFamily, ur5, std::string("ur5"))->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_IkFamily, ur5_joint_limited, std::string("ur5_joint_limited"))->Unit(benchmark::kMicrosecond);

@@ -61,14 +61,14 @@ Pose chainFk(const Chain6& c, const Solution6& q) {
   return T * c.M;
 }
 
-std::shared_ptr<const Analytic6> makeAnalytic6(const Chain6& chain, std::string& reason) {
+std::shared_ptr<const Analytic6> makeAnalytic6(const Chain6& chain, std::string& reason, bool self_check) {
   std::string direct[3], reversed[3];
   std::shared_ptr<const Analytic6> s = tryAll(chain, direct);
   if (!s) {
     const Chain6 rev = reverseChain(chain);
     if (auto r = tryAll(rev, reversed)) s = std::make_shared<ReversedIk>(r);
   }
-  if (s && !selfCheck(*s, chain)) {
+  if (s && self_check && !selfCheck(*s, chain)) {
     reason = "the closed form of class '" + s->family() + "' failed its self-check on this chain";
     return nullptr;
   }

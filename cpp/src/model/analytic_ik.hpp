@@ -15,7 +15,9 @@
 namespace ikswitch::detail {
 
 /// The first solver that applies, or null with `reason` saying why none does.
-std::shared_ptr<const Analytic6> makeAnalytic6(const Chain6& chain, std::string& reason);
+/// `self_check` false skips the self-check (for chains of a family already checked,
+/// such as a 7-DOF arm's at more values of its held joint).
+std::shared_ptr<const Analytic6> makeAnalytic6(const Chain6& chain, std::string& reason, bool self_check = true);
 
 /// Tip pose of a Chain6 at q (product of exponentials).
 Pose chainFk(const Chain6& chain, const Solution6& q);

@@ -248,20 +248,25 @@ void checkTarget(const Pose& T, const char* what) {
 }
 }  // namespace
 
+void Arm::analyticInto(const Pose& T, std::vector<Eigen::VectorXd>& out) const {
+  const Pose local = base_pose_.inverse() * T;
+  size_t count = 0;
+  if (redundant_) {
+    redundant_->solveAnalytic(local, lower_, upper_, out, count);
+  } else {
+    std::vector<detail::Solution6> raw;
+    raw.reserve(16);
+    analytic6_->solve(local, raw);
+    detail::expandBranches(raw, lower_, upper_, out, count);
+  }
+  out.resize(count);
+}
+
 std::vector<Eigen::VectorXd> Arm::ikAnalytic(const Pose& T) const {
   checkTarget(T, "ikAnalytic");
   if (!hasAnalyticIk()) throw UnsupportedModel("analytic IK for '" + name_ + "': " + analytic_reason_);
-  const Pose local = base_pose_.inverse() * T;
   std::vector<Eigen::VectorXd> out;
-  if (redundant_) {
-    redundant_->solveAnalytic(local, lower_, upper_, out);
-    return out;
-  }
-  std::vector<detail::Solution6> raw;
-  raw.reserve(16);
-  analytic6_->solve(local, raw);
-  out.reserve(2 * raw.size());
-  detail::expandBranches(raw, lower_, upper_, out);
+  analyticInto(T, out);
   return out;
 }
 
@@ -278,8 +283,17 @@ std::vector<Eigen::VectorXd> Arm::ikNumeric(const Pose& T, int restarts, unsigne
 }
 
 std::vector<Eigen::VectorXd> Arm::ik(const Pose& T) const {
+  std::vector<Eigen::VectorXd> out;
+  ik(T, out);
+  return out;
+}
+
+void Arm::ik(const Pose& T, std::vector<Eigen::VectorXd>& out) const {
   checkTarget(T, "ik");
-  return hasAnalyticIk() ? ikAnalytic(T) : ikNumeric(T);
+  if (hasAnalyticIk())
+    analyticInto(T, out);
+  else
+    out = ikNumeric(T);
 }
 
 std::vector<Eigen::VectorXd> Arm::ikAt(const Pose& T, double value) const {

@@ -142,7 +142,7 @@ void appendBranch(const Solution6& s, std::vector<Solution6>& out, double tol) {
 }
 
 void expandBranches(const std::vector<Solution6>& raw, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
-                    std::vector<Eigen::VectorXd>& out, int fixed_index, double fixed_value) {
+                    std::vector<Eigen::VectorXd>& out, size_t& count_out, int fixed_index, double fixed_value) {
   constexpr double tol = 1e-10;
   constexpr int kMaxCopies = 8;  // a joint spanning more than 14*pi is not a robot
   const int n = fixed_index >= 0 ? 7 : 6;
@@ -170,10 +170,14 @@ void expandBranches(const std::vector<Solution6>& raw, const Eigen::VectorXd& lo
     }
     if (!any) continue;
     std::array<int, 7> idx{};
+    size_t copies = 1;
+    for (int i = 0; i < n; ++i) copies *= count[i];
+    if (out.size() < count_out + copies) out.reserve(std::max(2 * out.size(), count_out + copies));
     while (true) {  // an odometer over the copies of each joint
-      Eigen::VectorXd q(n);
+      if (count_out == out.size()) out.emplace_back(n);
+      Eigen::VectorXd& q = out[count_out++];
+      q.resize(n);  // no allocation when the vector is reused at its size
       for (int i = 0; i < n; ++i) q[i] = cand[i][idx[i]];
-      out.push_back(std::move(q));
       int i = 0;
       while (i < n && ++idx[i] == count[i]) idx[i++] = 0;
       if (i == n) break;

@@ -92,11 +92,12 @@ inline double wrapPi(double t) {
 void appendBranch(const Solution6& s, std::vector<Solution6>& out, double tol = 1e-9);
 
 /// Every 2*pi-shifted copy of the branches in `raw` inside [lo, hi] (a joint
-/// without finite limits keeps the one value in (-pi, pi]), appended to `out`.
-/// Joints in `fixed` (index, value) are inserted with that value and never shifted:
-/// the result has 6 + fixed.size() joints.
+/// without finite limits keeps the one value in (-pi, pi]), written into
+/// out[count], out[count + 1], ... (reusing the vectors already there, appending
+/// when `out` is too short; `count` is advanced). With `fixed_index` >= 0 that
+/// joint is inserted with `fixed_value` and never shifted: 7 joints.
 void expandBranches(const std::vector<Solution6>& raw, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
-                    std::vector<Eigen::VectorXd>& out, int fixed_index = -1, double fixed_value = 0.0);
+                    std::vector<Eigen::VectorXd>& out, size_t& count, int fixed_index = -1, double fixed_value = 0.0);
 
 /// A closed-form solver of a 6R chain: every branch of a tip pose (in the
 /// chain's base frame), angles in (-pi, pi], without limits or duplicates.

@@ -53,29 +53,29 @@ RedundantIk::RedundantIk(const std::vector<ArmJoint>& joints, const Pose& tip_of
 }
 
 void RedundantIk::solveAnalytic(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
-                                std::vector<Eigen::VectorXd>& out) const {
+                                std::vector<Eigen::VectorXd>& out, size_t& count) const {
   std::vector<Solution6> raw;
   raw.reserve(16);
-  const size_t first = out.size();
+  const size_t first = count;
   for (size_t k = 0; k < values_.size(); ++k) {
     raw.clear();
     solvers_[k]->solve(T, raw);
-    expandBranches(raw, lo, hi, out, joint_, values_[k]);
+    expandBranches(raw, lo, hi, out, count, joint_, values_[k]);
   }
   // Refinement: at level L the centres of the 2^L sub-cells of each cell, odd
   // multiples of cell / 2^(L+1) from the cell's edge (never a centre of a coarser level).
   constexpr int kLevels = 4;
   std::string reason;
-  for (int level = 1; level <= kLevels && cell_ > 0 && out.size() == first; ++level) {
+  for (int level = 1; level <= kLevels && cell_ > 0 && count == first; ++level) {
     const int parts = 1 << level;
     for (double centre : values_) {
       for (int k = 1; k < 2 * parts; k += 2) {
         const double v = centre - cell_ / 2 + k * cell_ / (2 * parts);
-        auto s = makeAnalytic6(freezeJoint(geometry_, joint_, v), reason);
+        auto s = makeAnalytic6(freezeJoint(geometry_, joint_, v), reason, false);
         if (!s) continue;
         raw.clear();
         s->solve(T, raw);
-        expandBranches(raw, lo, hi, out, joint_, v);
+        expandBranches(raw, lo, hi, out, count, joint_, v);
       }
     }
   }
@@ -88,7 +88,8 @@ void RedundantIk::solveAt(const Arm& arm, const Pose& T, double value, int resta
   if (s) {
     std::vector<Solution6> raw;
     s->solve(T, raw);
-    expandBranches(raw, arm.lower(), arm.upper(), out, joint_, value);
+    size_t count = out.size();
+    expandBranches(raw, arm.lower(), arm.upper(), out, count, joint_, value);
     return;
   }
   const NumericIk numeric(joints_, tip_offset_, joint_, value);

@@ -36,8 +36,9 @@ class RedundantIk {
   /// A pose with no solution at any grid value (its self-motion passes between
   /// them within the limits) is tried at the centres of the half cells, then of
   /// the quarter cells, ..., down to 1/16 of a cell, until some value gives one.
+  /// Written into out[count], ... as expandBranches does.
   void solveAnalytic(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
-                     std::vector<Eigen::VectorXd>& out) const;
+                     std::vector<Eigen::VectorXd>& out, size_t& count) const;
   /// The same at one value of the held joint, closed form when it applies there, else numeric.
   void solveAt(const Arm& arm, const Pose& T, double value, int restarts, unsigned seed,
                std::vector<Eigen::VectorXd>& out) const;

@@ -131,6 +131,9 @@ class Arm {
   /// of its values (RedundancyOptions), the other six as for 6 joints. An
   /// unreachable pose gives an empty vector; a pose with NaN is InvalidInput.
   std::vector<Eigen::VectorXd> ik(const Pose& T) const;
+  /// The same into `out`, reusing the joint vectors already there (no allocation
+  /// for a caller that keeps `out` between calls and gets as many solutions).
+  void ik(const Pose& T, std::vector<Eigen::VectorXd>& out) const;
   /// The numeric solver alone: `restarts` random starts (seeded), deduplicated
   /// (7 joints: at each redundancy value, `restarts` starts each).
   std::vector<Eigen::VectorXd> ikNumeric(const Pose& T, int restarts = 64, unsigned seed = 1) const;
@@ -174,6 +177,7 @@ class Arm {
   Arm() = default;
   void finalize();
   void configureIk(const IkOptions& options);
+  void analyticInto(const Pose& T, std::vector<Eigen::VectorXd>& out) const;
 
   std::string name_, base_link_, tip_link_, source_;
   Pose base_pose_ = Pose::Identity();
