@@ -423,4 +423,23 @@ TEST(IkFamilies, SevenDofIkSwitchPicksAnotherSolution) {
   EXPECT_TRUE(containsExactly(arms[0].ik(sys->tcpTarget(0, obj)), *s, 1e-12));
   const Pose F = arms[0].fk(*s), G = sys->tcpTarget(0, obj);
   EXPECT_LT((F.translation() - G.translation()).norm(), 1e-9);
+
+  // Tracking the bar through large rotations: where an arm ends at a joint limit,
+  // the switch request moves it to another solution of the same grasp.
+  int switches = 0;
+  for (double angle : {-2.5, -2.0, -1.5, 1.5, 2.0, 2.5})
+    for (int axis = 0; axis < 3; ++axis) {
+      Pose target = obj;
+      target.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
+      const auto r = tracker.track(ws, c, target, true);
+      if (r.status != ikswitch::TrackStatus::NeedRegrasp) continue;
+      ++switches;
+      const int i = r.regrasp->arms.at(0);
+      const auto& before = r.regrasp->before;
+      const auto& after = r.regrasp->after;
+      EXPECT_GT((after.q[i] - before.q[i]).cwiseAbs().maxCoeff(), 1e-3);
+      EXPECT_TRUE(containsExactly(arms[i].ik(sys->tcpTarget(i, before.object)), after.q[i], 1e-12));
+      EXPECT_TRUE(sys->isValid(ws.collision, after));
+    }
+  EXPECT_GE(switches, 1) << "no rotation drove an arm into a joint limit";
 }
