@@ -46,6 +46,8 @@ struct DiffIkOptions {
 /// numeric otherwise). A pose then has a finite set of solutions spread over its
 /// self-motion: the held joint's values cover its range evenly (one per cell of
 /// equal cells), and at each value every branch of the other six joints is there.
+/// A pose with no solution at any grid value is solved at the centres of the half
+/// cells, then of the quarter cells, down to 1/16 of a cell (grids only, closed form only).
 struct RedundancyOptions {
   /// The joint held, by name. Empty: the first of joints 3, 7, 1, 5, 2, 4, 6 (in
   /// that order) whose holding leaves a closed form for the other six (KUKA iiwa:
@@ -58,9 +60,9 @@ struct RedundancyOptions {
   /// Explicit values instead of a grid (each within the joint's limits).
   std::vector<double> values;
 };
-/// The default grid size: 8 values (for a 340 deg joint range, 42.5 deg apart), up to
-/// 64 branches per pose. Enough for IK switches to reach every part of the self-motion,
-/// and small enough for the combinations of two or three arms (ClosedChainSystem::ikCombinations).
+/// The default grid size: 8 values (for a 340 deg joint range, 42.5 deg apart), so up to
+/// 64 branches per pose (Panda: 8 on average within its limits, iiwa: 43), few enough
+/// for the combinations of two arms in ClosedChainSystem::ikCombinations (README).
 inline constexpr int kDefaultRedundancySamples = 8;
 
 /// Options of Arm::ik.
