@@ -385,7 +385,7 @@ TEST(IkFamilies, SevenDofDiffIkTracks) {
   }
 }
 
-// An IK switch of a 7-DOF arm: the tracker's regraspSolution picks another
+// An IK switch of a 7-DOF arm: the tracker's switchSolution picks another
 // solution of the same grasp among ik() (a finite set), not the current one.
 TEST(IkFamilies, SevenDofIkSwitchPicksAnotherSolution) {
   REQUIRE_ROBOT_DATA();
@@ -417,7 +417,7 @@ TEST(IkFamilies, SevenDofIkSwitchPicksAnotherSolution) {
   const auto& c = combos.front();
   Pose next = obj;
   next.translation().z() += 0.01;
-  const auto s = tracker.regraspSolution(ws, c, 0, next);
+  const auto s = tracker.switchSolution(ws, c, 0, next);
   ASSERT_TRUE(s.has_value());
   EXPECT_GT((*s - c.q[0]).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_TRUE(containsExactly(arms[0].ik(sys->tcpTarget(0, obj)), *s, 1e-12));
@@ -432,11 +432,11 @@ TEST(IkFamilies, SevenDofIkSwitchPicksAnotherSolution) {
       Pose target = obj;
       target.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)).toRotationMatrix();
       const auto r = tracker.track(ws, c, target, true);
-      if (r.status != ikswitch::TrackStatus::NeedRegrasp) continue;
+      if (r.status != ikswitch::TrackStatus::NeedSwitch) continue;
       ++switches;
-      const int i = r.regrasp->arms.at(0);
-      const auto& before = r.regrasp->before;
-      const auto& after = r.regrasp->after;
+      const int i = r.switch_request->arms.at(0);
+      const auto& before = r.switch_request->before;
+      const auto& after = r.switch_request->after;
       EXPECT_GT((after.q[i] - before.q[i]).cwiseAbs().maxCoeff(), 1e-3);
       EXPECT_TRUE(containsExactly(arms[i].ik(sys->tcpTarget(i, before.object)), after.q[i], 1e-12));
       EXPECT_TRUE(sys->isValid(ws.collision, after));
