@@ -12,3 +12,10 @@ target_include_directories(bench_kinematics PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 target_compile_definitions(bench_kinematics PRIVATE
   IKSWITCH_EXAMPLE_ROBOT_DATA_DIR="${IKSWITCH_EXAMPLE_ROBOT_DATA_DIR}"
   IKSWITCH_PYBULLET_DATA_DIR="${IKSWITCH_PYBULLET_DATA_DIR}")
+
+# Robot descriptions with meshes (UR5, Panda from PyPI packages): the validity check per
+# mesh mode and the cost of loading. Run with IKSWITCH_SITE_PACKAGES set (scripts/dev bench).
+add_executable(bench_models bench_models.cpp)
+target_link_libraries(bench_models PRIVATE ikswitch::ikswitch benchmark::benchmark)
+target_compile_definitions(bench_models PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+target_compile_options(bench_models PRIVATE -Wall -Wextra -Wpedantic)

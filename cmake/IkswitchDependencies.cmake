@@ -46,3 +46,15 @@ if(NOT TARGET ikswitch_deps::qhull)
     IMPORTED_LOCATION "${IKSWITCH_QHULL_LIBRARY}"
     INTERFACE_INCLUDE_DIRECTORIES "${IKSWITCH_QHULL_INCLUDE_DIR}")
 endif()
+
+# Assimp (Debian: libassimp-dev), to read mesh files (STL, OBJ, DAE, ...) of
+# robot descriptions. Found by hand like the others: the library and its headers
+# are all the build needs.
+if(NOT TARGET ikswitch_deps::assimp)
+  find_path(IKSWITCH_ASSIMP_INCLUDE_DIR assimp/Importer.hpp REQUIRED)
+  find_library(IKSWITCH_ASSIMP_LIBRARY NAMES assimp REQUIRED)
+  add_library(ikswitch_deps::assimp UNKNOWN IMPORTED)
+  set_target_properties(ikswitch_deps::assimp PROPERTIES
+    IMPORTED_LOCATION "${IKSWITCH_ASSIMP_LIBRARY}"
+    INTERFACE_INCLUDE_DIRECTORIES "${IKSWITCH_ASSIMP_INCLUDE_DIR}")
+endif()

@@ -2,7 +2,8 @@
 # urdfdom stay private.
 # Sources by pipeline stage (the headers in include/ikswitch/ mirror them):
 #   core/      poses, errors, OMPL helpers
-#   model/     arms (URDF, FK, IK), rigid bodies, the closed-chain system
+#   model/     arms (URDF, FK, IK), rigid bodies, meshes (assimp), package URIs, convex hulls,
+#              the closed-chain system
 #   collision/ the FCL collision world
 #   stage1/    closed-chain tracking, the goal, the search trees, the global path and
 #              the IK-switch planner (object SE(3) trees)
@@ -20,7 +21,10 @@ set(IKSWITCH_SOURCES
   src/model/redundant_ik.cpp
   src/model/numeric_ik.cpp
   src/model/urdf_loader.cpp
+  src/model/resource_resolver.cpp
+  src/model/mesh_loader.cpp
   src/model/geometry.cpp
+  src/model/convex_hull.cpp
   src/model/closed_chain_system.cpp
   src/collision/collision_world.cpp
   src/stage1/closed_chain_path.cpp
@@ -58,7 +62,8 @@ target_include_directories(ikswitch PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ikswitch
   PUBLIC Eigen3::Eigen ikswitch_deps::ompl
   PRIVATE $<BUILD_INTERFACE:ikswitch_deps::kdl> $<BUILD_INTERFACE:ikswitch_deps::urdfdom> $<BUILD_INTERFACE:fcl>
-          $<BUILD_INTERFACE:ikswitch_deps::clp> $<BUILD_INTERFACE:ikswitch_deps::qhull>)
+          $<BUILD_INTERFACE:ikswitch_deps::clp> $<BUILD_INTERFACE:ikswitch_deps::qhull>
+          $<BUILD_INTERFACE:ikswitch_deps::assimp>)
 target_compile_options(ikswitch PRIVATE -Wall -Wextra -Wpedantic)
 
 if(NOT IKSWITCH_BUILD_PYTHON)

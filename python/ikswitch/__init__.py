@@ -7,7 +7,8 @@ paths (:mod:`ikswitch.paths`), complete plans (:mod:`ikswitch.plan`) and their
 independent check (:func:`validate`).
 """
 
-from ._core import CollisionWorld, InvalidInputError, RigidBody, UnsupportedModelError, __version__
+from ._core import (CollisionWorld, InvalidInputError, RigidBody, UnsupportedModelError, __version__,
+                    package_search_path, resolve_resource)
 from .kinematics import Arm
 from .models import urdf_dir, urdf_path
 from .workcell import Workcell
@@ -34,6 +35,8 @@ __all__ = [
     "urdf_dir",
     "urdf_path",
     "geometry",
+    "package_search_path",
+    "resolve_resource",
     "tasks",
     "validate",
     "__version__",

@@ -27,18 +27,28 @@ class Arm(_core.Arm):
     ``arm.redundancy`` gives the options in force, ``arm.ik_at(T, value)`` the
     solutions at any one value.
 
+    Robot descriptions with meshes: ``mesh_collision`` is ``"convex"`` (one convex
+    hull per mesh, the default for arms) or ``"bvh"`` (the meshes as given);
+    ``packages`` ({name: folder}) and ``package_path`` ([folder, ...]) say where
+    ``package://`` URIs point, before IKSWITCH_PACKAGE_PATH, ROS_PACKAGE_PATH and
+    the URDF's own folder and its ancestors (:func:`ikswitch.resolve_resource`);
+    ``joint_positions`` ({joint: value}) places the links on movable joints off the
+    chain (gripper fingers), which otherwise stand at 0 clamped into their limits
+    (mimic joints follow their master).
+
     Queries: ``fk(q)`` (4x4), ``jacobian(q)`` (6 x n, world axes, rows v then w),
     ``ik(T)`` (every solution within limits as an (m, n) array), ``diff_ik``,
     ``ik_score``, and batch versions ``fk_batch``, ``jacobian_batch``, ``ik_batch``.
     """
 
     def __init__(self, urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None,
-                 *, redundancy=None):
+                 *, redundancy=None, mesh_collision=None, packages=None, package_path=None, joint_positions=None):
         urdf_path = str(urdf_path)
         if acceleration_limits is None:
             acceleration_limits = _limits_file(urdf_path)
         super().__init__(urdf_path, base_link, tip_link, base_pose, acceleration_limits, expected_dof,
-                         redundancy=redundancy)
+                         redundancy=redundancy, mesh_collision=mesh_collision, packages=packages,
+                         package_path=package_path, joint_positions=joint_positions)
 
     def __repr__(self):
         return f"Arm({self.name!r}, {self.base_link!r} -> {self.tip_link!r}, dof={self.dof})"

@@ -80,7 +80,8 @@ void bindCollision(py::module_& m) {
   py::class_<CollisionWorld>(m, "CollisionWorld", R"doc(Collision checking (FCL) of arms, one grasped object and a static environment.
 
 CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=())
-  environment: URDF paths, or (urdf_path, 4x4 pose) pairs.
+  object_urdf: a URDF path or a RigidBody (RigidBody.from_urdf, to choose how it is read).
+  environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
   grasp_links: links allowed to touch the object while their arm holds it
                (default: left_finger, right_finger).
   allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
@@ -88,7 +89,7 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
       .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::object& environment,
                        const py::object& arm_names, const py::object& grasp_links, const py::object& allowed) {
              std::optional<RigidBody> obj;
-             if (!object_urdf.is_none()) obj = RigidBody::fromUrdfFile(object_urdf.cast<std::string>());
+             if (!object_urdf.is_none()) obj = toRigidBody(object_urdf, "object_urdf");
              auto env = toEnvironment(environment);
              CollisionWorldOptions o;
              if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
@@ -101,6 +102,9 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
       .def_property_readonly("arms", &CollisionWorld::arms)
       .def_property_readonly("has_object", &CollisionWorld::hasObject)
       .def_property_readonly("body_names", &CollisionWorld::bodyNames)
+      .def_property_readonly("reference_contacts", &CollisionWorld::referenceContacts,
+                             "Self pairs left out: they touch at their arm's reference configuration (joints at 0 "
+                             "clamped into the limits), as the meshes of some robots do by design (Panda link5 - link7).")
       .def("checked_pairs", [](const CollisionWorld& w, const py::object& holding, bool object_environment) {
              CollisionQuery q;
              if (!holding.is_none())

@@ -10,6 +10,7 @@
 #include <ikswitch/core/error.hpp>
 #include <ikswitch/model/arm.hpp>
 #include <ikswitch/model/geometry.hpp>
+#include <ikswitch/model/resource_resolver.hpp>
 
 #include "bindings.hpp"
 #include "convert.hpp"
@@ -20,13 +21,39 @@ using namespace ikswitch::py_convert;
 
 namespace ikswitch::py_bind {
 
+namespace {
+const char* shapeTypeName(Shape::Type t) {
+  switch (t) {
+    case Shape::Type::Box: return "box";
+    case Shape::Type::Cylinder: return "cylinder";
+    case Shape::Type::Sphere: return "sphere";
+    case Shape::Type::Mesh: return "mesh";
+  }
+  return "?";
+}
+}  // namespace
+
 py::dict shapeDict(const PlacedShape& s) {
   py::dict d;
   d["link"] = s.link;
   d["name"] = s.name;
-  d["type"] = s.shape.type == Shape::Type::Box ? "box" : s.shape.type == Shape::Type::Cylinder ? "cylinder" : "sphere";
+  d["type"] = shapeTypeName(s.shape.type);
   d["size"] = std::vector<double>{s.shape.size.x(), s.shape.size.y(), s.shape.size.z()};
   d["pose"] = fromPose(s.local);
+  if (s.shape.type == Shape::Type::Mesh && s.shape.mesh) {
+    const auto& m = *s.shape.mesh;
+    d["file"] = m.file;
+    d["mesh_collision"] = meshCollisionName(s.shape.mesh_collision);
+    d["closed"] = m.closed();
+    py::array_t<double> v({static_cast<py::ssize_t>(m.vertices.size()), py::ssize_t(3)});
+    double* pv = v.mutable_data();
+    for (const auto& x : m.vertices) pv = std::copy(x.data(), x.data() + 3, pv);
+    py::array_t<int> t({static_cast<py::ssize_t>(m.triangles.size()), py::ssize_t(3)});
+    int* pt = t.mutable_data();
+    for (const auto& x : m.triangles) pt = std::copy(x.data(), x.data() + 3, pt);
+    d["vertices"] = v;
+    d["triangles"] = t;
+  }
   return d;
 }
 
@@ -78,8 +105,41 @@ py::object fromRedundancy(const Arm& a) {
 }
 
 void bindModel(py::module_& m) {
-  py::class_<RigidBody>(m, "RigidBody", "A rigid body (object or environment) read from a URDF with fixed joints only.")
-      .def_static("from_urdf", &RigidBody::fromUrdfFile, py::arg("path"))
+  m.def("resolve_resource", [](const std::string& uri, const py::object& base_dir, const py::object& packages,
+                               const py::object& package_path) {
+          const ModelOptions o = toModelOptions(py::none(), packages, package_path);
+          return resolveResource(uri, base_dir.is_none() ? std::string() : py::str(base_dir).cast<std::string>(), o,
+                                 "resolve_resource");
+        }, py::arg("uri"), py::kw_only(), py::arg("base_dir") = py::none(), py::arg("packages") = py::none(),
+        py::arg("package_path") = py::none(),
+        R"doc(The file a robot description's URI names, resolved as a URDF's meshes are.
+
+uri: package://NAME/path, file://path, an absolute path or a path relative to base_dir
+(default: the current directory; a URDF's own folder when reading one).
+packages: {NAME: folder}; package_path: folders holding packages, searched before
+IKSWITCH_PACKAGE_PATH and ROS_PACKAGE_PATH; then base_dir and its ancestors.
+Raises InvalidInputError naming the URI and every place looked.)doc");
+  m.def("package_search_path", [](const py::object& package_path) {
+          return packageSearchPath(toModelOptions(py::none(), py::none(), package_path));
+        }, py::arg("package_path") = py::none(),
+        "The folders package:// URIs are searched in before the URDF's own folder and its ancestors.");
+
+  py::class_<RigidBody>(m, "RigidBody", R"doc(A rigid body (object or environment) read from a URDF with fixed joints only.
+
+RigidBody.from_urdf(path, *, mesh_collision=None, packages=None, package_path=None, density=None)
+  mesh_collision: "bvh" (meshes as given; the default for rigid bodies) or "convex" (one hull per mesh).
+  packages, package_path: where package:// URIs point (see resolve_resource).
+  density: kg/m^3; links without <inertial> get the mass properties of their closed
+           collision geometry at this density (a mesh must be a closed surface).)doc")
+      .def_static("from_urdf", [](const py::object& path, const py::object& mesh_collision, const py::object& packages,
+                                  const py::object& package_path, const py::object& density) {
+             if (!py::isinstance<py::str>(path) && !py::hasattr(path, "__fspath__"))
+               throw InvalidInput("RigidBody.from_urdf: expected a path, got " + std::string(py::repr(path)));
+             const std::string p = py::str(path).cast<std::string>();
+             return RigidBody::fromUrdfFile(p, toModelOptions(mesh_collision, packages, package_path, py::none(), density));
+           }, py::arg("path"), py::kw_only(), py::arg("mesh_collision") = py::none(), py::arg("packages") = py::none(),
+           py::arg("package_path") = py::none(), py::arg("density") = py::none())
+      .def_property_readonly("mesh_collision", [](const RigidBody& b) { return meshCollisionName(b.mesh_collision); })
       .def_readonly("name", &RigidBody::name)
       .def_readonly("root_link", &RigidBody::root_link)
       .def_readonly("mass", &RigidBody::mass)
@@ -93,7 +153,8 @@ void bindModel(py::module_& m) {
 
   py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
 
-Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None, *, redundancy=None)
+Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None, *,
+    redundancy=None, mesh_collision=None, packages=None, package_path=None, joint_positions=None)
   base_pose: 4x4 world pose of the base link (identity by default).
   acceleration_limits: one value per joint, or a dict {joint name: value}.
   expected_dof: when given, a chain with another number of joints is an error.
@@ -101,10 +162,15 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
     {"joint": name, "samples": n} or {"joint": name, "values": [...]}: the joint is
     held at each value (default: the centres of 8 equal cells of its range) and the
     other six are solved in every branch. Default joint: the first of joints 3, 7,
-    1, 5, 2, 4, 6 whose holding leaves a closed form (iiwa: 3, Panda: 7), else 3.)doc")
+    1, 5, 2, 4, 6 whose holding leaves a closed form (iiwa: 3, Panda: 7), else 3.
+  mesh_collision: "convex" (one hull per mesh; the default for arms) or "bvh" (meshes as given).
+  packages, package_path: where package:// URIs point (see resolve_resource).
+  joint_positions: {joint: value} for movable joints off the chain (gripper fingers);
+                   others stand at 0 clamped into their limits, mimic joints follow their master.)doc")
       .def(py::init([](const std::string& path, const std::string& base, const std::string& tip,
                        const py::object& base_pose, const py::object& acc, const py::object& expected_dof,
-                       const py::object& redundancy) {
+                       const py::object& redundancy, const py::object& mesh_collision, const py::object& packages,
+                       const py::object& package_path, const py::object& joint_positions) {
              const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
              int expected = -1;
              if (!expected_dof.is_none()) {
@@ -112,7 +178,7 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
                  throw InvalidInput("expected_dof must be a positive integer, got " + std::string(py::repr(expected_dof)));
                expected = static_cast<int>(std::min<long long>(expected_dof.cast<long long>(), 1 << 20));
              }
-             Arm a(path, base, tip, B);
+             Arm a(path, base, tip, B, toModelOptions(mesh_collision, packages, package_path, joint_positions));
              if (expected >= 0 && a.dof() != expected) {
                std::string joints;
                for (const auto& j : a.jointNames()) joints += (joints.empty() ? "" : ", ") + j;
@@ -140,7 +206,12 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
            }),
            py::arg("urdf_path"), py::arg("base_link"), py::arg("tip_link"), py::arg("base_pose") = py::none(),
            py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none(), py::kw_only(),
-           py::arg("redundancy") = py::none())
+           py::arg("redundancy") = py::none(), py::arg("mesh_collision") = py::none(), py::arg("packages") = py::none(),
+           py::arg("package_path") = py::none(), py::arg("joint_positions") = py::none())
+      .def_property_readonly("mesh_collision", [](const Arm& a) { return meshCollisionName(a.meshCollision()); })
+      .def("with_mesh_collision", [](const Arm& a, const std::string& mode) {
+             return a.withMeshCollision(parseMeshCollision(mode));
+           }, py::arg("mode"), "The same arm with its meshes checked as \"bvh\" or \"convex\".")
       .def_property_readonly("dof", &Arm::dof)
       .def_property_readonly("name", &Arm::name)
       .def_property_readonly("base_link", &Arm::baseLink)

@@ -260,13 +260,14 @@ void bindSystem(py::module_& m) {
 
 ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
                   object_mass=None, object_com=None)
+  object_urdf: a URDF path or a RigidBody.
   grasps: one object -> TCP 4x4 transform per arm.
-  environment: URDF paths or (urdf_path, 4x4 pose) pairs.
+  environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
   supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}.)doc")
-      .def(py::init([](std::vector<Arm> arms, const std::string& object_urdf, const py::sequence& grasps,
+      .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::sequence& grasps,
                        const py::sequence& environment, const py::sequence& supports, const py::object& arm_names,
                        const py::object& mass, const py::object& com) {
-             RigidBody obj = RigidBody::fromUrdfFile(object_urdf);
+             RigidBody obj = toRigidBody(object_urdf, "object_urdf");
              if (!mass.is_none()) {
                obj.mass = mass.cast<double>();
                if (!(obj.mass > 0) || !std::isfinite(obj.mass)) throw InvalidInput("object mass must be positive");

@@ -2,7 +2,10 @@
 
 #include <ikswitch/core/error.hpp>
 
+#include <cmath>
 #include <sstream>
+
+#include <pybind11/stl.h>
 
 namespace ikswitch::py_convert {
 
@@ -76,16 +79,75 @@ std::vector<Pose> toPoseBatch(const py::handle& obj, const std::string& what) {
   return out;
 }
 
+namespace {
+std::string pathString(const py::handle& obj, const std::string& what) {
+  if (py::isinstance<py::str>(obj)) return obj.cast<std::string>();
+  if (py::hasattr(obj, "__fspath__")) return py::str(obj.attr("__fspath__")()).cast<std::string>();
+  throw InvalidInput(what + ": expected a path, got " + std::string(py::repr(obj)));
+}
+
+bool isPathLike(const py::handle& obj) { return py::isinstance<py::str>(obj) || py::hasattr(obj, "__fspath__"); }
+}  // namespace
+
+ModelOptions toModelOptions(const py::handle& mesh_collision, const py::handle& packages, const py::handle& package_path,
+                            const py::handle& joint_positions, const py::handle& density) {
+  ModelOptions o;
+  if (!mesh_collision.is_none()) {
+    if (!py::isinstance<py::str>(mesh_collision))
+      throw InvalidInput("mesh_collision: expected \"bvh\" or \"convex\", got " + std::string(py::repr(mesh_collision)));
+    o.mesh_collision = parseMeshCollision(mesh_collision.cast<std::string>());
+  }
+  if (!packages.is_none()) {
+    if (!py::isinstance<py::dict>(packages))
+      throw InvalidInput("packages: expected a dict {package name: folder}, got " + std::string(py::repr(packages)));
+    for (auto [k, v] : packages.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) throw InvalidInput("packages: a package name must be a string, got " + std::string(py::repr(k)));
+      o.packages[k.cast<std::string>()] = pathString(v, "packages['" + k.cast<std::string>() + "']");
+    }
+  }
+  if (!package_path.is_none()) {
+    if (isPathLike(package_path))
+      throw InvalidInput("package_path: expected a list of folders, got " + std::string(py::repr(package_path)));
+    for (auto d : package_path) o.package_path.push_back(pathString(d, "package_path"));
+  }
+  if (!joint_positions.is_none()) {
+    if (!py::isinstance<py::dict>(joint_positions))
+      throw InvalidInput("joint_positions: expected a dict {joint name: value}, got " + std::string(py::repr(joint_positions)));
+    for (auto [k, v] : joint_positions.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(k)) throw InvalidInput("joint_positions: a joint name must be a string");
+      if (isBool(v) || !(py::isinstance<py::float_>(v) || py::isinstance<py::int_>(v) || py::hasattr(v, "__float__")))
+        throw InvalidInput("joint_positions['" + k.cast<std::string>() + "']: expected a number, got " + std::string(py::repr(v)));
+      o.joint_positions[k.cast<std::string>()] = v.cast<double>();
+    }
+  }
+  if (!density.is_none()) {
+    if (isBool(density) || !(py::isinstance<py::float_>(density) || py::isinstance<py::int_>(density)))
+      throw InvalidInput("density: expected a number (kg/m^3), got " + std::string(py::repr(density)));
+    o.density = density.cast<double>();
+    if (!std::isfinite(o.density) || o.density <= 0)
+      throw InvalidInput("density: must be a positive number (kg/m^3), got " + std::string(py::repr(density)));
+  }
+  return o;
+}
+
+RigidBody toRigidBody(const py::handle& obj, const std::string& what) {
+  if (py::isinstance<RigidBody>(obj)) return obj.cast<RigidBody>();
+  if (isPathLike(obj)) return RigidBody::fromUrdfFile(pathString(obj, what));
+  throw InvalidInput(what + ": expected a URDF path or a RigidBody, got " + std::string(py::repr(obj)));
+}
+
 std::vector<std::pair<RigidBody, Pose>> toEnvironment(const py::handle& entries) {
   std::vector<std::pair<RigidBody, Pose>> env;
   for (auto e : entries) {
-    if (py::isinstance<py::str>(e)) {
-      env.emplace_back(RigidBody::fromUrdfFile(e.cast<std::string>()), Pose::Identity());
+    if (isPathLike(e) || py::isinstance<RigidBody>(e)) {
+      env.emplace_back(toRigidBody(e, "environment"), Pose::Identity());
       continue;
     }
-    auto t = e.cast<py::tuple>();
-    if (t.size() != 2) throw InvalidInput("environment entries are URDF paths or (path, pose) pairs");
-    env.emplace_back(RigidBody::fromUrdfFile(t[0].cast<std::string>()), toPose(t[1], "environment pose"));
+    if (!py::isinstance<py::tuple>(e) && !py::isinstance<py::list>(e))
+      throw InvalidInput("environment entries are URDF paths, RigidBody objects or (either, pose) pairs");
+    auto t = e.cast<py::sequence>();
+    if (t.size() != 2) throw InvalidInput("environment entries are URDF paths, RigidBody objects or (either, pose) pairs");
+    env.emplace_back(toRigidBody(t[0], "environment"), toPose(t[1], "environment pose"));
   }
   return env;
 }

@@ -27,7 +27,16 @@ Eigen::MatrixXd toJointBatch(const py::handle& obj, int n, const std::string& wh
 /// An (m, 4, 4) batch of poses (a single 4x4 is a batch of one).
 std::vector<Pose> toPoseBatch(const py::handle& obj, const std::string& what);
 
-/// Environment bodies from URDF paths or (urdf_path, 4x4 pose) pairs.
+/// Reading options from the Python keywords (None: the default): mesh_collision
+/// "bvh" / "convex", packages {name: folder}, package_path [folder, ...],
+/// joint_positions {joint: value}, density (kg/m^3).
+ModelOptions toModelOptions(const py::handle& mesh_collision, const py::handle& packages, const py::handle& package_path,
+                            const py::handle& joint_positions = py::none(), const py::handle& density = py::none());
+
+/// A rigid body from a RigidBody or a URDF path (str or os.PathLike).
+RigidBody toRigidBody(const py::handle& obj, const std::string& what);
+
+/// Environment bodies from URDF paths, RigidBody objects, or (either, 4x4 pose) pairs.
 std::vector<std::pair<RigidBody, Pose>> toEnvironment(const py::handle& entries);
 
 py::array_t<double> fromPose(const Pose& T);

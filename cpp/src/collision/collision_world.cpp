@@ -1,6 +1,8 @@
 #include "ikswitch/collision/collision_world.hpp"
 
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
@@ -8,8 +10,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 
 #include "ikswitch/core/error.hpp"
+#include "ikswitch/model/convex_hull.hpp"
 
 namespace ikswitch {
 
@@ -17,16 +21,104 @@ namespace {
 constexpr int kObject = -1;
 constexpr int kEnvironment = -2;
 
-std::shared_ptr<fcl::CollisionGeometryd> makeGeometry(const Shape& s) {
-  std::shared_ptr<fcl::CollisionGeometryd> g;
+using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
+
+/// The mesh as given: a bounding-volume hierarchy of OBB/RSS nodes (FCL's
+/// fastest for both collision and distance) over its triangles.
+GeometryPtr meshBvh(const TriangleMesh& m) {
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Triangle> tris;
+  tris.reserve(m.triangles.size());
+  for (const auto& t : m.triangles) tris.emplace_back(t[0], t[1], t[2]);
+  model->beginModel(static_cast<int>(tris.size()), static_cast<int>(m.vertices.size()));
+  model->addSubModel(m.vertices, tris);
+  model->endModel();
+  return model;
+}
+
+/// The mesh's convex hull (Qhull) as an fcl::Convex; null when the mesh is flat.
+GeometryPtr meshConvex(const TriangleMesh& m) {
+  ConvexHull hull;
+  try {
+    hull = computeConvexHull(m.vertices);
+  } catch (const InvalidInput&) {
+    return nullptr;  // flat: no hull; the caller checks the mesh as given
+  }
+  auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(hull.vertices.begin(), hull.vertices.end());
+  auto faces = std::make_shared<std::vector<int>>();
+  for (const auto& f : hull.faces) {  // FCL's layout: n, i_1, ..., i_n per face, counter-clockwise from outside
+    faces->push_back(static_cast<int>(f.vertices.size()));
+    faces->insert(faces->end(), f.vertices.begin(), f.vertices.end());
+  }
+  // throw_if_invalid: FCL checks the polytope once and then finds support
+  // points by walking its edges instead of scanning every vertex.
+  try {
+    return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.faces.size()), faces, true);
+  } catch (const std::exception&) {
+    return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.faces.size()), faces, false);
+  }
+}
+
+/// FCL geometry of a shape, and for a mesh checked as given the convex hull
+/// that filters its narrow phase (`hull`; null otherwise): the mesh lies inside
+/// its hull, so hulls apart mean meshes apart, and only pairs whose hulls touch
+/// pay for the BVH traversal (the answer is the BVH's either way). `meshes`
+/// shares the geometry of a mesh used by several bodies (two arms of one
+/// model) within a world.
+struct MeshGeometry {
+  GeometryPtr geometry, hull;
+};
+MeshGeometry makeGeometry(const Shape& s, std::map<std::pair<const TriangleMesh*, MeshCollision>, MeshGeometry>& meshes) {
+  GeometryPtr g;
   switch (s.type) {
     case Shape::Type::Box: g = std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z()); break;
     case Shape::Type::Cylinder: g = std::make_shared<fcl::Cylinderd>(s.size.x(), s.size.y()); break;
     case Shape::Type::Sphere: g = std::make_shared<fcl::Sphered>(s.size.x()); break;
+    case Shape::Type::Mesh: {
+      auto& cached = meshes[{s.mesh.get(), s.mesh_collision}];
+      if (!cached.geometry) {
+        GeometryPtr hull = meshConvex(*s.mesh);  // null for a flat mesh
+        if (hull) hull->computeLocalAABB();
+        if (s.mesh_collision == MeshCollision::Convex && hull) {
+          cached.geometry = hull;
+        } else {
+          cached.geometry = meshBvh(*s.mesh);
+          cached.geometry->computeLocalAABB();
+          cached.hull = hull;
+        }
+      }
+      return cached;
+    }
   }
   g->computeLocalAABB();
-  return g;
+  return {g, nullptr};
 }
+/// Whether two oriented boxes (the shapes' local AABBs under their poses) are
+/// apart: the separating-axis test over the 15 axes of two boxes (Gottschalk et
+/// al., "OBBTree", SIGGRAPH 1996). Much tighter than world AABBs for long mesh
+/// links at an angle, and far cheaper than GJK on a hull of a hundred vertices.
+bool obbApart(const fcl::AABBd& la, const Pose& Ta, const fcl::AABBd& lb, const Pose& Tb) {
+  const Eigen::Matrix3d& Ra = Ta.linear();
+  const Eigen::Vector3d ea = 0.5 * (la.max_ - la.min_), eb = 0.5 * (lb.max_ - lb.min_);
+  const Eigen::Matrix3d R = Ra.transpose() * Tb.linear();  // b's axes in a's frame
+  const Eigen::Vector3d t = Ra.transpose() * (Tb * lb.center() - Ta * la.center());
+  const Eigen::Matrix3d A = R.cwiseAbs().array() + 1e-12;
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(t[i]) > ea[i] + A.row(i).dot(eb)) return true;
+  for (int j = 0; j < 3; ++j)
+    if (std::abs(t.dot(R.col(j))) > A.col(j).dot(ea) + eb[j]) return true;
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double ra = ea[i1] * A(i2, j) + ea[i2] * A(i1, j);
+      const double rb = eb[j1] * A(i, j2) + eb[j2] * A(i, j1);
+      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb) return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 struct CollisionWorld::Impl {
@@ -35,8 +127,11 @@ struct CollisionWorld::Impl {
     int owner = kEnvironment;  // arm index, kObject or kEnvironment
     int frame = 0;             // arm frame index (arms only)
     bool grasp_link = false;
+    bool mesh = false;  // a mesh shape (as hull or BVH): worth an oriented-box test before FCL
     Pose local = Pose::Identity();  // in the owner's frame (world for the environment)
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
+    std::shared_ptr<fcl::CollisionGeometryd> hull;  // a BVH mesh's convex hull, the narrow phase's filter (or null)
+    Eigen::Vector3d center = Eigen::Vector3d::Zero();  // of the bounding sphere, in the body frame
     double radius = 0;
     Eigen::Vector3d aabb_min, aabb_max;  // static bodies: world AABB
   };
@@ -46,6 +141,7 @@ struct CollisionWorld::Impl {
   };
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
+  std::vector<std::pair<std::string, std::string>> reference_contacts;
   fcl::CollisionRequestd request;
   fcl::DistanceRequestd distance_request;
 
@@ -118,6 +214,7 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
   if (options.arm_names.size() != arms_.size())
     throw InvalidInput("collision world: " + std::to_string(options.arm_names.size()) + " arm names for " +
                        std::to_string(arms_.size()) + " arms");
+  std::map<std::pair<const TriangleMesh*, MeshCollision>, MeshGeometry> meshes;
   auto add = [&](int owner, const std::string& owner_name, int frame, const PlacedShape& s) {
     Impl::Body b;
     b.owner = owner;
@@ -125,7 +222,11 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
     b.name = owner_name + "/" + s.name;
     b.frame = frame;
     b.local = s.local;
-    b.geometry = makeGeometry(s.shape);
+    const MeshGeometry g = makeGeometry(s.shape, meshes);
+    b.geometry = g.geometry;
+    b.hull = g.hull;
+    b.mesh = s.shape.type == Shape::Type::Mesh;
+    b.center = s.shape.boundingCenter();
     b.radius = s.shape.boundingRadius();
     b.grasp_link = owner >= 0 && std::find(options.grasp_links.begin(), options.grasp_links.end(), s.link) != options.grasp_links.end();
     B.push_back(b);
@@ -183,6 +284,35 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
   impl_->request.gjk_solver_type = fcl::GST_LIBCCD;
   impl_->distance_request.enable_signed_distance = true;
   impl_->distance_request.gjk_solver_type = fcl::GST_LIBCCD;
+
+  if (options.skip_reference_contacts) {
+    // Self pairs in contact at the reference configuration (each joint at 0
+    // clamped into its limits) touch by design of the meshes.
+    std::vector<std::vector<Pose>> frames(arms_.size());
+    for (size_t i = 0; i < arms_.size(); ++i) {
+      const Arm& a = arms_[i];
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(a.dof()).cwiseMax(a.lower()).cwiseMin(a.upper());
+      a.framePoses(q, frames[i]);
+    }
+    std::vector<Impl::Pair> kept;
+    for (const auto& p : impl_->pairs) {
+      if (p.kind == PairKind::Self) {
+        const auto &a = B[p.a], &b = B[p.b];
+        fcl::CollisionResultd r;
+        if (fcl::collide(a.geometry.get(), frames[a.owner][a.frame] * a.local, b.geometry.get(),
+                         frames[b.owner][b.frame] * b.local, impl_->request, r) > 0) {
+          impl_->reference_contacts.emplace_back(a.name, b.name);
+          continue;
+        }
+      }
+      kept.push_back(p);
+    }
+    impl_->pairs = std::move(kept);
+  }
+}
+
+std::vector<std::pair<std::string, std::string>> CollisionWorld::referenceContacts() const {
+  return impl_->reference_contacts;
 }
 
 std::vector<std::string> CollisionWorld::bodyNames() const {
@@ -274,7 +404,7 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     const auto &a = B[p.a], &b = B[p.b];
     const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
     if (ga >= 0 && gb >= 0 && ga != gb && d.groups_apart[ga * G + gb]) continue;
-    const Eigen::Vector3d ca = d.poses[p.a].translation(), cb = d.poses[p.b].translation();
+    const Eigen::Vector3d ca = d.poses[p.a] * a.center, cb = d.poses[p.b] * b.center;
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars.
     if (b.owner == kEnvironment) {
@@ -287,6 +417,14 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     if ((d.aabb_min[p.a].array() > d.aabb_max[p.b].array()).any() ||
         (d.aabb_min[p.b].array() > d.aabb_max[p.a].array()).any())
       continue;
+    if ((a.mesh || b.mesh) && obbApart(a.geometry->aabb_local, d.poses[p.a], b.geometry->aabb_local, d.poses[p.b]))
+      continue;
+    if (a.hull || b.hull) {  // meshes as given: their hulls apart, the meshes are apart
+      fcl::CollisionResultd filter;
+      if (fcl::collide((a.hull ? a.hull : a.geometry).get(), d.poses[p.a], (b.hull ? b.hull : b.geometry).get(),
+                       d.poses[p.b], impl_->request, filter) == 0)
+        continue;
+    }
     fcl::CollisionResultd result;
     if (fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request, result) > 0) {
       hit = true;
@@ -315,12 +453,18 @@ CollisionPairInfo CollisionWorld::distance(CollisionWorkspace& ws, const std::ve
     const auto &a = B[p.a], &b = B[p.b];
     // Lower bound from the bounding spheres (AABB for static bodies): skip pairs that cannot beat the best.
     double bound;
-    const Eigen::Vector3d ca = d.poses[p.a].translation();
+    const Eigen::Vector3d ca = d.poses[p.a] * a.center;
     if (b.owner == kEnvironment)
       bound = (ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max) - ca).norm() - a.radius;
     else
-      bound = (ca - d.poses[p.b].translation()).norm() - a.radius - b.radius;
+      bound = (ca - d.poses[p.b] * b.center).norm() - a.radius - b.radius;
     if (bound >= best.distance) continue;
+    if (a.hull || b.hull) {  // the hulls' distance is a lower bound of the meshes'
+      fcl::DistanceResultd hull_result;
+      fcl::distance((a.hull ? a.hull : a.geometry).get(), d.poses[p.a], (b.hull ? b.hull : b.geometry).get(), d.poses[p.b],
+                    impl_->distance_request, hull_result);
+      if (hull_result.min_distance >= best.distance) continue;
+    }
     fcl::DistanceResultd result;
     fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->distance_request, result);
     if (result.min_distance < best.distance) best = {a.name, b.name, p.kind, result.min_distance};

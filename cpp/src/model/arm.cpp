@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "ikswitch/core/error.hpp"
@@ -17,16 +18,26 @@ namespace ikswitch {
 using detail::NumericIk;
 using detail::RedundantIk;
 
-Arm::Arm(const std::string& urdf_path, const std::string& base_link, const std::string& tip_link, const Pose& base_pose)
-    : Arm(fromUrdfString(detail::readFile(urdf_path, "URDF '" + urdf_path + "'"), base_link, tip_link, base_pose)) {
+Arm::Arm(const std::string& urdf_path, const std::string& base_link, const std::string& tip_link, const Pose& base_pose,
+         const ModelOptions& options)
+    : Arm(build(detail::readFile(urdf_path, "URDF '" + urdf_path + "'"), "URDF '" + urdf_path + "'",
+                std::filesystem::absolute(urdf_path).parent_path().string(), base_link, tip_link, base_pose, options)) {
   source_ = urdf_path;
 }
 
 Arm Arm::fromUrdfString(const std::string& xml, const std::string& base_link, const std::string& tip_link,
-                        const Pose& base_pose) {
-  const std::string what = "URDF";
+                        const Pose& base_pose, const ModelOptions& options) {
+  return build(xml, "URDF", "", base_link, tip_link, base_pose, options);
+}
+
+Arm Arm::build(const std::string& xml, const std::string& what, const std::string& urdf_dir, const std::string& base_link,
+               const std::string& tip_link, const Pose& base_pose, const ModelOptions& options) {
+  if (options.density != 0.0)
+    throw InvalidInput(what + ": density applies to objects (rigid bodies), not to arms");
   auto model = detail::parseUrdf(xml, what);
-  auto d = detail::extractChain(*model, base_link, tip_link, what);
+  const MeshCollision mode = options.mesh_collision;
+  const detail::ShapeReader reader{urdf_dir, options, mode};
+  auto d = detail::extractChain(*model, base_link, tip_link, what, reader);
   Arm a;
   a.name_ = d.robot_name;
   a.base_link_ = base_link;
@@ -40,6 +51,7 @@ Arm Arm::fromUrdfString(const std::string& xml, const std::string& base_link, co
   a.velocity_ = Eigen::Map<Eigen::VectorXd>(d.velocity.data(), n);
   a.acceleration_ = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
   a.shapes_ = d.shapes;
+  a.mesh_collision_ = mode;
   a.finalize();
   return a;
 }
@@ -174,6 +186,13 @@ Arm& Arm::operator=(Arm&&) noexcept = default;
 Arm Arm::withBasePose(const Pose& base_pose) const {
   Arm a(*this);
   a.base_pose_ = base_pose;
+  return a;
+}
+
+Arm Arm::withMeshCollision(MeshCollision mode) const {
+  Arm a(*this);
+  a.mesh_collision_ = mode;
+  for (auto& s : a.shapes_) s.placed.shape.mesh_collision = mode;
   return a;
 }
 

@@ -1,5 +1,6 @@
 // A collision world (FCL) of several arms, at most one grasped object and
-// static environment bodies, all made of URDF primitives.
+// static environment bodies, made of URDF primitives and meshes (as given or
+// as convex hulls, per model: MeshCollision in geometry.hpp).
 //
 // The model is immutable after construction and can be shared by threads; the
 // per-query buffers live in a CollisionWorkspace owned by the caller (one per
@@ -7,7 +8,11 @@
 //
 // Checked pairs, fixed at construction:
 //   self:        links of one arm whose moving frames are at least two joints apart
-//                (adjacent links and links on one frame are excluded);
+//                (adjacent links and links on one frame are excluded), except the
+//                pairs that touch at the arm's reference configuration (every joint
+//                at 0 clamped into its limits): their meshes overlap by design, as
+//                MoveIt's setup assistant finds "Default" pairs (Panda: link5 with
+//                link7 and the hand);
 //   arm-arm:     every link of one arm against every link of another;
 //   arm-object:  every link against the object, except the arm's grasp links
 //                (the closing fingers) while that arm holds the object;
@@ -36,6 +41,9 @@ struct CollisionWorldOptions {
   /// Pairs never checked, by body name ("arm0/link3", "object/bar_a", "env/floor")
   /// or by owner ("arm0", "object", "env"): a pair matches when each side matches.
   std::vector<std::pair<std::string, std::string>> allowed_pairs;
+  /// Leave out the self pairs in contact at each arm's reference configuration
+  /// (see above; referenceContacts() lists them).
+  bool skip_reference_contacts = true;
 };
 
 struct CollisionQuery {
@@ -71,6 +79,8 @@ class CollisionWorld {
   const std::vector<Arm>& arms() const { return arms_; }
   bool hasObject() const { return has_object_; }
   std::vector<std::string> bodyNames() const;
+  /// The self pairs left out because they touch at their arm's reference configuration.
+  std::vector<std::pair<std::string, std::string>> referenceContacts() const;
   /// The pairs a query with these settings checks.
   std::vector<CollisionPairInfo> checkedPairs(const CollisionQuery& query = {}) const;
 

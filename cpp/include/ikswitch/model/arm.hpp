@@ -83,12 +83,18 @@ struct DiffIkResult {
 class Arm {
  public:
   /// Reads the chain from `base_link` to `tip_link` of a URDF file. `base_pose`
-  /// places the base link in the world. Throws InvalidInput for a missing or
-  /// malformed file, an unknown link, or a base that is not an ancestor of the tip.
+  /// places the base link in the world; the base need not be the URDF's root
+  /// (the links above it are not part of the arm). Fixed joints are folded into
+  /// the chain; continuous joints have limits -inf and +inf (IK and samplers
+  /// treat them as angles, sampled in [-pi, pi]). Links off the chain (fingers)
+  /// move with the chain link they hang on, at `options.joint_positions`.
+  /// Meshes resolve and are checked as `options` says (geometry.hpp).
+  /// Throws InvalidInput for a missing or malformed file, an unknown link, a base
+  /// that is not an ancestor of the tip, or a mesh that does not resolve or read.
   Arm(const std::string& urdf_path, const std::string& base_link, const std::string& tip_link,
-      const Pose& base_pose = Pose::Identity());
-  static Arm fromUrdfString(const std::string& xml, const std::string& base_link,
-                            const std::string& tip_link, const Pose& base_pose = Pose::Identity());
+      const Pose& base_pose = Pose::Identity(), const ModelOptions& options = {});
+  static Arm fromUrdfString(const std::string& xml, const std::string& base_link, const std::string& tip_link,
+                            const Pose& base_pose = Pose::Identity(), const ModelOptions& options = {});
   ~Arm();
   Arm(const Arm&);
   Arm& operator=(const Arm&);
@@ -174,9 +180,16 @@ class Arm {
     PlacedShape placed;  ///< `local` is relative to that frame
   };
   const std::vector<LinkShape>& linkShapes() const { return shapes_; }
+  /// How the arm's meshes are checked (ModelOptions::mesh_collision).
+  MeshCollision meshCollision() const { return mesh_collision_; }
+  /// The same model with its meshes checked another way (cheap: meshes are shared).
+  Arm withMeshCollision(MeshCollision mode) const;
 
  private:
   Arm() = default;
+  static Arm build(const std::string& xml, const std::string& what, const std::string& urdf_dir,
+                   const std::string& base_link, const std::string& tip_link, const Pose& base_pose,
+                   const ModelOptions& options);
   void finalize();
   void configureIk(const IkOptions& options);
   void analyticInto(const Pose& T, std::vector<Eigen::VectorXd>& out) const;
@@ -191,6 +204,7 @@ class Arm {
   std::shared_ptr<const detail::Analytic6> analytic6_;     // 6 joints, closed form
   std::shared_ptr<const detail::RedundantIk> redundant_;  // 7 joints
   std::string analytic_reason_;
+  MeshCollision mesh_collision_ = kDefaultMeshCollision;
   std::shared_ptr<const detail::NumericIk> numeric_;
 };
 
