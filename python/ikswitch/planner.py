@@ -88,8 +88,8 @@ def system_of(task) -> _core.ClosedChainSystem:
     arms = task.make_arms()
     obj = task.object
     system = _core.ClosedChainSystem(
-        arms, obj.urdf, [np.asarray(G) for G in task.grasps],
-        environment=[(e.urdf, np.asarray(e.pose)) for e in task.environment],
+        arms, obj.make_body(), [np.asarray(G) for G in task.grasps],
+        environment=[(e.make_body(), np.asarray(e.pose)) for e in task.environment],
         supports=[{"name": s.name, "pose": np.asarray(s.pose), "half_extents": np.asarray(s.half_extents),
                    "friction": float(s.friction)} for s in task.supports],
         arm_names=[a.name for a in task.arms],

@@ -336,7 +336,8 @@ def test_missing_and_mistyped_fields(chair, lshape):
     raises(corrupt(lshape, arms__0__colour="red"), "field 'arms\\[0\\].colour' is not a known field")
     raises(corrupt(lshape, arms__1__name="left"), "field 'arms' has two arms named 'left'")
     raises(corrupt(lshape, arms__0__urdf="/no/such/arm.urdf"), "field 'arms\\[0\\].urdf' no such URDF file")
-    raises(corrupt(lshape, arms__0__urdf="package://other/x.urdf"), "field 'arms\\[0\\].urdf'.*package URLs")
+    raises(corrupt(lshape, arms__0__urdf="package://other/x.urdf"),
+           "field 'arms\\[0\\].urdf' cannot resolve 'package://other/x.urdf' \\(looked in: .*other/x.urdf")
     raises(corrupt(lshape, arms__0__urdf="no_such_model"), "field 'arms\\[0\\].urdf' no bundled model")
     raises(corrupt(lshape, arms__1__tip_link="gripper_tip"),
            "field 'arms\\[1\\]' \\(arm 'right'\\): cannot build the arm: .*no tip link named 'gripper_tip'")

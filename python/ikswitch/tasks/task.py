@@ -171,27 +171,34 @@ def _parse_redundancy(value: Any, name: str) -> Mapping:
     return out
 
 
-def resolve_urdf(ref: Any, base_dir: str | os.PathLike | None = None, name: str = "urdf") -> str:
+def resolve_urdf(ref: Any, base_dir: str | os.PathLike | None = None, name: str = "urdf",
+                 packages: Mapping | None = None) -> str:
     """Absolute path of a URDF reference.
 
     ``package://ikswitch/urdf/<file>`` and a bare model name (``"chair"``,
     ``"denso_vs060.urdf"``) refer to the bundled models (:func:`ikswitch.urdf_path`);
-    anything else is a file path, relative to ``base_dir`` (default: the
-    current directory). A bare ``<name>.urdf`` that exists in ``base_dir`` wins
-    over the bundled model of that name.
+    any other ``package://NAME/...`` or ``file://`` URI resolves as the meshes
+    of a URDF do (:func:`ikswitch.resolve_resource`: ``packages``, the search
+    path IKSWITCH_PACKAGE_PATH / ROS_PACKAGE_PATH, ``base_dir`` and its
+    ancestors); anything else is a file path, relative to ``base_dir`` (default:
+    the current directory). A bare ``<name>.urdf`` that exists in ``base_dir``
+    wins over the bundled model of that name.
     """
     if isinstance(ref, os.PathLike):
         ref = os.fspath(ref)
     if not isinstance(ref, str) or not ref.strip():
         raise FieldError(name, f"must be a URDF file or bundled model name, got {ref!r}")
     base = Path(base_dir) if base_dir is not None else Path.cwd()
-    if ref.startswith("package://"):
-        if not ref.startswith(PACKAGE_PREFIX):
-            raise FieldError(name, f"{ref!r}: only {PACKAGE_PREFIX}<file> package URLs are known")
+    if ref.startswith(PACKAGE_PREFIX):
         p = urdf_dir() / ref[len(PACKAGE_PREFIX):]
         if not p.is_file():
             raise FieldError(name, f"{ref!r}: no such bundled model")
         return str(p)
+    if ref.startswith("package://") or ref.startswith("file://"):
+        try:
+            return _core.resolve_resource(ref, base_dir=str(base), packages=dict(packages or {}))
+        except ValueError as e:
+            raise FieldError(name, str(e).replace("resolve_resource: ", "", 1)) from None
     if "/" not in ref and os.sep not in ref:
         local = base / ref
         if ref.endswith(".urdf") and local.is_file():
@@ -223,8 +230,68 @@ def _urdf_ref(path: str, relative_to: str | os.PathLike | None) -> str:
     return str(p)
 
 
+_MESH_COLLISION = ("bvh", "convex")
+
+
+def _parse_mesh_collision(value: Any, name: str = "mesh_collision"):
+    if value is None:
+        return None
+    if value not in _MESH_COLLISION:
+        raise FieldError(name, f"must be 'bvh' (meshes as given) or 'convex' (one convex hull per mesh), got {value!r}")
+    return str(value)
+
+
+def _parse_packages(value: Any, base_dir=None, name: str = "packages"):
+    """``{package name: folder}``, folders relative to ``base_dir`` made absolute; a read-only mapping."""
+    if value is None:
+        return types.MappingProxyType({})
+    if not isinstance(value, Mapping):
+        raise FieldError(name, f"must be a mapping of package names to folders, got {value!r}")
+    base = Path(base_dir) if base_dir is not None else Path.cwd()
+    out = {}
+    for k, v in value.items():
+        if not isinstance(k, str) or not k or "/" in k:
+            raise FieldError(name, f"has a bad package name {k!r} (the NAME of package://NAME/...)")
+        if isinstance(v, os.PathLike):
+            v = os.fspath(v)
+        if not isinstance(v, str) or not v.strip():
+            raise FieldError(f"{name}.{k}", f"must be a folder, got {v!r}")
+        folder = Path(v) if Path(v).is_absolute() else base / v
+        if not folder.is_dir():
+            raise FieldError(f"{name}.{k}", f"is not a folder: {str(folder)!r}")
+        out[k] = str(folder.resolve())
+    return types.MappingProxyType(out)
+
+
+def _parse_joint_positions(value: Any, name: str = "joint_positions"):
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise FieldError(name, f"must be a mapping of joint names to positions, got {value!r}")
+    out = {}
+    for k, v in value.items():
+        if not isinstance(k, str):
+            raise FieldError(name, f"has a non-string joint name {k!r}")
+        out[k] = _parse_number(v, f"{name}.{k}")
+    return types.MappingProxyType(out)
+
+
+def _folder_ref(folder: str, relative_to) -> str:
+    """A package folder as written into a task file: relative to ``relative_to`` when inside it."""
+    if relative_to is not None:
+        try:
+            return Path(folder).resolve().relative_to(Path(relative_to).resolve()).as_posix() or "."
+        except ValueError:
+            pass
+    return str(folder)
+
+
 def _pose_dict(T: np.ndarray) -> dict:
     return {"R": [[float(v) for v in row] for row in T[:3, :3]], "p": [float(v) for v in T[:3, 3]]}
+
+
+def _plain(m):
+    return None if m is None else dict(m)
 
 
 def _check_keys(d: Any, name: str, required: Sequence[str], optional: Sequence[str] = ()) -> None:
@@ -260,6 +327,12 @@ class ArmSpec:
         arms:
           - {name: left, urdf: panda.urdf, base_link: panda_link0, tip_link: panda_grasptarget,
              redundancy: {joint: panda_joint7, samples: 12}}
+
+    ``mesh_collision``: ``"bvh"`` (meshes as given, the default) or ``"convex"``
+    (one convex hull per mesh); ``joint_positions``: positions of the movable
+    joints off the chain (gripper fingers; others at 0 clamped into their limits);
+    ``packages``: ``{package name: folder}`` for ``package://`` URIs (a task file's
+    ``packages:`` fills it).
     """
 
     name: str
@@ -269,11 +342,17 @@ class ArmSpec:
     base_pose: Any = None
     dof: Any = None
     redundancy: Any = None
+    mesh_collision: Any = None
+    joint_positions: Any = None
+    packages: Any = None
 
     def __post_init__(self):
         try:
             object.__setattr__(self, "name", _parse_name(self.name, "name"))
-            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf"))
+            object.__setattr__(self, "packages", _parse_packages(self.packages))
+            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf", packages=self.packages))
+            object.__setattr__(self, "mesh_collision", _parse_mesh_collision(self.mesh_collision))
+            object.__setattr__(self, "joint_positions", _parse_joint_positions(self.joint_positions))
             object.__setattr__(self, "base_link", _parse_name(self.base_link, "base_link"))
             object.__setattr__(self, "tip_link", _parse_name(self.tip_link, "tip_link"))
             object.__setattr__(self, "base_pose", _parse_pose(np.eye(4) if self.base_pose is None else self.base_pose,
@@ -299,7 +378,9 @@ class ArmSpec:
         redundancy = None if self.redundancy is None else dict(self.redundancy)
         try:
             return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose),
-                       expected_dof=expected, redundancy=redundancy)
+                       expected_dof=expected, redundancy=redundancy, mesh_collision=self.mesh_collision,
+                       packages=dict(self.packages),
+                       joint_positions=None if self.joint_positions is None else dict(self.joint_positions))
         except ValueError as e:
             if redundancy is not None and "IK options" in str(e):
                 raise FieldError("redundancy", f"does not apply: {e}", "ArmSpec") from None
@@ -316,18 +397,27 @@ class ArmSpec:
             d["dof"] = self.dof
         if self.redundancy is not None:
             d["redundancy"] = {k: (list(v) if isinstance(v, list) else v) for k, v in self.redundancy.items()}
+        if self.mesh_collision is not None:
+            d["mesh_collision"] = self.mesh_collision
+        if self.joint_positions is not None:
+            d["joint_positions"] = dict(self.joint_positions)
         return d
 
     @classmethod
-    def from_dict(cls, d: Mapping, base_dir=None) -> "ArmSpec":
-        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose", "dof", "redundancy"))
-        return cls(d["name"], resolve_urdf(d["urdf"], base_dir), d.get("base_link", "base_link"),
-                   d.get("tip_link", "tcp"), d.get("base_pose"), d.get("dof"), d.get("redundancy"))
+    def from_dict(cls, d: Mapping, base_dir=None, packages=None) -> "ArmSpec":
+        _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose", "dof", "redundancy",
+                                               "mesh_collision", "joint_positions"))
+        return cls(d["name"], resolve_urdf(d["urdf"], base_dir, packages=packages), d.get("base_link", "base_link"),
+                   d.get("tip_link", "tcp"), d.get("base_pose"), d.get("dof"), redundancy=d.get("redundancy"),
+                   mesh_collision=d.get("mesh_collision"), joint_positions=d.get("joint_positions"),
+                   packages=packages)
 
     def __eq__(self, other):
-        return isinstance(other, ArmSpec) and (self.name, self.urdf, self.base_link, self.tip_link, self.dof,
-                                               self.redundancy) == (
-            other.name, other.urdf, other.base_link, other.tip_link, other.dof, other.redundancy) and np.array_equal(
+        return isinstance(other, ArmSpec) and (
+            self.name, self.urdf, self.base_link, self.tip_link, self.dof, self.redundancy, self.mesh_collision,
+            _plain(self.joint_positions), dict(self.packages)) == (
+            other.name, other.urdf, other.base_link, other.tip_link, other.dof, other.redundancy,
+            other.mesh_collision, _plain(other.joint_positions), dict(other.packages)) and np.array_equal(
                 self.base_pose, other.base_pose)
 
     __hash__ = None
@@ -335,24 +425,38 @@ class ArmSpec:
 
 @dataclass(frozen=True, eq=False)
 class ObjectSpec:
-    """The manipulated object: a URDF (one link of primitives) and its mass
-    properties; ``mass`` (kg), ``com`` (object frame) and ``inertia`` (3x3 at
-    the COM) default to the URDF's ``<inertial>``."""
+    """The manipulated object: a URDF (links joined by fixed joints; primitives or
+    meshes) and its mass properties; ``mass`` (kg), ``com`` (object frame) and
+    ``inertia`` (3x3 at the COM) default to the URDF's ``<inertial>``, and for
+    links without one to their closed collision geometry at ``density`` (kg/m^3)
+    when given. ``mesh_collision``: ``"bvh"`` (the default) or ``"convex"``;
+    ``packages`` as for :class:`ArmSpec`."""
 
     urdf: str
     mass: Any = None
     com: Any = None
     inertia: Any = None
+    density: Any = None
+    mesh_collision: Any = None
+    packages: Any = None
 
     def __post_init__(self):
         try:
-            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf"))
+            object.__setattr__(self, "packages", _parse_packages(self.packages))
+            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf", packages=self.packages))
+            object.__setattr__(self, "mesh_collision", _parse_mesh_collision(self.mesh_collision))
+            if self.density is not None:
+                object.__setattr__(self, "density", _parse_number(self.density, "density", 0.0, strict=True))
             body = None
             if self.mass is None or self.com is None or self.inertia is None:
                 try:
-                    body = _core.RigidBody.from_urdf(self.urdf)
+                    body = self.make_body()
                 except ValueError as e:
                     raise FieldError("urdf", f"cannot read the object: {e}") from None
+            if self.mass is None and not body.mass > 0:
+                raise FieldError("mass", "is missing: the URDF gives the object no mass (no <inertial>); give "
+                                         "'mass' (and 'com', 'inertia') or a 'density' (kg/m^3) to compute them "
+                                         "from its collision geometry")
             mass = body.mass if self.mass is None else self.mass
             object.__setattr__(self, "mass", _parse_number(mass, "mass", 0.0, strict=True))
             object.__setattr__(self, "com", _parse_vector(body.com if self.com is None else self.com, "com", 3))
@@ -363,50 +467,78 @@ class ObjectSpec:
         except FieldError as e:
             raise FieldError(e.field, e.problem, "ObjectSpec") from None
 
+    def make_body(self):
+        """The object as a :class:`ikswitch.RigidBody` (read with this spec's options)."""
+        return _core.RigidBody.from_urdf(self.urdf, mesh_collision=self.mesh_collision, packages=dict(self.packages),
+                                         density=self.density)
+
     def to_dict(self, relative_to=None) -> dict:
-        return {"urdf": _urdf_ref(self.urdf, relative_to), "mass": self.mass, "com": self.com.tolist(),
-                "inertia": self.inertia.tolist()}
+        d = {"urdf": _urdf_ref(self.urdf, relative_to), "mass": self.mass, "com": self.com.tolist(),
+             "inertia": self.inertia.tolist()}
+        if self.density is not None:
+            d["density"] = self.density
+        if self.mesh_collision is not None:
+            d["mesh_collision"] = self.mesh_collision
+        return d
 
     @classmethod
-    def from_dict(cls, d: Mapping, base_dir=None) -> "ObjectSpec":
+    def from_dict(cls, d: Mapping, base_dir=None, packages=None) -> "ObjectSpec":
         if isinstance(d, (str, os.PathLike)):
             d = {"urdf": d}
-        _check_keys(d, "", ("urdf",), ("mass", "com", "inertia"))
-        return cls(resolve_urdf(d["urdf"], base_dir), d.get("mass"), d.get("com"), d.get("inertia"))
+        _check_keys(d, "", ("urdf",), ("mass", "com", "inertia", "density", "mesh_collision"))
+        return cls(resolve_urdf(d["urdf"], base_dir, packages=packages), d.get("mass"), d.get("com"),
+                   d.get("inertia"), d.get("density"), d.get("mesh_collision"), packages)
 
     def __eq__(self, other):
         return (isinstance(other, ObjectSpec) and self.urdf == other.urdf and self.mass == other.mass
-                and np.array_equal(self.com, other.com) and np.array_equal(self.inertia, other.inertia))
+                and np.array_equal(self.com, other.com) and np.array_equal(self.inertia, other.inertia)
+                and self.density == other.density and self.mesh_collision == other.mesh_collision
+                and dict(self.packages) == dict(other.packages))
 
     __hash__ = None
 
 
 @dataclass(frozen=True, eq=False)
 class EnvironmentSpec:
-    """A static environment model (URDF) placed at ``pose``."""
+    """A static environment model (URDF; primitives or meshes) placed at ``pose``;
+    ``mesh_collision`` and ``packages`` as for :class:`ArmSpec`."""
 
     urdf: str
     pose: Any = None
+    mesh_collision: Any = None
+    packages: Any = None
 
     def __post_init__(self):
         try:
-            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf"))
+            object.__setattr__(self, "packages", _parse_packages(self.packages))
+            object.__setattr__(self, "urdf", resolve_urdf(self.urdf, name="urdf", packages=self.packages))
             object.__setattr__(self, "pose", _parse_pose(np.eye(4) if self.pose is None else self.pose, "pose"))
+            object.__setattr__(self, "mesh_collision", _parse_mesh_collision(self.mesh_collision))
         except FieldError as e:
             raise FieldError(e.field, e.problem, "EnvironmentSpec") from None
 
+    def make_body(self):
+        """The environment model as a :class:`ikswitch.RigidBody` (in its own frame)."""
+        return _core.RigidBody.from_urdf(self.urdf, mesh_collision=self.mesh_collision, packages=dict(self.packages))
+
     def to_dict(self, relative_to=None) -> dict:
-        return {"urdf": _urdf_ref(self.urdf, relative_to), "pose": _pose_dict(self.pose)}
+        d = {"urdf": _urdf_ref(self.urdf, relative_to), "pose": _pose_dict(self.pose)}
+        if self.mesh_collision is not None:
+            d["mesh_collision"] = self.mesh_collision
+        return d
 
     @classmethod
-    def from_dict(cls, d, base_dir=None) -> "EnvironmentSpec":
+    def from_dict(cls, d, base_dir=None, packages=None) -> "EnvironmentSpec":
         if isinstance(d, (str, os.PathLike)):
             d = {"urdf": d}
-        _check_keys(d, "", ("urdf",), ("pose",))
-        return cls(resolve_urdf(d["urdf"], base_dir), d.get("pose"))
+        _check_keys(d, "", ("urdf",), ("pose", "mesh_collision"))
+        return cls(resolve_urdf(d["urdf"], base_dir, packages=packages), d.get("pose"), d.get("mesh_collision"),
+                   packages)
 
     def __eq__(self, other):
-        return isinstance(other, EnvironmentSpec) and self.urdf == other.urdf and np.array_equal(self.pose, other.pose)
+        return (isinstance(other, EnvironmentSpec) and self.urdf == other.urdf
+                and np.array_equal(self.pose, other.pose) and self.mesh_collision == other.mesh_collision
+                and dict(self.packages) == dict(other.packages))
 
     __hash__ = None
 
@@ -568,9 +700,10 @@ MISSING = _Missing()
 
 _REQUIRED = ("name", "arms", "object", "grasps", "start_q", "start_pose", "goal_pose", "sampling_box",
              "max_regrasps")
-_OPTIONAL = ("description", "environment", "supports", "params", "goal_q")
+_OPTIONAL = ("description", "environment", "supports", "params", "goal_q", "packages")
+_MODEL_PARTS = ("ArmSpec", "ObjectSpec", "EnvironmentSpec")
 # Fields whose change needs the start (grasps, limits, collisions) checked again.
-_START_FIELDS = ("arms", "object", "environment", "grasps", "start_q", "start_pose")
+_START_FIELDS = ("arms", "object", "environment", "grasps", "start_q", "start_pose", "packages")
 
 
 @dataclass(frozen=True, eq=False)
@@ -624,6 +757,11 @@ class Task:
     #: paper selects one goal configuration per task (section VI); the planners then
     #: end there, and validate() checks that they do.
     goal_q: Any = None
+    #: ``{package name: folder}`` for the ``package://NAME/...`` URIs of every model
+    #: (URDF references and their meshes), folders relative to the task file's
+    #: folder; searched before IKSWITCH_PACKAGE_PATH, ROS_PACKAGE_PATH and each
+    #: URDF's own folder and ancestors (:func:`ikswitch.resolve_resource`).
+    packages: Any = None
 
     # -- construction -----------------------------------------------------
 
@@ -663,6 +801,8 @@ class Task:
         if not isinstance(self.description, str):
             raise FieldError("description", f"must be a string, got {self.description!r}")
 
+        packages = self.packages if isinstance(self.packages, types.MappingProxyType) else _parse_packages(self.packages)
+        self._set("packages", packages)
         arms = self._sequence(self.arms, "arms", ArmSpec, nonempty=True)
         names = [a.name for a in arms]
         dup = [n for n in names if names.count(n) > 1]
@@ -693,14 +833,20 @@ class Task:
         self._set("max_regrasps", _parse_count(self.max_regrasps, "max_regrasps"))
         self._set("params", self._parse_params(self.params))
 
-    @staticmethod
-    def _part(value, name, cls):
+    def _part(self, value, name, cls):
+        model = cls.__name__ in _MODEL_PARTS
         if isinstance(value, cls):
+            if model and any(value.packages.get(k) != v for k, v in self.packages.items()):
+                import dataclasses   # the task's packages, under the part's own
+                try:
+                    return dataclasses.replace(value, packages={**self.packages, **value.packages})
+                except FieldError as e:
+                    raise FieldError(f"{name}.{e.field}" if e.field else name, e.problem) from None
             return value
         try:
             if isinstance(value, Mapping) or (isinstance(value, (str, os.PathLike))
                                               and cls in (ObjectSpec, EnvironmentSpec)):
-                return cls.from_dict(value)
+                return cls.from_dict(value, packages=self.packages) if model else cls.from_dict(value)
         except FieldError as e:
             raise FieldError(f"{name}.{e.field}" if e.field else name, e.problem) from None
         raise FieldError(name, f"must be a {cls.__name__} or a mapping, got {value!r}")
@@ -833,8 +979,8 @@ class Task:
         """A new :class:`ikswitch.CollisionWorld` of the arms (``make_arms()`` when not
         given), the object and the environment."""
         arms = self.make_arms() if arms is None else arms
-        return _core.CollisionWorld(arms, object_urdf=self.object.urdf,
-                                    environment=[(e.urdf, np.array(e.pose)) for e in self.environment],
+        return _core.CollisionWorld(arms, object_urdf=self.object.make_body(),
+                                    environment=[(e.make_body(), np.array(e.pose)) for e in self.environment],
                                     arm_names=self.arm_names)
 
     def tcp_poses(self, object_pose=None) -> list:
@@ -863,7 +1009,7 @@ class Task:
             object.__setattr__(new, f.name, changes.get(f.name, getattr(self, f.name)))
         start = any(k in changes for k in _START_FIELDS)
         goal = start or "goal_pose" in changes or "goal_q" in changes
-        models_changed = any(k in changes for k in ("arms", "object", "environment"))
+        models_changed = any(k in changes for k in ("arms", "object", "environment", "packages"))
         cache = None if models_changed else (self._arms, self.__dict__.get("_world"))
         new._check(start=start, goal=goal, cache=cache)
         return new
@@ -890,6 +1036,8 @@ class Task:
         d["sampling_box"] = self.sampling_box.to_dict()
         d["max_regrasps"] = self.max_regrasps
         d["params"] = {k: list(v) if isinstance(v, tuple) else v for k, v in self.params.items()}
+        if self.packages:
+            d["packages"] = {k: _folder_ref(v, relative_to) for k, v in self.packages.items()}
         return d
 
     @classmethod
@@ -912,13 +1060,20 @@ class Task:
             fail(unknown[0], f"is not a task field (fields: {', '.join(_REQUIRED + _OPTIONAL)})")
         kw = dict(d)
 
+        try:
+            packages = _parse_packages(d.get("packages"), base_dir)
+        except FieldError as e:
+            fail(e.field, e.problem)
+        kw["packages"] = packages
+        extra = (lambda part_cls: {"packages": packages} if part_cls.__name__ in _MODEL_PARTS else {})
+
         def parts(key, part_cls, seq=True):
             value = d.get(key)
             if value is None and seq:
                 value = ()     # an empty YAML entry
             if not seq:
                 try:
-                    return part_cls.from_dict(value, base_dir)
+                    return part_cls.from_dict(value, base_dir, **extra(part_cls))
                 except FieldError as e:
                     fail(f"{key}.{e.field}" if e.field else key, e.problem)
             if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Sequence):
@@ -926,7 +1081,7 @@ class Task:
             out = []
             for i, v in enumerate(value):
                 try:
-                    out.append(part_cls.from_dict(v, base_dir))
+                    out.append(part_cls.from_dict(v, base_dir, **extra(part_cls)))
                 except FieldError as e:
                     fail(f"{key}[{i}].{e.field}" if e.field else f"{key}[{i}]", e.problem)
             return out
@@ -959,6 +1114,7 @@ class Task:
                 and self.object == other.object and self.environment == other.environment
                 and self.supports == other.supports and self.sampling_box == other.sampling_box
                 and self.max_regrasps == other.max_regrasps and dict(self.params) == dict(other.params)
+                and dict(self.packages) == dict(other.packages)
                 and all(np.array_equal(a, b) for a, b in zip(self.grasps, other.grasps))
                 and all(np.array_equal(a, b) for a, b in zip(self.start_q, other.start_q))
                 and np.array_equal(self.start_pose, other.start_pose)
