@@ -10,7 +10,7 @@ import json
 import os
 from pathlib import Path
 
-__all__ = ["urdf_dir", "urdf_path", "acceleration_limits"]
+__all__ = ["urdf_dir", "urdf_path", "acceleration_limits", "urdf_with_resolved_meshes"]
 
 
 def urdf_dir() -> Path:
@@ -51,3 +51,30 @@ def acceleration_limits(urdf: str):
         return {str(k): float(v) for k, v in acc.items()}
     except (ValueError, KeyError, TypeError, AttributeError) as e:
         raise ValueError(f"{p.name}: bad acceleration limits file ({e})") from None
+
+
+def urdf_with_resolved_meshes(urdf: str, out_dir=None, packages=None, package_path=None) -> str:
+    """A copy of a URDF whose mesh file names are absolute paths, for tools that do
+    not resolve ``package://`` URIs as ikswitch does (PyBullet strips the prefix and
+    looks beside the URDF). Written into ``out_dir`` (default: a new temporary
+    folder); returns its path. Raises InvalidInputError naming a mesh that does not
+    resolve (:func:`ikswitch.resolve_resource`)."""
+    import re
+    import tempfile
+
+    from . import _core
+
+    text = Path(urdf).read_text()
+    base = str(Path(urdf).resolve().parent)
+
+    def resolve(m):
+        uri = m.group(2)
+        path = _core.resolve_resource(uri, base_dir=base, packages=dict(packages or {}), package_path=package_path)
+        return f"{m.group(1)}{path}{m.group(3)}"
+
+    text = re.sub(r'(<mesh\b[^>]*\bfilename\s*=\s*")([^"]+)(")', resolve, text)
+    out = Path(out_dir) if out_dir is not None else Path(tempfile.mkdtemp(prefix="ikswitch-urdf-"))
+    out.mkdir(parents=True, exist_ok=True)
+    p = out / Path(urdf).name
+    p.write_text(text)
+    return str(p)

@@ -128,6 +128,7 @@ struct CollisionWorld::Impl {
     int frame = 0;             // arm frame index (arms only)
     bool grasp_link = false;
     bool mesh = false;  // a mesh shape (as hull or BVH): worth an oriented-box test before FCL
+    bool bvh = false;   // a mesh checked as given
     Pose local = Pose::Identity();  // in the owner's frame (world for the environment)
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     std::shared_ptr<fcl::CollisionGeometryd> hull;  // a BVH mesh's convex hull, the narrow phase's filter (or null)
@@ -143,7 +144,7 @@ struct CollisionWorld::Impl {
   std::vector<Pair> pairs;
   std::vector<std::pair<std::string, std::string>> reference_contacts;
   fcl::CollisionRequestd request;
-  fcl::DistanceRequestd distance_request;
+  fcl::DistanceRequestd distance_request, unsigned_distance_request;
 
   /// Moving group of a body: its arm's index, numArms for the object, -1 for the environment.
   int group(const Body& b, int num_arms) const {
@@ -226,6 +227,7 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
     b.geometry = g.geometry;
     b.hull = g.hull;
     b.mesh = s.shape.type == Shape::Type::Mesh;
+    b.bvh = b.mesh && g.geometry->getObjectType() == fcl::OT_BVH;
     b.center = s.shape.boundingCenter();
     b.radius = s.shape.boundingRadius();
     b.grasp_link = owner >= 0 && std::find(options.grasp_links.begin(), options.grasp_links.end(), s.link) != options.grasp_links.end();
@@ -284,6 +286,7 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
   impl_->request.gjk_solver_type = fcl::GST_LIBCCD;
   impl_->distance_request.enable_signed_distance = true;
   impl_->distance_request.gjk_solver_type = fcl::GST_LIBCCD;
+  impl_->unsigned_distance_request.gjk_solver_type = fcl::GST_LIBCCD;
 
   if (options.skip_reference_contacts) {
     // Self pairs in contact at the reference configuration (each joint at 0
@@ -459,14 +462,31 @@ CollisionPairInfo CollisionWorld::distance(CollisionWorkspace& ws, const std::ve
     else
       bound = (ca - d.poses[p.b] * b.center).norm() - a.radius - b.radius;
     if (bound >= best.distance) continue;
+    double hull_distance = -1e-9;
     if (a.hull || b.hull) {  // the hulls' distance is a lower bound of the meshes'
       fcl::DistanceResultd hull_result;
       fcl::distance((a.hull ? a.hull : a.geometry).get(), d.poses[p.a], (b.hull ? b.hull : b.geometry).get(), d.poses[p.b],
                     impl_->distance_request, hull_result);
       if (hull_result.min_distance >= best.distance) continue;
+      hull_distance = std::min(hull_distance, hull_result.min_distance);
     }
     fcl::DistanceResultd result;
-    fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->distance_request, result);
+    if (a.bvh || b.bvh) {
+      // FCL has no penetration depth for a mesh checked as given (its signed
+      // distance of an intersecting BVH fails an assertion): the unsigned distance,
+      // and in contact the hulls' penetration (an estimate; negative either way).
+      fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->unsigned_distance_request,
+                    result);
+      if (result.min_distance <= 0) {
+        fcl::CollisionResultd c;
+        result.min_distance =
+            fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request, c) > 0
+                ? hull_distance
+                : 0.0;
+      }
+    } else {
+      fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->distance_request, result);
+    }
     if (result.min_distance < best.distance) best = {a.name, b.name, p.kind, result.min_distance};
   }
   return best;

@@ -93,7 +93,9 @@ class CollisionWorld {
                    std::vector<CollisionPairInfo>* contacts = nullptr) const;
 
   /// Smallest distance over the checked pairs (negative when penetrating: the
-  /// penetration depth) and the closest pair.
+  /// penetration depth) and the closest pair. A pair with a mesh checked as
+  /// given (MeshCollision::Bvh) in contact reports its hulls' penetration depth
+  /// (FCL computes none for a BVH): negative, an estimate.
   CollisionPairInfo distance(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
                              const CollisionQuery& query = {}) const;
   CollisionPairInfo distance(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
