@@ -5,6 +5,7 @@ add_executable(ikswitch_cpp_tests
   model/test_kinematics.cpp
   model/test_ik.cpp
   model/test_ik_families.cpp
+  model/test_meshes.cpp
   collision/test_collision.cpp
   test_bad_input.cpp
   stage1/test_planner.cpp

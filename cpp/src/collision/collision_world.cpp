@@ -477,7 +477,7 @@ CollisionPairInfo CollisionWorld::distance(CollisionWorkspace& ws, const std::ve
       // and in contact the hulls' penetration (an estimate; negative either way).
       fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->unsigned_distance_request,
                     result);
-      if (result.min_distance <= 0) {
+      if (result.min_distance < 1e-9) {  // in contact (FCL may return a denormal for an intersecting BVH)
         fcl::CollisionResultd c;
         result.min_distance =
             fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request, c) > 0
