@@ -184,3 +184,91 @@ def test_task_arm_with_the_wrong_number_of_joints(lshape, tmp_path):
     d["arms"][0]["dof"] = "six"
     with pytest.raises(ValueError, match=r"field 'arms\[0\]\.dof' must be a positive integer"):
         ikswitch.Task.from_dict(d)
+
+
+# Robot descriptions with meshes: each error names the link and the file (meshes written here).
+
+def _mesh_urdf(tmp_path, mesh_file, scale="1 1 1", fixed=False, name="m.urdf"):
+    joint = ("<joint name='j' type='fixed'><parent link='base'/><child link='arm_link'/></joint>" if fixed else
+             "<joint name='j' type='revolute'><parent link='base'/><child link='arm_link'/><axis xyz='0 0 1'/>"
+             "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>")
+    p = tmp_path / name
+    p.write_text(f"<robot name='m'><link name='base'/><link name='arm_link'><collision><geometry>"
+                 f"<mesh filename='{mesh_file}' scale='{scale}'/></geometry></collision></link>{joint}</robot>")
+    return str(p)
+
+
+def test_mesh_that_does_not_resolve(tmp_path):
+    urdf = _mesh_urdf(tmp_path, "package://no_such_pkg/meshes/a.stl")
+    with pytest.raises(ikswitch.InvalidInputError,
+                       match=r"link 'arm_link': mesh: cannot resolve 'package://no_such_pkg/meshes/a.stl' "
+                             r"\(looked in: .*no_such_pkg/meshes/a.stl.*no_such_pkg_description/meshes/a.stl"):
+        ikswitch.Arm(urdf, "base", "arm_link")
+    with pytest.raises(ikswitch.InvalidInputError, match=r"cannot resolve 'gone.obj' \(looked in: .*gone.obj\)"):
+        ikswitch.RigidBody.from_urdf(_mesh_urdf(tmp_path, "gone.obj", fixed=True))
+
+
+@pytest.mark.parametrize("content,problem", [
+    (b"solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 zz\n", "cannot read mesh file"),   # corrupt STL
+    (b"\x00\x01\x02 garbage, not a mesh", "cannot read mesh file"),
+    (b"# nothing\n", "cannot read mesh file|empty mesh"),                                  # an empty OBJ
+    (b"v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", "empty mesh"),                               # one zero-area triangle
+])
+def test_corrupt_and_empty_meshes(tmp_path, content, problem):
+    suffix = ".stl" if content.startswith(b"solid") else ".obj"
+    mesh = tmp_path / f"bad{suffix}"
+    mesh.write_bytes(content)
+    with pytest.raises(ikswitch.InvalidInputError, match=rf"link 'arm_link'.*({problem})") as e:
+        ikswitch.Arm(_mesh_urdf(tmp_path, mesh.name), "base", "arm_link")
+    assert f"'{mesh}'" in str(e.value)
+
+
+def test_open_mesh_with_a_density(tmp_path):
+    (tmp_path / "open.obj").write_text(
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+        "f 1 3 2\nf 1 4 3\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n")
+    urdf = _mesh_urdf(tmp_path, "open.obj", fixed=True)
+    body = ikswitch.RigidBody.from_urdf(urdf)            # collision checking needs no closed surface
+    assert body.shapes[0]["closed"] is False
+    with pytest.raises(ikswitch.InvalidInputError,
+                       match=r"link 'arm_link': mesh '.*open.obj' is not a closed surface \(4 open edges"):
+        ikswitch.RigidBody.from_urdf(urdf, density=700.0)
+    # In a task: the object's density field.
+    from ikswitch import tasks
+    d = tasks.load("lshape").to_dict()
+    d["object"] = {"urdf": urdf, "density": 700.0}
+    with pytest.raises(ValueError, match=r"field 'object.urdf' cannot read the object: .*not a closed surface"):
+        tasks.Task.from_dict(d)
+
+
+def test_zero_mesh_scale(tmp_path):
+    (tmp_path / "t.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n")
+    with pytest.raises(ikswitch.InvalidInputError,
+                       match=r"link 'arm_link': mesh '.*t.obj' has a zero or non-finite scale"):
+        ikswitch.Arm(_mesh_urdf(tmp_path, "t.obj", scale="0 0 0"), "base", "arm_link")
+
+
+def test_mesh_options(tmp_path, vs060):
+    urdf = ikswitch.urdf_path("denso_vs060")
+    with pytest.raises(ikswitch.InvalidInputError, match="'hull' is not a mesh collision mode"):
+        ikswitch.Arm(urdf, "base_link", "tcp", mesh_collision="hull")
+    with pytest.raises(ikswitch.InvalidInputError, match="joint_positions names no joint of the URDF: 'nope'"):
+        ikswitch.Arm(urdf, "base_link", "tcp", joint_positions={"nope": 0.0})
+    with pytest.raises(ikswitch.InvalidInputError, match="packages: expected a dict"):
+        ikswitch.Arm(urdf, "base_link", "tcp", packages=["a"])
+    with pytest.raises(ikswitch.InvalidInputError, match="density: must be a positive number"):
+        ikswitch.RigidBody.from_urdf(ikswitch.urdf_path("lshape"), density=-1.0)
+    from ikswitch import tasks
+    d = tasks.load("lshape").to_dict()
+    d["arms"][0]["mesh_collision"] = "hulls"
+    with pytest.raises(ValueError, match=r"field 'arms\[0\].mesh_collision' must be 'bvh' .* or 'convex'"):
+        tasks.Task.from_dict(d)
+    d = tasks.load("lshape").to_dict()
+    d["packages"] = {"x": str(tmp_path / "missing")}
+    with pytest.raises(ValueError, match=r"field 'packages.x' is not a folder"):
+        tasks.Task.from_dict(d)
+    d = tasks.load("lshape").to_dict()
+    d["object"] = {"urdf": _mesh_urdf(tmp_path, "t.obj", fixed=True, name="o.urdf")}
+    (tmp_path / "t.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n")
+    with pytest.raises(ValueError, match=r"field 'object.mass' is missing: the URDF gives the object no mass.*density"):
+        tasks.Task.from_dict(d)

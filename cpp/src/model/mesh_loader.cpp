@@ -53,8 +53,11 @@ std::unique_ptr<RawMesh> readRaw(const std::string& path, const std::string& wha
                                                           aiComponent_CAMERAS | aiComponent_MATERIALS);
   const aiScene* scene =
       importer.ReadFile(path, aiProcess_RemoveComponent | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
-  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
-    throw InvalidInput(what + ": cannot read mesh file '" + path + "' (" + importer.GetErrorString() + ")");
+  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
+    const std::string why = importer.GetErrorString();
+    throw InvalidInput(what + ": cannot read mesh file '" + path + "' (" +
+                       (why.empty() ? std::string("not a mesh file assimp reads, or corrupt") : why) + ")");
+  }
   auto raw = std::make_unique<RawMesh>();
   collect(*scene, *scene->mRootNode, aiMatrix4x4(), *raw);
   if (raw->triangles.empty())
