@@ -174,6 +174,7 @@ struct CollisionWorkspace::Data {
   std::vector<std::vector<Pose>> frames;  // per arm
   std::vector<Pose> poses;                 // per body, world
   std::vector<Eigen::Vector3d> aabb_min, aabb_max;  // per body, world (static bodies: fixed)
+  std::vector<Eigen::Vector3d> centers;             // per body, world centre of its bounding sphere
   // The pairs a query checks depend on the query only: kept for the last query seen
   // (a planner asks the same kind of query many times in a row).
   CollisionQuery last_query;
@@ -191,6 +192,7 @@ CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::
   data->poses.resize(B.size());
   data->aabb_min.resize(B.size());
   data->aabb_max.resize(B.size());
+  data->centers.resize(B.size());
   const size_t groups = world.arms().size() + 1;
   data->group_min.resize(groups);
   data->group_max.resize(groups);
@@ -198,6 +200,7 @@ CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::
   for (size_t i = 0; i < B.size(); ++i) {
     data->poses[i] = B[i].local;
     data->aabb_min[i] = B[i].aabb_min;
+    data->centers[i] = B[i].local * B[i].center;
     data->aabb_max[i] = B[i].aabb_max;
   }
 }
@@ -350,6 +353,7 @@ void updatePoses(const CollisionWorld& w, const CollisionWorld::Impl& impl, Coll
     const Pose& T = d.poses[k];
     const Eigen::Vector3d c = T * box.center(), h = T.linear().cwiseAbs() * (0.5 * (box.max_ - box.min_));
     d.aabb_min[k] = c - h;
+    d.centers[k] = b.mesh ? T * b.center : T.translation();  // primitives are centred at their origin
     d.aabb_max[k] = c + h;
   }
 }
@@ -407,7 +411,7 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     const auto &a = B[p.a], &b = B[p.b];
     const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
     if (ga >= 0 && gb >= 0 && ga != gb && d.groups_apart[ga * G + gb]) continue;
-    const Eigen::Vector3d ca = d.poses[p.a] * a.center, cb = d.poses[p.b] * b.center;
+    const Eigen::Vector3d &ca = d.centers[p.a], &cb = d.centers[p.b];
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars.
     if (b.owner == kEnvironment) {
@@ -456,11 +460,11 @@ CollisionPairInfo CollisionWorld::distance(CollisionWorkspace& ws, const std::ve
     const auto &a = B[p.a], &b = B[p.b];
     // Lower bound from the bounding spheres (AABB for static bodies): skip pairs that cannot beat the best.
     double bound;
-    const Eigen::Vector3d ca = d.poses[p.a] * a.center;
+    const Eigen::Vector3d& ca = d.centers[p.a];
     if (b.owner == kEnvironment)
       bound = (ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max) - ca).norm() - a.radius;
     else
-      bound = (ca - d.poses[p.b] * b.center).norm() - a.radius - b.radius;
+      bound = (ca - d.centers[p.b]).norm() - a.radius - b.radius;
     if (bound >= best.distance) continue;
     double hull_distance = -1e-9;
     if (a.hull || b.hull) {  // the hulls' distance is a lower bound of the meshes'
