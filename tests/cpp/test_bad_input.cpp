@@ -99,7 +99,8 @@ TEST(BadInput, CorruptAndEmptyMeshes) {
   const std::string d = scratchDir();
   writeFile(d + "/corrupt.stl", std::string("solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 ") +
                                     "zz\n garbage\n");
-  writeFile(d + "/binary.dae", std::string("\x00\x01\x02 not a collada file", 24));
+  static const char kGarbage[] = "\x00\x01\x02 not a collada file";
+  writeFile(d + "/binary.dae", std::string(kGarbage, sizeof kGarbage - 1));
   writeFile(d + "/empty.obj", "# no geometry at all\n");
   writeFile(d + "/points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
   writeFile(d + "/flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");  // a triangle of zero area
