@@ -265,6 +265,78 @@ def test_mesh_collision_and_distance_match_pybullet(name, client, tmp_path):
     assert compared > 20
 
 
+#: PyBullet's boxes have their edges and corners rounded by their collision margin (1 mm), so its
+#: distance from a box's corner is larger by up to (sqrt(3) - 1) mm; from a face or a sphere, exact.
+PYBULLET_BOX_CORNER_EXCESS = (math.sqrt(3) - 1) * 1e-3
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "iiwa"])
+def test_bvh_mesh_collision_and_distance_match_pybullet_triangle_meshes(name, client, tmp_path):
+    """The default mode ("bvh", the meshes as given) against PyBullet checking the same mesh files as
+    triangle meshes (static concave shapes that PyBullet reads itself, placed where PyBullet's own
+    forward kinematics puts their links): colliding or not as PyBullet says away from a 3 mm band
+    around contact, and the same distance (to 1e-6 m; up to PyBullet's rounding of box corners)."""
+    _, path, base, tip = _model(name)
+    body, links, joints = _load(client, path, tmp_path)
+    rng = np.random.default_rng(13)
+    urdf, specs = _obstacles(rng, 10)
+    env = tmp_path / "obstacles.urdf"
+    env.write_text(urdf)
+    obstacles = _pybullet_obstacles(client, specs)
+    base_pose = _link_pose(client, body, links[base])
+    arm = ikswitch.Arm(path, base, tip, base_pose=base_pose)
+    assert arm.mesh_collision == "bvh"
+    # The arm's meshes off the base frame (those ikswitch checks against the environment), in PyBullet;
+    # its few primitives (a UR's 1 cm ee_link box) are left out of both.
+    meshes, primitives = [], []
+    for s in arm.link_shapes:
+        if s["frame"] == 0:
+            continue
+        if s["type"] != "mesh":
+            primitives.append((f"arm0/{s['name']}", "env"))
+            continue
+        shape = pb.createCollisionShape(pb.GEOM_MESH, fileName=s["file"], meshScale=[float(v) for v in s["size"]],
+                                        flags=pb.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=client)
+        assert shape >= 0, s["file"]
+        mesh_body = pb.createMultiBody(0, shape, physicsClientId=client)
+        meshes.append((mesh_body, links[s["link"]], _collision_origin(path, s["link"], s["name"], s["pose"])))
+    assert meshes
+    world = ikswitch.CollisionWorld([arm], environment=[str(env)], grasp_links=[],
+                                    allowed_pairs=[("arm0", "arm0")] + primitives)   # arm meshes-environment pairs
+    band = 3e-3
+    separated = colliding = 0
+    for _ in range(150):
+        q = _sample(arm, rng)
+        _set(client, body, joints, arm, q)
+        for mesh_body, link, origin in meshes:
+            T = _link_pose(client, body, link) @ origin
+            pb.resetBasePositionAndOrientation(mesh_body, T[:3, 3].tolist(), _quaternion(T[:3, :3]),
+                                               physicsClientId=client)
+        d_pb = math.inf
+        for mesh_body, _, _ in meshes:
+            for ob in obstacles:
+                for c in pb.getClosestPoints(mesh_body, ob, 0.3, physicsClientId=client):
+                    d_pb = min(d_pb, c[8])
+        hit = world.in_collision([q])
+        d = world.distance([q])[0]
+        if d_pb < -band:
+            colliding += 1
+            assert hit and d < 0, (q, d_pb, d)
+        elif d_pb > band:
+            assert not hit, (q, d_pb)
+            if d_pb < 0.3:
+                separated += 1
+                assert d_pb - PYBULLET_BOX_CORNER_EXCESS - 1e-6 <= d <= d_pb + 1e-6, (q, d, d_pb)
+    assert separated > 50 and colliding > 10, (separated, colliding)
+
+
+def _quaternion(R):
+    """[x, y, z, w] of a rotation matrix (PyBullet's order)."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(R).as_quat().tolist()
+
+
 def test_task_file_with_packages_and_a_mesh_object(tmp_path):
     """A task file naming its models by package:// URIs, with a packages: map, a mesh object
     (OBJ written here) whose mass comes from a density, and per-model mesh modes."""
