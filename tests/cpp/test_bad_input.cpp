@@ -133,6 +133,30 @@ TEST(BadInput, OpenMeshWhereAClosedSurfaceIsNeeded) {
   EXPECT_NE(e.find("mesh '" + d + "/open.obj' is not a closed surface (4 open edges"), std::string::npos) << e;
 }
 
+TEST(BadInput, NonManifoldMeshWhereAClosedSurfaceIsNeeded) {
+  const std::string d = scratchDir();
+  // Two outward tetrahedra sharing one edge (vertices 1-2): that edge has four triangles.
+  writeFile(d + "/bowtie.obj",
+            "v 0 0 0\nv 0 0 1\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\n"
+            "f 2 3 4\nf 1 4 3\nf 1 2 4\nf 1 3 2\nf 2 5 6\nf 1 6 5\nf 1 2 6\nf 1 5 2\n");
+  EXPECT_NO_THROW(ikswitch::RigidBody::fromUrdfString(meshUrdf("bowtie.obj", "1 1 1", true), "object", in(d)));
+  const std::string e = errorOf([&] {
+    ikswitch::RigidBody::fromUrdfString(meshUrdf("bowtie.obj", "1 1 1", true), "object", in(d, 700));
+  });
+  EXPECT_NE(e.find("link 'arm_link'"), std::string::npos) << e;
+  EXPECT_NE(e.find("mesh '" + d + "/bowtie.obj' is not a closed surface (0 open edges, 1 non-manifold edge)"),
+            std::string::npos)
+      << e;
+  // Consistently oriented apart from the shared edge: no orientation complaint.
+  EXPECT_EQ(e.find("inconsistently oriented"), std::string::npos) << e;
+  // One tetrahedron with a flipped face: closed but inconsistently oriented.
+  writeFile(d + "/flipped.obj", "v 0 0 0\nv 0 0 1\nv 1 0 0\nv 0 1 0\nf 2 3 4\nf 1 4 3\nf 1 2 4\nf 1 2 3\n");
+  const std::string f = errorOf([&] {
+    ikswitch::RigidBody::fromUrdfString(meshUrdf("flipped.obj", "1 1 1", true), "object", in(d, 700));
+  });
+  EXPECT_NE(f.find("(0 open edges, 0 non-manifold edges, inconsistently oriented triangles)"), std::string::npos) << f;
+}
+
 TEST(BadInput, ZeroMeshScale) {
   const std::string d = scratchDir();
   writeFile(d + "/tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n");

@@ -241,6 +241,19 @@ def test_open_mesh_with_a_density(tmp_path):
         tasks.Task.from_dict(d)
 
 
+def test_non_manifold_mesh_with_a_density(tmp_path):
+    # Two outward tetrahedra sharing one edge (vertices 1-2): that edge has four triangles.
+    (tmp_path / "bowtie.obj").write_text(
+        "v 0 0 0\nv 0 0 1\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\n"
+        "f 2 3 4\nf 1 4 3\nf 1 2 4\nf 1 3 2\nf 2 5 6\nf 1 6 5\nf 1 2 6\nf 1 5 2\n")
+    urdf = _mesh_urdf(tmp_path, "bowtie.obj", fixed=True)
+    assert ikswitch.RigidBody.from_urdf(urdf).shapes[0]["closed"] is False   # fine for collision checking
+    with pytest.raises(ikswitch.InvalidInputError,
+                       match=r"link 'arm_link': mesh '.*bowtie.obj' is not a closed surface "
+                             r"\(0 open edges, 1 non-manifold edge\), so it has no volume"):
+        ikswitch.RigidBody.from_urdf(urdf, density=700.0)
+
+
 def test_zero_mesh_scale(tmp_path):
     (tmp_path / "t.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n")
     with pytest.raises(ikswitch.InvalidInputError,

@@ -55,21 +55,23 @@ TriangleMesh TriangleMesh::fromTriangles(const std::vector<Eigen::Vector3d>& ver
       t[k] = used[t[k]];
     }
   m.vertices = std::move(kept);
-  // Edge use: a closed, consistently oriented surface uses every directed edge
-  // once and its reverse once.
+  // Edge use: a closed, consistently oriented surface uses every edge twice,
+  // once in each direction.
   std::unordered_map<long long, int> directed;
   const long long n = static_cast<long long>(m.vertices.size());
   for (const auto& t : m.triangles)
     for (int k = 0; k < 3; ++k) ++directed[t[k] * n + t[(k + 1) % 3]];
-  std::map<std::pair<int, int>, int> undirected;
+  std::map<std::pair<int, int>, std::pair<int, int>> undirected;  // (a < b) -> uses a->b, b->a
   for (const auto& [key, count] : directed) {
     const int a = static_cast<int>(key / n), b = static_cast<int>(key % n);
-    undirected[{std::min(a, b), std::max(a, b)}] += count;
-    if (count > 1) m.consistent_ = false;
+    auto& use = undirected[{std::min(a, b), std::max(a, b)}];
+    (a < b ? use.first : use.second) += count;
   }
-  for (const auto& [edge, count] : undirected) {
+  for (const auto& [edge, use] : undirected) {
+    const int count = use.first + use.second;
     if (count == 1) ++m.open_edges;
     else if (count > 2) ++m.nonmanifold_edges;
+    else if (use.first != 1) m.consistent_ = false;  // two triangles traverse it the same way
   }
   return m;
 }
@@ -77,7 +79,8 @@ TriangleMesh TriangleMesh::fromTriangles(const std::vector<Eigen::Vector3d>& ver
 TriangleMesh::Solid TriangleMesh::solid(const std::string& what) const {
   if (!closed())
     throw InvalidInput(what + ": mesh '" + file + "' is not a closed surface (" + std::to_string(open_edges) +
-                       " open edges, " + std::to_string(nonmanifold_edges) + " non-manifold edges" +
+                       (open_edges == 1 ? " open edge, " : " open edges, ") + std::to_string(nonmanifold_edges) +
+                       (nonmanifold_edges == 1 ? " non-manifold edge" : " non-manifold edges") +
                        (consistent_ ? "" : ", inconsistently oriented triangles") +
                        "), so it has no volume; give the link an <inertial>, or close the mesh");
   // Volume integrals over the tetrahedra (origin, a, b, c) of the triangles:

@@ -41,7 +41,7 @@ struct TriangleMesh {
                                     const std::vector<Eigen::Vector3i>& triangles, const std::string& what);
 
  private:
-  bool consistent_ = true;  // every shared edge traversed once in each direction
+  bool consistent_ = true;  // every edge of two triangles traversed once in each direction
 };
 
 /// How FCL checks a mesh: as given (a bounding-volume hierarchy of OBB/RSS
