@@ -27,8 +27,8 @@ class Arm(_core.Arm):
     ``arm.redundancy`` gives the options in force, ``arm.ik_at(T, value)`` the
     solutions at any one value.
 
-    Robot descriptions with meshes: ``mesh_collision`` is ``"convex"`` (one convex
-    hull per mesh, the default for arms) or ``"bvh"`` (the meshes as given);
+    Robot descriptions with meshes: ``mesh_collision`` is ``"bvh"`` (the meshes as
+    given, the default) or ``"convex"`` (one convex hull per mesh);
     ``packages`` ({name: folder}) and ``package_path`` ([folder, ...]) say where
     ``package://`` URIs point, before IKSWITCH_PACKAGE_PATH, ROS_PACKAGE_PATH and
     the URDF's own folder and its ancestors (:func:`ikswitch.resolve_resource`);

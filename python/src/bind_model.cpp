@@ -127,7 +127,7 @@ Raises InvalidInputError naming the URI and every place looked.)doc");
   py::class_<RigidBody>(m, "RigidBody", R"doc(A rigid body (object or environment) read from a URDF with fixed joints only.
 
 RigidBody.from_urdf(path, *, mesh_collision=None, packages=None, package_path=None, density=None)
-  mesh_collision: "bvh" (meshes as given; the default for rigid bodies) or "convex" (one hull per mesh).
+  mesh_collision: "bvh" (meshes as given; the default) or "convex" (one hull per mesh).
   packages, package_path: where package:// URIs point (see resolve_resource).
   density: kg/m^3; links without <inertial> get the mass properties of their closed
            collision geometry at this density (a mesh must be a closed surface).)doc")
@@ -163,7 +163,7 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
     held at each value (default: the centres of 8 equal cells of its range) and the
     other six are solved in every branch. Default joint: the first of joints 3, 7,
     1, 5, 2, 4, 6 whose holding leaves a closed form (iiwa: 3, Panda: 7), else 3.
-  mesh_collision: "convex" (one hull per mesh; the default for arms) or "bvh" (meshes as given).
+  mesh_collision: "bvh" (meshes as given; the default) or "convex" (one hull per mesh).
   packages, package_path: where package:// URIs point (see resolve_resource).
   joint_positions: {joint: value} for movable joints off the chain (gripper fingers);
                    others stand at 0 clamped into their limits, mimic joints follow their master.)doc")

@@ -25,7 +25,7 @@ Pose toPose(const urdf::Pose& p);
 struct ShapeReader {
   std::string urdf_dir;  ///< the URDF's folder; empty for a string (options.base_directory, else the cwd)
   const ModelOptions& options;
-  MeshCollision mesh_collision;  ///< the model's (options.mesh_collision or the default of its kind)
+  MeshCollision mesh_collision;  ///< how the model's meshes are checked (options.mesh_collision)
   /// Collision shapes of one link, in the link frame. Throws InvalidInput naming
   /// the link (and the file) for a bad size, an unresolved, unreadable, corrupt or
   /// empty mesh, or a zero scale.
