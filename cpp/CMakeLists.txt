@@ -37,6 +37,7 @@ set(IKSWITCH_SOURCES
   src/timing/post_processing.cpp
   src/baseline/closed_chain_constraint.cpp
   src/planning.cpp
+  src/planner_parameters.cpp
 )
 
 # The Python module links the library statically (one self-contained extension);

@@ -19,7 +19,7 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   checkedPose(req.goal.matrix(), "plan: goal pose");
   QuietOmplLogs quiet;
 
-  auto space = std::make_shared<CompositeStateSpace>(req.system, req.box, req.tracking.rotation_weight);
+  auto space = std::make_shared<CompositeStateSpace>(req.system, req.box, req.parameters.tracking.rotation_weight);
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker(std::make_shared<CompositeValidityChecker>(si));
   si->setup();
@@ -32,18 +32,8 @@ PlanResult planIKSwitch(const PlanRequest& req) {
   pdef->setGoal(goal);
 
   auto planner = std::make_shared<IKSwitchPlanner>(si);
-  planner->setRange(req.range);
-  planner->setMaxRegrasps(req.max_regrasps);
-  planner->setNearestK(req.nearest_k);
-  planner->setGoalConfigs(req.goal_configs);
-  planner->setKeepPartial(req.keep_partial);
+  planner->setParameters(req.parameters);
   planner->setSeed(req.seed);
-  planner->setTrackingOptions(req.tracking);
-  planner->setSwitchOptions(req.switch_options);
-  planner->setPlanRegrasps(req.plan_regrasps);
-  planner->setShortcutAttempts(req.shortcut_attempts);
-  planner->setRegraspPenalty(req.regrasp_penalty);
-  planner->setBlacklistRadius(req.blacklist_radius);
   planner->setProblemDefinition(pdef);
   planner->setup();
 

@@ -7,6 +7,7 @@ add_executable(ikswitch_cpp_tests
   model/test_ik_families.cpp
   collision/test_collision.cpp
   test_bad_input.cpp
+  test_planner_parameters.cpp
   stage1/test_planner.cpp
   stage1/test_search_trees.cpp
   stage2/test_switch_planner.cpp

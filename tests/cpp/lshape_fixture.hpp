@@ -71,8 +71,8 @@ struct LShape {
     r.box = box;
     r.timeout = timeout;
     r.seed = seed;
-    r.max_regrasps = max_regrasps;
-    r.range = 0.3;
+    r.parameters.max_regrasps = max_regrasps;
+    r.parameters.range = 0.3;
     return r;
   }
 };

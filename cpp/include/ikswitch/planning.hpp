@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "ikswitch/planner_parameters.hpp"
 #include "ikswitch/stage1/ikswitch_planner.hpp"
 
 namespace ikswitch {
@@ -19,20 +20,11 @@ struct PlanRequest {
   SamplingBox box;
   double timeout = 10.0;  ///< s
   std::uint64_t seed = 1;
-  int max_regrasps = 3;
-  double range = 0.4;
-  int nearest_k = 2;
-  int goal_configs = 4;
   /// Designated goal configurations (ObjectPoseGoal::setConfigurations); empty: any
   /// configuration at the goal pose (the planner roots `goal_configs` of them).
   std::vector<CompositeConfig> goal_configurations;
-  bool keep_partial = true;
-  bool plan_regrasps = true;  ///< stage 2: a complete timed plan (false: the global path only)
-  int shortcut_attempts = 30;
-  double regrasp_penalty = 0.5;
-  double blacklist_radius = 0.0;  ///< 0: range / 20
-  TrackingOptions tracking;
-  SwitchOptions switch_options;  ///< stage 2
+  /// Every planner parameter (planner_parameters.hpp: the registry, with defaults and ranges).
+  PlannerParameters parameters;
   /// Polled by the planning thread at every iteration (a few milliseconds apart);
   /// returning true stops the planner (e.g. Ctrl-C). Rate-limit expensive checks inside.
   std::function<bool()> should_stop;

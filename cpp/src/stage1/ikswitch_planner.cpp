@@ -119,54 +119,82 @@ IKSwitchPlanner::IKSwitchPlanner(const ob::SpaceInformationPtr& si)
   impl_->si = si.get();
   specs_.approximateSolutions = false;
   specs_.directed = true;
-  declareParam<double>("range", this, &IKSwitchPlanner::setRange, &IKSwitchPlanner::getRange, "0.01:0.01:2.0");
-  declareParam<int>("max_regrasps", this, &IKSwitchPlanner::setMaxRegrasps, &IKSwitchPlanner::getMaxRegrasps, "0:1:10");
-  declareParam<int>("nearest_k", this, &IKSwitchPlanner::setNearestK, &IKSwitchPlanner::getNearestK, "1:1:10");
-  declareParam<int>("goal_configs", this, &IKSwitchPlanner::setGoalConfigs, &IKSwitchPlanner::getGoalConfigs, "1:1:64");
-  declareParam<double>("regrasp_penalty", this, &IKSwitchPlanner::setRegraspPenalty, &IKSwitchPlanner::getRegraspPenalty, "0.:0.1:5.");
-  declareParam<double>("blacklist_radius", this, &IKSwitchPlanner::setBlacklistRadius, &IKSwitchPlanner::getBlacklistRadius, "0.:0.01:1.");
-  declareParam<bool>("keep_partial", this, &IKSwitchPlanner::setKeepPartial, &IKSwitchPlanner::getKeepPartial, "0,1");
+  // Every registry parameter in OMPL's ParamSet (Benchmark, setParam), typed as declared.
+  for (const ParameterInfo& info : plannerParameters()) {
+    auto set = [this, &info](double v) {
+      PlannerParameters p = parameters_;
+      info.set(p, info.check(v));
+      setParameters(p);
+    };
+    auto get = [this, &info] { return info.get(parameters_); };
+    switch (info.type) {
+      case ParameterType::Real:
+        params().declareParam<double>(info.name, set, get, info.omplRange());
+        break;
+      case ParameterType::Integer:
+        params().declareParam<int>(info.name, [set](int v) { set(v); },
+                                   [get] { return static_cast<int>(get()); }, info.omplRange());
+        break;
+      case ParameterType::Boolean:
+        params().declareParam<bool>(info.name, [set](bool v) { set(v ? 1.0 : 0.0); },
+                                    [get] { return get() != 0.0; }, info.omplRange());
+        break;
+    }
+  }
 }
 
 IKSwitchPlanner::~IKSwitchPlanner() = default;
 
 void IKSwitchPlanner::setRange(double r) {
   if (!(r > 0) || !std::isfinite(r)) throw InvalidInput("range (step size) must be positive, got " + std::to_string(r));
-  range_ = r;
+  parameters_.range = r;
 }
 void IKSwitchPlanner::setMaxRegrasps(int n) {
   if (n < 0) throw InvalidInput("max_regrasps must be >= 0, got " + std::to_string(n));
-  max_regrasps_ = n;
+  parameters_.max_regrasps = n;
 }
 void IKSwitchPlanner::setNearestK(int k) {
   if (k < 1) throw InvalidInput("nearest_k must be >= 1, got " + std::to_string(k));
-  nearest_k_ = k;
+  parameters_.nearest_k = k;
 }
 void IKSwitchPlanner::setGoalConfigs(int n) {
   if (n < 1) throw InvalidInput("goal_configs must be >= 1, got " + std::to_string(n));
-  goal_configs_ = n;
+  parameters_.goal_configs = n;
 }
 void IKSwitchPlanner::setSeed(std::uint64_t seed) { seed_ = seed; }
+void IKSwitchPlanner::setParameters(const PlannerParameters& p) {
+  setRange(p.range);
+  setMaxRegrasps(p.max_regrasps);
+  setNearestK(p.nearest_k);
+  setGoalConfigs(p.goal_configs);
+  setKeepPartial(p.keep_partial);
+  setPlanRegrasps(p.plan_regrasps);
+  setShortcutAttempts(p.shortcut_attempts);
+  setRegraspPenalty(p.regrasp_penalty);
+  setBlacklistRadius(p.blacklist_radius);
+  setTrackingOptions(p.tracking);
+  setSwitchOptions(p.switch_options);
+}
 void IKSwitchPlanner::setTrackingOptions(const TrackingOptions& o) {
-  tracking_ = o;
+  parameters_.tracking = o;
   impl_->tracker.reset();
 }
 void IKSwitchPlanner::setSwitchOptions(const SwitchOptions& o) {
-  switch_options_ = o;
+  parameters_.switch_options = o;
   impl_->tracker.reset();
 }
 void IKSwitchPlanner::setBlacklistRadius(double r) {
   if (!(r >= 0) || !std::isfinite(r)) throw InvalidInput("blacklist_radius must be >= 0");
-  blacklist_radius_ = r;
+  parameters_.blacklist_radius = r;
 }
 
 void IKSwitchPlanner::setRegraspPenalty(double p) {
   if (!(p >= 0) || !std::isfinite(p)) throw InvalidInput("regrasp_penalty must be >= 0");
-  regrasp_penalty_ = p;
+  parameters_.regrasp_penalty = p;
 }
 void IKSwitchPlanner::setShortcutAttempts(int n) {
   if (n < 0) throw InvalidInput("shortcut_attempts must be >= 0");
-  shortcut_attempts_ = n;
+  parameters_.shortcut_attempts = n;
 }
 
 void IKSwitchPlanner::setup() {
@@ -174,8 +202,8 @@ void IKSwitchPlanner::setup() {
   impl_->space = dynamic_cast<const CompositeStateSpace*>(si_->getStateSpace().get());
   if (!impl_->space) throw InvalidInput("IKSwitchPlanner needs a CompositeStateSpace");
   impl_->system = impl_->space->systemPtr();
-  impl_->tracker = std::make_shared<ClosedChainTracker>(impl_->system, tracking_);
-  impl_->switch_planner = std::make_unique<SwitchPlanner>(impl_->system, impl_->tracker, switch_options_);
+  impl_->tracker = std::make_shared<ClosedChainTracker>(impl_->system, parameters_.tracking);
+  impl_->switch_planner = std::make_unique<SwitchPlanner>(impl_->system, impl_->tracker, parameters_.switch_options);
   impl_->ws = std::make_unique<TrackerWorkspace>(*impl_->system);
 }
 
@@ -239,7 +267,7 @@ ob::PlannerStatus::StatusType IKSwitchPlanner::setUpQuery(CompositeConfig& start
     return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
   }
   const auto status = rootTrees(start, *goal);
-  impl_->trees.setSwitchPenalty(regrasp_penalty_ * range_);
+  impl_->trees.setSwitchPenalty(parameters_.regrasp_penalty * parameters_.range);
   return status;
 }
 
@@ -290,13 +318,13 @@ ob::PlannerStatus::StatusType IKSwitchPlanner::rootTrees(const CompositeConfig& 
         combos.push_back(g);
       }
     } else {
-      combos = sys.ikCombinations(I.ws->collision, goal.pose(), start.q, tracking_.limit_margin, &why);
+      combos = sys.ikCombinations(I.ws->collision, goal.pose(), start.q, parameters_.tracking.limit_margin, &why);
     }
     if (combos.empty()) {
       reason_ = "invalid goal: " + why + " at the goal pose";
       return ob::PlannerStatus::INVALID_GOAL;
     }
-    const size_t n_goal = goal.configurations().empty() ? static_cast<size_t>(goal_configs_) : combos.size();
+    const size_t n_goal = goal.configurations().empty() ? static_cast<size_t>(parameters_.goal_configs) : combos.size();
     for (size_t k = 0; k < combos.size() && k < n_goal; ++k) I.trees.addRoot(1, combos[k]);
     I.trees_ready = true;
   }
@@ -318,20 +346,20 @@ Pose IKSwitchPlanner::sampleObjectPose() {
 IKSwitchPlanner::GrowStatus IKSwitchPlanner::growTree(int tree, const Pose& target, int& new_vertex) {
   auto& I = *impl_;
   const double c = I.space->rotationWeight();
-  for (int v : I.trees.nearest(tree, target, nearest_k_, max_regrasps_)) {
+  for (int v : I.trees.nearest(tree, target, parameters_.nearest_k, parameters_.max_regrasps)) {
     const TreeVertex& V = I.trees.vertex(v);
     const double d = se3Distance(V.c.object, target, c);
     ++stats_.tracking_calls;
-    TrackResult r = I.tracker->track(*I.ws, V.c, steer(V.c.object, target, d, range_), V.switches < max_regrasps_);
+    TrackResult r = I.tracker->track(*I.ws, V.c, steer(V.c.object, target, d, parameters_.range), V.switches < parameters_.max_regrasps);
     CompositeConfig end;
     GrowStatus status = GrowStatus::Advanced;
     if (r.status == TrackStatus::Reached) {
       end = r.waypoints.back();
-      if (d <= range_) status = GrowStatus::Reached;
+      if (d <= parameters_.range) status = GrowStatus::Reached;
     } else if (r.status == TrackStatus::NeedSwitch && !I.blacklisted(r.switch_request->before.object, blacklistRadius())) {
       end = r.switch_request->after;
-    } else if (keep_partial_ && !r.waypoints.empty() &&
-               4 * se3Distance(V.c.object, r.waypoints.back().object, c) >= std::min(d, range_)) {
+    } else if (parameters_.keep_partial && !r.waypoints.empty() &&
+               4 * se3Distance(V.c.object, r.waypoints.back().object, c) >= std::min(d, parameters_.range)) {
       end = r.waypoints.back();
       r.switch_request.reset();
     } else {
@@ -350,7 +378,7 @@ IKSwitchPlanner::GrowStatus IKSwitchPlanner::growTree(int tree, const Pose& targ
 IKSwitchPlanner::ConnectStatus IKSwitchPlanner::connectTree(int tree, int vertex, Connection& connection) {
   auto& I = *impl_;
   const TreeVertex& Vn = I.trees.vertex(vertex);
-  for (int u : I.trees.nearest(tree, Vn.c.object, nearest_k_, max_regrasps_ - Vn.switches)) {
+  for (int u : I.trees.nearest(tree, Vn.c.object, parameters_.nearest_k, parameters_.max_regrasps - Vn.switches)) {
     const TreeVertex& U = I.trees.vertex(u);
     ++stats_.tracking_calls;
     TrackResult r = I.tracker->track(*I.ws, U.c, Vn.c.object, false);
@@ -360,7 +388,7 @@ IKSwitchPlanner::ConnectStatus IKSwitchPlanner::connectTree(int tree, int vertex
     // tracking noise only); the others switch at the junction.
     const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
     if (!switching.empty() &&
-        (Vn.switches + U.switches >= max_regrasps_ || I.blacklisted(Vn.c.object, blacklistRadius())))
+        (Vn.switches + U.switches >= parameters_.max_regrasps || I.blacklisted(Vn.c.object, blacklistRadius())))
       continue;
     CompositeConfig joint = Vn.c;
     for (int i : switching) joint.q[i] = e.q[i];
@@ -377,7 +405,7 @@ IKSwitchPlanner::ConnectStatus IKSwitchPlanner::connectTree(int tree, int vertex
 IKSwitchPlanner::SwitchesStatus IKSwitchPlanner::planSwitches(const std::vector<PathPiece>& path,
                                                               const ob::PlannerTerminationCondition& ptc,
                                                               std::vector<PlanSegment>& segments, int& failed_owner) {
-  if (!plan_regrasps_) return SwitchesStatus::Planned;
+  if (!parameters_.plan_regrasps) return SwitchesStatus::Planned;
   const auto t0 = Clock::now();
   const std::function<bool()> stop = [&ptc] { return static_cast<bool>(ptc); };
   SwitchesStatus status = SwitchesStatus::Planned;
@@ -452,7 +480,7 @@ ob::PlannerStatus IKSwitchPlanner::finishSolve(bool solved, std::vector<PlanSegm
   if (!solved) {
     std::ostringstream s;
     s << "timeout: no path found in " << stats_.iterations << " iterations (trees of " << stats_.start_tree << " and "
-      << stats_.goal_tree << " vertices, regrasp limit " << max_regrasps_ << ", " << stats_.stage2_failures
+      << stats_.goal_tree << " vertices, regrasp limit " << parameters_.max_regrasps << ", " << stats_.stage2_failures
       << " failed IK-switch plans";
     if (stats_.stage2_failures) s << "; last: " << reason_;
     s << ")";
@@ -462,9 +490,9 @@ ob::PlannerStatus IKSwitchPlanner::finishSolve(bool solved, std::vector<PlanSegm
   reason_.clear();
   stats_.regrasps = static_cast<int>(path_.switches.size());
   plan_ = {};
-  if (plan_regrasps_) {
+  if (parameters_.plan_regrasps) {
     const auto t0 = Clock::now();
-    plan_.segments = finishPlan(std::move(segments), *I.tracker, *I.ws, I.rng, shortcut_attempts_,
+    plan_.segments = finishPlan(std::move(segments), *I.tracker, *I.ws, I.rng, parameters_.shortcut_attempts,
                                 [&ptc] { return static_cast<bool>(ptc); });
     stats_.postprocess_time = secondsSince(t0);
     stats_.total_time += stats_.postprocess_time;

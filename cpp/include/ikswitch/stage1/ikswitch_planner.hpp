@@ -50,6 +50,7 @@
 #include <vector>
 
 #include "ikswitch/plan.hpp"
+#include "ikswitch/planner_parameters.hpp"
 #include "ikswitch/stage1/closed_chain_path.hpp"
 #include "ikswitch/stage1/composite_state_space.hpp"
 #include "ikswitch/stage1/composite_validity_checker.hpp"
@@ -74,43 +75,47 @@ class IKSwitchPlanner : public ompl::base::Planner {
 
   /// Extension step: the largest SE(3) distance of one tree edge (paper: 0.3-0.4).
   void setRange(double range);
-  double getRange() const { return range_; }
+  double getRange() const { return parameters_.range; }
   /// Largest number of IK switches on a path (the paper's regrasp limit R_max).
   void setMaxRegrasps(int n);
-  int getMaxRegrasps() const { return max_regrasps_; }
+  int getMaxRegrasps() const { return parameters_.max_regrasps; }
   /// Nearest vertices tried per extension or connection (paper: 2).
   void setNearestK(int k);
-  int getNearestK() const { return nearest_k_; }
+  int getNearestK() const { return parameters_.nearest_k; }
   /// Largest number of goal composite configurations rooted in the goal tree.
   void setGoalConfigs(int n);
-  int getGoalConfigs() const { return goal_configs_; }
+  int getGoalConfigs() const { return parameters_.goal_configs; }
   void setSeed(std::uint64_t seed);
   std::uint64_t getSeed() const { return seed_; }
   /// Keep the valid part of an extension that gets trapped (when it covers at least
   /// a quarter of the step), as RRT-Connect's partial extensions do. The paper
   /// drops such extensions.
-  void setKeepPartial(bool keep) { keep_partial_ = keep; }
-  bool getKeepPartial() const { return keep_partial_; }
+  void setKeepPartial(bool keep) { parameters_.keep_partial = keep; }
+  bool getKeepPartial() const { return parameters_.keep_partial; }
   void setTrackingOptions(const TrackingOptions& o);
-  const TrackingOptions& getTrackingOptions() const { return tracking_; }
+  const TrackingOptions& getTrackingOptions() const { return parameters_.tracking; }
   /// Stage 2 on (default): plan every IK switch of a global path (placement, statics,
   /// transit) and return a complete timed plan. Off: stop at the global path.
-  void setPlanRegrasps(bool on) { plan_regrasps_ = on; }
-  bool getPlanRegrasps() const { return plan_regrasps_; }
+  void setPlanRegrasps(bool on) { parameters_.plan_regrasps = on; }
+  bool getPlanRegrasps() const { return parameters_.plan_regrasps; }
   void setSwitchOptions(const SwitchOptions& o);
-  const SwitchOptions& getSwitchOptions() const { return switch_options_; }
+  const SwitchOptions& getSwitchOptions() const { return parameters_.switch_options; }
   /// Nearest-neighbour bias towards vertices with fewer IK switches: each switch
   /// adds this many `range`s to a vertex's distance (0: the paper's plain
   /// distance). Keeps the trees from spending the IK-switch budget early.
   void setRegraspPenalty(double p);
-  double getRegraspPenalty() const { return regrasp_penalty_; }
+  double getRegraspPenalty() const { return parameters_.regrasp_penalty; }
   /// Radius (SE(3) tracking metric) of the region blacklisted around the pose of
   /// an IK switch that stage 2 could not plan; 0 means range / 20 (the paper's).
   void setBlacklistRadius(double r);
-  double getBlacklistRadius() const { return blacklist_radius_; }
+  double getBlacklistRadius() const { return parameters_.blacklist_radius; }
   /// Shortcut attempts per closed-chain transfer of the final plan (re-tracked, grasps kept).
   void setShortcutAttempts(int n);
-  int getShortcutAttempts() const { return shortcut_attempts_; }
+  int getShortcutAttempts() const { return parameters_.shortcut_attempts; }
+
+  /// All parameters at once (each setter below checks its own, as the registry does).
+  void setParameters(const PlannerParameters& p);
+  const PlannerParameters& getParameters() const { return parameters_; }
 
   /// After a successful solve(): the global path, start to goal.
   const GlobalPath& globalPath() const { return path_; }
@@ -172,23 +177,13 @@ class IKSwitchPlanner : public ompl::base::Planner {
   ompl::base::PlannerStatus::StatusType checkStart(CompositeConfig& start);
   ompl::base::PlannerStatus::StatusType rootTrees(const CompositeConfig& start, const ObjectPoseGoal& goal);
   Pose sampleObjectPose();
-  double blacklistRadius() const { return blacklist_radius_ > 0 ? blacklist_radius_ : range_ / 20.0; }
+  double blacklistRadius() const { return parameters_.blacklist_radius > 0 ? parameters_.blacklist_radius : parameters_.range / 20.0; }
   bool planSwitch(const PathPiece& piece, const std::function<bool()>& stop, std::vector<PlanSegment>& segments);
   ompl::base::PlannerStatus finishSolve(bool solved, std::vector<PlanSegment> segments,
                                         const ompl::base::PlannerTerminationCondition& ptc);
 
-  double range_ = 0.4;
-  int max_regrasps_ = 3;
-  int nearest_k_ = 2;
-  int goal_configs_ = 4;
-  bool keep_partial_ = true;
+  PlannerParameters parameters_;  ///< every parameter (planner_parameters.hpp), defaults from its initializers
   std::uint64_t seed_ = 1;
-  TrackingOptions tracking_;
-  bool plan_regrasps_ = true;
-  SwitchOptions switch_options_;
-  int shortcut_attempts_ = 30;
-  double regrasp_penalty_ = 0.5;
-  double blacklist_radius_ = 0.0;
   GlobalPath path_;
   Plan plan_;
   PlannerStats stats_;
