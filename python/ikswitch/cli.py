@@ -125,6 +125,8 @@ def _validate(args) -> int:
 
 
 def main(argv=None) -> int:
+    from .parameters import cli_help
+
     parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell, then plan, validate "
@@ -138,7 +140,7 @@ def main(argv=None) -> int:
     p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
     p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's regrasp limit")
     p.add_argument("--planner", choices=["ikswitch", "ompl-projected"], default="ikswitch")
-    p.add_argument("--param", action="append", metavar="KEY=VALUE", help="planner parameter (repeatable)")
+    p.add_argument("--param", action="append", metavar="KEY=VALUE", help=cli_help())
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)
     v = sub.add_parser("validate", help="re-check a saved result, plan or path from scratch")

@@ -15,21 +15,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
+from .parameters import PARAMETERS
 from .paths import GlobalPath
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 
 PLANNERS = ("ikswitch", "ompl-projected")
-
-# Task parameters that the stage-1 planner understands (the rest configure
-# later stages: statics, placements, transit).
-_IKSWITCH_PARAMS = ("step_size", "range", "nearest_k", "goal_configs", "keep_partial", "rotation_weight",
-                    "velocity_scale", "check_period", "max_object_speed", "max_object_angular_speed",
-                    "max_step_translation", "max_step_rotation", "diff_ik_iterations", "diff_ik_tolerance_sq",
-                    "limit_margin", "plan_regrasps", "shortcut_attempts", "placement_tries", "candidates_per_try",
-                    "retreat_distance", "transit_timeout", "max_grip_force", "finger_friction",
-                    "placement_perturbation", "regrasp_backoff", "regrasp_penalty", "blacklist_radius")
-
 
 # Task parameters that describe the hardware, not the search: the grip-force bound
 # and the finger friction of the grasps in the static-equilibrium check. They are
@@ -130,8 +121,9 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     """Plans the task: returns a :class:`PlanResult`.
 
     ``max_regrasps`` defaults to the task's limit. ``params`` override the
-    task's planner parameters (``step_size``, ``nearest_k``, ``goal_configs``,
-    ``velocity_scale``, ...); an unknown one raises ValueError.
+    task's planner parameters (:data:`ikswitch.parameters.PARAMETERS`: ``range``,
+    ``nearest_k``, ``goal_configs``, ``velocity_scale``, ...); an unknown one
+    raises ValueError naming it.
     """
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
@@ -154,7 +146,7 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     goal_pose = np.asarray(task.goal_pose)
 
     if planner == "ikswitch":
-        merged = {k: v for k, v in (task.params or {}).items() if k in _IKSWITCH_PARAMS}
+        merged = {k: v for k, v in (task.params or {}).items() if k in PARAMETERS}
         merged.update(params)
         # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
         designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}

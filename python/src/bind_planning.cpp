@@ -8,6 +8,7 @@
 #include <ikswitch/stage1/closed_chain_path.hpp>
 #include <ikswitch/model/closed_chain_system.hpp>
 #include <ikswitch/core/error.hpp>
+#include <ikswitch/planner_parameters.hpp>
 #include <ikswitch/planning.hpp>
 #include <ikswitch/stage2/static_equilibrium.hpp>
 
@@ -135,46 +136,70 @@ int integer(const py::handle& v, const std::string& name, int min) {
   return static_cast<int>(x);
 }
 
-// Tracking options from keyword parameters; consumed keys are removed from `params`.
-TrackingOptions trackingOptions(py::dict& params) {
-  TrackingOptions o;
-  auto take = [&](const char* key, auto setter) {
-    if (params.contains(key)) {
-      setter(params[key]);
-      PyDict_DelItemString(params.ptr(), key);
+// A keyword value converted to the registry's type (a Python bool only for a
+// boolean, an int only for an integer) and checked against its range.
+double registryValue(const ParameterInfo& info, const py::handle& v) {
+  switch (info.type) {
+    case ParameterType::Boolean: return info.check(boolean(v, info.name) ? 1.0 : 0.0);
+    case ParameterType::Integer: {
+      if (isBool(v) || !py::isinstance<py::int_>(v))
+        throw InvalidInput("planner parameter '" + info.name + "' must be an integer, got " + std::string(py::repr(v)));
+      return info.check(static_cast<double>(v.cast<long long>()));
     }
-  };
-  take("rotation_weight", [&](py::handle v) { o.rotation_weight = nonnegative(v, "rotation_weight"); });
-  take("velocity_scale", [&](py::handle v) { o.velocity_scale = positive(v, "velocity_scale"); });
-  take("check_period", [&](py::handle v) { o.check_period = positive(v, "check_period"); });
-  take("max_object_speed", [&](py::handle v) { o.max_object_speed = positive(v, "max_object_speed"); });
-  take("max_object_angular_speed", [&](py::handle v) { o.max_object_angular_speed = positive(v, "max_object_angular_speed"); });
-  take("max_step_translation", [&](py::handle v) { o.max_step_translation = positive(v, "max_step_translation"); });
-  take("max_step_rotation", [&](py::handle v) { o.max_step_rotation = positive(v, "max_step_rotation"); });
-  take("diff_ik_iterations", [&](py::handle v) { o.diff_ik.max_iterations = integer(v, "diff_ik_iterations", 1); });
-  take("diff_ik_tolerance_sq", [&](py::handle v) { o.diff_ik.tolerance_sq = positive(v, "diff_ik_tolerance_sq"); });
-  take("limit_margin", [&](py::handle v) { o.limit_margin = positive(v, "limit_margin"); });
-  take("regrasp_backoff", [&](py::handle v) { o.regrasp_backoff = nonnegative(v, "regrasp_backoff"); });
-  return o;
+    case ParameterType::Real: break;
+  }
+  return info.check(number(v, info.name));
 }
 
-// Stage-2 options from keyword parameters; consumed keys are removed from `params`.
-SwitchOptions switchOptions(py::dict& params) {
-  SwitchOptions o;
-  auto take = [&](const char* key, auto setter) {
-    if (params.contains(key)) {
-      setter(params[key]);
-      PyDict_DelItemString(params.ptr(), key);
-    }
-  };
-  take("placement_tries", [&](py::handle v) { o.placement_tries = integer(v, "placement_tries", 1); });
-  take("candidates_per_try", [&](py::handle v) { o.candidates_per_try = integer(v, "candidates_per_try", 1); });
-  take("retreat_distance", [&](py::handle v) { o.retreat_distance = positive(v, "retreat_distance"); });
-  take("transit_timeout", [&](py::handle v) { o.transit_timeout = positive(v, "transit_timeout"); });
-  take("max_grip_force", [&](py::handle v) { o.max_grip_force = positive(v, "max_grip_force"); });
-  take("finger_friction", [&](py::handle v) { o.finger_friction = positive(v, "finger_friction"); });
-  take("placement_perturbation", [&](py::handle v) { o.placement.lateral_perturbation = positive(v, "placement_perturbation"); });
-  return o;
+// Registry parameters from keywords into `p`; consumed keys are removed from
+// `params`. `stage` (if not empty) limits the accepted ones to that stage.
+void takeParameters(py::dict& params, PlannerParameters& p, const std::string& stage = "") {
+  for (const ParameterInfo& info : plannerParameters()) {
+    if (!stage.empty() && info.stage != stage) continue;
+    if (!params.contains(info.name.c_str())) continue;
+    info.set(p, registryValue(info, params[info.name.c_str()]));
+    PyDict_DelItemString(params.ptr(), info.name.c_str());
+  }
+}
+
+// The error for a keyword left after takeParameters.
+[[noreturn]] void unknownParameter(const std::string& where, const std::string& k) {
+  if (k == "step_size")
+    throw InvalidInput(where + ": planner parameter 'step_size' is called 'range' (OMPL's name for the extension step)");
+  std::string known;
+  for (const auto& q : plannerParameters()) known += (known.empty() ? "" : ", ") + q.name;
+  throw InvalidInput(where + ": unknown planner parameter '" + k + "' (known: " + known + ")");
+}
+
+const char* typeName(ParameterType t) {
+  switch (t) {
+    case ParameterType::Real: return "float";
+    case ParameterType::Integer: return "int";
+    case ParameterType::Boolean: return "bool";
+  }
+  return "";
+}
+
+// The registry as a list of dicts (name, type, stage, default, lower, upper, lower_open, unit, doc).
+py::list registryList() {
+  py::list out;
+  for (const ParameterInfo& info : plannerParameters()) {
+    py::dict d;
+    d["name"] = info.name;
+    d["type"] = typeName(info.type);
+    d["stage"] = info.stage;
+    const double def = info.defaultValue();
+    if (info.type == ParameterType::Boolean) d["default"] = py::bool_(def != 0.0);
+    else if (info.type == ParameterType::Integer) d["default"] = py::int_(static_cast<long long>(def));
+    else d["default"] = py::float_(def);
+    d["lower"] = info.lower;
+    d["upper"] = info.upper;
+    d["lower_open"] = info.lower_open;
+    d["unit"] = info.unit;
+    d["doc"] = info.doc;
+    out.append(d);
+  }
+  return out;
 }
 
 py::list vec3s(const std::vector<Eigen::Vector3d>& v) {
@@ -340,8 +365,10 @@ void bindTrack(py::module_& m) {
   m.def("track", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q, const py::object& start_pose,
                     const py::object& target, bool allow_switch, py::kwargs kw) {
           py::dict params(kw);
-          const TrackingOptions o = trackingOptions(params);
-          if (params.size()) throw InvalidInput("track: unknown parameter '" + std::string(py::str(params.begin()->first)) + "'");
+          PlannerParameters p;
+          takeParameters(params, p, "stage 1");
+          if (params.size()) unknownParameter("track", py::str(params.begin()->first));
+          const TrackingOptions& o = p.tracking;
           const CompositeConfig c = config(*s, start_q, start_pose, "track start");
           const Pose T = toPose(target, "track target");
           TrackResult r;
@@ -375,26 +402,16 @@ void bindPlanIKSwitch(py::module_& m) {
           if (!(req.box.lower.array() < req.box.upper.array()).all())
             throw InvalidInput("sampling box: every lower bound must be below its upper bound");
           if (!(timeout > 0) || !std::isfinite(timeout)) throw InvalidInput("timeout must be a positive number of seconds");
-          if (max_regrasps < 0) throw InvalidInput("max_regrasps must be >= 0");
           req.timeout = timeout;
           req.seed = seed;
-          req.max_regrasps = max_regrasps;
+          req.parameters.max_regrasps = static_cast<int>(findPlannerParameter("max_regrasps")->check(max_regrasps));
           py::dict params(kw);
-          req.tracking = trackingOptions(params);
-          req.switch_options = switchOptions(params);
-          for (auto item : params) {
-            const std::string k = py::str(item.first);
-            if (k == "range" || k == "step_size") req.range = positive(item.second, k);
-            else if (k == "nearest_k") req.nearest_k = integer(item.second, k, 1);
-            else if (k == "goal_configs") req.goal_configs = integer(item.second, k, 1);
-            else if (k == "goal_q") req.goal_configurations = configList(*s, item.second, goal_pose, "goal_q");
-            else if (k == "keep_partial") req.keep_partial = boolean(item.second, k);
-            else if (k == "plan_regrasps") req.plan_regrasps = boolean(item.second, k);
-            else if (k == "shortcut_attempts") req.shortcut_attempts = integer(item.second, k, 0);
-            else if (k == "regrasp_penalty") req.regrasp_penalty = nonnegative(item.second, k);
-            else if (k == "blacklist_radius") req.blacklist_radius = nonnegative(item.second, k);
-            else throw InvalidInput("unknown planner parameter '" + k + "'");
+          if (params.contains("goal_q")) {
+            req.goal_configurations = configList(*s, params["goal_q"], goal_pose, "goal_q");
+            PyDict_DelItemString(params.ptr(), "goal_q");
           }
+          takeParameters(params, req.parameters);
+          if (params.size()) unknownParameter("plan_ikswitch", py::str(params.begin()->first));
           InterruptCheck interrupt;
           req.should_stop = [&interrupt] { return interrupt(); };
           PlanResult r;
@@ -416,7 +433,7 @@ void bindPlanIKSwitch(py::module_& m) {
             gp["transfers"] = transfers;
             gp["regrasps"] = regrasps;
             out["global_path"] = gp;
-            out["plan"] = req.plan_regrasps ? py::object(planDict(*s, r.plan)) : py::object(py::none());
+            out["plan"] = req.parameters.plan_regrasps ? py::object(planDict(*s, r.plan)) : py::object(py::none());
           } else {
             out["global_path"] = py::none();
             out["plan"] = py::none();
@@ -425,8 +442,11 @@ void bindPlanIKSwitch(py::module_& m) {
         },
         py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("goal_pose"), py::arg("box_lower"),
         py::arg("box_upper"), py::arg("timeout") = 10.0, py::arg("seed") = 1, py::arg("max_regrasps") = 3,
-        "The IK-switch planner (stage 1 for now). Parameters: range/step_size, nearest_k, goal_configs, keep_partial, "
-        "and the tracking options (velocity_scale, check_period, max_object_speed, ...). Returns a dict.");
+        "The IK-switch planner (both stages and post-processing). Keyword parameters: those of planner_parameters() "
+        "(except max_regrasps, an argument) and goal_q, the designated goal configurations. Returns a dict.");
+  m.def("planner_parameters", &registryList,
+        "The planner's parameter registry: a list of dicts (name, type, stage, default, lower, upper, lower_open, "
+        "unit, doc), each parameter declared once in C++ (planner_parameters.hpp).");
 }
 
 void bindPlanProjected(py::module_& m) {

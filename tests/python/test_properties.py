@@ -387,9 +387,9 @@ def test_sampling_box_perturbations(lshape, lower, upper, seed):
 
 
 # Task-file parameters and their valid values.
-TASK_PARAMS = {"step_size": "positive", "rotation_weight": "positive", "blacklist_radius": "positive",
+TASK_PARAMS = {"range": "positive", "rotation_weight": "nonnegative", "blacklist_radius": "nonnegative",
                "velocity_scale": "positive", "nearest_k": "count", "placement_tries": "count",
-               "friction": "nonnegative", "regrasp_backoff": "nonnegative", "regrasp_penalty": "nonnegative",
+               "regrasp_backoff": "nonnegative", "regrasp_penalty": "nonnegative",
                "keep_partial": "bool", "plan_regrasps": "bool",
                "max_grip_force": "positive", "finger_friction": "positive"}
 param_value = st.one_of(st.floats(-1.0, 3.0), st.integers(-3, 6), st.booleans(),
@@ -436,7 +436,7 @@ def test_physical_parameters_are_the_tasks(lshape, name, value, seed):
 
 # Planner keyword parameters, what each accepts, and a valid range to draw from.
 PLAN_PARAMS = {
-    "step_size": "positive", "range": "positive", "velocity_scale": "positive", "transit_timeout": "positive",
+    "range": "positive", "velocity_scale": "positive", "transit_timeout": "positive",
     "retreat_distance": "positive",
     "rotation_weight": "nonnegative", "regrasp_backoff": "nonnegative", "regrasp_penalty": "nonnegative",
     "blacklist_radius": "nonnegative",

@@ -127,11 +127,11 @@ def test_workcell_and_parameters(lshape, chair):
         assert board.contains([0.95, -1.0, 0.0]) and not board.contains([0.96, 0, 0])
         p = t.params
         assert p["rotation_weight"] == pytest.approx(1 / np.pi)
-        assert (p["nearest_k"], p["velocity_scale"], p["friction"], p["max_grip_force"], p["placement_tries"]) == (
-            2, 0.5, 0.4, 100.0, 5)
-        assert p["blacklist_radius"] == pytest.approx(p["step_size"] / 20)
+        assert (p["nearest_k"], p["velocity_scale"], p["finger_friction"], p["max_grip_force"], p["placement_tries"]) == (
+            2, 0.5, 0.5, 100.0, 5)
+        assert p["blacklist_radius"] == pytest.approx(p["range"] / 20)
         assert "env/support_surface" in t.make_world().body_names
-    assert lshape.params["step_size"] == 0.3 and chair.params["step_size"] == 0.4
+    assert lshape.params["range"] == 0.3 and chair.params["range"] == 0.4
     assert (lshape.max_regrasps, chair.max_regrasps) == (1, 3)
     np.testing.assert_array_equal(lshape.sampling_box.lower, [-0.5, -0.5, 0.0])
     np.testing.assert_array_equal(lshape.sampling_box.upper, [0.7, 0.5, 1.2])
@@ -183,7 +183,7 @@ def test_arrays_are_read_only_and_the_task_frozen(lshape):
     with pytest.raises(dataclasses.FrozenInstanceError):
         lshape.max_regrasps = 2
     with pytest.raises(TypeError):
-        lshape.params["step_size"] = 1.0
+        lshape.params["range"] = 1.0
 
 
 def test_workcell_task_helper_reproduces_the_builtin_task(lshape):
@@ -348,8 +348,16 @@ def test_missing_and_mistyped_fields(chair, lshape):
     raises(corrupt(lshape, supports__0__half_extents=[1.0, 0.0]), "field 'supports\\[0\\].half_extents' must be two positive")
     raises(corrupt(lshape, supports__0__half_extents=[1.0]), "field 'supports\\[0\\].half_extents' must have 2 numbers")
     raises(corrupt(lshape, params=[1, 2]), "field 'params' must be a mapping")
-    raises(corrupt(lshape, params__step_size=-0.3), "field 'params.step_size' must be > 0, got -0.3")
-    raises(corrupt(lshape, params__nearest_k=0), "field 'params.nearest_k' must be a positive integer, got 0")
+    raises(corrupt(lshape, params__range=-0.3), r"field 'params.range' must be in \(0, inf\), got -0.3")
+    raises(corrupt(lshape, params__nearest_k=0), r"field 'params.nearest_k' must be in \[1, 64\], got 0")
+    raises(corrupt(lshape, params__nearest_k=2.5), "field 'params.nearest_k' must be an integer, got 2.5")
+    raises(corrupt(lshape, params__keep_partial=1), "field 'params.keep_partial' must be true or false, got 1")
+    # Names that were accepted and did nothing, or that were renamed, are errors naming them.
+    raises(corrupt(lshape, params__step_size=0.3), "field 'params.step_size' is not a parameter; write range")
+    raises(corrupt(lshape, params__friction=0.4), "field 'params.friction' is not a parameter; write finger_friction")
+    for name in ("min_grip_force", "time_limit", "check_dt", "max_iterations"):
+        raises(corrupt(lshape, **{f"params__{name}": 1.0}), rf"field 'params.{name}' is not a parameter \(known: ")
+    raises(corrupt(lshape, params__max_regrasps=2), "field 'params.max_regrasps' is the task's own field max_regrasps")
 
 
 def test_non_rigid_poses(lshape):

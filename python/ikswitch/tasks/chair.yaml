@@ -105,7 +105,7 @@ max_regrasps: 3
 
 # Planner parameters (reference section 6).
 params:
-  step_size: 0.4                     # SE(3) extension step (0.4 for the chair)
+  range: 0.4                         # SE(3) extension step (0.4 for the chair)
   rotation_weight: 0.3183098861837907  # c = 1/pi in sqrt(c theta^2 + |dp|^2)
   nearest_k: 2                       # nearest neighbours tried
   velocity_scale: 0.5                # check points every check_dt / velocity_scale
@@ -113,7 +113,7 @@ params:
   diff_ik_iterations: 8              # differential IK per check point
   diff_ik_tolerance_sq: 1.0e-9       # squared pose error; the paper's 1e-7 allows 3e-4 m of grasp
                                      # residual, 1e-9 keeps it under 3.2e-5 m (checks use 1e-4 m)
-  friction: 0.4                      # mu for static equilibrium
+  finger_friction: 0.5               # finger pad - object mu in the statics (rubber pads; the supports' mu is theirs)
   max_grip_force: 100.0              # N
-  blacklist_radius: 0.02             # step_size / 20, around a failed IK-switch pose
+  blacklist_radius: 0.02             # range / 20, around a failed IK-switch pose
   placement_tries: 5                 # placements tried per IK switch

@@ -18,6 +18,7 @@ from .. import _core
 from ..geometry import as_pose, pose_residual, rpy_to_matrix
 from ..kinematics import Arm
 from ..models import acceleration_limits, urdf_dir, urdf_path
+from ..parameters import PARAMETERS, unknown_message
 
 __all__ = [
     "ArmSpec",
@@ -36,15 +37,6 @@ GRASP_POSITION_TOLERANCE = 1e-4   # m
 GRASP_ROTATION_TOLERANCE = 1e-3   # rad
 
 PACKAGE_PREFIX = "package://ikswitch/urdf/"
-
-# Planner parameters that, when present, must be numbers of a given kind.
-_POSITIVE_PARAMS = ("step_size", "range", "rotation_weight", "velocity_scale", "max_grip_force", "finger_friction",
-                    "blacklist_radius", "time_limit", "check_dt", "retreat_distance",
-                    "diff_ik_tolerance_sq")
-_NONNEGATIVE_PARAMS = ("friction", "min_grip_force", "regrasp_backoff", "regrasp_penalty")
-_POSITIVE_INT_PARAMS = ("nearest_k", "placement_tries", "max_iterations", "diff_ik_iterations")
-_BOOL_PARAMS = ("keep_partial", "plan_regrasps", "partial_extension")
-
 
 class FieldError(ValueError):
     """A bad field: ``field`` is its name (a dotted path), ``problem`` what is wrong."""
@@ -593,7 +585,7 @@ class Task:
             grasps=[G_left, G_right],               # object -> TCP, one per arm
             start_q=[q_left, q_right], start_pose=T_start, goal_pose=T_goal,
             sampling_box=([-0.5, -0.5, 0.0], [0.7, 0.5, 1.2]),
-            max_regrasps=1, params={"step_size": 0.3})
+            max_regrasps=1, params={"range": 0.3})
 
     :func:`ikswitch.tasks.workcell_task` fills in the two-arm workcell and
     picks ``start_q``. URDFs are file paths or bundled model names.
@@ -741,20 +733,15 @@ class Task:
             if not isinstance(k, str):
                 raise FieldError("params", f"has a non-string key {k!r}")
             where = f"params.{k}"
-            if k in _POSITIVE_PARAMS:
-                v = _parse_number(v, where, 0.0, strict=True)
-            elif k in _NONNEGATIVE_PARAMS:
-                v = _parse_number(v, where, 0.0)
-            elif k in _POSITIVE_INT_PARAMS:
-                v = _parse_count(v, where, positive=True)
-            elif k in _BOOL_PARAMS:
-                if not isinstance(v, (bool, np.bool_)):
-                    raise FieldError(where, f"must be true or false, got {v!r}")
-                v = bool(v)
-            elif isinstance(v, (list, tuple)):
-                v = tuple(v)
-            elif isinstance(v, np.generic):
-                v = v.item()
+            declared = PARAMETERS.get(k)
+            if k == "max_regrasps":
+                raise FieldError(where, "is the task's own field max_regrasps, not one of its params")
+            if declared is None:
+                raise FieldError(where, unknown_message(k))
+            problem = declared.problem(v)
+            if problem:
+                raise FieldError(where, problem)
+            v = declared.type(v.item() if isinstance(v, np.generic) else v)
             out[k] = v
         return types.MappingProxyType(out)
 
