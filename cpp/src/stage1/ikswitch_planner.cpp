@@ -129,17 +129,16 @@ IKSwitchPlanner::IKSwitchPlanner(const ob::SpaceInformationPtr& si)
     auto get = [this, &info] { return info.get(parameters_); };
     switch (info.type) {
       case ParameterType::Real:
-        params().declareParam<double>(info.name, set, get, info.omplRange());
+        params().declareParam<double>(info.name, set, get);
         break;
       case ParameterType::Integer:
-        params().declareParam<int>(info.name, [set](int v) { set(v); },
-                                   [get] { return static_cast<int>(get()); }, info.omplRange());
+        params().declareParam<int>(info.name, [set](int v) { set(v); }, [get] { return static_cast<int>(get()); });
         break;
       case ParameterType::Boolean:
-        params().declareParam<bool>(info.name, [set](bool v) { set(v ? 1.0 : 0.0); },
-                                    [get] { return get() != 0.0; }, info.omplRange());
+        params().declareParam<bool>(info.name, [set](bool v) { set(v ? 1.0 : 0.0); }, [get] { return get() != 0.0; });
         break;
     }
+    params()[info.name].setRangeSuggestion(info.omplRange());
   }
 }
 
