@@ -59,7 +59,7 @@ std::vector<ParameterInfo> makeRegistry() {
   return {
       // The search (section IV-A).
       entry("max_regrasps", T::Integer, "search", 0, closed, 100, "",
-            "largest number of IK switches on a path (the paper's R_max)", self, &PlannerParameters::max_regrasps),
+            "largest number of IK switches on a path (the paper's R_max; a task's own field, not one of its params)", self, &PlannerParameters::max_regrasps),
       entry("range", T::Real, "search", 0, open, kInf, "",
             "extension step: the largest SE(3) distance of one tree edge (paper: 0.3-0.4)", self,
             &PlannerParameters::range),

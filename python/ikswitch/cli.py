@@ -124,6 +124,13 @@ def _validate(args) -> int:
     return 0 if report.ok else 1
 
 
+def _parameters(args) -> int:
+    from .parameters import markdown_table
+
+    print(markdown_table(), end="")
+    return 0
+
+
 def main(argv=None) -> int:
     from .parameters import cli_help
 
@@ -134,6 +141,9 @@ def main(argv=None) -> int:
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--out", default="out", help="folder for the demo's files (default: out)")
     demo.set_defaults(func=_demo)
+    pa = sub.add_parser("parameters", help="every planner parameter: type, default, range, unit, meaning (the "
+                                           "README's table, in Markdown)")
+    pa.set_defaults(func=_parameters)
     p = sub.add_parser("plan", help="plan a task (a built-in name such as chair, lshape, or a YAML file)")
     p.add_argument("task")
     p.add_argument("--seed", type=int, default=1)

@@ -122,7 +122,3 @@ def cli_help() -> str:
     """The CLI's ``--param`` help: every name with its default."""
     return "planner parameter (repeatable), one of: " + ", ".join(
         f"{p.name}={str(p.default).lower() if p.type is bool else f'{p.default:g}'}" for p in PARAMETERS.values())
-
-
-if __name__ == "__main__":  # python -m ikswitch.parameters: the README's table
-    print(markdown_table(), end="")

@@ -118,8 +118,8 @@ def test_projected_delta_and_lambda(lshape):
 def test_task_file_boolean_and_nonnegative_parameters(lshape):
     for name, value, problem in [("keep_partial", "yes", "must be true or false"),
                                  ("plan_regrasps", 1, "must be true or false"),
-                                 ("regrasp_backoff", -1, "must be >= 0"),
-                                 ("regrasp_penalty", -0.5, "must be >= 0")]:
+                                 ("regrasp_backoff", -1, r"must be in \[0, inf\), got -1"),
+                                 ("regrasp_penalty", -0.5, r"must be in \[0, inf\), got -0.5")]:
         with pytest.raises(ValueError, match=rf"field 'params\.{name}' {problem}"):
             lshape.replace(params={**lshape.params, name: value})
     assert lshape.replace(params={**lshape.params, "keep_partial": False}).params["keep_partial"] is False

@@ -20,7 +20,7 @@ def test_the_readme_table_is_the_registry():
     text = (ROOT / "README.md").read_text()
     m = re.search(r"<!-- parameters:begin -->\n(.*?)<!-- parameters:end -->", text, re.S)
     assert m, "README.md has no parameters:begin/end block"
-    assert m.group(1) == markdown_table(), "regenerate it: python -m ikswitch.parameters"
+    assert m.group(1) == markdown_table(), "regenerate it: ikswitch parameters"
 
 
 def test_every_registry_entry_is_in_the_table_and_the_cli_help():
@@ -70,3 +70,10 @@ def test_track_takes_the_stage_1_parameters_only():
     assert r["status"] == "reached"
     with pytest.raises(ikswitch.InvalidInputError, match="track: unknown planner parameter 'nearest_k'"):
         _core.track(system, q, task.start_pose, task.start_pose, nearest_k=3)
+
+
+def test_the_cli_prints_the_table(capsys):
+    from ikswitch.cli import main
+
+    assert main(["parameters"]) == 0
+    assert capsys.readouterr().out == markdown_table()
