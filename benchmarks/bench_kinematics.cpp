@@ -43,7 +43,9 @@
 #include <ikswitch/collision/collision_world.hpp>
 #include <ikswitch/model/closed_chain_system.hpp>
 #include <ikswitch/model/geometry.hpp>
+#include <ikswitch/stage2/static_equilibrium.hpp>
 
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -400,6 +402,25 @@ BENCHMARK(BM_DiffIkStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ValidityCheck)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ValidityCheckFree)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ValidityCheckColliding)->Unit(benchmark::kMicrosecond);
+
+// One static-equilibrium LP (Clp) of stage 2: a cube balanced on an edge (2 support
+// contacts) and held by one top-down grasp, 49 columns and 12 rows.
+void BM_StaticEquilibrium(benchmark::State& state) {
+  using Eigen::Vector3d;
+  const double dist = 0.2 / std::sqrt(2.0), elev = 75.0 * M_PI / 180.0;
+  const Vector3d com(dist * std::cos(elev), 0, dist * std::sin(elev));
+  const std::vector<ikswitch::SupportContact> edge{{Vector3d(0, -0.1, 0), Vector3d::UnitZ(), 0.5},
+                                                   {Vector3d(0, 0.1, 0), Vector3d::UnitZ(), 0.5}};
+  ikswitch::GraspContactModel g;
+  g.tcp = ikswitch::Pose::Identity();
+  g.tcp.linear().col(1) = Vector3d::UnitY();
+  g.tcp.linear().col(2) = -Vector3d::UnitZ();
+  g.tcp.linear().col(0) = Vector3d::UnitY().cross(-Vector3d::UnitZ());
+  g.tcp.translation() = com;
+  g.half_width = 0.1;
+  for (auto _ : state) benchmark::DoNotOptimize(ikswitch::checkStaticEquilibrium(1.0, com, edge, {g}).feasible);
+}
+BENCHMARK(BM_StaticEquilibrium)->Unit(benchmark::kMicrosecond);
 
 // BENCHMARK_MAIN with the input pools built up front, outside every timed (and
 // profiled: valgrind --toggle-collect='*BM_*') benchmark function.

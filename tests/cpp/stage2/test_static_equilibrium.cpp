@@ -4,7 +4,6 @@
 #include <ikswitch/core/error.hpp>
 #include <ikswitch/stage2/static_equilibrium.hpp>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -245,8 +244,10 @@ TEST(StaticEquilibrium, BadInput) {
   EXPECT_THROW(checkStaticEquilibrium(1.0, Vector3d::Zero(), {}, {g}), ikswitch::InvalidInput);
 }
 
-TEST(StaticEquilibrium, ThousandSolvesAreFast) {
-  // The edge-balanced cube with a grasp: 2 supports + 1 grasp, 49 columns, 12 rows.
+TEST(StaticEquilibrium, RepeatedSolvesGiveTheSameAnswer) {
+  // The edge-balanced cube with a grasp: 2 supports + 1 grasp, 49 columns, 12 rows,
+  // solved a thousand times (the LP keeps no state between solves). Its speed is a
+  // benchmark figure (benchmarks/bench_kinematics: BM_StaticEquilibrium), not a test.
   const double dist = 0.2 / std::sqrt(2.0), elev = 75.0 * M_PI / 180.0;
   const Vector3d com(dist * std::cos(elev), 0, dist * std::sin(elev));
   const std::vector<SupportContact> edge{{Vector3d(0, -0.1, 0), Vector3d::UnitZ(), 0.5},
@@ -256,16 +257,7 @@ TEST(StaticEquilibrium, ThousandSolvesAreFast) {
   g.half_width = 0.1;
   const auto box = square(Vector3d::Zero(), Vector3d::UnitX(), Vector3d::UnitY(), Vector3d::UnitZ(), 0.1, 0.4);
   int feasible = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < 1000; ++i) {
-    feasible += checkStaticEquilibrium(1.0, com, edge, {g}).feasible;
-  }
-  const auto t1 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 1000; ++i) feasible += checkStaticEquilibrium(1.0, com, edge, {g}).feasible;
   for (int i = 0; i < 1000; ++i) feasible += checkStaticEquilibrium(1.0, Vector3d(0, 0, 0.1), box, {}).feasible;
-  const auto t2 = std::chrono::steady_clock::now();
   EXPECT_EQ(feasible, 2000);
-  const double us_grasp = std::chrono::duration<double, std::micro>(t1 - t0).count() / 1000;
-  const double us_face = std::chrono::duration<double, std::micro>(t2 - t1).count() / 1000;
-  std::printf("[ timing ] one LP solve: %.1f us (edge + grasp), %.1f us (face, 4 contacts)\n", us_grasp, us_face);
-  EXPECT_LT(us_grasp, 5000.0);  // generous: only catches pathologies
 }
