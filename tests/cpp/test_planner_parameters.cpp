@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "ikswitch/core/error.hpp"
@@ -52,9 +53,9 @@ TEST(PlannerParameters, EveryOneIsAnOmplParameterOfThePlannerWithItsDefault) {
   EXPECT_EQ(planner->params().size(), ikswitch::plannerParameters().size());
   for (const auto& p : ikswitch::plannerParameters()) {
     ASSERT_TRUE(planner->params().hasParam(p.name)) << p.name;
-    // OMPL prints values with its own formatting: compare numerically.
+    // OMPL prints values with six significant digits: compare numerically to that.
     const std::string shown = planner->params()[p.name].getValue();
-    EXPECT_NEAR(std::stod(shown), p.get(defaults), 1e-9 * (1 + std::abs(p.get(defaults)))) << p.name << " = " << shown;
+    EXPECT_NEAR(std::stod(shown), p.get(defaults), 1e-5 * std::abs(p.get(defaults))) << p.name << " = " << shown;
     EXPECT_FALSE(p.omplRange().empty()) << p.name;
   }
 }
@@ -64,8 +65,11 @@ TEST(PlannerParameters, SetThroughOmplReachesThePlannersParameters) {
   for (const auto& p : ikswitch::plannerParameters()) {
     auto planner = makePlanner(L);
     const double v = otherValue(p);
-    std::string text = p.type == ParameterType::Real ? std::to_string(v) : std::to_string(static_cast<long long>(v));
-    ASSERT_TRUE(planner->params().setParam(p.name, text)) << p.name;
+    std::ostringstream text;
+    text.precision(17);
+    if (p.type == ParameterType::Real) text << v;
+    else text << static_cast<long long>(v);
+    ASSERT_TRUE(planner->params().setParam(p.name, text.str())) << p.name << " = " << text.str();
     EXPECT_NEAR(p.get(planner->getParameters()), v, 1e-6 * (1 + std::abs(v))) << p.name;
     // Nothing else moved.
     for (const auto& q : ikswitch::plannerParameters())
@@ -93,12 +97,14 @@ TEST(PlannerParameters, BadValuesAreRefusedWithTheName) {
       EXPECT_NE(std::string(e.what()).find("'" + p.name + "'"), std::string::npos) << e.what();
     }
   }
-  // The planner's own setters through OMPL refuse them too.
+  // Through OMPL's setParam (which reports a setter's exception as a false return
+  // and a warning) a bad value is refused and changes nothing.
   const test::LShape L;
   auto planner = makePlanner(L);
-  EXPECT_THROW(planner->params().setParam("range", "-1"), ikswitch::InvalidInput);
-  EXPECT_THROW(planner->params().setParam("nearest_k", "0"), ikswitch::InvalidInput);
+  EXPECT_FALSE(planner->params().setParam("range", "-1"));
+  EXPECT_FALSE(planner->params().setParam("nearest_k", "0"));
   EXPECT_EQ(planner->getRange(), PlannerParameters{}.range);
+  EXPECT_EQ(planner->getNearestK(), PlannerParameters{}.nearest_k);
 }
 
 TEST(PlannerParameters, AnUnknownNameListsTheKnownOnes) {
