@@ -124,7 +124,16 @@ def _validate(args) -> int:
     return 0 if report.ok else 1
 
 
+def _parameters(args) -> int:
+    from .parameters import markdown_table
+
+    print(markdown_table(), end="")
+    return 0
+
+
 def main(argv=None) -> int:
+    from .parameters import cli_help
+
     parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="FK, IK and collision checks on the two-arm workcell, then plan, validate "
@@ -132,13 +141,16 @@ def main(argv=None) -> int:
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--out", default="out", help="folder for the demo's files (default: out)")
     demo.set_defaults(func=_demo)
+    pa = sub.add_parser("parameters", help="every planner parameter: type, default, range, unit, meaning (the "
+                                           "README's table, in Markdown)")
+    pa.set_defaults(func=_parameters)
     p = sub.add_parser("plan", help="plan a task (a built-in name such as chair, lshape, or a YAML file)")
     p.add_argument("task")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
     p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's regrasp limit")
     p.add_argument("--planner", choices=["ikswitch", "ompl-projected"], default="ikswitch")
-    p.add_argument("--param", action="append", metavar="KEY=VALUE", help="planner parameter (repeatable)")
+    p.add_argument("--param", action="append", metavar="KEY=VALUE", help=cli_help())
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)
     v = sub.add_parser("validate", help="re-check a saved result, plan or path from scratch")
