@@ -15,7 +15,8 @@ from . import geometry, tasks
 from .paths import GlobalPath, Regrasp, Transfer
 from .plan import Plan, Segment
 from .tasks import Task
-from .validate import ValidationReport, validate
+from . import validate   # the package; calling it validates (ikswitch.validate(task, plan))
+from .validate import ValidationReport
 
 __all__ = [
     "Arm",

@@ -1,0 +1,295 @@
+"""Clearance between arms, object and environment, with PyBullet's closest points
+(``getClosestPoints`` on the scene's own models: its URDF parser and collision
+engine, none of the planner's FCL world, pair lists or exclusions).
+
+Pairs checked, link by link (every link with a collision shape):
+
+* self: links of one arm, except links joined rigidly (fixed joints) or by one
+  moving joint (adjacent: their shapes meet at the joint by construction);
+* arm-arm, arm-object, arm-environment (not an arm's base, which stands on the
+  environment and never moves), object-environment.
+
+Every pair must stay at least ``clearance`` apart (the task's
+``params["clearance"]``); touching (distance 0) or penetrating is a collision.
+Two contacts are allowed:
+
+* a holding arm's fingers (the leaf links rigidly attached to its TCP link)
+  and the object; an arm holds in transfers, and in every segment of an IK
+  switch but the transit of that arm;
+* the object and a support it rests on: closest points on a support plane of
+  the task, inside its extents, with the support's normal, may come closer
+  than the clearance, down to touching, while the object rests (release,
+  transit, grasp) and in the descent and lift of a transfer (its first and last
+  stretches, while such points are within the clearance); it must not sink
+  more than :data:`SUPPORT_TOLERANCE` into the support.
+
+Sampling: at the given samples (the validator's dense grid), each pair is
+re-measured before the motion of its two links, bounded from the joint and
+object displacements between samples (:class:`ikswitch.validate.scene.ArmModel`
+levers), can have used up its margin above the clearance: every pair is known
+to keep the clearance at every sample, at the cost of a query per pair only
+when its margin runs out.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import numpy as np
+
+from .statics import SUPPORT_TOLERANCE
+
+__all__ = ["DEFAULT_CLEARANCE", "Pair", "pairs_of", "check_samples"]
+
+DEFAULT_CLEARANCE = 0.005   # m
+QUERY_DISTANCE = 0.3        # m: distances measured up to this; farther pairs count as this far
+_NORMAL_COS = 0.999         # a support point's normal within 2.6 deg of the support's
+
+
+@dataclass
+class Pair:
+    """Two links: ``a``, ``b`` (body, link), their names, the kind, the movers
+    (index of each side in the motion table, None for the environment) and the
+    arm whose finger this is against the object (None otherwise)."""
+
+    a: tuple
+    b: tuple
+    names: tuple
+    kind: str
+    movers: tuple
+    finger_of: int | None = None
+
+
+def pairs_of(scene) -> tuple:
+    """(pairs, movers): every checked pair of the scene, and the movers as
+    (arm index, link) for arm links and ("object", -1) for the object."""
+    cached = getattr(scene, "_pairs", None)
+    if cached is not None:
+        return cached
+    movers, index = [], {}
+    for i, arm in enumerate(scene.arms):
+        for link in arm.links:
+            if arm.group[link] != -1:               # the base group never moves
+                index[(i, link)] = len(movers)
+                movers.append((i, link))
+    index["object"] = len(movers)
+    movers.append(("object", -1))
+    obj = (scene.object, -1)
+    pairs = []
+    for i, arm in enumerate(scene.arms):
+        links = arm.links
+        for x, la in enumerate(links):
+            for lb in links[x + 1:]:
+                ga, gb = arm.group[la], arm.group[lb]
+                if ga == gb or arm.parent_group[ga] == gb or arm.parent_group[gb] == ga:
+                    continue
+                pairs.append(Pair((arm.body, la), (arm.body, lb), (arm.link_names[la], arm.link_names[lb]), "self",
+                                  (index.get((i, la)), index.get((i, lb)))))
+        for la in links:
+            ma = index.get((i, la))
+            for j in range(i + 1, len(scene.arms)):
+                other = scene.arms[j]
+                for lb in other.links:
+                    mb = index.get((j, lb))
+                    if ma is not None or mb is not None:
+                        pairs.append(Pair((arm.body, la), (other.body, lb), (arm.link_names[la], other.link_names[lb]),
+                                          "arm-arm", (ma, mb)))
+            pairs.append(Pair((arm.body, la), obj, (arm.link_names[la], "object"), "arm-object",
+                              (ma, index["object"]), i if la in arm.fingers else None))
+            if ma is not None:
+                for body, link, name in scene.environment:
+                    pairs.append(Pair((arm.body, la), (body, link), (arm.link_names[la], name), "arm-environment",
+                                      (ma, None)))
+    for body, link, name in scene.environment:
+        pairs.append(Pair(obj, (body, link), ("object", name), "object-environment", (index["object"], None)))
+    scene._pairs = (pairs, movers)
+    return scene._pairs
+
+
+def _motions(scene, movers, joints, poses) -> np.ndarray:
+    """Cumulative motion bound (k, movers) of every mover over the samples."""
+    k = len(poses)
+    out = np.zeros((k, len(movers)))
+    dq = [np.abs(np.diff(Q, axis=0)) for Q in joints]
+    dp = np.linalg.norm(np.diff(poses[:, :3, 3], axis=0), axis=1)
+    Rr = np.einsum("kji,kjl->kil", poses[:-1, :3, :3], poses[1:, :3, :3])
+    cos = np.clip(0.5 * (np.trace(Rr, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
+    obj = dp + scene.object_radius * np.arccos(cos)
+    for m, (i, link) in enumerate(movers):
+        step = obj if i == "object" else dq[i] @ scene.arms[i].lever[link]
+        out[1:, m] = np.cumsum(step)
+    return out
+
+
+class _Support:
+    """Which closest points of an object-environment pair lie on a support plane."""
+
+    def __init__(self, task):
+        self.planes = [(np.asarray(s.pose, dtype=float), np.asarray(s.half_extents, dtype=float), s.name)
+                       for s in task.supports]
+
+    def name_of(self, point_on_env, normal_on_env):
+        for S, half, name in self.planes:
+            local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
+            if (abs(local[2]) <= SUPPORT_TOLERANCE and np.all(np.abs(local[:2]) <= half + 1e-9)
+                    and float(np.dot(normal_on_env, S[:3, 2])) >= _NORMAL_COS):
+                return name
+        return None
+
+
+class _Run:
+    """A stretch of samples where one pair violates its limit: where it starts, and its worst sample."""
+
+    def __init__(self, k, d, category, text):
+        self.start, self.worst, self.d, self.category, self.text = k, k, d, category, text
+
+    def update(self, k, d, category, text):
+        if d < self.d:
+            self.worst, self.d, self.category, self.text = k, d, category, text
+
+
+class _Segment:
+    """The state of one segment's check: the pairs' violation runs, and for a
+    transfer whether the object is still in its first stretch near a support."""
+
+    def __init__(self, transfer, n_env):
+        self.transfer = transfer
+        self.prefix = transfer
+        self.runs = {}                 # pair -> _Run
+        self.approaches = []           # runs of the object nearing a support after a transfer's prefix
+        self.near = {}                 # object-environment pair -> its last distance to a support plane
+        self.n_env = n_env
+        self.last_clear = -1           # last sample with no support within the clearance
+
+
+def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
+    """(slack, worst violation (d, category, text) or None, distance to a support
+    plane or None) of one pair's closest points."""
+    slack, worst, near = QUERY_DISTANCE - clearance, None, None
+    for pt in pts:
+        d = pt[8]
+        name = support.name_of(pt[6], pt[7]) if pr.kind == "object-environment" else None
+        waived = name is not None and (not seg.transfer or seg.prefix)
+        if name is not None:
+            near = d if near is None else min(near, d)
+        if name is None:
+            stats["min_clearance"] = d if stats["min_clearance"] is None else min(stats["min_clearance"], d)
+        if name is not None and d < -SUPPORT_TOLERANCE:
+            v = (d, "collision", f"the object sinks {-d:.3g} m into support {name!r} (tolerance "
+                                 f"{SUPPORT_TOLERANCE:g} m)")
+        elif waived:
+            # re-measured before it can sink, or (in a transfer) rise beyond the clearance
+            slack = min(slack, d + SUPPORT_TOLERANCE, max(clearance - d, 0.0) if seg.transfer else np.inf)
+            continue
+        elif d >= clearance:
+            slack = min(slack, d - clearance)
+            continue
+        elif name is not None:
+            v = (d, "approach", f"the object comes within {1e3 * d:.3g} mm of support {name!r} in the middle of a "
+                                f"transfer, less than the clearance {1e3 * clearance:.3g} mm")
+        elif d <= 0:
+            v = (d, "collision", f"collision: {pr.names[0]} - {pr.names[1]} ({pr.kind}), penetration "
+                                 f"{-1e3 * d:.3g} mm")
+        else:
+            v = (d, "clearance", f"clearance: {pr.names[0]} - {pr.names[1]} ({pr.kind}) {1e3 * d:.3g} mm apart, "
+                                 f"less than the clearance {1e3 * clearance:.3g} mm")
+        slack = min(slack, d - clearance)
+        if worst is None or v[0] < worst[0]:
+            worst = v
+    return slack, worst, near
+
+
+def check_samples(scene, task, pairs, movers, joints, poses, holding, transfer, clearance, label, fails, stats):
+    """Check one segment's samples: ``joints`` (one (k, n_i) array per arm),
+    ``poses`` (k, 4, 4) object poses, ``holding`` (per arm), ``transfer`` (the
+    descent/lift rule for supports). ``label(k)`` names sample k in messages."""
+    p, cid = scene.p, scene.cid
+    support = _Support(task)
+    poses = np.asarray(poses, dtype=float)
+    C = _motions(scene, movers, joints, poses)
+    active = [x for x, pr in enumerate(pairs) if pr.finger_of is None or not holding[pr.finger_of]]
+    seg = _Segment(transfer, sum(pairs[x].kind == "object-environment" for x in active))
+    heap = [(0, x) for x in active]
+    heapq.heapify(heap)
+    state, sums = _State(scene, joints, poses), {}
+    while heap:
+        k, x = heapq.heappop(heap)
+        state.set(k)
+        pr = pairs[x]
+        pts = p.getClosestPoints(pr.a[0], pr.b[0], QUERY_DISTANCE, pr.a[1], pr.b[1], physicsClientId=cid)
+        stats["distance_queries"] += 1
+        slack, worst, near = _measure(pr, pts, support, seg, clearance, stats)
+        if pr.kind == "object-environment":
+            _support_state(seg, x, k, near, clearance)
+        _track(seg, x, k, worst, label, fails)
+        nxt = _next_due(C, sums, x, pr.movers, k, slack)
+        if nxt < len(poses):
+            heapq.heappush(heap, (nxt, x))
+    for x in list(seg.runs):
+        _emit(seg, seg.runs.pop(x), label, fails)
+    for run in seg.approaches:        # the last stretch of a transfer near its support is its descent
+        if run.start <= seg.last_clear:
+            fails.add("clearance", f"{label(run.worst)}: {run.text}")
+
+
+class _State:
+    """Puts the scene at sample k: every arm and the object once, then only what moves."""
+
+    def __init__(self, scene, joints, poses):
+        self.scene, self.joints = scene, [Q.tolist() for Q in joints]
+        self.moving = [i for i, Q in enumerate(joints) if np.any(Q != Q[0])]
+        moves = bool(np.any(poses != poses[0]))
+        self.objects = scene.object_states(poses if moves else poses[:1])
+        self.object_moves = moves
+        self.k = None
+
+    def set(self, k) -> None:
+        if k == self.k:
+            return
+        first = self.k is None
+        for i in (range(len(self.joints)) if first else self.moving):
+            self.scene.set_arm(i, self.joints[i][k])
+        if first or self.object_moves:
+            self.scene.set_object_state(self.objects[k if self.object_moves else 0])
+        self.k = k
+
+
+def _support_state(seg, x, k, near, clearance) -> None:
+    seg.near[x] = near
+    if len(seg.near) == seg.n_env and all(v is None or v >= clearance for v in seg.near.values()):
+        seg.prefix = False
+        seg.last_clear = k
+
+
+def _track(seg, x, k, worst, label, fails) -> None:
+    run = seg.runs.get(x)
+    if worst is None:
+        if run is not None:
+            _emit(seg, seg.runs.pop(x), label, fails)
+    elif run is None:
+        seg.runs[x] = _Run(k, *worst)
+    else:
+        run.update(k, *worst)
+
+
+def _emit(seg, run, label, fails) -> None:
+    if run.category == "approach":
+        seg.approaches.append(run)
+    else:
+        fails.add(run.category, f"{label(run.worst)}: {run.text}")
+
+
+def _next_due(C, sums, x, movers, k, slack) -> int:
+    """The first sample after k at which the pair's motion since k reaches ``slack``."""
+    if slack <= 0:
+        return k + 1
+    S = sums.get(x)
+    if S is None:
+        a, b = movers
+        S = np.zeros(len(C))
+        for m in (a, b):
+            if m is not None:
+                S = S + C[:, m]
+        sums[x] = S
+    return max(k + 1, int(np.searchsorted(S, S[k] + slack, side="left")))

@@ -1,0 +1,335 @@
+"""The task's models as PyBullet reads them: the validator's own kinematics and
+geometry, built afresh from the URDF files (PyBullet's URDF parser, shapes and
+collision engine; nothing of the planner's KDL/FCL models).
+
+:class:`Scene` loads every arm at its base pose, the environment and the
+object into a headless PyBullet client, and provides forward kinematics of
+the arms' TCP links, the joint limits of each arm's chain (URDF velocity
+limits; acceleration limits from ``<urdf stem>_limits.json``, URDF having no
+field for them), the object's boxes, and for the collision check: the links,
+which of them are rigidly joined (fixed joints), the fingers of each hand, and
+a bound on how far each link can move when the joints move.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["ArmModel", "Scene", "scene_of"]
+
+_CACHE: dict = {}
+_CACHE_LOCK = threading.Lock()
+_CACHE_SIZE = 4
+
+
+def _pq(T):
+    from ..sim.world import pq_from_pose
+
+    return pq_from_pose(T)
+
+
+def _pose(pos, quat) -> np.ndarray:
+    from ..sim.world import pose_from_pq
+
+    return pose_from_pq(pos, quat)
+
+
+@dataclass
+class ArmModel:
+    """One arm in the scene: its PyBullet ``body``, the moving ``joints`` of the
+    chain base -> TCP (PyBullet joint indices, in chain order) with their names
+    and limits, the ``tcp`` link, the ``fingers`` (leaf links rigidly attached
+    to the TCP's link, other than the TCP), each link's rigid ``group`` (links
+    joined by fixed joints share one) and ``lever[link]``: per chain joint, a
+    bound (m/rad) on how far any point of that link moves per radian of the joint
+    (1 per metre for a prismatic joint; 0 for joints that do not move it)."""
+
+    name: str
+    body: int
+    joints: list
+    joint_names: list
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    tcp: int
+    links: list
+    link_names: dict
+    fingers: set
+    group: dict
+    lever: dict = field(default_factory=dict)
+    parent_group: dict = field(default_factory=dict)
+    pad_half_length: float = 0.0
+
+
+class Scene:
+    """A PyBullet client holding the task's arms, environment and object.
+
+    Not thread safe: :func:`scene_of` hands each caller the scene under a lock.
+    """
+
+    def __init__(self, task):
+        from pybullet_utils.bullet_client import BulletClient
+
+        from ..sim.world import _quiet_native
+
+        with _quiet_native(("stdout", "stderr")):
+            import pybullet as p
+        self.p = p
+        with _quiet_native():
+            # The client for set-up; the per-sample calls go to `p` with the client's
+            # id, a few microseconds faster each than through BulletClient's wrapper.
+            self.client = c = BulletClient(connection_mode=p.DIRECT)
+            self.cid = c._client
+            flags = p.URDF_USE_IMPLICIT_CYLINDER        # exact cylinders, not tessellated hulls
+            self.environment = []                       # (body, link, name)
+            for e in task.environment:
+                b = self._load(e.urdf, e.pose, flags)
+                for link in range(-1, c.getNumJoints(b)):
+                    if c.getCollisionShapeData(b, link):
+                        self.environment.append((b, link, f"env/{self._link_name(b, link)}"))
+            self.arms = [self._load_arm(spec, flags) for spec in task.arms]
+            self.object = self._load(task.object.urdf, np.eye(4), flags)
+        self._object_inertial = self._inertial(self.object, -1)
+        self.object_boxes = self._boxes(self.object)
+        self.object_radius = self._radius(self.object, -1, np.eye(4))
+
+    # -- loading ----------------------------------------------------------
+
+    def _inertial(self, body, link) -> np.ndarray:
+        info = self.client.getDynamicsInfo(body, link)
+        return _pose(info[3], info[4])
+
+    def _load(self, urdf, T, flags) -> int:
+        b = self.client.loadURDF(str(urdf), useFixedBase=True, flags=flags)
+        self._place(b, T)
+        return b
+
+    def _place(self, body, T) -> None:
+        """Put the URDF root link frame of ``body`` at the world pose T (PyBullet's
+        base pose is the root's inertial frame)."""
+        pos, orn = _pq(np.asarray(T, dtype=float) @ self._inertial(body, -1))
+        self.client.resetBasePositionAndOrientation(body, pos, orn)
+
+    def _link_name(self, body, link) -> str:
+        if link == -1:
+            return self.client.getBodyInfo(body)[0].decode()
+        return self.client.getJointInfo(body, link)[12].decode()
+
+    def _load_arm(self, spec, flags) -> ArmModel:
+        c = self.client
+        b = c.loadURDF(str(spec.urdf), useFixedBase=True, flags=flags)
+        names = {self._link_name(b, link): link for link in range(-1, c.getNumJoints(b))}
+        parent = {j: c.getJointInfo(b, j)[16] for j in range(c.getNumJoints(b))}
+        moving = {j for j in parent if c.getJointInfo(b, j)[2] != c.JOINT_FIXED}
+        for what, link in (("base_link", spec.base_link), ("tip_link", spec.tip_link)):
+            if link not in names:
+                raise ValueError(f"arm {spec.name!r}: {what} {link!r} is not a link of {Path(spec.urdf).name} "
+                                 "as PyBullet reads it")
+        base, tip = names[spec.base_link], names[spec.tip_link]
+        chain = _path(parent, base, tip)
+        if chain is None:
+            raise ValueError(f"arm {spec.name!r}: base_link {spec.base_link!r} is not an ancestor of tip_link "
+                             f"{spec.tip_link!r} in {Path(spec.urdf).name}")
+        if any(j in moving for j in (_path(parent, -1, base) or [])):
+            raise ValueError(f"arm {spec.name!r}: the validator needs base_link {spec.base_link!r} joined to the "
+                             f"root of {Path(spec.urdf).name} by fixed joints")
+        # base_link at the arm's base pose
+        self._place(b, np.eye(4))
+        T_base = self._link_pose(b, base)
+        self._place(b, np.asarray(spec.base_pose, dtype=float) @ np.linalg.inv(T_base))
+        joints = [j for j in chain if j in moving]
+        info = [c.getJointInfo(b, j) for j in joints]
+        joint_names = [i[1].decode() for i in info]
+        arm = ArmModel(name=spec.name, body=b, joints=joints, joint_names=joint_names,
+                       lower=np.array([i[8] for i in info]), upper=np.array([i[9] for i in info]),
+                       velocity=np.array([i[11] for i in info]),
+                       acceleration=_acceleration_limits(spec, joint_names),
+                       tcp=tip, links=[link for link in range(-1, c.getNumJoints(b))
+                                       if c.getCollisionShapeData(b, link)],
+                       link_names={link: f"{spec.name}/{self._link_name(b, link)}" for link in names.values()},
+                       fingers=set(), group={})
+        self._groups(arm, parent, moving)
+        self._levers(arm, parent, info)
+        arm.pad_half_length = self._pad_half_length(arm)
+        return arm
+
+    def _pad_half_length(self, arm) -> float:
+        """Half the extent along TCP x of the finger boxes (the smallest), the
+        half length of a pad's line contact; 0 (a point contact) for fingers that
+        are not boxes, or no fingers."""
+        c = self.client
+        R_tcp = self._link_pose(arm.body, arm.tcp)[:3, :3]
+        out = []
+        for link in arm.fingers:
+            frame = self._link_pose(arm.body, link) @ self._inertial(arm.body, link)
+            for s in c.getCollisionShapeData(arm.body, link):
+                if s[2] != c.GEOM_BOX:
+                    return 0.0
+                R = R_tcp.T @ frame[:3, :3] @ _pose(s[5], s[6])[:3, :3]
+                out.append(0.5 * float(np.abs(R[0]) @ np.asarray(s[3], dtype=float)))
+        return min(out) if out else 0.0
+
+    def _groups(self, arm, parent, moving) -> None:
+        """Rigid groups (links joined by fixed joints), the group each group hangs
+        from, and the fingers: leaf links of the TCP's group other than the TCP."""
+        c = self.client
+        n = c.getNumJoints(arm.body)
+        group = {-1: -1}
+        for link in range(n):                   # PyBullet orders links parent first
+            group[link] = link if link in moving else group[parent[link]]
+        arm.group = group
+        arm.parent_group = {g: (group[parent[g]] if g != -1 else None) for g in set(group.values())}
+        children = {link: [k for k in range(n) if parent[k] == link] for link in range(-1, n)}
+        arm.fingers = {link for link in range(n) if group[link] == group[arm.tcp] and link != arm.tcp
+                       and not children[link] and c.getCollisionShapeData(arm.body, link)}
+
+    def _levers(self, arm, parent, info) -> None:
+        """lever[link][k]: a bound on the displacement of any point of ``link`` per unit
+        motion of chain joint k, valid in every configuration: the distance from the
+        joint's axis to the point is at most the sum of the (constant) distances
+        between the link frames on the way, plus the link's radius about its frame."""
+        c = self.client
+        c.resetJointStatesMultiDof(arm.body, arm.joints, [[0.0]] * len(arm.joints))
+        origin = {link: self._link_pose(arm.body, link)[:3, 3] for link in range(-1, c.getNumJoints(arm.body))}
+        prismatic = [i[2] == c.JOINT_PRISMATIC for i in info]
+        for link in arm.links:
+            radius = self._radius(arm.body, link, self._link_pose(arm.body, link))
+            path = _path(parent, -1, link) or []
+            lev = np.zeros(len(arm.joints))
+            for k, j in enumerate(arm.joints):
+                if j not in path:
+                    continue
+                if prismatic[k]:
+                    lev[k] = 1.0
+                    continue
+                below = path[path.index(j):]       # joint j's child link ... link
+                reach = sum(float(np.linalg.norm(origin[b] - origin[a])) for a, b in zip(below, below[1:]))
+                lev[k] = reach + radius
+            arm.lever[link] = lev
+
+    def _radius(self, body, link, T_link) -> float:
+        """Radius about the link frame's origin of a ball holding the link's shapes
+        (from the corners of their world bounding box)."""
+        lo, hi = (np.array(x) for x in self.client.getAABB(body, link))
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        return float(np.linalg.norm(corners - T_link[:3, 3], axis=1).max())
+
+    def _boxes(self, body) -> list:
+        """The object's boxes as PyBullet reads them: (name, pose in the object's
+        link frame, full sizes), and whether it has shapes of other kinds."""
+        c = self.client
+        inertial = self._inertial(body, -1)
+        boxes, self.object_other_shapes = [], 0
+        for k, s in enumerate(c.getCollisionShapeData(body, -1)):
+            if s[2] != c.GEOM_BOX:
+                self.object_other_shapes += 1
+                continue
+            # shape frames are given in the link's inertial frame
+            boxes.append((f"box {k}", inertial @ _pose(s[5], s[6]), np.array(s[3], dtype=float)))
+        return boxes
+
+    def _link_pose(self, body, link) -> np.ndarray:
+        if link == -1:
+            pos, orn = self.client.getBasePositionAndOrientation(body)
+            return _pose(pos, orn) @ np.linalg.inv(self._inertial(body, -1))
+        s = self.client.getLinkState(body, link, computeForwardKinematics=True)
+        return _pose(s[4], s[5])
+
+    # -- state and kinematics ------------------------------------------------
+
+    def set_arm(self, i: int, q) -> None:
+        arm = self.arms[i]
+        q = q.tolist() if isinstance(q, np.ndarray) else q
+        self.p.resetJointStatesMultiDof(arm.body, arm.joints, [[v] for v in q], physicsClientId=self.cid)
+
+    def set_object(self, T) -> None:
+        pos, orn = _pq(np.asarray(T, dtype=float) @ self._object_inertial)
+        self.p.resetBasePositionAndOrientation(self.object, pos, orn, physicsClientId=self.cid)
+
+    def object_states(self, poses) -> list:
+        """PyBullet base (position, quaternion) of the object at each of the poses (k, 4, 4)."""
+        from scipy.spatial.transform import Rotation
+
+        B = np.asarray(poses, dtype=float) @ self._object_inertial
+        quats = Rotation.from_matrix(B[:, :3, :3]).as_quat()
+        return list(zip(B[:, :3, 3].tolist(), quats.tolist()))
+
+    def set_object_state(self, state) -> None:
+        self.p.resetBasePositionAndOrientation(self.object, state[0], state[1], physicsClientId=self.cid)
+
+    def tcp_poses(self, i: int, Q) -> np.ndarray:
+        """World poses (m, 4, 4) of arm i's TCP link at the joint vectors Q (m, n).
+        PyBullet computes in single precision: about 1e-6 m and rad."""
+        arm, p, cid = self.arms[i], self.p, self.cid
+        Q = np.asarray(Q, dtype=float).tolist()
+        pos, rot = np.empty((len(Q), 3)), np.empty((len(Q), 9))
+        for k, q in enumerate(Q):
+            p.resetJointStatesMultiDof(arm.body, arm.joints, [[v] for v in q], physicsClientId=cid)
+            s = p.getLinkState(arm.body, arm.tcp, computeForwardKinematics=True, physicsClientId=cid)
+            pos[k] = s[4]
+            rot[k] = p.getMatrixFromQuaternion(s[5], physicsClientId=cid)
+        out = np.zeros((len(Q), 4, 4))
+        out[:, :3, :3] = rot.reshape(-1, 3, 3)
+        out[:, :3, 3] = pos
+        out[:, 3, 3] = 1.0
+        return out
+
+
+def _path(parent: dict, top: int, link: int):
+    """Links from ``top`` down to ``link`` (both included), or None when ``top``
+    is not an ancestor of ``link``."""
+    out = [link]
+    while out[-1] != top:
+        if out[-1] == -1:
+            return None
+        out.append(parent[out[-1]])
+    return out[::-1]
+
+
+def _acceleration_limits(spec, joint_names) -> np.ndarray:
+    """From ``<urdf stem>_limits.json`` beside the URDF (``{"acceleration": {joint:
+    value}}``); infinite (unchecked) for a joint it does not list or without one."""
+    f = Path(spec.urdf).with_name(Path(spec.urdf).stem + "_limits.json")
+    if not f.is_file():
+        return np.full(len(joint_names), np.inf)
+    try:
+        table = json.loads(f.read_text())["acceleration"]
+        return np.array([float(table.get(n, np.inf)) for n in joint_names])
+    except (ValueError, KeyError, TypeError, AttributeError) as e:
+        raise ValueError(f"arm {spec.name!r}: {f.name}: bad acceleration limits file ({e})") from None
+
+
+def _key(task) -> tuple:
+    return (tuple((a.name, str(a.urdf), a.base_link, a.tip_link, np.asarray(a.base_pose).tobytes())
+                  for a in task.arms),
+            tuple((str(e.urdf), np.asarray(e.pose).tobytes()) for e in task.environment), str(task.object.urdf))
+
+
+class scene_of:
+    """``with scene_of(task) as scene:`` the task's scene, built once per set of
+    models and reused (at most a few kept), held under a lock meanwhile."""
+
+    def __init__(self, task):
+        key = _key(task)
+        with _CACHE_LOCK:
+            entry = _CACHE.pop(key, None)
+            if entry is None:
+                entry = (Scene(task), threading.Lock())
+            _CACHE[key] = entry                     # most recently used last
+            while len(_CACHE) > _CACHE_SIZE:
+                _CACHE.pop(next(iter(_CACHE)))
+        self.scene, self.lock = entry
+
+    def __enter__(self) -> Scene:
+        self.lock.acquire()
+        return self.scene
+
+    def __exit__(self, *exc):
+        self.lock.release()
+        return False
