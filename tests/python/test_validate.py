@@ -2,6 +2,7 @@
 kind of corruption is reported with a message saying where and what."""
 
 import copy
+import re
 import json
 from types import SimpleNamespace
 
@@ -98,7 +99,7 @@ def test_valid_straight_path(straight):
     c = report.checks
     assert c["max_position_residual"] < 1e-6 and c["max_rotation_residual"] < 1e-6
     assert 0 < c["max_joint_speed_ratio"] < 1
-    assert c["collisions_checked"] >= 11 and c["waypoints"] == 11
+    assert c["collision_samples"] >= 11 and c["distance_queries"] > 0 and c["waypoints"] == 11
     assert (c["transfers"], c["regrasps"]) == (1, 0)
     assert str(report).startswith("valid global path: 1 transfer(s), 0 regrasp(s), 11 waypoints")
 
@@ -117,7 +118,7 @@ def test_valid_rotation_of_the_chair():
     tr = track(chair, chair.make_arms(), chair.start_q, poses)
     report = ikswitch.validate(chair.replace(goal_pose=poses[-1]), GlobalPath([tr], []))
     assert report, str(report)
-    assert report.checks["collisions_checked"] >= 11 + 10   # 0.02 rad steps: at least one sample inside each
+    assert report.checks["collision_samples"] >= 11 + 10   # 0.02 rad steps: at least one sample inside each
 
 
 def test_input_forms(straight, tmp_path):
@@ -228,9 +229,11 @@ def test_object_into_the_support(lshape, arms):
     tr = track(lshape, arms, lshape.start_q, down + down[-2::-1])
     task = lshape.replace(goal_pose=lshape.start_pose)
     report = check(task, GlobalPath([tr], []),
-                   "^transfer 0 (waypoint|segment) 1[0-9].*: collision: .*object/bar_a - env/support_surface "
-                   "\\(object-environment\\)")
-    assert all("collision" in f for f in report.failures)
+                   "^transfer 0 (waypoint|segment) 1[0-9].*: the object sinks 0.00[0-9]+ m into support 'board' "
+                   "\\(tolerance 0.0001 m\\)$")
+    # the object sinks; the fingers, 2 mm above the bars' bottom, go into the board with it
+    assert all(re.match(r"transfer 0 (waypoint|segment) 1[0-9]", f) and ("into support 'board'" in f or re.search(
+        r"collision: (left|right)/(left|right)_finger - env/support_surface", f)) for f in report.failures)
     assert report.checks["max_position_residual"] < 1e-6
 
 
@@ -251,8 +254,12 @@ def test_collision_between_waypoints(lshape, arms):
     tr = Transfer(np.array([T, T]), [np.array([q0[0], q0[0]]), np.array([q0[1], q])], [0.0, 10.0])
     report = check(lshape.replace(goal_pose=T), GlobalPath([tr], []),
                    "^transfer 0 segment 0->1 \\(s = 0\\.[0-9]+\\): collision: ")
-    assert len(report.failures) == 1
-    assert report.checks["collisions_checked"] > 10        # interpolated at <= 0.01 rad per joint
+    # one failure per pair of links that collides (or, nearing it, comes within the clearance), each at its
+    # deepest sample
+    pairs = [re.search(r"(collision|clearance): (.*) \(", f).group(2) for f in report.failures]
+    assert all(f.startswith("transfer 0 segment 0->1 (s = 0.") for f in report.failures)
+    assert len(set(pairs)) == len(pairs) >= 1
+    assert report.checks["collision_samples"] > 10        # interpolated at <= 0.01 rad per joint
 
 
 def test_start_continuity(straight):

@@ -74,10 +74,10 @@ import os
 import sys
 import types
 
+from . import statics as _statics
 from .inputs import Malformed, PlanData, load
 from .report import Failures, ValidationReport
 from .scene import scene_of
-from .statics import grasp_half_widths, static_equilibrium, support_contacts
 
 __all__ = ["GRID_STEP", "ValidationReport", "grasp_half_widths", "static_equilibrium", "support_contacts",
            "validate"]
@@ -124,6 +124,32 @@ def validate(task, result_or_path, *, max_listed: int = 10, grid_step: float = G
 
             validate_path(task, loaded, scene, fails, checks)
     return ValidationReport(ok=not fails, failures=fails.result(), checks=checks)
+
+
+def support_contacts(task, object_pose, tolerance: float = _statics.SUPPORT_TOLERANCE) -> list:
+    """The object's support contacts at ``object_pose`` (its box corners, as
+    PyBullet reads the object, within ``tolerance`` m of a support plane of the
+    task); see :func:`ikswitch.validate.statics.support_contacts`."""
+    with scene_of(task) as scene:
+        found = _statics.support_contacts(task, object_pose, scene.object_boxes, tolerance)
+    return [{k: c[k] for k in ("point", "normal", "friction")} for c in found]
+
+
+def grasp_half_widths(task) -> list:
+    """Per arm, the distances from its TCP to the object's surface along TCP +y and -y."""
+    with scene_of(task) as scene:
+        return _statics.grasp_half_widths(task, scene.object_boxes)
+
+
+def static_equilibrium(task, object_pose, holding, contacts=None, grip_bounds=None) -> dict:
+    """Static equilibrium of the object at ``object_pose`` on ``contacts`` (default
+    :func:`support_contacts`) held by the arms ``holding``, as :func:`validate`
+    checks it at a release; see :func:`ikswitch.validate.statics.static_equilibrium`."""
+    with scene_of(task) as scene:
+        boxes = scene.object_boxes
+        contacts = _statics.support_contacts(task, object_pose, boxes) if contacts is None else list(contacts)
+        return _statics.static_equilibrium(task, object_pose, holding, contacts, boxes,
+                                           [a.pad_half_length for a in scene.arms], grip_bounds)
 
 
 class _CallableModule(types.ModuleType):

@@ -153,9 +153,10 @@ class _Segment:
     """The state of one segment's check: the pairs' violation runs, and for a
     transfer whether the object is still in its first stretch near a support."""
 
-    def __init__(self, transfer, n_env):
-        self.transfer = transfer
-        self.prefix = transfer
+    def __init__(self, waivers, n_env):
+        self.transfer = waivers is not None
+        self.prefix = self.transfer and waivers[0]
+        self.waive_end = self.transfer and waivers[1]
         self.runs = {}                 # pair -> _Run
         self.approaches = []           # runs of the object nearing a support after a transfer's prefix
         self.near = {}                 # object-environment pair -> its last distance to a support plane
@@ -186,8 +187,8 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
             slack = min(slack, d - clearance)
             continue
         elif name is not None:
-            v = (d, "approach", f"the object comes within {1e3 * d:.3g} mm of support {name!r} in the middle of a "
-                                f"transfer, less than the clearance {1e3 * clearance:.3g} mm")
+            v = (d, "approach", f"the object comes within {1e3 * d:.3g} mm of support {name!r} away from a "
+                                f"placement, less than the clearance {1e3 * clearance:.3g} mm")
         elif d <= 0:
             v = (d, "collision", f"collision: {pr.names[0]} - {pr.names[1]} ({pr.kind}), penetration "
                                  f"{-1e3 * d:.3g} mm")
@@ -200,22 +201,27 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
     return slack, worst, near
 
 
-def check_samples(scene, task, pairs, movers, joints, poses, holding, transfer, clearance, label, fails, stats):
+def check_samples(scene, task, pairs, movers, joints, poses, holding, waivers, clearance, label, fails, stats):
     """Check one segment's samples: ``joints`` (one (k, n_i) array per arm),
-    ``poses`` (k, 4, 4) object poses, ``holding`` (per arm), ``transfer`` (the
-    descent/lift rule for supports). ``label(k)`` names sample k in messages."""
+    ``poses`` (k, 4, 4) object poses, ``holding`` (per arm). ``waivers``: None
+    for a resting object (it may touch its support throughout), else for a
+    transfer (first, last): whether the object may near its support in its first
+    stretch (a lift) and its last one (a descent). ``label(k)`` names sample k."""
     p, cid = scene.p, scene.cid
     support = _Support(task)
     poses = np.asarray(poses, dtype=float)
     C = _motions(scene, movers, joints, poses)
     active = [x for x, pr in enumerate(pairs) if pr.finger_of is None or not holding[pr.finger_of]]
-    seg = _Segment(transfer, sum(pairs[x].kind == "object-environment" for x in active))
+    seg = _Segment(waivers, sum(pairs[x].kind == "object-environment" for x in active))
     heap = [(0, x) for x in active]
     heapq.heapify(heap)
     state, sums = _State(scene, joints, poses), {}
+    stats["collision_samples"] = stats.get("collision_samples", 0) + len(poses)
     while heap:
         k, x = heapq.heappop(heap)
-        state.set(k)
+        if state.k != k:
+            state.set(k)
+            stats["collision_instants"] = stats.get("collision_instants", 0) + 1
         pr = pairs[x]
         pts = p.getClosestPoints(pr.a[0], pr.b[0], QUERY_DISTANCE, pr.a[1], pr.b[1], physicsClientId=cid)
         stats["distance_queries"] += 1
@@ -229,7 +235,7 @@ def check_samples(scene, task, pairs, movers, joints, poses, holding, transfer, 
     for x in list(seg.runs):
         _emit(seg, seg.runs.pop(x), label, fails)
     for run in seg.approaches:        # the last stretch of a transfer near its support is its descent
-        if run.start <= seg.last_clear:
+        if run.start <= seg.last_clear or not seg.waive_end:
             fails.add("clearance", f"{label(run.worst)}: {run.text}")
 
 

@@ -39,17 +39,17 @@ def implied_object_poses(tcp: np.ndarray, grasp) -> np.ndarray:
 
 
 def check_grasps(task, tcps: dict, poses: np.ndarray, label, fails, checks, verb="does not hold its grasp",
-                 against="object_pose @ grasp") -> None:
+                 against="object_pose @ grasp", group=True) -> None:
     """Each arm i of ``tcps`` (its TCP poses (k, 4, 4) at the samples) against
     ``poses @ grasp_i``; one failure per run of samples out of tolerance, at its
-    worst sample (``label(k)`` names it)."""
+    worst sample (``label(k)`` names it), or with ``group=False`` one per sample."""
     for i, F in tcps.items():
         D = poses @ np.asarray(task.grasps[i], dtype=float)
         dp, dr = residuals(F, D)
         checks["max_position_residual"] = max(checks["max_position_residual"], float(dp.max(initial=0.0)))
         checks["max_rotation_residual"] = max(checks["max_rotation_residual"], float(dr.max(initial=0.0)))
         bad = (dp > POSITION_TOLERANCE) | (dr > ROTATION_TOLERANCE)
-        for a, b in runs(bad):
+        for a, b in (runs(bad) if group else [(k, k + 1) for k in np.flatnonzero(bad)]):
             k = a + int(np.argmax(dp[a:b] / POSITION_TOLERANCE + dr[a:b] / ROTATION_TOLERANCE))
             fails.add("grasp", f"{label(k)}: arm {task.arms[i].name!r} {verb}: fk(q) is {small(dp[k])} m and "
                                f"{small(dr[k])} rad from {against} (tolerance {POSITION_TOLERANCE:g} m, "

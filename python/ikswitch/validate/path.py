@@ -103,7 +103,7 @@ def _transfer(task, scene, k, tr, fails, checks) -> None:
     elif abs(t[0]) > 1e-12:
         fails.add("time", f"transfer {k}: times must start at 0, got times[0] = {t[0]:.6g} s")
     tcps = {i: scene.tcp_poses(i, Q) for i, Q in enumerate(Qs)}
-    check_grasps(task, tcps, P, lambda j, short=False: f"transfer {k} waypoint {j}", fails, checks)
+    check_grasps(task, tcps, P, lambda j, short=False: f"transfer {k} waypoint {j}", fails, checks, group=False)
     _limits(lambda j: f"transfer {k} waypoint {j}", arms, names, Qs, fails)
     dt = np.diff(t)
     for j in np.flatnonzero(dt < 0):
@@ -122,7 +122,8 @@ def _transfer(task, scene, k, tr, fails, checks) -> None:
                                f"(dt = {dt[j]:.3g} s)")
     samples, poses, labels = _interpolate(P, Qs, k)
     pairs, movers = collision.pairs_of(scene)
-    collision.check_samples(scene, task, pairs, movers, samples, poses, [True] * len(arms), True, checks["clearance"],
+    collision.check_samples(scene, task, pairs, movers, samples, poses, [True] * len(arms), (True, True),
+                            checks["clearance"],
                             lambda s, short=False: labels[s], fails, checks)
 
 
@@ -183,5 +184,5 @@ def _joins(task, path, scene, fails, checks) -> None:
         check_grasps(task, {i: scene.tcp_poses(i, after[i]) for i in range(n)}, rg.object_pose[None],
                      lambda j, short=False: f"{where} 'after'", fails, checks)
         _limits(lambda j: f"{where} 'after'", scene.arms, names, after, fails)
-        collision.check_samples(scene, task, pairs, movers, after, rg.object_pose[None], [True] * n, False,
+        collision.check_samples(scene, task, pairs, movers, after, rg.object_pose[None], [True] * n, None,
                                 checks["clearance"], lambda s, short=False: f"{where} 'after'", fails, checks)

@@ -167,10 +167,19 @@ def _check_segment(ctx, k, seg, t0) -> None:
                 check_still(arm, Qs[i], label, why, ctx.fails)
     poses = _object_poses(ctx, seg, ts, Qs, label, knots)
     holding = [seg.kind == "transfer" or i != a or seg.kind != "transit" for i in range(ctx.n)]
-    collision.check_samples(ctx.scene, ctx.task, ctx.pairs, ctx.movers, Qs, poses, holding, seg.kind == "transfer",
-                            ctx.clearance, label, ctx.fails, ctx.checks)
+    collision.check_samples(ctx.scene, ctx.task, ctx.pairs, ctx.movers, Qs, poses, holding,
+                            _support_waivers(ctx.plan.segments, k), ctx.clearance, label, ctx.fails, ctx.checks)
     if seg.kind in GRIPPER_ACTIONS:
         _check_gripper(ctx, k, seg)
+
+
+def _support_waivers(segs, k) -> tuple:
+    """(first, last): whether the object may near its support in the first and the last
+    stretch of segment k: the lift of a transfer from a placement (or the start), its
+    descent to a placement (or the goal); None (throughout) for a resting object."""
+    if segs[k].kind != "transfer":
+        return None
+    return (k == 0 or segs[k - 1].kind != "transfer", k == len(segs) - 1 or segs[k + 1].kind != "transfer")
 
 
 def _object_poses(ctx, seg, ts, Qs, label, knots) -> np.ndarray:
@@ -329,7 +338,7 @@ def _check_sequence(ctx) -> None:
         fails.add("sequence", f"the plan ends with arm {names[released[0]]!r} released (segment {released[1]})")
     ctx.checks["ik_switches"] = len(switches)
     if len(switches) > ctx.task.max_regrasps:
-        where = ", ".join(f"segments {a}-{b}" for a, b in switches)
+        where = "segments " + ", ".join(f"{a}-{b}" for a, b in switches)
         fails.add("regrasp count", f"the plan has {len(switches)} IK switch(es) ({where}), more than the task's "
                                    f"max_regrasps = {ctx.task.max_regrasps}")
 

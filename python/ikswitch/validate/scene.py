@@ -13,6 +13,7 @@ a bound on how far each link can move when the joints move.
 
 from __future__ import annotations
 
+import functools
 import json
 import threading
 from dataclasses import dataclass, field
@@ -67,6 +68,27 @@ class ArmModel:
     pad_half_length: float = 0.0
 
 
+class _Client:
+    """PyBullet's functions bound to one headless client, as pybullet_utils'
+    BulletClient (whose ``__del__`` raises at interpreter exit) for the set-up;
+    the per-sample calls go to the module with ``physicsClientId``, a few
+    microseconds faster each than through such a wrapper."""
+
+    def __init__(self, p):
+        self._p = p
+        self.cid = p.connect(p.DIRECT)
+
+    def __getattr__(self, name):
+        attr = getattr(self._p, name)
+        return functools.partial(attr, physicsClientId=self.cid) if callable(attr) else attr
+
+    def close(self) -> None:
+        try:
+            self._p.disconnect(physicsClientId=self.cid)
+        except Exception:       # at interpreter exit the module may be gone already
+            pass
+
+
 class Scene:
     """A PyBullet client holding the task's arms, environment and object.
 
@@ -74,18 +96,14 @@ class Scene:
     """
 
     def __init__(self, task):
-        from pybullet_utils.bullet_client import BulletClient
-
         from ..sim.world import _quiet_native
 
         with _quiet_native(("stdout", "stderr")):
             import pybullet as p
         self.p = p
         with _quiet_native():
-            # The client for set-up; the per-sample calls go to `p` with the client's
-            # id, a few microseconds faster each than through BulletClient's wrapper.
-            self.client = c = BulletClient(connection_mode=p.DIRECT)
-            self.cid = c._client
+            self.client = c = _Client(p)
+            self.cid = c.cid
             flags = p.URDF_USE_IMPLICIT_CYLINDER        # exact cylinders, not tessellated hulls
             self.environment = []                       # (body, link, name)
             for e in task.environment:
@@ -98,6 +116,11 @@ class Scene:
         self._object_inertial = self._inertial(self.object, -1)
         self.object_boxes = self._boxes(self.object)
         self.object_radius = self._radius(self.object, -1, np.eye(4))
+
+    def __del__(self):
+        client = self.__dict__.get("client")
+        if client is not None:
+            client.close()
 
     # -- loading ----------------------------------------------------------
 
@@ -320,7 +343,7 @@ class scene_of:
         with _CACHE_LOCK:
             entry = _CACHE.pop(key, None)
             if entry is None:
-                entry = (Scene(task), threading.Lock())
+                entry = (Scene(task), threading.RLock())
             _CACHE[key] = entry                     # most recently used last
             while len(_CACHE) > _CACHE_SIZE:
                 _CACHE.pop(next(iter(_CACHE)))

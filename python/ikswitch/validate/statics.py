@@ -184,8 +184,9 @@ def _solve(mass, com, contacts, grasps, mu_scale=1.0, grip_bounded=True):
     if residual > 1e-6 * (1.0 + mass * 9.81):
         return None, res
     x = res.x
-    forces = [lp.cols[b] @ x[offsets[b]:offsets[b + 1]] for b in range(len(contacts))]
-    return {"support_forces": forces, "grip_forces": x[int(offsets[-1]):].tolist(), "residual": residual}, res
+    forces = [lp.cols[b] @ x[offsets[b]:offsets[b + 1]] for b in range(len(lp.cols))]
+    return {"support_forces": forces[:len(contacts)], "finger_forces": forces[len(contacts):],
+            "grip_forces": x[int(offsets[-1]):].tolist(), "residual": residual}, res
 
 
 def static_equilibrium(task, object_pose, holding, contacts, boxes, pad_half_lengths, grip_bounds=None) -> dict:
@@ -193,8 +194,9 @@ def static_equilibrium(task, object_pose, holding, contacts, boxes, pad_half_len
     :func:`support_contacts`), held by the arms ``holding`` (indices)? Mass and
     centre of mass from ``task.object``; ``grip_bounds[i]`` the most arm i can
     squeeze (default ``task.params["max_grip_force"]``). Returns ``feasible``,
-    ``support_forces``, ``grip_forces`` (the least total grip), ``residual`` and
-    ``reason`` (why not, when infeasible)."""
+    ``support_forces`` (one per contact), ``finger_forces`` (per holding arm, the
+    points of its +y pad then of its -y pad), ``grip_forces`` (the least total
+    grip), ``residual`` and ``reason`` (why not, when infeasible)."""
     T = np.asarray(object_pose, dtype=float)
     mass = float(task.object.mass)
     com = T[:3, :3] @ np.asarray(task.object.com, dtype=float) + T[:3, 3]
@@ -204,16 +206,19 @@ def static_equilibrium(task, object_pose, holding, contacts, boxes, pad_half_len
     holding = [int(i) for i in holding]
     missing = [i for i in holding if widths[i] is None]
     if missing:
-        return {"feasible": False, "support_forces": [], "grip_forces": [], "residual": None,
+        return {"feasible": False, "support_forces": [], "finger_forces": [], "grip_forces": [], "residual": None,
                 "reason": f"the TCP of arm {task.arms[missing[0]].name!r} is in none of the object's boxes, so "
                           "where its fingers touch is not known"}
+    if not contacts and not holding:
+        return {"feasible": mass == 0.0, "support_forces": [], "finger_forces": [], "grip_forces": [],
+                "residual": None, "reason": "" if mass == 0.0 else _why_not(mass, com, [], [], [])}
     bounds = {i: fmax for i in holding} if grip_bounds is None else {i: float(grip_bounds[i]) for i in holding}
     grasps = [(T @ np.asarray(task.grasps[i], dtype=float), widths[i][0], widths[i][1], pad_half_lengths[i], mu,
                bounds[i]) for i in holding]
     out, _ = _solve(mass, com, contacts, grasps)
     if out is not None:
         return {"feasible": True, "reason": "", **out}
-    return {"feasible": False, "support_forces": [], "grip_forces": [], "residual": None,
+    return {"feasible": False, "support_forces": [], "finger_forces": [], "grip_forces": [], "residual": None,
             "reason": _why_not(mass, com, contacts, grasps, [task.arms[i].name for i in holding])}
 
 
