@@ -12,7 +12,8 @@ trajectory evaluated here from the file format::
         print(report)                            # every failure, naming the segment and the time
     report.checks["max_position_residual"], report.checks["grid_step"]
 
-Plans (format version 2; version 1 is read through a conversion, see
+Plans (format version 2; version 1, the planner's until its timing writes
+version 2, is read through a conversion and held to what v1 promised, see
 :mod:`ikswitch.validate.inputs`) are checked on a dense uniform time grid:
 every :data:`GRID_STEP` = 2 ms of each segment (the ``grid_step`` argument),
 its end and each of its points, the trajectory between the points being the

@@ -13,7 +13,11 @@ conversion, while the planner still writes it: each waypoint interval becomes
 a rest-to-rest quintic (the same joint-space path as v1's straight lines),
 timed as fast as the joint limits (times the task's scalings) allow, and each
 release and regrasp (renamed grasp) a gripper segment of
-:data:`V1_GRIPPER_DURATION` s with the task's grip force. The report says so
+:data:`V1_GRIPPER_DURATION` s with the task's grip force. Such a plan is held
+to what v1 promised: the closed chain at its waypoints (what the joints' straight
+lines do between them is measured, ``checks["v1_max_residual_between_waypoints"]``,
+not judged), no collision (clearance 0 unless the task sets one), no gripper
+timing; everything else as for v2. The report says so
 (``checks["converted_from_version"]``).
 """
 

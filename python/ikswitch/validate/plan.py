@@ -45,7 +45,10 @@ class _Context:
         acs = float(task.params.get("acceleration_scaling", 1.0))
         self.vmax = [a.velocity * vs for a in scene.arms]
         self.amax = [a.acceleration * acs for a in scene.arms]
-        self.clearance = float(task.params.get("clearance", collision.DEFAULT_CLEARANCE))
+        # A v1 plan was made without a clearance: unless the task sets one, contact is what it must avoid.
+        default = 0.0 if plan.version == 1 else collision.DEFAULT_CLEARANCE
+        self.clearance = float(task.params.get("clearance", default))
+        self.v1 = plan.version == 1
         self.max_grip = float(task.params.get("max_grip_force", statics.DEFAULT_MAX_GRIP_FORCE))
         self.pairs, self.movers = collision.pairs_of(scene)
 
@@ -192,7 +195,16 @@ def _object_poses(ctx, seg, ts, Qs, label, knots) -> np.ndarray:
         lead = ctx.names[0]
         poses = implied_object_poses(ctx.scene.tcp_poses(0, Qs[0]), task.grasps[0])
         tcps = {i: ctx.scene.tcp_poses(i, Qs[i]) for i in range(1, ctx.n)}
-        check_grasps(task, tcps, poses, label, fails, ctx.checks, against=f"the object pose arm {lead!r} implies")
+        if ctx.v1:      # v1 defines the closed chain at its waypoints: checked there, measured between them
+            for i, F in tcps.items():
+                dp, _ = residuals(F, poses @ np.asarray(task.grasps[i], dtype=float))
+                ctx.checks["v1_max_residual_between_waypoints"] = max(
+                    ctx.checks.get("v1_max_residual_between_waypoints", 0.0), float(dp.max()))
+            check_grasps(task, {i: ctx.scene.tcp_poses(i, seg.joints[i]) for i in range(1, ctx.n)},
+                         implied_object_poses(ctx.scene.tcp_poses(0, seg.joints[0]), task.grasps[0]), knots, fails,
+                         ctx.checks, against=f"the object pose arm {lead!r} implies")
+        else:
+            check_grasps(task, tcps, poses, label, fails, ctx.checks, against=f"the object pose arm {lead!r} implies")
         at_knots = implied_object_poses(ctx.scene.tcp_poses(0, seg.joints[0]), task.grasps[0])
         dp, dr = residuals(P, at_knots)
         for j in np.flatnonzero((dp > 1e-4) | (dr > 1e-3)):
