@@ -125,6 +125,14 @@ def _check_structure(ctx) -> bool:
             fails.add("structure", f"{w}: times hold NaN or infinite values")
         elif abs(t[0]) > 1e-12:
             fails.add("structure", f"{w}: times must start at 0, got times[0] = {t[0]:.6g} s")
+        elif plan.version == 1:         # v1: non-decreasing, a repeated time only for a repeated waypoint
+            for j in np.flatnonzero(np.diff(t) < 0):
+                fails.add("structure", f"{w} points {j}->{j + 1}: time goes backwards ({t[j]:.6g} s -> "
+                                       f"{t[j + 1]:.6g} s)")
+            for j in np.flatnonzero(np.diff(t) == 0):
+                jump = max(float(np.abs(q[j + 1] - q[j]).max()) for q in seg.joints)
+                if jump > 1e-9:
+                    fails.add("structure", f"{w} points {j}->{j + 1}: the joints jump by {jump:.3g} rad in zero time")
         else:
             for j in np.flatnonzero(np.diff(t) <= 0):
                 fails.add("structure", f"{w} points {j}->{j + 1}: times must increase strictly "
