@@ -201,9 +201,27 @@ def test_acceleration_over_the_limit(built):
     retime(bad["segments"][0], c)
     report = check(task, bad, r"^segment 0 \(transfer\) " + TIME + r": arm '(left|right)' joint 'joint[1-6]' "
                               r"accelerates at [0-9.]+ rad/s\^2 is above its limit [0-9.]+ rad/s\^2")
-    assert not any("moves at" in f for f in report.failures)
+    assert not any("rad/s is above its limit" in f for f in report.failures)
     assert report.checks["max_joint_acceleration_ratio"] == pytest.approx(c * c * aa, rel=1e-5)   # peaks on the grid
     assert report.checks["max_joint_speed_ratio"] == pytest.approx(max(c * va, c0["max_joint_speed_ratio"]), rel=0.1)
+
+
+def test_object_speed_over_the_limit(built):
+    """The descent (the object 0.142 m straight down, rest to rest in 2 s, peak speed
+    15/8 d / T) played 2.5 times faster: 0.33 m/s, above the default limit 0.25 m/s."""
+    task, plan = built
+    seg = plan["segments"][0]
+    d = seg["object_poses"][0][2][3] - seg["object_poses"][-1][2][3]
+    report = ikswitch.validate(task, plan)
+    assert report.checks["max_object_speed"] == pytest.approx(1.875 * d / 2.0, rel=1e-4)
+    bad = copy.deepcopy(plan)
+    retime(bad["segments"][0], 2.5)
+    report = check(task, bad, r"^segment 0 \(transfer\) " + TIME + r": the object moves at 0.33[0-9]* m/s, above the "
+                              r"task's object_speed_limit 0.25 m/s \(from [0-9.]+ s to [0-9.]+ s\)$")
+    assert report.checks["max_object_speed"] == pytest.approx(1.875 * d * 2.5 / 2.0, rel=1e-4)
+    assert report.checks["max_object_angular_speed"] < 1e-3
+    slow = task.replace(params={**task.params, "object_speed_limit": 0.5})
+    assert not any("object moves" in f for f in ikswitch.validate(slow, bad).failures)
 
 
 def test_velocity_over_the_limit(built):

@@ -10,8 +10,8 @@ Pairs checked, link by link (every link with a collision shape):
   environment and never moves), object-environment.
 
 Every pair must stay at least ``clearance`` apart (the task's
-``params["clearance"]``); touching (distance 0) or penetrating is a collision.
-Two contacts are allowed:
+``params["clearance"]``), but the links of one arm, which must only not touch;
+touching (distance 0) or penetrating is a collision. Two contacts are allowed:
 
 * a holding arm's fingers (the leaf links rigidly attached to its TCP link)
   and the object; an arm holds in transfers, and in every segment of an IK
@@ -42,7 +42,7 @@ from .statics import SUPPORT_TOLERANCE
 
 __all__ = ["DEFAULT_CLEARANCE", "Pair", "pairs_of", "check_samples"]
 
-DEFAULT_CLEARANCE = 0.005   # m
+DEFAULT_CLEARANCE = 0.003   # m, the planner's default (params "clearance")
 QUERY_DISTANCE = 0.3        # m: distances measured up to this; farther pairs count as this far
 _NORMAL_COS = 0.999         # a support point's normal within 2.6 deg of the support's
 
@@ -167,6 +167,8 @@ class _Segment:
 def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
     """(slack, worst violation (d, category, text) or None, distance to a support
     plane or None) of one pair's closest points."""
+    if pr.kind == "self":
+        clearance = 0.0
     slack, worst, near = QUERY_DISTANCE - clearance, None, None
     for pt in pts:
         d = pt[8]
@@ -174,7 +176,7 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
         waived = name is not None and (not seg.transfer or seg.prefix)
         if name is not None:
             near = d if near is None else min(near, d)
-        if name is None:
+        if name is None and pr.kind != "self":
             stats["min_clearance"] = d if stats["min_clearance"] is None else min(stats["min_clearance"], d)
         if name is not None and d < -SUPPORT_TOLERANCE:
             v = (d, "collision", f"the object sinks {-d:.3g} m into support {name!r} (tolerance "
@@ -183,7 +185,7 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
             # re-measured before it can sink, or (in a transfer) rise beyond the clearance
             slack = min(slack, d + SUPPORT_TOLERANCE, max(clearance - d, 0.0) if seg.transfer else np.inf)
             continue
-        elif d >= clearance:
+        elif d >= clearance and d > 0:     # touching is a collision, whatever the clearance
             slack = min(slack, d - clearance)
             continue
         elif name is not None:

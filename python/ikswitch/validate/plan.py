@@ -6,7 +6,7 @@ import numpy as np
 
 from ..geometry import as_pose, pose_residual
 from . import collision, statics
-from .grasps import check_grasps, implied_object_poses, residuals
+from .grasps import check_grasps, implied_object_poses, residuals, rotation_angles, runs
 from .inputs import PlanData, convert_v1
 from .limits import check_limits, check_rest, check_still
 from .report import small
@@ -18,6 +18,14 @@ CONTINUITY_TOLERANCE = 1e-6    # rad, rad/s, rad/s^2, m: segment joins, a restin
 START_TOLERANCE = 1e-4         # m, rad: the plan's first configuration vs the task's start
 GOAL_TOLERANCE = 1e-4          # m, rad: the final object pose (and goal_q) vs the task's goal
 GRIPPER_ACTIONS = {"release": "open", "grasp": "close"}
+# The planner's defaults of the task parameters the validator reads (params of the timing stage).
+DEFAULT_VELOCITY_SCALING = 0.5
+DEFAULT_ACCELERATION_SCALING = 0.3
+DEFAULT_OBJECT_SPEED_LIMIT = 0.25           # m/s, the object frame's origin
+DEFAULT_OBJECT_ANGULAR_SPEED_LIMIT = 0.5    # rad/s
+# Relative slack of the object speed limits: the speeds are finite differences (second order, on the
+# 2 ms grid) of single-precision forward kinematics, good to about 1e-4 of the limits.
+OBJECT_SPEED_SLACK = 1e-3
 
 
 class Label:
@@ -41,8 +49,10 @@ class _Context:
         self.task, self.plan, self.scene, self.fails, self.checks, self.step = task, plan, scene, fails, checks, step
         self.n = len(scene.arms)
         self.names = task.arm_names
-        vs = float(task.params.get("velocity_scaling", 1.0))
-        acs = float(task.params.get("acceleration_scaling", 1.0))
+        vs = float(task.params.get("velocity_scaling", DEFAULT_VELOCITY_SCALING))
+        acs = float(task.params.get("acceleration_scaling", DEFAULT_ACCELERATION_SCALING))
+        self.object_speed = (float(task.params.get("object_speed_limit", DEFAULT_OBJECT_SPEED_LIMIT)),
+                             float(task.params.get("object_angular_speed_limit", DEFAULT_OBJECT_ANGULAR_SPEED_LIMIT)))
         self.vmax = [a.velocity * vs for a in scene.arms]
         self.amax = [a.acceleration * acs for a in scene.arms]
         # A v1 plan was made without a clearance: unless the task sets one, contact is what it must avoid.
@@ -213,6 +223,8 @@ def _object_poses(ctx, seg, ts, Qs, label, knots) -> np.ndarray:
                          ctx.checks, against=f"the object pose arm {lead!r} implies")
         else:
             check_grasps(task, tcps, poses, label, fails, ctx.checks, against=f"the object pose arm {lead!r} implies")
+        if not ctx.v1:
+            _check_object_speed(ctx, poses, ts, label)
         at_knots = implied_object_poses(ctx.scene.tcp_poses(0, seg.joints[0]), task.grasps[0])
         dp, dr = residuals(P, at_knots)
         for j in np.flatnonzero((dp > 1e-4) | (dr > 1e-3)):
@@ -235,6 +247,26 @@ def _object_poses(ctx, seg, ts, Qs, label, knots) -> np.ndarray:
         check_grasps(task, {a: ctx.scene.tcp_poses(a, seg.joints[a][[j]])}, P[[j]],
                      Label(knots.where, knots.t0, seg.times[[j]]), fails, ctx.checks, verb=verb)
     return np.repeat(P[:1], len(ts), axis=0)
+
+
+def _check_object_speed(ctx, poses, ts, label) -> None:
+    """The speed of the object frame's origin and its angular speed in a transfer,
+    by central differences on the grid, against the task's object speed limits."""
+    if len(ts) < 3:
+        return
+    v = np.linalg.norm(np.gradient(poses[:, :3, 3], ts, axis=0), axis=1)
+    w = np.empty(len(ts))
+    w[1:-1] = rotation_angles(poses[:-2, :3, :3], poses[2:, :3, :3]) / (ts[2:] - ts[:-2])
+    w[0], w[-1] = 0.0, 0.0                       # a transfer starts and ends at rest
+    for values, limit, unit, what in ((v, ctx.object_speed[0], "m/s", "object_speed_limit"),
+                                      (w, ctx.object_speed[1], "rad/s", "object_angular_speed_limit")):
+        key = "max_object_speed" if unit == "m/s" else "max_object_angular_speed"
+        ctx.checks[key] = max(ctx.checks.get(key, 0.0), float(values.max()))
+        for a, b in runs(values > limit * (1 + OBJECT_SPEED_SLACK)):
+            k = a + int(np.argmax(values[a:b]))
+            span = "" if b - a == 1 else f" (from {label(a, short=True)} to {label(b - 1, short=True)})"
+            ctx.fails.add("object speed", f"{label(k)}: the object moves at {values[k]:.4g} {unit}, above the task's "
+                                          f"{what} {limit:g} {unit}{span}")
 
 
 def _check_gripper(ctx, k, seg) -> None:
