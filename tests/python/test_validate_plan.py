@@ -520,6 +520,8 @@ def test_structure(built, tmp_path):
     bad = copy.deepcopy(plan)
     bad["arms"][1]["joint_names"] = ["a", "b", "c", "d", "e", "f"]
     check(task, bad, r"^the plan's arm 'right' has joints \['a', ")
+    check(task, dict(plan, stats={"duration": 1.0}), r"^the plan's stats give a duration of 1 s, its segments last "
+                                                     r"7.2 s$")
 
 
 # ---------------------------------------------------------------------------

@@ -29,18 +29,21 @@ a. closed chain: in a transfer the object pose at each sample is the one the
 b. joint limits, velocity and acceleration limits at every sample (the URDF
    velocity limits and ``<urdf stem>_limits.json`` acceleration limits, times
    the task's ``params["velocity_scaling"]`` and
-   ``params["acceleration_scaling"]`` when it has them; relative slack 1e-6);
-   every segment starts and ends at rest (velocities and accelerations within
-   1e-6); in a release and a grasp every arm is still, in a transit of arm a
-   every other arm (1e-9 rad);
+   ``params["acceleration_scaling"]``, default 0.5 and 0.3 as the planner's;
+   relative slack 1e-6); in a transfer the speed of the object frame's origin
+   and its angular speed within ``params["object_speed_limit"]`` (0.25 m/s) and
+   ``params["object_angular_speed_limit"]`` (0.5 rad/s); every segment starts
+   and ends at rest (velocities and accelerations within 1e-6); in a release
+   and a grasp every arm is still, in a transit of arm a every other arm
+   (1e-9 rad);
 c. continuity: each segment starts where the previous one ends, in positions,
    velocities and accelerations (1e-6) and the object pose (1e-6 m and rad);
    the plan starts at the task's start_q and start_pose (1e-4) and ends at
    its goal_pose, and at its goal_q when it designates one (1e-4);
 d. collisions (:mod:`ikswitch.validate.collision`): every pair of links of
    the arms, the object and the environment at least the task's clearance
-   ``params["clearance"]`` (default 5 mm) apart at every sample, touching
-   being a collision, except a holding arm's fingers and the object, and the
+   ``params["clearance"]`` (default 3 mm) apart at every sample (links of one
+   arm: not touching), touching being a collision, except a holding arm's fingers and the object, and the
    object and a support plane it rests on (while it rests, and in the descent
    and lift of a transfer) as long as it does not sink into it by more than
    1e-4 m;

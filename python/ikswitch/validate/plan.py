@@ -88,6 +88,10 @@ def validate_plan(task, plan: PlanData, scene, fails, checks, step: float) -> No
                   grid_samples=0, max_position_residual=0.0, max_rotation_residual=0.0, max_joint_speed_ratio=0.0,
                   max_joint_acceleration_ratio=0.0, max_continuity_gap=0.0, clearance=ctx.clearance,
                   min_clearance=None, distance_queries=0)
+    recorded = plan.stats.get("duration")
+    if plan.version >= 2 and isinstance(recorded, (int, float)) and abs(recorded - plan.duration) > 1e-6:
+        fails.add("stats", f"the plan's stats give a duration of {recorded:.6g} s, its segments last "
+                           f"{plan.duration:.6g} s")
     starts = plan.start_times()
     for k, seg in enumerate(plan.segments):
         _check_segment(ctx, k, seg, float(starts[k]))
