@@ -58,6 +58,11 @@ def seconds(message):
     return float(m.group(1)), float(m.group(2))
 
 
+def cut(plan, segments):
+    """The plan with other segments (and no recorded duration)."""
+    return dict(plan, segments=segments, stats={})
+
+
 def retime(seg, c):
     """The segment played c times faster: times / c, velocities * c, accelerations * c^2."""
     seg["times"] = (np.array(seg["times"]) / c).tolist()
@@ -193,7 +198,7 @@ def test_acceleration_over_the_limit(built):
     """The descent played faster: its accelerations grow with the square of the
     factor, its speeds linearly; chosen so that only the accelerations exceed."""
     task, plan = built
-    c0 = ikswitch.validate(task, {**plan, "segments": plan["segments"][:1]}).checks
+    c0 = ikswitch.validate(task, cut(plan, plan["segments"][:1])).checks
     va, aa = c0["max_joint_speed_ratio"], c0["max_joint_acceleration_ratio"]
     c = 1.2 / math.sqrt(aa)                               # accelerations at 1.44 x their limit
     assert c * va < 1
@@ -227,7 +232,7 @@ def test_object_speed_over_the_limit(built):
 def test_velocity_over_the_limit(built):
     task, plan = built
     bad = copy.deepcopy(plan)
-    c0 = ikswitch.validate(task, {**plan, "segments": plan["segments"][2:3]}, max_listed=0).checks
+    c0 = ikswitch.validate(task, cut(plan, plan["segments"][2:3]), max_listed=0).checks
     retime(bad["segments"][2], 1.5 / c0["max_joint_speed_ratio"])          # the transit at 150 % of a speed limit
     report = check(task, bad, r"^segment 2 \(transit, arm 'right'\) " + TIME + r": arm 'right' joint 'joint[1-6]' "
                               r"moves at [0-9.]+ rad/s is above its limit [0-9.]+ rad/s")
@@ -468,23 +473,23 @@ def test_gripper(built):
 def test_sequence(built):
     task, plan = built
     s = plan["segments"]
-    report = check(task, dict(plan, segments=[s[0], s[1], s[3], s[4]]),
+    report = check(task, cut(plan, [s[0], s[1], s[3], s[4]]),
                    r"^segment 2 \(grasp, arm 'right'\): no transit of arm 'right' since its release in segment 1 ")
     assert len(report.failures) == 1
-    check(task, dict(plan, segments=[s[0], s[1], s[2], s[4]]),
+    check(task, cut(plan, [s[0], s[1], s[2], s[4]]),
           r"^segment 3 \(transfer\): arm 'right' is released \(segment 1\) and has not grasped again; a transfer "
           r"needs every arm holding$")
-    check(task, dict(plan, segments=[s[0], s[2], s[3], s[4]]),
+    check(task, cut(plan, [s[0], s[2], s[3], s[4]]),
           r"^segment 1 \(transit, arm 'right'\): arm 'right' moves alone without having been released",
           r"^segment 2 \(grasp, arm 'right'\): arm 'right' grasps without having been released")
-    check(task, dict(plan, segments=[s[0], s[1], s[2]]), r"^the plan ends with arm 'right' released \(segment 1\)$")
+    check(task, cut(plan, [s[0], s[1], s[2]]), r"^the plan ends with arm 'right' released \(segment 1\)$")
 
 
 def test_start_goal_and_task(built, lshape):
     task, plan = built
     check(lshape, plan, r"^segment 4 \(transfer\) at [0-9.]+ s \(final\): the object pose is 0.6[0-9]+ m and 0 rad "
                         r"from the task's goal_pose \(tolerance 0.0001\)$")
-    check(task, dict(plan, segments=plan["segments"][1:]),
+    check(task, cut(plan, plan["segments"][1:]),
           r"^segment 0 \(release, arm 'right'\) at 0 s: the object pose is 0.142 m and 0 rad from the task's "
           r"start_pose \(tolerance 0.0001\)$",
           r"^segment 0 \(release, arm 'right'\) at 0 s: arm 'left' joints are [0-9.]+ rad from the task's start_q")
@@ -542,3 +547,15 @@ def test_support_contacts_and_grasp_widths(lshape):
     np.testing.assert_allclose(total, [0, 0, lshape.object.mass * 9.81], atol=1e-6)
     r = static_equilibrium(lshape, lshape.start_pose, holding=[])
     assert not r["feasible"] and r["reason"] == "no support contact and no holding arm: nothing balances gravity"
+
+
+def test_threads_share_the_scene(built):
+    """validate() from several threads at once: each holds the task's PyBullet scene
+    in turn, and all agree."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    task, plan = built
+    with ThreadPoolExecutor(3) as pool:
+        reports = list(pool.map(lambda _: ikswitch.validate(task, plan), range(3)))
+    assert all(r.ok for r in reports)
+    assert len({(r.checks["distance_queries"], r.checks["max_position_residual"]) for r in reports}) == 1
