@@ -255,9 +255,14 @@ def _object_poses(ctx, seg, ts, Qs, label, knots) -> np.ndarray:
 
 def _check_object_speed(ctx, poses, ts, label) -> None:
     """The speed of the object frame's origin and its angular speed in a transfer,
-    by central differences on the grid, against the task's object speed limits."""
-    if len(ts) < 3:
+    by central differences on the uniform samples of the grid (not the points in
+    between, whose small spacing would magnify the forward kinematics' rounding),
+    against the task's object speed limits."""
+    uniform = np.flatnonzero(np.abs(ts / ctx.step - np.round(ts / ctx.step)) < 1e-6)
+    if len(uniform) < 3:
         return
+    ts, poses = ts[uniform], poses[uniform]
+    label = Label(label.where, label.t0, ts)
     v = np.linalg.norm(np.gradient(poses[:, :3, 3], ts, axis=0), axis=1)
     w = np.empty(len(ts))
     w[1:-1] = rotation_angles(poses[:-2, :3, :3], poses[2:, :3, :3]) / (ts[2:] - ts[:-2])
