@@ -19,7 +19,8 @@ from .paths import GlobalPath
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 
-PLANNERS = ("ikswitch", "ompl-projected")
+# "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
+PLANNERS = ("ikswitch", "ompl-projected", "hpp")
 
 # Task parameters that the stage-1 planner understands (the rest configure
 # later stages: statics, placements, transit).
@@ -67,8 +68,10 @@ class PlanResult:
         if self.success:
             line += f", {s.get('regrasps', 0)} regrasp(s)"
             if self.plan is not None:
-                line += (f", {len(self.plan.segments)} segments, {self.plan.duration:.1f} s of motion "
-                         f"(stage 1 {s.get('global_time', 0):.3f} s, stage 2 {s.get('regrasp_time', 0):.3f} s)")
+                line += f", {len(self.plan.segments)} segments, {self.plan.duration:.1f} s of motion"
+                if s.get("global_time") is not None:   # a planner with two stages
+                    line += (f" (stage 1 {s.get('global_time', 0):.3f} s, "
+                             f"stage 2 {s.get('regrasp_time') or 0:.3f} s)")
         else:
             line += f" ({self.status})"
         return line
@@ -148,6 +151,10 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
         max_regrasps = task.max_regrasps
     if isinstance(max_regrasps, bool) or not isinstance(max_regrasps, (int, np.integer)) or max_regrasps < 0:
         raise ValueError(f"max_regrasps must be a non-negative integer, got {max_regrasps!r}")
+    if planner == "hpp":
+        from .peers.hpp import plan_hpp
+
+        return plan_hpp(task, seed=int(seed), timeout=float(timeout), max_regrasps=int(max_regrasps), **params)
     system = system_of(task)
     start_q = [np.asarray(q) for q in task.start_q]
     start_pose = np.asarray(task.start_pose)
