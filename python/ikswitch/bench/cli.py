@@ -1,7 +1,7 @@
 """``ikswitch bench``: the command line of the benchmarks (registered by
 :func:`add_parser` in :mod:`ikswitch.cli`).
 
-    ikswitch bench TASK [--runs 50] [--timeout 30] [--planner ikswitch|ompl-projected] [--max-regrasps R]
+    ikswitch bench TASK [--runs 50] [--timeout 30] [--planner ikswitch|ompl-projected|hpp] [--max-regrasps R]
                         [--param KEY=VALUE] [--jobs N | --ray [ADDRESS]] [--out DIR] [--seed-start S]
     ikswitch bench suite [--runs 50] [--timeout 30] [--runs-limit0 5] [--timeout-limit0 60]
                          [--query-runs 20] [--query-timeout 30] [--jobs N] [--out DIR] [--seed-start S]
@@ -92,7 +92,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--seed-start", type=_nonneg_int, default=0, help="first seed (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     t = p.add_argument_group("single benchmark")
-    t.add_argument("--planner", choices=["ikswitch", "ompl-projected"], default=None, help="default ikswitch")
+    t.add_argument("--planner", choices=["ikswitch", "ompl-projected", "hpp"], default=None,
+                   help="default ikswitch; hpp: HPP's manipulation planner (needs 'pip install ikswitch[peers]'), "
+                        "--param sets its parameters (ikswitch.peers.hpp.DEFAULT_PARAMS)")
     t.add_argument("--max-regrasps", type=_nonneg_int, default=None,
                    help="regrasp limit (default: the task's; the ompl-projected baseline: 0)")
     t.add_argument("--param", type=_param, action="append", metavar="KEY=VALUE",
@@ -127,7 +129,7 @@ def run(args) -> int:
     except KeyboardInterrupt:
         print("\nikswitch bench: interrupted", file=sys.stderr)
         return 130
-    except (ValueError, OSError, RuntimeError) as e:
+    except (ValueError, OSError, RuntimeError, ImportError) as e:   # ImportError: a missing optional extra
         return _fail(str(e))
 
 

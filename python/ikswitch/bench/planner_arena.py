@@ -76,6 +76,10 @@ RUN_PROPERTIES = [
     ("plan waypoints INTEGER", "plan_waypoints", "int"),
     ("plan segments INTEGER", "plan_segments", "int"),
     ("seed INTEGER", "seed", "int"),
+    ("solution length REAL", "path_length_joint", "real"),
+    ("object path length REAL", "path_length_object", "real"),
+    ("object path rotation REAL", "path_length_object_rotation", "real"),
+    ("grasp changes INTEGER", "grasp_changes", "int"),
     ("wall time REAL", "wall_time", "real"),
     ("validation time REAL", "validate_time", "real"),
 ]

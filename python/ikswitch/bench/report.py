@@ -32,7 +32,8 @@ PAPER = {
 RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "success", "total_time", "global_time",
               "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
-              "lost_workers"]
+              "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
+              "setup_time"]
 
 
 def _mean(v):
@@ -74,6 +75,7 @@ def summarize(result) -> dict:
         "planner_successes": sum(r["planner_success"] for r in recs),
         "invalid_plans": len(invalid),
         "invalid": [{"seed": r["seed"], "problems": r["problems"]} for r in invalid],
+        "failed": [{"seed": r["seed"], "status": r["status"]} for r in recs if not r["planner_success"]],
         "success_rate": len(ok) / len(recs) if recs else None,
         "statuses": statuses,
         "stats_over": "successful runs",
@@ -87,6 +89,10 @@ def summarize(result) -> dict:
     for key in ("stage2_failures", "regrasps", "plan_waypoints"):
         out[f"mean_{key}"] = _mean(col(key))
         out[f"median_{key}"] = _median(col(key))
+    for key in ("path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes"):
+        if any(r.get(key) is not None for r in ok):
+            out[f"mean_{key}"] = _mean([r[key] for r in ok if r.get(key) is not None])
+            out[f"median_{key}"] = _median([r[key] for r in ok if r.get(key) is not None])
     out["mean_stage2_failures_all_runs"] = _mean([r["stage2_failures"] for r in recs])
     out["mean_plan_duration_s"] = _mean(col("plan_duration"))
     out["median_plan_duration_s"] = _median(col("plan_duration"))
@@ -160,6 +166,10 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
     notes = ["Statistics over the successful runs (planner success and a plan that passes `ikswitch.validate`). "
              "Our total includes post-processing (shortcuts and time parameterisation); the paper's total is "
              "global + regrasp planning."]
+    if s["planner"] == "hpp":
+        from ..peers.hpp.report import table_notes
+
+        notes += table_notes(s)
     if s["planner"] == "ompl-projected":
         notes.append("The OMPL baseline plans a geometric closed-chain path (no regrasps, no time law): "
                      "its plan duration is not defined.")
@@ -267,7 +277,9 @@ def plot_times(result, path: Path, title: str | None = None) -> bool:
     ok = [r for r in result.records if r["success"]]
     keys = [("global_time", "global\nplanning"), ("regrasp_time", "regrasp\nplanning"),
             ("postprocess_time", "post-\nprocessing"), ("total_time", "total")]
-    data = [[r[k] for r in ok] for k, _ in keys]
+    data = [[r[k] for r in ok if r[k] is not None] for k, _ in keys]
+    keys = [k for k, d in zip(keys, data) if d or not ok]   # a planner without stages (HPP) has no stage times
+    data = [d for d in data if d or not ok]
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=110)
     if ok:
         ax.boxplot(data, showmeans=True)

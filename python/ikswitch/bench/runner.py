@@ -79,9 +79,14 @@ class BenchConfig:
     ray_retries: int | None = None
 
     def check(self) -> None:
-        """Raises ValueError naming the first bad field."""
+        """Raises ValueError naming the first bad field (MissingExtraError, an
+        ImportError, when the planner's optional extra is not installed)."""
         if self.planner not in PLANNERS:
             raise ValueError(f"unknown planner {self.planner!r}; choose one of {', '.join(PLANNERS)}")
+        if self.planner == "hpp":
+            from ..peers.hpp import hpp_library_dir
+
+            hpp_library_dir()
         if not _is_int(self.runs) or self.runs < 1:
             raise ValueError(f"runs must be a positive integer, got {self.runs!r}")
         if (isinstance(self.timeout, bool) or not isinstance(self.timeout, (int, float))
@@ -117,6 +122,10 @@ class BenchConfig:
         """The parameters passed to plan(): the baseline's default range unless given."""
         if self.planner == "ompl-projected":
             return {**DEFAULT_BASELINE_PARAMS, **self.params}
+        if self.planner == "hpp":   # the whole configuration, so that the outputs say what HPP ran with
+            from ..peers.hpp import DEFAULT_PARAMS
+
+            return {**DEFAULT_PARAMS, **self.params}
         return dict(self.params)
 
     def regrasp_limit(self, task) -> int:
@@ -230,7 +239,13 @@ def record_of(task, r, seed: int, wall: float) -> dict:
     if r.global_path is not None:
         rec["global_waypoints"] = int(sum(len(t) for t in r.global_path.transfers))
         rec["global_path_digest"] = path_digest(r.global_path)
+    for key in ("grasp_changes", "setup_time"):   # a peer's extra figures (HPP: ikswitch.peers.hpp)
+        if s.get(key) is not None:
+            rec[key] = s[key]
     if r.plan is not None:
+        from .metrics import plan_path_lengths
+
+        rec.update(plan_path_lengths(r.plan))
         rec["plan_duration"] = float(r.plan.duration)
         rec["plan_waypoints"] = int(r.plan.num_waypoints)
         rec["plan_segments"] = len(r.plan.segments)

@@ -230,7 +230,7 @@ def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | Non
     planning = float(st.get("planning_time", wall))
     stats = {"total_time": planning, "global_time": None, "regrasp_time": None, "postprocess_time": 0.0,
              "regrasps": 0, "grasp_changes": 0, "stage2_failures": 0, "tree_states": int(st.get("nodes", 0)),
-             "worker_wall_time": wall, **{k: v for k, v in st.items() if k not in ("state_names",)}}
+             "worker_wall_time": wall, **st}
     status = answer.get("status", "error: no answer")
     if not answer.get("success"):
         if not status.startswith("error"):

@@ -1,0 +1,50 @@
+"""What a benchmark of the HPP peer says besides the common table (notes of
+``table.md``, from the summary of :func:`ikswitch.bench.report.summarize`)."""
+
+from __future__ import annotations
+
+from .convert import TIMING
+
+__all__ = ["table_notes", "configuration_text"]
+
+MAX_LISTED_FAILURES = 5
+
+
+def configuration_text(params: dict) -> str:
+    """HPP's configuration in one line."""
+    algo = {"manipulation": "ManipulationPlanner (M-RRT)", "states": "StatesPathFinder"}.get(params.get("algorithm"),
+                                                                                          params.get("algorithm"))
+    shown = {k: v for k, v in params.items()
+             if k != "algorithm" and (params.get("algorithm") == "states" or not k.startswith("spf_"))
+             and (params.get("optimizer") != "none" or k != "optimizer_iterations")}
+    rest = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in sorted(shown.items()))
+    if params.get("goal_configs") == 0:
+        rest = rest.replace("goal_configs 0", "goal_configs 0 (the IK-switch planner's: the designated goal_q, else "
+                                              "the 4 IK combinations at the goal pose closest to the start)")
+    return f"{algo}; {rest}"
+
+
+def _fmt(x, digits=2):
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
+def table_notes(s: dict) -> list:
+    notes = [f"HPP configuration: {configuration_text(s.get('params') or {})}. Graph: the object is in the air only "
+             "when both arms hold it; a state where one arm holds it requires the placement on a support (no regrasp "
+             "in the air); no state without a grasp. Collision and joint-bound validation, progressive path "
+             "validation and projector set explicitly; libc rand() seeded with the run's seed.",
+             "HPP does not split its planning into stages: the total is its solve time plus post-processing (HPP's "
+             "path optimizer when chosen, dense sampling of its path, conversion into an ikswitch plan, timing); "
+             "building the HPP model (device, graph) is not counted. Regrasps count IK switches (placements); "
+             f"grasp changes (arms released, mean {_fmt(s.get('mean_grasp_changes'))}) count each arm.",
+             f"Path length over the valid plans, mean / median: joint space {_fmt(s.get('mean_path_length_joint'))} / "
+             f"{_fmt(s.get('median_path_length_joint'))} rad, object {_fmt(s.get('mean_path_length_object'))} / "
+             f"{_fmt(s.get('median_path_length_object'))} m and {_fmt(s.get('mean_path_length_object_rotation'))} / "
+             f"{_fmt(s.get('median_path_length_object_rotation'))} rad.",
+             f"Plan timing: {TIMING}."]
+    failed = s.get("failed") or []
+    for f in failed[:MAX_LISTED_FAILURES]:
+        notes.append(f"Seed {f['seed']}: {f['status']}")
+    if len(failed) > MAX_LISTED_FAILURES:
+        notes.append(f"... and {len(failed) - MAX_LISTED_FAILURES} more failed run(s) (runs.csv).")
+    return notes

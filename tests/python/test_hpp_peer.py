@@ -1,0 +1,207 @@
+"""The HPP peer (ikswitch.peers.hpp): the conversion of HPP's path into an
+ikswitch plan, its timing, the model's geometry helpers, the error when the
+extra is missing, and (when pyhpp is installed) a short HPP run on the L-shape."""
+
+import json
+
+import numpy as np
+import pytest
+
+from ikswitch import Plan, cli, tasks, validate
+from ikswitch import peers  # noqa: F401
+from ikswitch.bench.metrics import plan_path_lengths
+from ikswitch.peers import hpp
+from ikswitch.peers.hpp import convert, hpp_model
+from ikswitch.planner import plan
+
+STATES = {"both": "left grasps h_left : right grasps h_right", "left": "left grasps h_left",
+          "right": "right grasps h_right"}
+SLICES = ([0, 6], [6, 12])
+OBJECT = [12, 19]
+
+
+@pytest.fixture(scope="module")
+def lshape():
+    return tasks.load("lshape")
+
+
+@pytest.fixture(scope="module")
+def ikswitch_plan(lshape):
+    r = plan(lshape, seed=3, timeout=30)
+    assert r.success and r.plan is not None
+    assert [s.kind for s in r.plan.segments].count("transit") >= 1
+    return r.plan
+
+
+def hpp_pieces(p: Plan, noise: float, rng) -> list:
+    """The pieces the HPP worker would hand back for the path of plan ``p``: the
+    configurations of its transfers and transits in HPP's layout (left joints,
+    right joints, object x y z qx qy qz qw), labelled with the graph state that
+    holds them; in a transit the held arm and the object carry ``noise`` (HPP's
+    projection error) except at the ends shared with the neighbouring pieces."""
+    pieces = []
+    for seg in p.segments:
+        if seg.kind in ("release", "regrasp"):
+            continue
+        Q = np.hstack([np.asarray(q) for q in seg.joints]
+                      + [np.array([hpp_model.pose_to_xyzquat(T) for T in seg.object_poses])])
+        if seg.kind == "transfer":
+            state = STATES["both"]
+        else:
+            holder = 1 - seg.arm
+            state = STATES[["left", "right"][holder]]
+            held = slice(*SLICES[holder])
+            Q[1:-1, held] += rng.uniform(-noise, noise, Q[1:-1, held].shape)
+            Q[1:-1, 12:15] += rng.uniform(-noise, noise, Q[1:-1, 12:15].shape)
+        pieces.append({"state": state, "configs": Q.tolist()})
+    return pieces
+
+
+def test_quaternion_conversion_round_trips(rng):
+    for _ in range(20):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        T = hpp_model.xyzquat_to_pose(np.concatenate([rng.normal(size=3), q]))
+        assert np.allclose(T[:3, :3] @ T[:3, :3].T, np.eye(3), atol=1e-12)
+        back = hpp_model.xyzquat_to_pose(hpp_model.pose_to_xyzquat(T))
+        assert np.allclose(back, T, atol=1e-12)
+        assert np.allclose(convert.xyzquat_to_pose(hpp_model.pose_to_xyzquat(T)), T, atol=1e-12)
+
+
+def test_hull_faces_of_a_box_are_its_six_sides_counter_clockwise_from_outside():
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-2, 2) for z in (-3, 3)], dtype=float)
+    faces = hpp_model.hull_faces(corners)
+    assert len(faces) == 6
+    normals = []
+    for f in faces:
+        assert f.shape == (4, 3)
+        n = np.cross(f[1] - f[0], f[2] - f[1])
+        n /= np.linalg.norm(n)
+        assert n @ (f.mean(axis=0)) > 0          # outward: away from the box centre
+        assert np.allclose((f - f[0]) @ n, 0)    # planar
+        normals.append(np.round(n, 9))
+    assert {tuple(n) for n in normals} == {(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)}
+
+
+def test_lshape_hull_has_a_pentagon_outline(lshape):
+    corners = hpp_model.object_box_corners(lshape.object.urdf)
+    assert corners.shape == (16, 3)
+    faces = hpp_model.hull_faces(corners)
+    # top and bottom (5 vertices each: the outline of the L's hull) and 5 sides
+    assert sorted(len(f) for f in faces) == [4, 4, 4, 4, 4, 5, 5]
+
+
+def test_arm_srdf_disables_exactly_the_pairs_fewer_than_two_joints_apart(lshape):
+    text = hpp_model.arm_srdf(lshape.arms[0].urdf)
+    pairs = {tuple(sorted(line.split('"')[1::2][:2])) for line in text.splitlines() if "disable_collisions" in line}
+    wrist = {"link6", "ft_sensor", "gripper_base", "left_finger", "right_finger"}   # the frame of joint 6
+    expected = {("base_link", "link1"), ("link1", "link2"), ("link2", "link3"), ("link3", "link4"),
+                ("link4", "link5")}
+    expected |= {tuple(sorted(("link5", w))) for w in wrist}
+    expected |= {tuple(sorted((a, b))) for a in wrist for b in wrist if a < b}
+    assert pairs == expected
+    assert ("link1", "link3") not in pairs and ("link4", "link6") not in pairs
+
+
+def test_rest_to_rest_times_respect_the_limits_and_reach_one_of_them(rng):
+    Q = np.cumsum(rng.normal(scale=0.01, size=(200, 6)), axis=0)
+    v = np.array([3.9, 2.6, 2.9, 3.9, 3.0, 6.3])
+    a = np.array([19.7, 16.8, 20.7, 21.0, 23.7, 33.5])
+    t = convert.rest_to_rest_times([Q], [v], [a])
+    assert t[0] == 0 and np.all(np.diff(t) > 0)
+    vel = np.diff(Q, axis=0) / np.diff(t)[:, None]
+    acc = (vel[1:] - vel[:-1]) / (0.5 * (t[2:] - t[:-2]))[:, None]
+    rv, ra = np.max(np.abs(vel) / v), np.max(np.abs(acc) / a)
+    assert rv <= 1.0 and ra <= 1.0
+    assert max(rv, np.sqrt(ra)) == pytest.approx(1 / convert.TIMING_MARGIN, rel=1e-6)   # as fast as the limits allow
+    assert abs(vel[0]).max() < 0.1 * abs(vel).max() and abs(vel[-1]).max() < 0.1 * abs(vel).max()   # at rest
+
+
+def test_conversion_rebuilds_the_segments_of_a_plan_from_its_hpp_pieces(lshape, ikswitch_plan, rng):
+    noise = 2e-7
+    pieces = hpp_pieces(ikswitch_plan, noise, rng)
+    converted = convert.plan_from_pieces(lshape, pieces, STATES, SLICES, OBJECT)
+    assert [(s.kind, s.arm) for s in converted.segments] == [(s.kind, s.arm) for s in ikswitch_plan.segments]
+    for a, b in zip(converted.segments, ikswitch_plan.segments):
+        assert len(a) == len(b)
+        for qa, qb in zip(a.joints, b.joints):
+            assert np.abs(qa - qb).max() < 1e-12          # the noise is gone: held still at the release
+        assert np.abs(a.object_poses - b.object_poses).max() < 1e-9
+    assert noise / 10 < converted.stats["hpp_snap"] <= noise
+    assert "rest-to-rest" in converted.stats["timing"]
+    report = validate(lshape, converted)
+    assert report.ok, str(report)
+    la, lb = plan_path_lengths(converted), plan_path_lengths(ikswitch_plan)
+    assert la == pytest.approx(lb, rel=1e-9)
+
+
+def test_conversion_names_a_state_outside_the_graph(lshape, ikswitch_plan, rng):
+    pieces = hpp_pieces(ikswitch_plan, 0.0, rng)
+    pieces[0]["state"] = "free"
+    with pytest.raises(ValueError, match="'free'"):
+        convert.plan_from_pieces(lshape, pieces, STATES, SLICES, OBJECT)
+
+
+def test_unknown_or_bad_hpp_parameters_are_errors():
+    with pytest.raises(ValueError, match="unknown HPP parameter 'error'"):
+        hpp_model.check_params({"error": 1e-5})
+    with pytest.raises(ValueError, match="'algorithm' must be one of manipulation, states"):
+        hpp_model.check_params({"algorithm": "rrt"})
+    with pytest.raises(ValueError, match="'projector_step' must be a positive number"):
+        hpp_model.check_params({"projector_step": 0})
+    assert hpp_model.check_params({"max_iterations": 10})["max_iterations"] == 10
+
+
+def test_missing_extra_is_an_error_naming_it(lshape, monkeypatch, capsys, tmp_path):
+    monkeypatch.setattr(hpp, "_find_pyhpp", lambda: None)
+    assert not hpp.available()
+    with pytest.raises(hpp.MissingExtraError, match=r"pip install 'ikswitch\[peers\]'"):
+        plan(lshape, planner="hpp", seed=0, timeout=5)
+    assert cli.main(["bench", "lshape", "--planner", "hpp", "--runs", "1", "--quiet", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "ikswitch[peers]" in err and "pyhpp" in err
+    assert not (tmp_path / "summary.json").exists()
+
+
+def test_missing_manipulation_bindings_are_named(monkeypatch, tmp_path):
+    (tmp_path / "pyhpp").mkdir()
+    monkeypatch.setattr(hpp, "_find_pyhpp", lambda: tmp_path / "pyhpp")
+    with pytest.raises(hpp.MissingExtraError, match=r"pyhpp\.manipulation \(hpp-manipulation"):
+        hpp.hpp_library_dir()
+
+
+def test_goal_configurations_match_the_ikswitch_planner(lshape):
+    r = plan(lshape, seed=0, timeout=10)
+    assert r.stats["goal_configs"] == hpp.IKSWITCH_GOAL_CONFIGS
+    spec = hpp.problem_spec(lshape, {})
+    assert len(spec["goals"]) == hpp.IKSWITCH_GOAL_CONFIGS
+    chair = tasks.load("chair")
+    spec = hpp.problem_spec(chair, {})
+    assert len(spec["goals"]) == 1
+    assert np.allclose(np.concatenate(spec["goals"][0]["q"]), np.concatenate(chair.goal_q))
+    json.dumps(spec)   # plain data for the worker
+
+
+needs_hpp = pytest.mark.skipif(not hpp.available(), reason="HPP is not installed (pip install 'ikswitch[peers]')")
+
+
+@needs_hpp
+def test_hpp_solves_the_lshape_with_a_valid_plan(lshape):
+    r = plan(lshape, planner="hpp", seed=1000, timeout=60)
+    assert r.success, r.status
+    assert r.planner == "hpp" and r.plan is not None
+    report = validate(lshape, r)
+    assert report.ok, str(report)
+    assert r.stats["regrasps"] <= lshape.max_regrasps
+    start = r.plan.segments[0]
+    assert all(np.allclose(q[0], q0) for q, q0 in zip(start.joints, lshape.start_q))
+    assert 0 < r.stats["planning_time"] <= r.stats["total_time"]
+    assert r.stats["nodes"] >= 2
+
+
+@needs_hpp
+def test_hpp_with_no_regrasp_allowed_stays_in_the_two_arm_state(lshape):
+    r = plan(lshape, planner="hpp", seed=1000, timeout=60, max_regrasps=0)
+    assert set(r.stats["nodes_per_state"]) == {r.stats["state_names"]["both"]}
+    if r.success:
+        assert [s.kind for s in r.plan.segments] == ["transfer"]
