@@ -205,3 +205,23 @@ def test_hpp_with_no_regrasp_allowed_stays_in_the_two_arm_state(lshape):
     assert set(r.stats["nodes_per_state"]) == {r.stats["state_names"]["both"]}
     if r.success:
         assert [s.kind for s in r.plan.segments] == ["transfer"]
+
+
+@needs_hpp
+def test_bench_hpp_writes_the_common_outputs_with_its_configuration(tmp_path, capsys):
+    out = tmp_path / "bench"
+    args = ["bench", "lshape", "--planner", "hpp", "--runs", "1", "--seed-start", "1000", "--timeout", "60",
+            "--param", "projector_step=0.05", "--quiet", "--out", str(out)]
+    assert cli.main(args) == 0
+    for name in ("table.md", "summary.json", "runs.csv", "runs.json", "times.png", "machine.json",
+                 "ompl_benchmark.log"):
+        assert (out / name).is_file(), name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["planner"] == "hpp" and s["successes"] == 1
+    assert s["params"] == {**hpp.DEFAULT_PARAMS, "projector_step": 0.05}
+    rec = json.loads((out / "runs.json").read_text())[0]
+    assert rec["valid"] and rec["path_length_joint"] > 0 and rec["grasp_changes"] >= rec["regrasps"]
+    table = (out / "table.md").read_text()
+    assert "HPP configuration: ManipulationPlanner (M-RRT)" in table and "rest-to-rest" in table
+    log = (out / "ompl_benchmark.log").read_text()
+    assert "geometric_hpp" in log and "solution length REAL" in log

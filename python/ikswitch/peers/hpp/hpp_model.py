@@ -59,6 +59,9 @@ DEFAULT_PARAMS = {
     "placement_margin": 5e-5,         # m the placed object rests above the support (validator: within 1e-4)
     "preplacement_distance": 0.05,    # m above the support before a placement
     "extend_step": 1.0,               # ManipulationPlanner/extendStep
+    "two_arm_loop_weight": 0,         # M-RRT's weight of the two-arm state's loop edge (0: the factory's, not
+                                      #  chosen; closed-chain motions then come from the edges towards a
+                                      #  placement); with regrasp limit 0 it is the only edge and gets 1
     "goal_configs": 0,                # goal configurations at a goal pose (0: as many as the IK-switch planner roots)
     "optimizer": "none",              # post-processing of HPP's path: "none" or "random_shortcut"
                                       #  (hpp-manipulation's RandomShortcut, edge by edge)
@@ -84,8 +87,9 @@ def check_params(params: dict) -> dict:
             if v not in choices:
                 raise ValueError(f"HPP parameter {k!r} must be one of {', '.join(choices)}, got {v!r}")
         elif isinstance(default, int) and not isinstance(default, bool):
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < (0 if k == "goal_configs" else 1):
-                raise ValueError(f"HPP parameter {k!r} must be an integer >= {0 if k == 'goal_configs' else 1}, "
+            least = 0 if k in ("goal_configs", "two_arm_loop_weight") else 1
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < least:
+                raise ValueError(f"HPP parameter {k!r} must be an integer >= {least}, "
                                  f"got {v!r}")
             v = int(v)
         else:
@@ -437,6 +441,13 @@ def build(spec: dict, workdir: str) -> HppModel:
     if both is not None:
         factory.constraints.registerConstraint(both, place + "/hold")
     factory.generate()
+    both = " : ".join(f"{g} grasps {h}" for g, h in zip(grippers, handles))
+    weight = params["two_arm_loop_weight"] or (1 if spec.get("max_regrasps") == 0 else 0)
+    if weight:
+        for name in graph.getTransitionNames():
+            t = graph.getTransition(name)
+            if name.startswith("Loop | ") and graph.getContainingNode(t) == both:
+                graph.setWeight(t, int(weight))
     graph.initialize()
 
     problem.constraintGraph(graph)
@@ -467,7 +478,7 @@ def build(spec: dict, workdir: str) -> HppModel:
         planner = hm.ManipulationPlanner(problem)
     planner.maxIterations(params["max_iterations"])
 
-    state_names = {"both": " : ".join(f"{g} grasps {h}" for g, h in zip(grippers, handles))}
+    state_names = {"both": both}
     for i, a in enumerate(arm_names):
         state_names[a] = f"{grippers[i]} grasps {handles[i]}"
     return HppModel(robot=robot, problem=problem, graph=graph, planner=planner, params=params, arm_names=arm_names,
