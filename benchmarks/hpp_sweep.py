@@ -2,7 +2,7 @@
 configuration ``ikswitch bench TASK --planner hpp`` uses (needs the extra:
 ``pip install 'ikswitch[peers]'``).
 
-    python benchmarks/hpp_sweep.py [--tasks lshape chair] [--seeds 1000 1001 1002] [--timeout 60]
+    python benchmarks/hpp_sweep.py [--tasks lshape chair] [--seeds 1000 1001 1002] [--timeout 30]
                                    [--out out/bench/hpp_sweep]
 
 One parameter at a time is changed from the base configuration
@@ -39,6 +39,7 @@ CONFIGS = [
     ("extend step 0.2", {"extend_step": 0.2}),
     ("projection iterations 20", {"projection_iterations": 20}),
     ("projection iterations 80", {"projection_iterations": 80}),
+    ("two-arm loop edge weight 1", {"two_arm_loop_weight": 1}),
     ("random shortcut", {"optimizer": "random_shortcut"}),
 ]
 
@@ -100,7 +101,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tasks", nargs="+", default=["lshape", "chair"])
     ap.add_argument("--seeds", nargs="+", type=int, default=[1000, 1001, 1002])
-    ap.add_argument("--timeout", type=float, default=60.0)
+    ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--configs", nargs="+", default=None, help="names of the configurations to run (default all)")
     ap.add_argument("--out", default="out/bench/hpp_sweep")
     args = ap.parse_args(argv)

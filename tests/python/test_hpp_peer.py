@@ -135,6 +135,21 @@ def test_conversion_rebuilds_the_segments_of_a_plan_from_its_hpp_pieces(lshape, 
     assert la == pytest.approx(lb, rel=1e-9)
 
 
+def test_conversion_keeps_a_real_motion_of_the_holding_arm_for_the_validator(lshape, ikswitch_plan, rng):
+    pieces = hpp_pieces(ikswitch_plan, 0.0, rng)
+    k = next(i for i, p in enumerate(pieces) if p["state"] != STATES["both"])
+    Q = np.array(pieces[k]["configs"])
+    holder = 0 if pieces[k]["state"] == STATES["left"] else 1
+    bump = 0.05 * np.sin(np.linspace(0, np.pi, len(Q)))       # the holding arm's J6 turns and comes back
+    Q[:, SLICES[holder][0] + 5] += bump
+    pieces[k]["configs"] = Q.tolist()
+    converted = convert.plan_from_pieces(lshape, pieces, STATES, SLICES, OBJECT)
+    transit = [s for s in converted.segments if s.kind == "transit"][0]
+    assert np.abs(transit.joints[holder][:, 5] - transit.joints[holder][0, 5]).max() == pytest.approx(0.05, rel=1e-3)
+    report = validate(lshape, converted)
+    assert not report.ok and "moves during the transit" in str(report)
+
+
 def test_conversion_names_a_state_outside_the_graph(lshape, ikswitch_plan, rng):
     pieces = hpp_pieces(ikswitch_plan, 0.0, rng)
     pieces[0]["state"] = "free"

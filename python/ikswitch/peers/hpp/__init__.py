@@ -149,16 +149,23 @@ def problem_spec(task, params: dict) -> dict:
 _ADDR_NO_RANDOMIZE = 0x0040000   # personality(2) flag: no address-space layout randomisation
 
 
-def _without_aslr() -> None:
-    """In the worker, before exec: turn address-space randomisation off. HPP keeps
+_PR_SET_PDEATHSIG = 1
+
+
+def _worker_preexec() -> None:
+    """In the worker, before exec: turn address-space randomisation off (HPP keeps
     connected components and nodes in sets ordered by pointer, so with the
-    addresses random a seed would not give the same search twice."""
+    addresses random a seed would not give the same search twice), and have the
+    worker killed when its parent dies (an interrupted benchmark leaves no HPP
+    search running)."""
     import ctypes
+    import signal
 
     libc = ctypes.CDLL(None, use_errno=True)
     current = libc.personality(ctypes.c_ulong(0xFFFFFFFF))   # 0xffffffff queries the persona
     if current != -1:
         libc.personality(ctypes.c_ulong(current | _ADDR_NO_RANDOMIZE))
+    libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
 
 
 def run_worker(request: dict, timeout: float) -> dict:
@@ -171,7 +178,7 @@ def run_worker(request: dict, timeout: float) -> dict:
         req_path.write_text(json.dumps(request))
         proc = subprocess.Popen([sys.executable, str(WORKER), str(req_path), str(ans_path)], env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                preexec_fn=_without_aslr if sys.platform.startswith("linux") else None)
+                                preexec_fn=_worker_preexec if sys.platform.startswith("linux") else None)
         try:
             output, _ = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:

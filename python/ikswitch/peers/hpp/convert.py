@@ -19,10 +19,12 @@ follow each other, as the plan format allows.
 
 HPP's configurations satisfy the constraints to its error threshold, not
 exactly. In a release, transit and regrasp of arm ``b`` the object and the
-other arms must be still (the validator checks it to 1e-6 / 1e-9): they are
-held at their values at the release, and the first configuration of the next
-transfer is the regrasp's. The largest change this makes to a joint or the
-object position is ``stats["hpp_snap"]`` (a few times the error threshold).
+other arms must be still (the validator checks it to 1e-6 / 1e-9): where they
+moved by at most :data:`SNAP_TOLERANCE`, they are held at their values at the
+release, and the first configuration of the next transfer is the regrasp's.
+The largest change this makes to a joint or the object position is
+``stats["hpp_snap"]`` (a few times the error threshold). A larger motion is
+HPP's own and stays in the plan, for the validator to report.
 
 Timing: each segment is timed rest to rest on its own (:func:`rest_to_rest_times`),
 a placeholder until the project's timing stage times HPP's plans too; the plan's
@@ -40,6 +42,10 @@ from ...plan import Plan, Segment
 __all__ = ["pieces_to_segments", "plan_from_pieces", "rest_to_rest_times", "xyzquat_to_pose", "TIMING"]
 
 TIMING = "rest-to-rest per segment (quintic time scaling along the sampled path; provisional)"
+
+# The largest motion (rad, m) of a body that should be still that is taken for
+# HPP's projection error and removed; more is a motion of HPP's plan.
+SNAP_TOLERANCE = 1e-3
 
 # How much slower than the limits the rest-to-rest timing goes (finite-difference
 # speeds and accelerations stay this far under them).
@@ -101,11 +107,13 @@ def pieces_to_segments(pieces, state_names: dict, arm_names: list, arm_slices, o
         if mode is None:
             if pending_start is not None:
                 pj, pp = pending_start
-                snap = max(snap, max(float(np.abs(j[0] - p).max()) for j, p in zip(joints, pj)),
-                           float(np.abs(poses[0][:3, 3] - pp[:3, 3]).max()))
-                for j, p in zip(joints, pj):
-                    j[0] = p
-                poses[0] = pp
+                change = max(max(float(np.abs(j[0] - p).max()) for j, p in zip(joints, pj)),
+                             float(np.abs(poses[0][:3, 3] - pp[:3, 3]).max()))
+                if change <= SNAP_TOLERANCE:
+                    snap = max(snap, change)
+                    for j, p in zip(joints, pj):
+                        j[0] = p
+                    poses[0] = pp
                 pending_start = None
             moved = len(Q) > 1 and (max(float(np.abs(np.diff(j, axis=0)).max()) for j in joints) > 0
                                     or float(np.abs(np.diff(poses, axis=0)).max()) > 0)
@@ -124,14 +132,18 @@ def pieces_to_segments(pieces, state_names: dict, arm_names: list, arm_slices, o
             ref_j = [j[0].copy() for j in joints]
             ref_p = poses[0].copy()
         # the free arm starts where it is at the release; everything else is held still
-        snap = max(snap, float(np.abs(joints[a][0] - ref_j[a]).max()))
-        joints[a][0] = ref_j[a]
+        # (when its motion is HPP's projection error, see the module)
+        def still(change, assign):
+            nonlocal snap
+            if change <= SNAP_TOLERANCE:
+                snap = max(snap, change)
+                assign()
+
+        still(float(np.abs(joints[a][0] - ref_j[a]).max()), lambda: joints[a].__setitem__(0, ref_j[a]))
         for i, j in enumerate(joints):
             if i != a:
-                snap = max(snap, float(np.abs(j - ref_j[i]).max()))
-                j[:] = ref_j[i]
-        snap = max(snap, float(np.abs(poses[:, :3, 3] - ref_p[:3, 3]).max()))
-        poses[:] = ref_p
+                still(float(np.abs(j - ref_j[i]).max()), lambda j=j, i=i: j.__setitem__(slice(None), ref_j[i]))
+        still(float(np.abs(poses[:, :3, 3] - ref_p[:3, 3]).max()), lambda: poses.__setitem__(slice(None), ref_p))
         one = lambda idx: ([j[idx:idx + 1].copy() for j in joints], poses[idx:idx + 1].copy())  # noqa: E731
         rj, rp = one(0)
         segments.append({"kind": "release", "arm": a, "joints": rj, "object_poses": rp})

@@ -27,9 +27,10 @@ HPP user builds for a two-arm regrasp problem:
 * a constraint graph from ``constraint_graph_factory`` in which the object is
   in the air only when every arm holds it: a state where one arm holds it also
   requires the placement (the factory's own graph would let one arm hold it in
-  the air and regrasp there, which ikswitch's IK switch does not allow). The
-  state where no arm holds the object is not in the graph (an IK switch
-  releases one arm at a time).
+  the air and regrasp there, which ikswitch's IK switch does not allow), and
+  the holding arm's joints are locked along that state's edges (the other arm
+  moves alone, as in an IK switch's transit). The state where no arm holds the
+  object is not in the graph (an IK switch releases one arm at a time).
 """
 
 from __future__ import annotations
@@ -442,6 +443,7 @@ def build(spec: dict, workdir: str) -> HppModel:
         factory.constraints.registerConstraint(both, place + "/hold")
     factory.generate()
     both = " : ".join(f"{g} grasps {h}" for g, h in zip(grippers, handles))
+    _hold_still(robot, graph, spec["arms"], grippers, handles)
     weight = params["two_arm_loop_weight"] or (1 if spec.get("max_regrasps") == 0 else 0)
     if weight:
         for name in graph.getTransitionNames():
@@ -484,6 +486,29 @@ def build(spec: dict, workdir: str) -> HppModel:
     return HppModel(robot=robot, problem=problem, graph=graph, planner=planner, params=params, arm_names=arm_names,
                     arm_slices=arm_slices, object_slice=object_slice, grippers=grippers, handles=handles,
                     start=start, goals=goals, state_names=state_names)
+
+
+def _hold_still(robot, graph, arms, grippers, handles) -> None:
+    """While one arm holds the placed object and the other moves (the states in
+    which one arm grasps), the holding arm stays still: its joints are locked
+    along every edge of that state, at the values they have where the edge
+    starts (Equality: a foliation, as the placement complement is). Without
+    this, HPP moves the holding arm along its self-motion (J4 and J6 turning
+    together at a wrist singularity keep the TCP still), which an IK switch's
+    transit, in which every other arm holds still, does not allow."""
+    from pyhpp.constraints import ComparisonType, ComparisonTypes, LockedJoint
+
+    locks = {}
+    for i, a in enumerate(arms):
+        cts = ComparisonTypes()
+        cts[:] = (ComparisonType.Equality,)
+        locks[f"{grippers[i]} grasps {handles[i]}"] = [
+            LockedJoint(robot, f"{a['name']}/{j}", np.zeros(1), cts) for j in a["joint_names"]]
+    for name in graph.getTransitionNames():
+        t = graph.getTransition(name)
+        state = graph.getContainingNode(t)
+        if state in locks:
+            graph.addNumericalConstraintsToTransition(t, locks[state])
 
 
 def object_box_corners(urdf: str) -> np.ndarray:
