@@ -78,15 +78,17 @@ def main(argv=None) -> int:
     lines = [f"Made by `{command}`.", "",
              "| task | planner | regrasp limit | runs, timeout | valid / runs | total time (s) mean / median "
              "| median, failures at the timeout (s) | regrasps (mean) | grasp changes (mean) "
-             "| joint path length (rad, median) | object path (m, median) | plan duration (s, median) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| joint path length (rad, median) | object path (m, median) | plan duration (s, median) "
+             "| HPP solve CPU time (s, median) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for folder, s in summaries.items():
         rate = f"{s['successes']}/{s['runs']}" + (f" ({s['invalid_plans']} invalid)" if s["invalid_plans"] else "")
         lines.append(f"| {s['task']} | {s['planner']} | {s['max_regrasps']} | {s['runs']}, {s['timeout_s']:g} s "
                      f"| {rate} | {_f(s['mean_total_s'])} / {_f(s['median_total_s'])} "
                      f"| {_f(s['median_total_censored_s'])} | {_f(s['mean_regrasps'], 2)} "
                      f"| {_f(s.get('mean_grasp_changes'), 2)} | {_f(s.get('median_path_length_joint'), 2)} "
-                     f"| {_f(s.get('median_path_length_object'), 2)} | {_f(s['median_plan_duration_s'], 2)} |")
+                     f"| {_f(s.get('median_path_length_object'), 2)} | {_f(s['median_plan_duration_s'], 2)} "
+                     f"| {_f(s.get('median_planning_cpu_time'))} |")
     lines.append("")
     lines.append("Configurations:")
     for folder, s in summaries.items():

@@ -33,7 +33,7 @@ RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "suc
               "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
               "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
-              "setup_time"]
+              "setup_time", "planning_cpu_time"]
 
 
 def _mean(v):
@@ -89,7 +89,8 @@ def summarize(result) -> dict:
     for key in ("stage2_failures", "regrasps", "plan_waypoints"):
         out[f"mean_{key}"] = _mean(col(key))
         out[f"median_{key}"] = _median(col(key))
-    for key in ("path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes"):
+    for key in ("path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
+                "planning_cpu_time"):
         if any(r.get(key) is not None for r in ok):
             out[f"mean_{key}"] = _mean([r[key] for r in ok if r.get(key) is not None])
             out[f"median_{key}"] = _median([r[key] for r in ok if r.get(key) is not None])

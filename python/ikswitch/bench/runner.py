@@ -239,7 +239,7 @@ def record_of(task, r, seed: int, wall: float) -> dict:
     if r.global_path is not None:
         rec["global_waypoints"] = int(sum(len(t) for t in r.global_path.transfers))
         rec["global_path_digest"] = path_digest(r.global_path)
-    for key in ("grasp_changes", "setup_time"):   # a peer's extra figures (HPP: ikswitch.peers.hpp)
+    for key in ("grasp_changes", "setup_time", "planning_cpu_time"):   # a peer's extra figures (ikswitch.peers.hpp)
         if s.get(key) is not None:
             rec[key] = s[key]
     if r.plan is not None:

@@ -41,6 +41,9 @@ def table_notes(s: dict) -> list:
              f"{_fmt(s.get('median_path_length_joint'))} rad, object {_fmt(s.get('mean_path_length_object'))} / "
              f"{_fmt(s.get('median_path_length_object'))} m and {_fmt(s.get('mean_path_length_object_rotation'))} / "
              f"{_fmt(s.get('median_path_length_object_rotation'))} rad.",
+             f"HPP's CPU time in its solve (the process's, less sensitive to other load than the wall-clock "
+             f"times of the table), mean / median: {_fmt(s.get('mean_planning_cpu_time'), 3)} / "
+             f"{_fmt(s.get('median_planning_cpu_time'), 3)} s.",
              f"Plan timing: {TIMING}."]
     failed = s.get("failed") or []
     for f in failed[:MAX_LISTED_FAILURES]:

@@ -110,7 +110,7 @@ def run(request: dict) -> dict:
     planner.timeOut(float(request["timeout"]))
     stats = {"setup_time": setup_time, "hpp_params": model.params, "goal_configs": len(model.goals),
              "state_names": model.state_names}
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         path = planner.solve()
         status, success = "solved", True
@@ -119,6 +119,7 @@ def run(request: dict) -> dict:
         msg = " ".join(str(e).split())
         status = ("timeout: " if "time out" in msg.lower() else "failure: ") + msg
     stats["planning_time"] = time.perf_counter() - t0
+    stats["planning_cpu_time"] = time.process_time() - c0   # CPU time: less sensitive to a loaded machine
     stats.update(roadmap_summary(model))
     out = {"success": success, "status": status, "stats": stats, "pieces": []}
     if not success:
