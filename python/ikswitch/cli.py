@@ -137,7 +137,8 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
     p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's regrasp limit")
-    p.add_argument("--planner", choices=["ikswitch", "ompl-projected"], default="ikswitch")
+    p.add_argument("--planner", choices=["ikswitch", "ompl-projected", "hpp"], default="ikswitch",
+                   help="hpp: HPP's manipulation planner (needs 'pip install ikswitch[peers]')")
     p.add_argument("--param", action="append", metavar="KEY=VALUE", help="planner parameter (repeatable)")
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)
@@ -153,9 +154,11 @@ def main(argv=None) -> int:
 
     add_execute_parser(sub)
     args = parser.parse_args(argv)
+    from .peers.hpp import MissingExtraError
+
     try:
         return args.func(args)
-    except (ValueError, FileNotFoundError) as e:
+    except (ValueError, FileNotFoundError, MissingExtraError) as e:
         print(f"ikswitch: error: {e}", file=sys.stderr)
         return 2
 

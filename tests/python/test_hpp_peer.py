@@ -240,3 +240,9 @@ def test_bench_hpp_writes_the_common_outputs_with_its_configuration(tmp_path, ca
     assert "HPP configuration: ManipulationPlanner (M-RRT)" in table and "rest-to-rest" in table
     log = (out / "ompl_benchmark.log").read_text()
     assert "geometric_hpp" in log and "solution length REAL" in log
+
+
+def test_plan_command_names_the_missing_extra(monkeypatch, capsys):
+    monkeypatch.setattr(hpp, "_find_pyhpp", lambda: None)
+    assert cli.main(["plan", "lshape", "--planner", "hpp"]) == 2
+    assert "ikswitch[peers]" in capsys.readouterr().err

@@ -122,6 +122,8 @@ def _fail(msg: str) -> int:
 
 
 def run(args) -> int:
+    from ..peers.hpp import MissingExtraError
+
     try:
         if args.task == "suite":
             return _run_suite(args)
@@ -129,7 +131,7 @@ def run(args) -> int:
     except KeyboardInterrupt:
         print("\nikswitch bench: interrupted", file=sys.stderr)
         return 130
-    except (ValueError, OSError, RuntimeError, ImportError) as e:   # ImportError: a missing optional extra
+    except (ValueError, OSError, RuntimeError, MissingExtraError) as e:
         return _fail(str(e))
 
 
