@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     from ikswitch.bench.report import machine_info, write_outputs
     from ikswitch.bench.runner import BenchConfig, run_benchmark
     from ikswitch.peers.hpp import hpp_library_dir
-    from ikswitch.peers.hpp.report import configuration_text
+    from ikswitch.peers.hpp.report import configuration_text, goal_count
 
     hpp_library_dir()
     out = Path(args.out)
@@ -93,7 +93,7 @@ def main(argv=None) -> int:
     lines.append("Configurations:")
     for folder, s in summaries.items():
         if s["planner"] == "hpp":
-            what = "HPP " + configuration_text(s["params"])
+            what = "HPP " + configuration_text(s["params"], goal_count(s["task_ref"], s["params"]))
         else:
             what = "IK-switch planner with the task's parameters (" + (
                 ", ".join(f"{k}={v}" for k, v in sorted(s["params"].items())) or "task file") + ")"

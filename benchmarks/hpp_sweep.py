@@ -6,7 +6,9 @@ configuration ``ikswitch bench TASK --planner hpp`` uses (needs the extra:
                                    [--out out/bench/hpp_sweep]
 
 One parameter at a time is changed from the base configuration
-(:data:`ikswitch.peers.hpp.DEFAULT_PARAMS`); each configuration runs on seeds
+(:data:`ikswitch.peers.hpp.DEFAULT_PARAMS` with the ManipulationPlanner, M-RRT;
+the sweep made "auto" the default algorithm: StatesPathFinder when the problem
+has one goal configuration, as the chair's designated goal_q); each configuration runs on seeds
 that are not the benchmark's (the benchmark uses 0-49). Every HPP solution is
 converted into an ikswitch plan and checked with ``ikswitch.validate``: a run
 counts as solved only when its plan is valid. Writes ``sweep.json`` (every
@@ -24,6 +26,9 @@ import statistics
 import sys
 import time
 from pathlib import Path
+
+# The base configuration: HPP's defaults here with the ManipulationPlanner.
+BASE = {"algorithm": "manipulation"}
 
 # (name, parameters changed from the base configuration)
 CONFIGS = [
@@ -118,15 +123,15 @@ def main(argv=None) -> int:
         task = tasks.load(tname)
         for name, params in configs:
             for seed in args.seeds:
-                rec = run_one(task, name, params, seed, args.timeout)
+                rec = run_one(task, name, {**BASE, **params}, seed, args.timeout)
                 records.append(rec)
                 print(f"{tname} | {name} | seed {seed}: {'valid' if rec['success'] else rec['status'][:120]} "
                       f"{rec['planning_time'] or 0:.2f} s, regrasps {rec['regrasps']}, nodes {rec['nodes']}",
                       file=sys.stderr, flush=True)
-                (out / "sweep.json").write_text(json.dumps({"command": command, "base": DEFAULT_PARAMS,
+                (out / "sweep.json").write_text(json.dumps({"command": command, "base": {**DEFAULT_PARAMS, **BASE},
                                                             "timeout": args.timeout, "records": records}, indent=1))
     rows = summarize(records, args.timeout)
-    text = (f"Made by `{command}`. Base configuration: {json.dumps(DEFAULT_PARAMS)}. Seeds {args.seeds}, "
+    text = (f"Made by `{command}`. Base configuration: {json.dumps({**DEFAULT_PARAMS, **BASE})}. Seeds {args.seeds}, "
             f"timeout {args.timeout:g} s; a run is solved when its plan passes `ikswitch.validate`.\n\n"
             + table(rows, args.timeout))
     (out / "sweep.md").write_text(text)

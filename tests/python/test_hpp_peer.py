@@ -160,7 +160,7 @@ def test_conversion_names_a_state_outside_the_graph(lshape, ikswitch_plan, rng):
 def test_unknown_or_bad_hpp_parameters_are_errors():
     with pytest.raises(ValueError, match="unknown HPP parameter 'error'"):
         hpp_model.check_params({"error": 1e-5})
-    with pytest.raises(ValueError, match="'algorithm' must be one of manipulation, states"):
+    with pytest.raises(ValueError, match="'algorithm' must be one of auto, manipulation, states"):
         hpp_model.check_params({"algorithm": "rrt"})
     with pytest.raises(ValueError, match="'projector_step' must be a positive number"):
         hpp_model.check_params({"projector_step": 0})
@@ -183,6 +183,18 @@ def test_missing_manipulation_bindings_are_named(monkeypatch, tmp_path):
     monkeypatch.setattr(hpp, "_find_pyhpp", lambda: tmp_path / "pyhpp")
     with pytest.raises(hpp.MissingExtraError, match=r"pyhpp\.manipulation \(hpp-manipulation"):
         hpp.hpp_library_dir()
+
+
+def test_auto_runs_the_states_path_finder_on_one_goal_configuration_only():
+    assert hpp_model.resolve_algorithm("auto", 1) == "states"
+    assert hpp_model.resolve_algorithm("auto", 4) == "manipulation"
+    assert hpp_model.resolve_algorithm("manipulation", 1) == "manipulation"
+
+
+def test_states_path_finder_with_several_goal_configurations_is_an_error(lshape, monkeypatch):
+    monkeypatch.setattr(hpp, "hpp_library_dir", lambda: None)    # the check comes before HPP is needed
+    with pytest.raises(ValueError, match="goal_configs=1"):
+        plan(lshape, planner="hpp", seed=0, timeout=5, algorithm="states")
 
 
 def test_goal_configurations_match_the_ikswitch_planner(lshape):
@@ -237,7 +249,8 @@ def test_bench_hpp_writes_the_common_outputs_with_its_configuration(tmp_path, ca
     rec = json.loads((out / "runs.json").read_text())[0]
     assert rec["valid"] and rec["path_length_joint"] > 0 and rec["grasp_changes"] >= rec["regrasps"]
     table = (out / "table.md").read_text()
-    assert "HPP configuration: ManipulationPlanner (M-RRT)" in table and "rest-to-rest" in table
+    assert "HPP configuration: auto: ManipulationPlanner (M-RRT) (4 goal configurations)" in table
+    assert "rest-to-rest" in table
     log = (out / "ompl_benchmark.log").read_text()
     assert "geometric_hpp" in log and "solution length REAL" in log
 
@@ -246,3 +259,15 @@ def test_plan_command_names_the_missing_extra(monkeypatch, capsys):
     monkeypatch.setattr(hpp, "_find_pyhpp", lambda: None)
     assert cli.main(["plan", "lshape", "--planner", "hpp"]) == 2
     assert "ikswitch[peers]" in capsys.readouterr().err
+
+
+@needs_hpp
+def test_hpp_solves_the_chair_to_its_designated_goal_with_the_states_path_finder():
+    chair = tasks.load("chair")
+    r = plan(chair, planner="hpp", seed=1000, timeout=60)
+    assert r.stats["hpp_algorithm"] == "states"
+    assert r.success, r.status
+    report = validate(chair, r)
+    assert report.ok, str(report)
+    final = r.plan.segments[-1]
+    assert all(np.allclose(q[-1], g, atol=1e-9) for q, g in zip(final.joints, chair.goal_q))

@@ -10,7 +10,7 @@ into an ikswitch :class:`~ikswitch.plan.Plan` (:mod:`.convert`), which the
 caller validates like any other plan.
 
 HPP is an optional extra: ``pip install 'ikswitch[peers]'`` (hpp-python,
-hpp-manipulation, hpp-manipulation-urdf and their cmeel wheels, about 0.5 GB).
+hpp-manipulation, hpp-manipulation-urdf and their cmeel wheels, about 0.9 GB).
 Its libraries live in the wheels' ``cmeel.prefix/lib``, which the dynamic
 loader must find through ``LD_LIBRARY_PATH`` before the process starts; so HPP
 runs in a worker process (:mod:`.worker`) started with that variable set:
@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .hpp_model import DEFAULT_PARAMS, check_params
+from .hpp_model import DEFAULT_PARAMS, check_params, resolve_algorithm
 
 __all__ = ["EXTRA", "MissingExtraError", "DEFAULT_PARAMS", "IKSWITCH_GOAL_CONFIGS", "available", "check_params",
            "hpp_library_dir", "plan_hpp", "problem_spec", "worker_environment"]
@@ -223,7 +223,7 @@ def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | Non
     limit = task.max_regrasps if max_regrasps is None else int(max_regrasps)
     spec = problem_spec(task, params)
     spec["max_regrasps"] = limit
-    if merged["algorithm"] == "states" and len(spec["goals"]) != 1:
+    if resolve_algorithm(merged["algorithm"], len(spec["goals"])) == "states" and len(spec["goals"]) != 1:
         raise ValueError(f"HPP's StatesPathFinder takes one goal configuration; task {task.name!r} has "
                          f"{len(spec['goals'])} at its goal pose: give the HPP parameter goal_configs=1 (the one "
                          "closest to the start) or a task with a designated goal_q")
@@ -235,10 +235,17 @@ def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | Non
     names = st.get("state_names") or {}
     st["state_names_short"] = {v: ("both arms" if k == "both" else f"{k} arm only") for k, v in names.items()}
     planning = float(st.get("planning_time", wall))
+    st["hpp_algorithm"] = resolve_algorithm(merged["algorithm"], len(spec["goals"]))
     stats = {"total_time": planning, "global_time": None, "regrasp_time": None, "postprocess_time": 0.0,
              "regrasps": 0, "grasp_changes": 0, "stage2_failures": 0, "tree_states": int(st.get("nodes", 0)),
              "worker_wall_time": wall, **st}
     status = answer.get("status", "error: no answer")
+    if answer.get("success") and planning > float(timeout):
+        # HPP checks its timeout between steps, and a step can take seconds: a solution
+        # found past the timeout is a timeout, as for the other planners
+        answer["success"] = False
+        status = f"timeout: HPP's search ended {planning:.1f} s after its start (solved in its last step), past the " \
+                 f"{float(timeout):g} s timeout"
     if not answer.get("success"):
         if not status.startswith("error"):
             status = f"{status}; {_describe_search(st)}"

@@ -50,7 +50,9 @@ ENVIRONMENT = "env"
 # The parameters of the HPP side, with their defaults (the configuration chosen by
 # benchmarks/hpp_sweep.py; see benchmarks/RESULTS.md). Every one is used below.
 DEFAULT_PARAMS = {
-    "algorithm": "manipulation",      # "manipulation" (M-RRT, ManipulationPlanner) or "states" (StatesPathFinder)
+    "algorithm": "auto",              # "manipulation" (M-RRT, ManipulationPlanner), "states" (StatesPathFinder),
+                                      #  or "auto": StatesPathFinder when the problem has one goal configuration
+                                      #  (a designated goal_q; it takes no more), else M-RRT (the sweep's choice)
     "max_iterations": 1_000_000,      # planner iterations (the timeout ends a run first)
     "error_threshold": 1e-5,          # constraint projection: error norm (the validator checks grasps to 1e-4 m;
                                       #  at 1e-6 HPP's path projection fails on every extension)
@@ -71,8 +73,15 @@ DEFAULT_PARAMS = {
     "spf_inner_iterations": 1000,     # StatesPathFinder/innerPlannerMaxIterations
     "spf_tries_until_backtrack": 3,   # StatesPathFinder/nTriesUntilBacktrack
 }
-ALGORITHMS = ("manipulation", "states")
+ALGORITHMS = ("auto", "manipulation", "states")
 OPTIMIZERS = ("none", "random_shortcut")
+
+
+def resolve_algorithm(algorithm: str, n_goals: int) -> str:
+    """The planner "auto" stands for: StatesPathFinder with one goal configuration, else M-RRT."""
+    if algorithm == "auto":
+        return "states" if n_goals == 1 else "manipulation"
+    return algorithm
 
 
 def check_params(params: dict) -> dict:
@@ -461,14 +470,15 @@ def build(spec: dict, workdir: str) -> HppModel:
     start = configuration((arm_slices, object_slice), spec["start"]["q"], spec["start"]["pose"])
     problem.initConfig(start)
     goals = [configuration((arm_slices, object_slice), g["q"], g["pose"]) for g in spec["goals"]]
-    if params["algorithm"] == "states" and len(goals) != 1:
+    algorithm = resolve_algorithm(params["algorithm"], len(goals))
+    if algorithm == "states" and len(goals) != 1:
         raise ValueError(f"HPP's StatesPathFinder takes one goal configuration, the problem has {len(goals)} "
                          "(the goal pose's IK combinations): give goal_configs=1 (the one closest to the start) "
                          "or a task with a designated goal_q")
     for q in goals:
         problem.addGoalConfig(q)
 
-    if params["algorithm"] == "states":
+    if algorithm == "states":
         if spec.get("max_regrasps") is not None:
             # one IK switch of each arm: both -> one arm -> both, twice (two graph transitions per arm)
             problem.setParameter("StatesPathFinder/maxDepth", int(2 * len(arm_names) * spec["max_regrasps"]))
@@ -483,6 +493,7 @@ def build(spec: dict, workdir: str) -> HppModel:
     state_names = {"both": both}
     for i, a in enumerate(arm_names):
         state_names[a] = f"{grippers[i]} grasps {handles[i]}"
+    params = dict(params, algorithm_used=algorithm)
     return HppModel(robot=robot, problem=problem, graph=graph, planner=planner, params=params, arm_names=arm_names,
                     arm_slices=arm_slices, object_slice=object_slice, grippers=grippers, handles=handles,
                     start=start, goals=goals, state_names=state_names)

@@ -10,10 +10,21 @@ __all__ = ["table_notes", "configuration_text"]
 MAX_LISTED_FAILURES = 5
 
 
-def configuration_text(params: dict) -> str:
-    """HPP's configuration in one line."""
-    algo = {"manipulation": "ManipulationPlanner (M-RRT)", "states": "StatesPathFinder"}.get(params.get("algorithm"),
-                                                                                          params.get("algorithm"))
+NAMES = {"manipulation": "ManipulationPlanner (M-RRT)", "states": "StatesPathFinder"}
+
+
+def configuration_text(params: dict, n_goals: int | None = None) -> str:
+    """HPP's configuration in one line (``n_goals``: the problem's goal
+    configurations, which decide what algorithm "auto" runs)."""
+    from .hpp_model import resolve_algorithm
+
+    algo = params.get("algorithm")
+    if algo == "auto":
+        algo = (f"auto: {NAMES[resolve_algorithm('auto', n_goals)]} ({n_goals} goal configuration"
+                f"{'' if n_goals == 1 else 's'})" if n_goals
+                else "auto (StatesPathFinder for one goal configuration, else M-RRT)")
+    else:
+        algo = NAMES.get(algo, algo)
     shown = {k: v for k, v in params.items()
              if k != "algorithm" and (params.get("algorithm") == "states" or not k.startswith("spf_"))
              and (params.get("optimizer") != "none" or k != "optimizer_iterations")}
@@ -28,8 +39,20 @@ def _fmt(x, digits=2):
     return "-" if x is None else f"{x:.{digits}f}"
 
 
+def goal_count(task_ref: str, params: dict):
+    """How many goal configurations HPP gets for a task (None when the task cannot be read)."""
+    try:
+        from ...bench.runner import resolve_task
+        from . import problem_spec
+
+        return len(problem_spec(resolve_task(task_ref), params)["goals"])
+    except Exception:  # a note, not a check: the benchmark has run
+        return None
+
+
 def table_notes(s: dict) -> list:
-    notes = [f"HPP configuration: {configuration_text(s.get('params') or {})}. Graph: the object is in the air only "
+    n_goals = goal_count(s["task_ref"], s.get("params") or {})
+    notes = [f"HPP configuration: {configuration_text(s.get('params') or {}, n_goals)}. Graph: the object is in the air only "
              "when both arms hold it; a state where one arm holds it requires the placement on a support (no regrasp "
              "in the air); no state without a grasp. Collision and joint-bound validation, progressive path "
              "validation and projector set explicitly; libc rand() seeded with the run's seed.",
