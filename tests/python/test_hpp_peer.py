@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from ikswitch import Plan, cli, tasks, validate
-from ikswitch import peers  # noqa: F401
 from ikswitch.bench.metrics import plan_path_lengths
 from ikswitch.peers import hpp
 from ikswitch.peers.hpp import convert, hpp_model

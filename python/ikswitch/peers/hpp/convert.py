@@ -38,6 +38,7 @@ import math
 import numpy as np
 
 from ...plan import Plan, Segment
+from .hpp_model import xyzquat_to_pose
 
 __all__ = ["pieces_to_segments", "plan_from_pieces", "rest_to_rest_times", "xyzquat_to_pose", "TIMING"]
 
@@ -50,19 +51,6 @@ SNAP_TOLERANCE = 1e-3
 # How much slower than the limits the rest-to-rest timing goes (finite-difference
 # speeds and accelerations stay this far under them).
 TIMING_MARGIN = 1.01
-
-
-def xyzquat_to_pose(v) -> np.ndarray:
-    """4x4 pose of (x, y, z, qx, qy, qz, qw) (HPP's free-flyer configuration)."""
-    x, y, z, w = (float(a) for a in v[3:7])
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    x, y, z, w = x / n, y / n, z / n, w / n
-    T = np.eye(4)
-    T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
-    T[:3, 3] = [float(a) for a in v[:3]]
-    return T
 
 
 def _mode(state: str, state_names: dict, arm_names: list):

@@ -312,14 +312,6 @@ def configuration(model_or_slices, joints, pose) -> np.ndarray:
     return q
 
 
-def split_configuration(model_or_slices, q) -> tuple:
-    """(list of arm joint vectors, object pose 4x4) of an HPP configuration."""
-    arm_slices, object_slice = ((model_or_slices.arm_slices, model_or_slices.object_slice)
-                                if isinstance(model_or_slices, HppModel) else model_or_slices)
-    q = np.asarray(q, dtype=float)
-    return [q[s].copy() for s in arm_slices], xyzquat_to_pose(q[object_slice])
-
-
 def _factory_class():
     from pyhpp.manipulation.constraint_graph_factory import ConstraintGraphFactory
 
