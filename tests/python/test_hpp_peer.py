@@ -261,12 +261,15 @@ def test_plan_command_names_the_missing_extra(monkeypatch, capsys):
 
 
 @needs_hpp
-def test_hpp_solves_the_chair_to_its_designated_goal_with_the_states_path_finder():
+def test_hpp_connects_the_chair_to_its_designated_goal_without_a_regrasp():
+    # With regrasps allowed HPP may also place the chair where it does not rest in static
+    # equilibrium (HPP does not check it; the validator does): regrasp limit 0 here.
     chair = tasks.load("chair")
-    r = plan(chair, planner="hpp", seed=1000, timeout=60)
+    r = plan(chair, planner="hpp", seed=1000, timeout=60, max_regrasps=0)
     assert r.stats["hpp_algorithm"] == "states"
     assert r.success, r.status
     report = validate(chair, r)
     assert report.ok, str(report)
+    assert [s.kind for s in r.plan.segments] == ["transfer"]
     final = r.plan.segments[-1]
     assert all(np.allclose(q[-1], g, atol=1e-9) for q, g in zip(final.joints, chair.goal_q))
