@@ -3,6 +3,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -51,7 +53,8 @@ struct QueryArgs {
 };
 
 QueryArgs queryArgs(const CollisionWorld& w, const py::handle& qs, const py::object& object_pose,
-                    const py::object& holding, bool object_environment) {
+                    const py::object& holding, bool object_environment, const py::object& clearance = py::none(),
+                    const py::object& resting_on = py::tuple()) {
   QueryArgs a;
   a.q = jointVectors(w, qs);
   if (!object_pose.is_none()) {
@@ -69,6 +72,22 @@ QueryArgs queryArgs(const CollisionWorld& w, const py::handle& qs, const py::obj
       throw InvalidInput("holding: expected one flag per arm (" + std::to_string(w.arms().size()) + ")");
   }
   a.query.object_environment = object_environment;
+  if (!clearance.is_none()) {
+    if (isBool(clearance)) throw InvalidInput("clearance: expected a distance in metres, got a bool");
+    a.query.clearance = clearance.cast<double>();
+    if (!(a.query.clearance >= 0) || !std::isfinite(a.query.clearance))
+      throw InvalidInput("clearance must be a finite distance >= 0 (m), got " + std::to_string(a.query.clearance));
+  }
+  if (!resting_on.is_none()) {
+    const auto names = w.bodyNames();
+    for (auto r : resting_on) {
+      const std::string name = py::str(r);
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end() || name.rfind("env/", 0) != 0)
+        throw InvalidInput("resting_on: '" + name + "' is not an environment body (see body_names)");
+      a.query.resting_on.push_back(static_cast<int>(it - names.begin()));
+    }
+  }
   return a;
 }
 
@@ -79,15 +98,21 @@ py::tuple pairTuple(const CollisionPairInfo& p) { return py::make_tuple(p.a, p.b
 void bindCollision(py::module_& m) {
   py::class_<CollisionWorld>(m, "CollisionWorld", R"doc(Collision checking (FCL) of arms, one grasped object and a static environment.
 
-CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=())
+CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=(),
+               clearance=0.0)
   object_urdf: a URDF path or a RigidBody (RigidBody.from_urdf, to choose how it is read).
   environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
   grasp_links: links allowed to touch the object while their arm holds it
                (default: left_finger, right_finger).
   allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
-                 or an owner ("left", "object", "env").)doc")
+                 or an owner ("left", "object", "env").
+  clearance: bodies of different groups (arms, object, environment) closer than this (m)
+             collide; links of one arm only in contact. A query may give its own.
+Queries take holding (one flag per arm), object_environment, clearance (m; None: the world's)
+and resting_on (environment body names the object may touch).)doc")
       .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::object& environment,
-                       const py::object& arm_names, const py::object& grasp_links, const py::object& allowed) {
+                       const py::object& arm_names, const py::object& grasp_links, const py::object& allowed,
+                       double clearance) {
              std::optional<RigidBody> obj;
              if (!object_urdf.is_none()) obj = toRigidBody(object_urdf, "object_urdf");
              auto env = toEnvironment(environment);
@@ -95,11 +120,14 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
              if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
              if (!grasp_links.is_none()) o.grasp_links = grasp_links.cast<std::vector<std::string>>();
              o.allowed_pairs = allowed.cast<std::vector<std::pair<std::string, std::string>>>();
+             o.clearance = clearance;
              return std::make_unique<CollisionWorld>(std::move(arms), std::move(obj), std::move(env), o);
            }),
            py::arg("arms"), py::arg("object_urdf") = py::none(), py::arg("environment") = py::tuple(),
-           py::arg("arm_names") = py::none(), py::arg("grasp_links") = py::none(), py::arg("allowed_pairs") = py::tuple())
+           py::arg("arm_names") = py::none(), py::arg("grasp_links") = py::none(), py::arg("allowed_pairs") = py::tuple(),
+           py::arg("clearance") = 0.0)
       .def_property_readonly("arms", &CollisionWorld::arms)
+      .def_property_readonly("clearance", &CollisionWorld::clearance)
       .def_property_readonly("has_object", &CollisionWorld::hasObject)
       .def_property_readonly("body_names", &CollisionWorld::bodyNames)
       .def_property_readonly("reference_contacts", &CollisionWorld::referenceContacts,
@@ -115,16 +143,18 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
              return l;
            }, py::arg("holding") = py::none(), py::arg("object_environment") = true)
       .def("in_collision", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
-                              const py::object& holding, bool object_environment) {
-             const auto a = queryArgs(w, qs, object_pose, holding, object_environment);
+                              const py::object& holding, bool object_environment, const py::object& clearance,
+                              const py::object& resting_on) {
+             const auto a = queryArgs(w, qs, object_pose, holding, object_environment, clearance, resting_on);
              py::gil_scoped_release release;
              return w.inCollision(a.q, a.object ? &*a.object : nullptr, a.query);
            }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
-           py::arg("object_environment") = true,
+           py::arg("object_environment") = true, py::arg("clearance") = py::none(), py::arg("resting_on") = py::tuple(),
            "True when any checked pair collides. qs: one joint vector per arm; holding: one flag per arm (default all).")
       .def("collisions", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
-                            const py::object& holding, bool object_environment) {
-             const auto a = queryArgs(w, qs, object_pose, holding, object_environment);
+                            const py::object& holding, bool object_environment, const py::object& clearance,
+                            const py::object& resting_on) {
+             const auto a = queryArgs(w, qs, object_pose, holding, object_environment, clearance, resting_on);
              std::vector<CollisionPairInfo> c;
              {
                py::gil_scoped_release release;
@@ -134,10 +164,12 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
              for (const auto& p : c) l.append(pairTuple(p));
              return l;
            }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
-           py::arg("object_environment") = true, "Every colliding pair as (body_a, body_b, kind).")
+           py::arg("object_environment") = true, py::arg("clearance") = py::none(), py::arg("resting_on") = py::tuple(),
+           "Every colliding pair (closer than the clearance) as (body_a, body_b, kind).")
       .def("distance", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
-                          const py::object& holding, bool object_environment) {
-             const auto a = queryArgs(w, qs, object_pose, holding, object_environment);
+                          const py::object& holding, bool object_environment, const py::object& clearance,
+                          const py::object& resting_on) {
+             const auto a = queryArgs(w, qs, object_pose, holding, object_environment, clearance, resting_on);
              CollisionPairInfo d;
              {
                py::gil_scoped_release release;
@@ -145,7 +177,7 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
              }
              return py::make_tuple(d.distance, d.a, d.b, kindName(d.kind));
            }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
-           py::arg("object_environment") = true,
+           py::arg("object_environment") = true, py::arg("clearance") = py::none(), py::arg("resting_on") = py::tuple(),
            "(distance, body_a, body_b, kind) of the closest checked pair; negative distance is penetration.");
 }
 

@@ -9,6 +9,7 @@
 #include <fcl/narrowphase/distance.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 
@@ -94,26 +95,28 @@ MeshGeometry makeGeometry(const Shape& s, std::map<std::pair<const TriangleMesh*
   return {g, nullptr};
 }
 /// Whether two oriented boxes (the shapes' local AABBs under their poses) are
-/// apart: the separating-axis test over the 15 axes of two boxes (Gottschalk et
-/// al., "OBBTree", SIGGRAPH 1996). Much tighter than world AABBs for long mesh
-/// links at an angle, and far cheaper than GJK on a hull of a hundred vertices.
-bool obbApart(const fcl::AABBd& la, const Pose& Ta, const fcl::AABBd& lb, const Pose& Tb) {
+/// apart by more than `margin`: the separating-axis test over the 15 axes of two
+/// boxes (Gottschalk et al., "OBBTree", SIGGRAPH 1996), each projection widened by
+/// the margin (for the 9 edge-edge axes, not unit vectors, that is conservative).
+/// Much tighter than world AABBs for long mesh links at an angle, and far cheaper
+/// than GJK on a hull of a hundred vertices.
+bool obbApart(const fcl::AABBd& la, const Pose& Ta, const fcl::AABBd& lb, const Pose& Tb, double margin) {
   const Eigen::Matrix3d& Ra = Ta.linear();
   const Eigen::Vector3d ea = 0.5 * (la.max_ - la.min_), eb = 0.5 * (lb.max_ - lb.min_);
   const Eigen::Matrix3d R = Ra.transpose() * Tb.linear();  // b's axes in a's frame
   const Eigen::Vector3d t = Ra.transpose() * (Tb * lb.center() - Ta * la.center());
   const Eigen::Matrix3d A = R.cwiseAbs().array() + 1e-12;
   for (int i = 0; i < 3; ++i)
-    if (std::abs(t[i]) > ea[i] + A.row(i).dot(eb)) return true;
+    if (std::abs(t[i]) > ea[i] + A.row(i).dot(eb) + margin) return true;
   for (int j = 0; j < 3; ++j)
-    if (std::abs(t.dot(R.col(j))) > A.col(j).dot(ea) + eb[j]) return true;
+    if (std::abs(t.dot(R.col(j))) > A.col(j).dot(ea) + eb[j] + margin) return true;
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
       const double ra = ea[i1] * A(i2, j) + ea[i2] * A(i1, j);
       const double rb = eb[j1] * A(i, j2) + eb[j2] * A(i, j1);
-      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb) return true;
+      if (std::abs(t[i2] * R(i1, j) - t[i1] * R(i2, j)) > ra + rb + margin) return true;
     }
   }
   return false;
@@ -143,7 +146,9 @@ struct CollisionWorld::Impl {
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
   std::vector<std::pair<std::string, std::string>> reference_contacts;
+  double clearance = 0.0;
   fcl::CollisionRequestd request;
+  // unsigned: for meshes checked as given, and for the clearance of pairs that do not penetrate
   fcl::DistanceRequestd distance_request, unsigned_distance_request;
 
   /// Moving group of a body: its arm's index, numArms for the object, -1 for the environment.
@@ -159,7 +164,8 @@ struct CollisionWorld::Impl {
 
   bool pairActive(const Pair& p, const CollisionQuery& q) const {
     if (!moves(bodies[p.a], q) && !moves(bodies[p.b], q)) return false;
-    if (p.kind == PairKind::ObjectEnvironment) return q.object_environment;
+    if (p.kind == PairKind::ObjectEnvironment)
+      return q.object_environment && std::find(q.resting_on.begin(), q.resting_on.end(), p.b) == q.resting_on.end();
     if (p.kind == PairKind::ArmObject) {
       const Body& arm_body = bodies[p.a].owner >= 0 ? bodies[p.a] : bodies[p.b];
       if (!arm_body.grasp_link) return true;
@@ -218,6 +224,10 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
   if (options.arm_names.size() != arms_.size())
     throw InvalidInput("collision world: " + std::to_string(options.arm_names.size()) + " arm names for " +
                        std::to_string(arms_.size()) + " arms");
+  if (!(options.clearance >= 0) || !std::isfinite(options.clearance))
+    throw InvalidInput("collision world: clearance must be a finite distance >= 0 (m), got " +
+                       std::to_string(options.clearance));
+  impl_->clearance = options.clearance;
   std::map<std::pair<const TriangleMesh*, MeshCollision>, MeshGeometry> meshes;
   auto add = [&](int owner, const std::string& owner_name, int frame, const PlacedShape& s) {
     Impl::Body b;
@@ -321,6 +331,32 @@ std::vector<std::pair<std::string, std::string>> CollisionWorld::referenceContac
   return impl_->reference_contacts;
 }
 
+double CollisionWorld::clearance() const { return impl_->clearance; }
+
+std::vector<int> CollisionWorld::bodiesOnPlane(const Pose& plane, const Eigen::Vector2d& half_extents,
+                                               double tolerance) const {
+  const Pose inv = plane.inverse();
+  std::vector<int> out;
+  for (int k = 0; k < static_cast<int>(impl_->bodies.size()); ++k) {
+    const auto& b = impl_->bodies[k];
+    if (b.owner != kEnvironment) continue;
+    const auto& box = b.geometry->aabb_local;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1) ? box.max_[0] : box.min_[0], (c & 2) ? box.max_[1] : box.min_[1],
+                                   (c & 4) ? box.max_[2] : box.min_[2]);
+      const Eigen::Vector3d p = inv * (b.local * corner);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    if (std::abs(hi.z()) > tolerance) continue;
+    if (lo.x() > half_extents.x() || hi.x() < -half_extents.x() || lo.y() > half_extents.y() || hi.y() < -half_extents.y())
+      continue;
+    out.push_back(k);
+  }
+  return out;
+}
+
 std::vector<std::string> CollisionWorld::bodyNames() const {
   std::vector<std::string> n;
   for (const auto& b : impl_->bodies) n.push_back(b.name);
@@ -366,7 +402,8 @@ const std::vector<int>& activePairs(const CollisionWorld::Impl& impl, CollisionW
                                     const CollisionQuery& query) {
   const CollisionQuery& last = d.last_query;
   if (!d.has_last_query || query.holding != last.holding || query.moving != last.moving ||
-      query.object_environment != last.object_environment || query.object_moving != last.object_moving) {
+      query.object_environment != last.object_environment || query.object_moving != last.object_moving ||
+      query.resting_on != last.resting_on) {
     d.active.clear();
     for (int k = 0; k < static_cast<int>(impl.pairs.size()); ++k)
       if (impl.pairActive(impl.pairs[k], query)) d.active.push_back(k);
@@ -378,7 +415,7 @@ const std::vector<int>& activePairs(const CollisionWorld::Impl& impl, CollisionW
 
 // World AABB of each moving group (arm, object): one box test rejects every pair
 // between two groups that are apart (most arm-arm and arm-object pairs).
-void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d, int num_arms) {
+void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d, int num_arms, double clearance) {
   const double inf = std::numeric_limits<double>::infinity();
   for (auto& v : d.group_min) v.setConstant(inf);
   for (auto& v : d.group_max) v.setConstant(-inf);
@@ -392,8 +429,8 @@ void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d,
   for (int i = 0; i < G; ++i)
     for (int j = i + 1; j < G; ++j)
       d.groups_apart[i * G + j] = d.groups_apart[j * G + i] =
-          (d.group_min[i].array() > d.group_max[j].array()).any() ||
-          (d.group_min[j].array() > d.group_max[i].array()).any();
+          (d.group_min[i].array() > d.group_max[j].array() + clearance).any() ||
+          (d.group_min[j].array() > d.group_max[i].array() + clearance).any();
 }
 }  // namespace
 
@@ -402,7 +439,9 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
   auto& d = *ws.data;
   updatePoses(*this, *impl_, d, q, object_pose);
   const int num_arms = static_cast<int>(arms_.size());
-  updateGroups(*impl_, d, num_arms);
+  const double clearance = query.clearance >= 0 ? query.clearance : impl_->clearance;
+  if (!std::isfinite(clearance)) throw InvalidInput("collision query: the clearance must be finite");
+  updateGroups(*impl_, d, num_arms, clearance);
   const int G = num_arms + 1;
   const auto& B = impl_->bodies;
   bool hit = false;
@@ -411,32 +450,49 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     const auto &a = B[p.a], &b = B[p.b];
     const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
     if (ga >= 0 && gb >= 0 && ga != gb && d.groups_apart[ga * G + gb]) continue;
+    const double m = p.kind == PairKind::Self ? 0.0 : clearance;  // links of one arm: contact only
     const Eigen::Vector3d &ca = d.centers[p.a], &cb = d.centers[p.b];
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
-    // world-aligned bounding boxes, which are much tighter for long links and bars.
+    // world-aligned bounding boxes, which are much tighter for long links and bars;
+    // all widened by the clearance.
     if (b.owner == kEnvironment) {
       const Eigen::Vector3d nearest = ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max);
-      if ((nearest - ca).squaredNorm() > a.radius * a.radius) continue;
+      if ((nearest - ca).squaredNorm() > (a.radius + m) * (a.radius + m)) continue;
     } else {
-      const double r = a.radius + b.radius;
+      const double r = a.radius + b.radius + m;
       if ((ca - cb).squaredNorm() > r * r) continue;
     }
-    if ((d.aabb_min[p.a].array() > d.aabb_max[p.b].array()).any() ||
-        (d.aabb_min[p.b].array() > d.aabb_max[p.a].array()).any())
+    if ((d.aabb_min[p.a].array() > d.aabb_max[p.b].array() + m).any() ||
+        (d.aabb_min[p.b].array() > d.aabb_max[p.a].array() + m).any())
       continue;
-    if ((a.mesh || b.mesh) && obbApart(a.geometry->aabb_local, d.poses[p.a], b.geometry->aabb_local, d.poses[p.b]))
+    if ((a.mesh || b.mesh) && obbApart(a.geometry->aabb_local, d.poses[p.a], b.geometry->aabb_local, d.poses[p.b], m))
       continue;
-    if (a.hull || b.hull) {  // meshes as given: their hulls apart, the meshes are apart
+    if (a.hull || b.hull) {  // meshes as given: their hulls apart (by the clearance), the meshes are apart
+      const fcl::CollisionGeometryd* ha = (a.hull ? a.hull : a.geometry).get();
+      const fcl::CollisionGeometryd* hb = (b.hull ? b.hull : b.geometry).get();
       fcl::CollisionResultd filter;
-      if (fcl::collide((a.hull ? a.hull : a.geometry).get(), d.poses[p.a], (b.hull ? b.hull : b.geometry).get(),
-                       d.poses[p.b], impl_->request, filter) == 0)
-        continue;
+      if (fcl::collide(ha, d.poses[p.a], hb, d.poses[p.b], impl_->request, filter) == 0) {
+        if (m <= 0) continue;
+        fcl::DistanceResultd dr;
+        fcl::distance(ha, d.poses[p.a], hb, d.poses[p.b], impl_->unsigned_distance_request, dr);
+        if (dr.min_distance >= m) continue;
+      }
     }
     fcl::CollisionResultd result;
-    if (fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request, result) > 0) {
+    bool colliding = fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request,
+                                  result) > 0;
+    double gap = 0.0;
+    if (!colliding && m > 0) {  // apart: closer than the clearance?
+      fcl::DistanceResultd dr;
+      fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->unsigned_distance_request,
+                    dr);
+      gap = dr.min_distance;
+      colliding = gap < m;
+    }
+    if (colliding) {
       hit = true;
       if (!contacts) return true;
-      contacts->push_back({a.name, b.name, p.kind, 0.0});
+      contacts->push_back({a.name, b.name, p.kind, gap});
     }
   }
   return hit;

@@ -30,6 +30,12 @@ ClosedChainSystem::ClosedChainSystem(std::vector<Arm> arms, RigidBody object, st
     for (size_t i = 0; i < arms.size(); ++i) options.arm_names.push_back("arm" + std::to_string(i));
   arm_names_ = options.arm_names;
   world_ = std::make_shared<CollisionWorld>(std::move(arms), object_, std::move(environment), options);
+  for (const auto& s : supports_) {
+    support_bodies_.push_back(world_->bodiesOnPlane(s.pose, s.half_extents));
+    if (support_bodies_.back().empty())
+      throw InvalidInput("support surface '" + s.name + "': no environment body has its top in the surface's plane "
+                         "within its extents (the surface must lie on a body of the environment)");
+  }
 }
 
 ClosedChainSystem::Residual ClosedChainSystem::graspResidual(const CompositeConfig& c) const {

@@ -17,9 +17,17 @@
 //   arm-object:  every link against the object, except the arm's grasp links
 //                (the closing fingers) while that arm holds the object;
 //   arm-env:     every link but the base frame (the base stands on the environment);
-//   object-env:  the object against the environment, unless a query allows it
-//                (an object placed on a support surface touches it).
+//   object-env:  the object against the environment, but the bodies a query says
+//                it rests on (an object placed on a support surface touches it).
 // Any further pair can be excluded by name with `allowed_pairs`.
+//
+// Clearance: bodies of different groups (arm-arm, arm-object, arm-env, object-env)
+// closer than `clearance` count as colliding (links of one arm: contact only).
+// FCL 0.7 has no security margin, so a pair is tested in three steps: bounding
+// spheres and world AABBs widened by the clearance (and for meshes oriented boxes
+// and convex hulls) reject the far pairs, a boolean FCL test finds the penetrating
+// ones, and a distance query decides the few that remain (those whose widened
+// boxes overlap).
 #pragma once
 
 #include <Eigen/Core>
@@ -44,6 +52,8 @@ struct CollisionWorldOptions {
   /// Leave out the self pairs in contact at each arm's reference configuration
   /// (see above; referenceContacts() lists them).
   bool skip_reference_contacts = true;
+  /// Least distance (m) between bodies of different groups; 0: contact only.
+  double clearance = 0.0;
 };
 
 struct CollisionQuery {
@@ -51,6 +61,11 @@ struct CollisionQuery {
   std::vector<bool> holding;
   /// Check the object against the environment.
   bool object_environment = true;
+  /// Environment bodies (indices of bodyNames()) the object rests on: the object is
+  /// not checked against these (see CollisionWorld::bodiesOnPlane).
+  std::vector<int> resting_on;
+  /// The clearance of this query (m); negative: the world's.
+  double clearance = -1.0;
   /// Which arms move (empty: all of them), and whether the object does. A pair of
   /// bodies that are both at rest is skipped: for a motion of some bodies only,
   /// such as one arm's transit, whose start configuration was checked in full.
@@ -81,6 +96,14 @@ class CollisionWorld {
   std::vector<std::string> bodyNames() const;
   /// The self pairs left out because they touch at their arm's reference configuration.
   std::vector<std::pair<std::string, std::string>> referenceContacts() const;
+  /// The world's clearance (CollisionWorldOptions::clearance).
+  double clearance() const;
+  /// Environment bodies whose top lies in the plane z = 0 of `plane` (within
+  /// `tolerance`, their local boxes' corners at most that far above it) and which
+  /// overlap the rectangle |x| <= half_extents.x, |y| <= half_extents.y of that
+  /// frame: the bodies an object resting on that support surface may touch.
+  std::vector<int> bodiesOnPlane(const Pose& plane, const Eigen::Vector2d& half_extents,
+                                 double tolerance = 1e-6) const;
   /// The pairs a query with these settings checks.
   std::vector<CollisionPairInfo> checkedPairs(const CollisionQuery& query = {}) const;
 

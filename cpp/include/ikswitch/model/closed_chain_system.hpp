@@ -44,6 +44,9 @@ class ClosedChainSystem {
   const std::vector<Pose>& grasps() const { return grasps_; }
   const RigidBody& object() const { return object_; }
   const std::vector<SupportSurface>& supports() const { return supports_; }
+  /// The environment bodies that form support surface `s` (CollisionWorld::bodiesOnPlane):
+  /// an object placed on it may touch these, and only these (CollisionQuery::resting_on).
+  const std::vector<int>& supportBodies(int s) const { return support_bodies_.at(s); }
   const CollisionWorld& world() const { return *world_; }
   const std::vector<std::string>& armNames() const { return arm_names_; }
   /// Sum of the arms' degrees of freedom.
@@ -83,6 +86,7 @@ class ClosedChainSystem {
   RigidBody object_;
   std::vector<Pose> grasps_;
   std::vector<SupportSurface> supports_;
+  std::vector<std::vector<int>> support_bodies_;
   std::vector<std::string> arm_names_;
   int total_dof_ = 0;
 };
