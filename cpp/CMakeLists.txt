@@ -8,7 +8,8 @@
 #   stage1/    closed-chain tracking, the goal, the search trees, the global path and
 #              the IK-switch planner (object SE(3) trees)
 #   stage2/    IK-switch moves: placements, static equilibrium, the free arm's transit
-#   timing/    post-processing: shortcuts and time parameterisation
+#   timing/    post-processing: the transfers merged and shortcut (the time law is a
+#              Python stage, ikswitch.timing: the C++ planner returns geometric plans)
 #   baseline/  the OMPL constrained-planning peer
 set(IKSWITCH_SOURCES
   src/core/pose_utils.cpp
@@ -26,6 +27,7 @@ set(IKSWITCH_SOURCES
   src/model/geometry.cpp
   src/model/convex_hull.cpp
   src/model/closed_chain_system.cpp
+  src/model/chain_motion.cpp
   src/collision/collision_world.cpp
   src/stage1/closed_chain_path.cpp
   src/stage1/composite_state_space.cpp
@@ -37,7 +39,6 @@ set(IKSWITCH_SOURCES
   src/stage2/switch_planner.cpp
   src/stage2/static_equilibrium.cpp
   src/stage2/placement.cpp
-  src/timing/time_parameterization.cpp
   src/timing/post_processing.cpp
   src/baseline/closed_chain_constraint.cpp
   src/planning.cpp

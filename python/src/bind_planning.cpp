@@ -6,6 +6,7 @@
 
 #include <ikswitch/baseline/closed_chain_constraint.hpp>
 #include <ikswitch/stage1/closed_chain_path.hpp>
+#include <ikswitch/model/chain_motion.hpp>
 #include <ikswitch/model/closed_chain_system.hpp>
 #include <ikswitch/core/error.hpp>
 #include <ikswitch/planner_parameters.hpp>
@@ -65,7 +66,7 @@ py::list jointsOf(const CompositeConfig& c) {
 
 // A sequence of composite configurations as arrays: object poses (m, 4, 4) and
 // one (m, n_i) joint array per arm.
-py::dict transferDict(const ClosedChainSystem& s, const std::vector<CompositeConfig>& cs, const std::vector<double>& times) {
+py::dict configsDict(const ClosedChainSystem& s, const std::vector<CompositeConfig>& cs) {
   const py::ssize_t m = static_cast<py::ssize_t>(cs.size());
   py::array_t<double> poses({m, py::ssize_t(4), py::ssize_t(4)});
   double* p = poses.mutable_data();
@@ -81,6 +82,12 @@ py::dict transferDict(const ClosedChainSystem& s, const std::vector<CompositeCon
   py::dict d;
   d["object_poses"] = poses;
   d["joints"] = joints;
+  return d;
+}
+
+// The same with a time per configuration.
+py::dict transferDict(const ClosedChainSystem& s, const std::vector<CompositeConfig>& cs, const std::vector<double>& times) {
+  py::dict d = configsDict(s, cs);
   d["times"] = py::array_t<double>(times.size(), times.data());
   return d;
 }
@@ -221,7 +228,7 @@ py::dict equilibriumDict(const EquilibriumResult& e) {
 py::dict planDict(const ClosedChainSystem& s, const Plan& plan) {
   py::list segs;
   for (const auto& seg : plan.segments) {
-    py::dict d = transferDict(s, seg.configs, seg.times);
+    py::dict d = configsDict(s, seg.configs);  // geometric: ikswitch.timing times it
     d["kind"] = segmentKindName(seg.kind);
     d["arm"] = seg.arm >= 0 ? py::object(py::int_(seg.arm)) : py::object(py::none());
     py::list contacts;
@@ -284,14 +291,17 @@ void bindSystem(py::module_& m) {
   py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
 
 ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
-                  object_mass=None, object_com=None)
+                  object_mass=None, object_com=None, clearance=0.0)
   object_urdf: a URDF path or a RigidBody.
   grasps: one object -> TCP 4x4 transform per arm.
   environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
-  supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}.)doc")
+  supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}; each must lie
+            on the top of environment bodies (support_bodies).
+  clearance: least distance (m) between arms, object and environment in every check of the
+             planners (the object may touch only the support it is placed on).)doc")
       .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::sequence& grasps,
                        const py::sequence& environment, const py::sequence& supports, const py::object& arm_names,
-                       const py::object& mass, const py::object& com) {
+                       const py::object& mass, const py::object& com, double clearance) {
              RigidBody obj = toRigidBody(object_urdf, "object_urdf");
              if (!mass.is_none()) {
                obj.mass = mass.cast<double>();
@@ -316,15 +326,27 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
              }
              CollisionWorldOptions o;
              if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
+             o.clearance = clearance;
              return std::make_shared<ClosedChainSystem>(std::move(arms), obj, G, std::move(env), sup, o);
            }),
            py::arg("arms"), py::arg("object_urdf"), py::arg("grasps"), py::arg("environment") = py::tuple(),
            py::arg("supports") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("object_mass") = py::none(),
-           py::arg("object_com") = py::none())
+           py::arg("object_com") = py::none(), py::arg("clearance") = 0.0)
       .def_property_readonly("num_arms", &ClosedChainSystem::numArms)
       .def_property_readonly("arm_names", &ClosedChainSystem::armNames)
       .def_property_readonly("arms", &ClosedChainSystem::arms)
       .def_property_readonly("total_dof", &ClosedChainSystem::totalDof)
+      .def_property_readonly("clearance", [](const ClosedChainSystem& s) { return s.world().clearance(); })
+      .def_property_readonly("support_bodies", [](const ClosedChainSystem& s) {
+        const auto names = s.world().bodyNames();
+        py::list out;
+        for (size_t k = 0; k < s.supports().size(); ++k) {
+          py::list l;
+          for (int b : s.supportBodies(static_cast<int>(k))) l.append(names[b]);
+          out.append(l);
+        }
+        return out;
+      }, "Per support surface, the environment bodies an object placed on it may touch.")
       .def_property_readonly("object_mass", [](const ClosedChainSystem& s) { return s.object().mass; })
       .def_property_readonly("object_com", [](const ClosedChainSystem& s) { return Eigen::Vector3d(s.object().com); })
       .def_property_readonly("grasps", [](const ClosedChainSystem& s) {
@@ -332,6 +354,32 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         for (const auto& g : s.grasps()) l.append(fromPose(g));
         return l;
       })
+      .def("follow_leader", [](const ClosedChainSystem& s, int leader, const std::vector<Eigen::MatrixXd>& q,
+                               const Eigen::MatrixXd& qd, const Eigen::MatrixXd& qdd) {
+             ChainMotion m;
+             {
+               py::gil_scoped_release release;
+               m = followLeader(s, leader, q, qd, qdd);
+             }
+             py::dict d;
+             d["q"] = m.q;
+             d["qd"] = m.qd;
+             d["qdd"] = m.qdd;
+             const py::ssize_t k = static_cast<py::ssize_t>(m.object.size());
+             py::array_t<double> poses({k, py::ssize_t(4), py::ssize_t(4)});
+             double* p = poses.mutable_data();
+             for (const auto& T : m.object)
+               for (int r = 0; r < 4; ++r)
+                 for (int c = 0; c < 4; ++c) *p++ = T.matrix()(r, c);
+             d["object_poses"] = poses;
+             d["object_velocity"] = m.object_velocity;
+             d["residual"] = m.residual;
+             return d;
+           }, py::arg("leader"), py::arg("q"), py::arg("qd_leader"), py::arg("qdd_leader"),
+           "The closed chain driven by arm `leader`: per sample, the other arms re-solved (Newton, from the given "
+           "q) to hold the object where the leader's hand holds it, with the velocities and accelerations that keep "
+           "them there. q: per arm (k, n_i); qd_leader, qdd_leader: (k, n). Returns {q, qd, qdd (per arm), "
+           "object_poses (k, 4, 4), object_velocity (k, 6: linear of the frame origin, angular), residual}.")
       .def("grasp_residual", [](const ClosedChainSystem& s, const py::object& qs, const py::object& pose) {
              const auto r = s.graspResidual(config(s, qs, pose, "grasp_residual"));
              return py::make_tuple(r.position, r.rotation, r.arm);

@@ -22,18 +22,22 @@ inline Pose rz(double a) {
   return T;
 }
 
-// The L-shape of reference Task 1 held from above by both arms (as python/ikswitch/tasks/lshape.yaml).
+constexpr double kClearance = 0.003;  // m, as the reference tasks' default
+
+// The L-shape of reference Task 1 held from above by both arms (as python/ikswitch/tasks/lshape.yaml),
+// with the given collision clearance (m).
 struct LShape {
   std::shared_ptr<ikswitch::ClosedChainSystem> system;
   CompositeConfig start;
   Pose goal;  // the reference goal, 0.6 m in -x: needs an IK switch
   ikswitch::SamplingBox box;
 
-  LShape() {
+  explicit LShape(double clearance = kClearance) {
     std::vector<ikswitch::Arm> arms{test::vs060(test::translation(0, -0.536, 0)), test::vs060(test::translation(0, 0.536, 0))};
     std::vector<Pose> grasps{test::translation(-0.16, 0.06, 0) * rz(M_PI / 2), test::translation(0.12, 0, 0)};
     ikswitch::CollisionWorldOptions o;
     o.arm_names = {"left", "right"};
+    o.clearance = clearance;
     system = std::make_shared<ikswitch::ClosedChainSystem>(
         arms, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")), grasps,
         std::vector<std::pair<ikswitch::RigidBody, Pose>>{{ikswitch::RigidBody::fromUrdfFile(test::urdf("workcell.urdf")), Pose::Identity()}},

@@ -414,7 +414,6 @@ IKSwitchPlanner::SwitchesStatus IKSwitchPlanner::planSwitches(const std::vector<
       PlanSegment seg;
       seg.kind = PlanSegment::Kind::Transfer;
       seg.configs = m.configs;
-      seg.times = m.times;
       segments.push_back(std::move(seg));
     } else if (!planSwitch(m, stop, segments)) {
       failed_owner = m.owner;

@@ -21,6 +21,10 @@ namespace og = ompl::geometric;
 
 namespace {
 
+// m: the part of a descent above the clearance that is still checked against the
+// support (so that the object arrives there slowly, not at the clearance's edge).
+constexpr double kPlacementApproach = 0.001;
+
 // Exit distance of the ray p + t d (t > 0) from an origin-centred box of full sizes s.
 double exitDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Eigen::Vector3d& s) {
   double t = std::numeric_limits<double>::infinity();
@@ -30,11 +34,13 @@ double exitDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Ei
 }
 
 
-CollisionQuery releasedQuery(int n_arms, int released) {
+// The object rests on its support (the bodies `resting`): it may touch those, and
+// keeps the clearance to the rest of the environment.
+CollisionQuery releasedQuery(int n_arms, int released, const std::vector<int>& resting) {
   CollisionQuery q;
   q.holding.assign(n_arms, true);
   q.holding[released] = false;
-  q.object_environment = false;  // the object rests on its support
+  q.resting_on = resting;
   return q;
 }
 
@@ -73,7 +79,7 @@ SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
   const auto& o = options_;
   if (o.placement_tries < 1 || o.candidates_per_try < 1) throw InvalidInput("IK-switch options: tries must be >= 1");
   if (!(o.retreat_distance >= 0) || !(o.transit_timeout > 0) || !(o.transit_resolution > 0) ||
-      !(o.max_grip_force > 0) || !(o.finger_friction >= 0) || !(o.placement_clearance >= 0))
+      !(o.max_grip_force > 0) || !(o.finger_friction >= 0))
     throw InvalidInput("IK-switch options: distances, timeouts, forces and friction must be positive");
   hull_ = computeConvexHull(system_->object());
   for (int i = 0; i < system_->numArms(); ++i) {
@@ -110,34 +116,30 @@ EquilibriumResult SwitchPlanner::equilibrium(const Pose& object_pose, const std:
 }
 
 std::optional<std::vector<CompositeConfig>> SwitchPlanner::descend(TrackerWorkspace& ws, const CompositeConfig& from,
-                                                                   const Placement& place,
-                                                                   std::vector<double>& times) const {
-  // Down to just above the support with every check, then the last millimetres
-  // with object-support contact allowed.
+                                                                   const Placement& place) const {
+  // Down to the clearance (and kPlacementApproach) above the support with every check,
+  // then the rest of the way with contact allowed between the object and the bodies of
+  // that support only (the clearance kept to everything else).
   Pose above = place.pose;
   const Eigen::Vector3d n = place.contacts.empty() ? Eigen::Vector3d::UnitZ() : place.contacts.front().normal;
-  above.translation() += options_.placement_clearance * n;
+  above.translation() += (system_->world().clearance() + kPlacementApproach) * n;
   const TrackResult r1 = tracker_->track(ws, from, above, false);
   if (r1.status != TrackStatus::Reached) return std::nullopt;
   CollisionQuery touching;
-  touching.object_environment = false;
+  touching.resting_on = system_->supportBodies(place.support);
   const TrackResult r2 = tracker_->track(ws, r1.waypoints.back(), place.pose, false, touching);
   if (r2.status != TrackStatus::Reached) return std::nullopt;
   std::vector<CompositeConfig> out{from};
-  times = {0.0};
   out.insert(out.end(), r1.waypoints.begin(), r1.waypoints.end());
-  times.insert(times.end(), r1.times.begin(), r1.times.end());
-  const double t1 = times.back();
   out.insert(out.end(), r2.waypoints.begin(), r2.waypoints.end());
-  for (double t : r2.times) times.push_back(t1 + t);
   return out;
 }
 
 std::optional<std::vector<CompositeConfig>> SwitchPlanner::retreat(TrackerWorkspace& ws, const CompositeConfig& c,
-                                                                   int arm) const {
+                                                                   int arm, const std::vector<int>& resting) const {
   const Arm& a = system_->arm(arm);
   const Pose T0 = a.fk(c.q[arm]);
-  const CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  const CollisionQuery query = releasedQuery(system_->numArms(), arm, resting);
   const int n = std::max(1, static_cast<int>(std::ceil(options_.retreat_distance / 0.005)));
   std::vector<CompositeConfig> out{c};
   DiffIkOptions dik = tracker_->options().diff_ik;
@@ -156,17 +158,17 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::retreat(TrackerWorksp
 
 std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorkspace& ws, const CompositeConfig& c,
                                                                    int arm, const Eigen::VectorXd& goal,
-                                                                   std::uint64_t seed,
+                                                                   const std::vector<int>& resting, std::uint64_t seed,
                                                                    const std::function<bool()>& stop) const {
-  auto away = retreat(ws, c, arm);
+  auto away = retreat(ws, c, arm, resting);
   if (!away) return std::nullopt;
   CompositeConfig cg = c;
   cg.q[arm] = goal;
-  auto back = retreat(ws, cg, arm);
+  auto back = retreat(ws, cg, arm, resting);
   if (!back) return std::nullopt;
   // Only the released arm moves: the pairs among the other arms, the object and the
   // environment keep what the full check of the retreat configurations found.
-  CollisionQuery query = releasedQuery(system_->numArms(), arm);
+  CollisionQuery query = releasedQuery(system_->numArms(), arm, resting);
   query.moving.assign(system_->numArms(), false);
   query.moving[arm] = true;
   query.object_moving = false;
@@ -307,9 +309,8 @@ SwitchStatus SwitchPlanner::planAtPlacement(TrackerWorkspace& ws, const SwitchRe
       return SwitchStatus::NoEquilibrium;
     }
   }
-  std::vector<double> t_go, t_back;
-  auto go = descend(ws, req.before, place, t_go);
-  auto back = go ? descend(ws, req.after, place, t_back) : std::nullopt;
+  auto go = descend(ws, req.before, place);
+  auto back = go ? descend(ws, req.after, place) : std::nullopt;
   if (!back) {
     ++stats.path_failures;
     return SwitchStatus::NoPath;
@@ -320,28 +321,24 @@ SwitchStatus SwitchPlanner::planAtPlacement(TrackerWorkspace& ws, const SwitchRe
   for (int i = 0; i < system_->numArms(); ++i)
     if (std::find(req.arms.begin(), req.arms.end(), i) == req.arms.end()) back->back().q[i] = c.q[i];
   std::vector<PlanSegment> segs{segment(PlanSegment::Kind::Transfer, -1, *go)};
-  segs.back().times = t_go;
+  const std::vector<int>& resting = system_->supportBodies(place.support);
   for (size_t m = 0; m < req.arms.size(); ++m) {
     const int j = req.arms[m];
-    auto tr = transit(ws, c, j, back->back().q[j], rng(), stop);
+    auto tr = transit(ws, c, j, back->back().q[j], resting, rng(), stop);
     if (stop && stop()) return SwitchStatus::Stopped;
     if (!tr) {
       ++stats.transit_failures;
       return SwitchStatus::NoTransit;
     }
     segs.push_back(segment(PlanSegment::Kind::Release, j, {c}));
-    segs.back().times = {0.0};
     segs.back().contacts = place.contacts;
     segs.back().equilibrium = eq[m];
     segs.push_back(segment(PlanSegment::Kind::Transit, j, std::move(*tr)));
     c.q[j] = back->back().q[j];
-    segs.push_back(segment(PlanSegment::Kind::Regrasp, j, {c}));
-    segs.back().times = {0.0};
+    segs.push_back(segment(PlanSegment::Kind::Grasp, j, {c}));
   }
   // The way back up: the way from `after` down, reversed.
   segs.push_back(segment(PlanSegment::Kind::Transfer, -1, {back->rbegin(), back->rend()}));
-  const double T_back = t_back.back();
-  for (auto it = t_back.rbegin(); it != t_back.rend(); ++it) segs.back().times.push_back(T_back - *it);
   segments = std::move(segs);
   return SwitchStatus::Planned;
 }
@@ -350,14 +347,7 @@ std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segs) {
   std::vector<PlanSegment> out(segs.rbegin(), segs.rend());
   for (auto& s : out) {
     std::reverse(s.configs.begin(), s.configs.end());
-    if (s.kind == PlanSegment::Kind::Transfer && !s.times.empty()) {
-      const double T = s.times.back();
-      std::vector<double> t;
-      for (auto it = s.times.rbegin(); it != s.times.rend(); ++it) t.push_back(T - *it);
-      s.times = std::move(t);
-    } else if (s.kind == PlanSegment::Kind::Transit) {
-      s.times.clear();  // timed later (timeSegments)
-    } else if (s.kind == PlanSegment::Kind::Regrasp) {
+    if (s.kind == PlanSegment::Kind::Grasp) {
       s.kind = PlanSegment::Kind::Release;
       for (const auto& r : segs)
         if (r.kind == PlanSegment::Kind::Release && r.arm == s.arm) {
@@ -365,7 +355,7 @@ std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segs) {
           s.equilibrium = r.equilibrium;
         }
     } else if (s.kind == PlanSegment::Kind::Release) {
-      s.kind = PlanSegment::Kind::Regrasp;
+      s.kind = PlanSegment::Kind::Grasp;
       s.contacts.clear();
       s.equilibrium = {};
     }
@@ -378,7 +368,7 @@ const char* segmentKindName(PlanSegment::Kind k) {
     case PlanSegment::Kind::Transfer: return "transfer";
     case PlanSegment::Kind::Release: return "release";
     case PlanSegment::Kind::Transit: return "transit";
-    case PlanSegment::Kind::Regrasp: return "regrasp";
+    case PlanSegment::Kind::Grasp: return "grasp";
   }
   return "?";
 }

@@ -1,9 +1,6 @@
 #include "ikswitch/timing/post_processing.hpp"
 
-#include <stdexcept>
-
 #include "ikswitch/stage1/global_path.hpp"
-#include "ikswitch/timing/time_parameterization.hpp"
 
 namespace ikswitch {
 
@@ -55,35 +52,11 @@ void shortcutTransfers(std::vector<PlanSegment>& segments, const ClosedChainTrac
   }
 }
 
-void timeSegments(std::vector<PlanSegment>& segments, const ClosedChainSystem& sys) {
-  Eigen::VectorXd vmax(sys.totalDof()), amax(sys.totalDof());
-  int k = 0;
-  for (const auto& arm : sys.arms()) {
-    vmax.segment(k, arm.dof()) = arm.velocityLimits();
-    amax.segment(k, arm.dof()) = arm.accelerationLimits();
-    k += arm.dof();
-  }
-  for (auto& seg : segments) {
-    if (seg.configs.size() < 2) {
-      seg.times.assign(seg.configs.size(), 0.0);
-      continue;
-    }
-    Eigen::MatrixXd W(seg.configs.size(), sys.totalDof());
-    for (size_t r = 0; r < seg.configs.size(); ++r) W.row(r) = sys.flatten(seg.configs[r].q).transpose();
-    // Within the limits as the waypoints are followed (finite differences), not
-    // only in TOPP-RA's corner model: see parameterizeTimeForWaypoints.
-    const TimedPath tp = parameterizeTimeForWaypoints(W, vmax, amax);
-    if (!tp.ok) throw std::runtime_error("time parameterisation failed: " + tp.reason);
-    seg.times = tp.times;
-  }
-}
-
 std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments, const ClosedChainTracker& tracker,
                                     TrackerWorkspace& ws, std::mt19937_64& rng, int shortcut_attempts,
                                     const std::function<bool()>& stop) {
   std::vector<PlanSegment> plan = mergeTransfers(std::move(segments));
   shortcutTransfers(plan, tracker, ws, rng, shortcut_attempts, stop);
-  timeSegments(plan, tracker.system());
   return plan;
 }
 

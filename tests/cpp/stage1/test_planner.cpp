@@ -7,6 +7,7 @@
 #include <ikswitch/core/error.hpp>
 #include <ikswitch/stage1/ikswitch_planner.hpp>
 #include <ikswitch/planning.hpp>
+#include <ikswitch/stage2/placement.hpp>
 #include <ompl/base/PlannerData.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/tools/benchmark/Benchmark.h>
@@ -87,28 +88,55 @@ TEST(Planner, TheReferenceTransportNeedsAnIkSwitch) {
     ASSERT_TRUE(one.success) << one.status;
     EXPECT_EQ(one.stats.regrasps, 1);
     expectValidPath(L, one.path, L.goal, 1);
-    // Stage 2 turned the switch into a release, a transit and a regrasp of the
-    // switching arm on a support, between timed closed-chain transfers.
+    // Stage 2 turned the switch into a release, a transit and a grasp of the
+    // switching arm on a support, between closed-chain transfers.
     const auto& segs = one.plan.segments;
     ASSERT_GE(segs.size(), 5u);
     EXPECT_EQ(segs.front().kind, ikswitch::PlanSegment::Kind::Transfer);
     EXPECT_EQ(segs.back().kind, ikswitch::PlanSegment::Kind::Transfer);
-    int releases = 0;
+    const std::vector<int>& board = L.system->supportBodies(0);
+    const auto hull = ikswitch::computeConvexHull(L.system->object());
+    int releases = 0, touching = 0;
+    ikswitch::CollisionWorkspace ws(L.system->world());
     for (size_t k = 0; k < segs.size(); ++k) {
-      ASSERT_EQ(segs[k].times.size(), segs[k].configs.size());
-      for (size_t j = 1; j < segs[k].times.size(); ++j) EXPECT_GE(segs[k].times[j], segs[k].times[j - 1]);
+      ASSERT_FALSE(segs[k].configs.empty());
+      if (k + 1 < segs.size()) {  // each segment starts where the previous one ends
+        const auto &a = segs[k].configs.back(), &b = segs[k + 1].configs.front();
+        EXPECT_LT((a.object.matrix() - b.object.matrix()).cwiseAbs().maxCoeff(), 1e-12) << k;
+        for (size_t i = 0; i < a.q.size(); ++i) EXPECT_LT((a.q[i] - b.q[i]).cwiseAbs().maxCoeff(), 1e-12) << k;
+      }
+      // The clearance everywhere, but between the object and the board near a placement:
+      // a waypoint that is closer than the clearance to something is clear of everything
+      // but the board, with the object's lowest point within the clearance + 1 mm of it.
+      ikswitch::CollisionQuery q;
+      q.holding.assign(2, true);
+      if (segs[k].arm >= 0) q.holding[segs[k].arm] = false;
+      for (const auto& c : segs[k].configs) {
+        EXPECT_TRUE(L.system->arm(0).withinLimits(c.q[0]) && L.system->arm(1).withinLimits(c.q[1]));
+        if (!L.system->world().inCollision(ws, c.q, &c.object, q)) continue;
+        ++touching;
+        ikswitch::CollisionQuery resting = q;
+        resting.resting_on = board;
+        EXPECT_FALSE(L.system->world().inCollision(ws, c.q, &c.object, resting)) << "segment " << k;
+        double lowest = 1e9;
+        for (const auto& v : hull.vertices)
+          lowest = std::min(lowest, (c.object * v).z());
+        EXPECT_LT(lowest, test::kClearance + 0.001 + 1e-6) << "segment " << k;
+        EXPECT_GT(lowest, -1e-6) << "segment " << k;
+      }
       if (segs[k].kind != ikswitch::PlanSegment::Kind::Release) continue;
       ++releases;
       EXPECT_TRUE(segs[k].equilibrium.feasible);
       EXPECT_FALSE(segs[k].contacts.empty());
       ASSERT_LT(k + 2, segs.size());
       EXPECT_EQ(segs[k + 1].kind, ikswitch::PlanSegment::Kind::Transit);
-      EXPECT_EQ(segs[k + 2].kind, ikswitch::PlanSegment::Kind::Regrasp);
+      EXPECT_EQ(segs[k + 2].kind, ikswitch::PlanSegment::Kind::Grasp);
       EXPECT_EQ(segs[k + 1].arm, segs[k].arm);
       // The object rests on the board (z = 0) during the switch: its lowest contact is on it.
       for (const auto& c : segs[k].contacts) EXPECT_NEAR(c.point.z(), 0.0, 1e-6);
     }
     EXPECT_EQ(releases, 1);
+    EXPECT_GT(touching, 0);  // the object rests on the board from the end of the descent
   }
 }
 
@@ -169,7 +197,6 @@ TEST(Planner, ConcurrentPlansMatchSerialOnesAndRestoreTheLogLevel) {
     ASSERT_EQ(c.plan.segments.size(), p->plan.segments.size());
     for (size_t k = 0; k < c.plan.segments.size(); ++k) {
       ASSERT_EQ(c.plan.segments[k].configs.size(), p->plan.segments[k].configs.size());
-      EXPECT_EQ(c.plan.segments[k].times, p->plan.segments[k].times);
       for (size_t j = 0; j < c.plan.segments[k].configs.size(); ++j)
         for (size_t i = 0; i < c.plan.segments[k].configs[j].q.size(); ++i)
           EXPECT_TRUE(c.plan.segments[k].configs[j].q[i] == p->plan.segments[k].configs[j].q[i]);

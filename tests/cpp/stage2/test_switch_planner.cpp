@@ -36,8 +36,11 @@ bool same(const CompositeConfig& a, const CompositeConfig& b) {
   return true;
 }
 
+// Contact only (clearance 0): at the reference tasks' 3 mm no placement at the start
+// pose works, because the fingers of the grasps from above come within 2 mm of the
+// board whenever the L lies on it or tilts a little (see TheClearanceKeepsTheFingers...).
 struct Stage2 {
-  test::LShape L;
+  test::LShape L{0.0};
   std::shared_ptr<const ikswitch::ClosedChainTracker> tracker;
   ikswitch::TrackerWorkspace ws;
   std::vector<Placement> placements;  // at the start pose: face, edge, vertex contact
@@ -135,28 +138,26 @@ void expectSwitch(const Stage2& S, const SwitchPlanner& sp, const SwitchRequest&
                   const std::vector<PlanSegment>& segs) {
   const auto& sys = *S.L.system;
   ikswitch::CollisionWorkspace cws(sys.world());
-  // Order: down, then release / transit / regrasp of each switching arm in turn, then up.
+  // Order: down, then release / transit / grasp of each switching arm in turn, then up.
   ASSERT_EQ(segs.size(), 2 + 3 * req.arms.size());
   EXPECT_EQ(segs.front().kind, Kind::Transfer);
   EXPECT_EQ(segs.back().kind, Kind::Transfer);
   for (size_t m = 0; m < req.arms.size(); ++m) {
     EXPECT_EQ(segs[1 + 3 * m].kind, Kind::Release);
     EXPECT_EQ(segs[2 + 3 * m].kind, Kind::Transit);
-    EXPECT_EQ(segs[3 + 3 * m].kind, Kind::Regrasp);
+    EXPECT_EQ(segs[3 + 3 * m].kind, Kind::Grasp);
     for (int k = 1; k <= 3; ++k) EXPECT_EQ(segs[3 * m + k].arm, req.arms[m]);
   }
   // From `before` to `after`, every segment starting where the last one ended.
   EXPECT_TRUE(same(segs.front().configs.front(), req.before));
   EXPECT_TRUE(same(segs.back().configs.back(), req.after));
   for (size_t k = 0; k + 1 < segs.size(); ++k) EXPECT_TRUE(same(segs[k].configs.back(), segs[k + 1].configs.front())) << k;
-  // Transfers: closed chain all along (object-support contact allowed near the
-  // board), timed from 0 by the tracker; they end and start at the placement.
+  // Transfers: closed chain all along, with the clearance to everything but the
+  // board's bodies near the placement (contact with those allowed); they end and
+  // start at the placement.
   CollisionQuery on_board;
-  on_board.object_environment = false;
+  on_board.resting_on = sys.supportBodies(place.support);
   for (const auto* t : {&segs.front(), &segs.back()}) {
-    ASSERT_EQ(t->times.size(), t->configs.size());
-    EXPECT_EQ(t->times.front(), 0.0);
-    for (size_t k = 1; k < t->times.size(); ++k) EXPECT_GT(t->times[k], t->times[k - 1]);
     for (const auto& c : t->configs) {
       for (int i = 0; i < sys.numArms(); ++i) expectHolds(sys, c, i);
       EXPECT_TRUE(sys.isValid(cws, c, on_board));
@@ -297,7 +298,7 @@ TEST(SwitchPlanner, AReversedSwitchRunsFromAfterToBefore) {
             SwitchStatus::Planned);
   const auto rev = ikswitch::reversedSwitch(segs);
   ASSERT_EQ(rev.size(), segs.size());
-  const std::vector<Kind> kinds{Kind::Transfer, Kind::Release, Kind::Transit, Kind::Regrasp, Kind::Transfer};
+  const std::vector<Kind> kinds{Kind::Transfer, Kind::Release, Kind::Transit, Kind::Grasp, Kind::Transfer};
   for (size_t k = 0; k < rev.size(); ++k) {
     EXPECT_EQ(rev[k].kind, kinds[k]);
     const auto& orig = segs[segs.size() - 1 - k].configs;
@@ -306,11 +307,53 @@ TEST(SwitchPlanner, AReversedSwitchRunsFromAfterToBefore) {
   }
   EXPECT_TRUE(same(rev.front().configs.front(), req.after));
   EXPECT_TRUE(same(rev.back().configs.back(), req.before));
-  // The new release is the old regrasp, with the old release's contacts and forces.
+  // The new release is the old grasp, with the old release's contacts and forces.
   EXPECT_EQ(rev[1].contacts.size(), segs[1].contacts.size());
   EXPECT_EQ(rev[1].equilibrium.grip_forces, segs[1].equilibrium.grip_forces);
   EXPECT_TRUE(rev[3].contacts.empty());
-  // The reversed transfers are timed from 0 to the same duration.
-  EXPECT_EQ(rev.front().times.front(), 0.0);
-  EXPECT_DOUBLE_EQ(rev.front().times.back(), segs.back().times.back());
+}
+
+// With the reference tasks' clearance, the flat placement at the start pose is refused:
+// once the L lies on the board the fingertips of the grasps from above are less than the
+// clearance above it (only the object may touch its support), so no descent arrives.
+TEST(SwitchPlanner, TheClearanceKeepsTheFingersOffTheSupport) {
+  Stage2 S;  // contact only: the switch at the flat placement is planned
+  const SwitchPlanner sp(S.L.system, S.tracker);
+  const Placement& place = S.placement(Placement::Contact::Face);
+  const SwitchRequest req = S.request({1});
+  std::mt19937_64 rng(7);
+  std::vector<PlanSegment> segs;
+  SwitchStats stats;
+  ASSERT_EQ(sp.planAtPlacement(S.ws, req, place, rng, {}, segs, stats), SwitchStatus::Planned);
+  const CompositeConfig& placed = segs.front().configs.back();
+
+  const test::LShape strict;  // the 3 mm clearance
+  ASSERT_EQ(strict.system->world().clearance(), test::kClearance);
+  const auto& world = strict.system->world();
+  ikswitch::CollisionWorkspace cws(world);
+  CollisionQuery resting;
+  resting.resting_on = strict.system->supportBodies(place.support);
+  // In contact only, the placed configuration is free (the object on the board allowed) ...
+  CollisionQuery contact = resting;
+  contact.clearance = 0.0;
+  EXPECT_FALSE(world.inCollision(cws, placed.q, &placed.object, contact));
+  // ... with the clearance, the fingers are too near the board, and nothing else is.
+  std::vector<ikswitch::CollisionPairInfo> close;
+  ASSERT_TRUE(world.inCollision(cws, placed.q, &placed.object, resting, &close));
+  for (const auto& c : close) {
+    EXPECT_EQ(c.kind, ikswitch::PairKind::ArmEnvironment) << c.a << " " << c.b;
+    EXPECT_NE(c.a.find("finger"), std::string::npos) << c.a;
+    EXPECT_GT(c.distance, 0.0) << c.a << " " << c.b;
+    EXPECT_LT(c.distance, test::kClearance) << c.a << " " << c.b;
+  }
+  // So the planner with the clearance finds no path down to that placement.
+  const auto tracker = std::make_shared<ikswitch::ClosedChainTracker>(strict.system);
+  ikswitch::TrackerWorkspace ws(*strict.system);
+  const SwitchPlanner strict_sp(strict.system, tracker);
+  std::vector<PlanSegment> none;
+  SwitchStats strict_stats;
+  EXPECT_EQ(strict_sp.planAtPlacement(ws, SwitchRequest{req.arms, strict.start, req.after}, place, rng, {}, none,
+                                      strict_stats),
+            SwitchStatus::NoPath);
+  EXPECT_TRUE(none.empty());
 }

@@ -95,7 +95,7 @@ class IKSwitchPlanner : public ompl::base::Planner {
   void setTrackingOptions(const TrackingOptions& o);
   const TrackingOptions& getTrackingOptions() const { return parameters_.tracking; }
   /// Stage 2 on (default): plan every IK switch of a global path (placement, statics,
-  /// transit) and return a complete timed plan. Off: stop at the global path.
+  /// transit) and return a complete geometric plan. Off: stop at the global path.
   void setPlanRegrasps(bool on) { parameters_.plan_regrasps = on; }
   bool getPlanRegrasps() const { return parameters_.plan_regrasps; }
   void setSwitchOptions(const SwitchOptions& o);
@@ -119,7 +119,8 @@ class IKSwitchPlanner : public ompl::base::Planner {
 
   /// After a successful solve(): the global path, start to goal.
   const GlobalPath& globalPath() const { return path_; }
-  /// After a successful solve() with stage 2: the complete timed plan.
+  /// After a successful solve() with stage 2: the complete plan, geometric (its
+  /// transfers merged and shortcut; the Python pipeline's ikswitch.timing times it).
   const Plan& plan() const { return plan_; }
   const PlannerStats& stats() const { return stats_; }
   /// Why the last solve() failed (empty after success).

@@ -10,8 +10,12 @@
 //      and the one from `after` down to it (the new IK branches), tracked;
 //   4. for each switching arm, one at a time: release, transit (retreat along
 //      the approach axis, OMPL RRTConnect in joint space to the new IK solution's
-//      retreat configuration, approach), regrasp. The object and the holding
+//      retreat configuration, approach), grasp. The object and the holding
 //      arms are obstacles;
+// The descent keeps the collision world's clearance to everything down to the
+// clearance + 1 mm above the support; from there on, and until the object leaves
+// the placement, it may touch the bodies of that support only
+// (ClosedChainSystem::supportBodies), and keeps the clearance to the rest.
 //   5. the closed-chain path back up to T with the new branches.
 // Up to `placement_tries` perturbed poses are tried (the first unperturbed),
 // `candidates_per_try` placements each (plan); steps 2-5 at one given placement
@@ -38,7 +42,6 @@ struct SwitchOptions {
   double pose_perturbation = 0.03;       ///< m, translation perturbation of the retries
   double rotation_perturbation = 0.15;   ///< rad, rotation perturbation of the retries
   PlacementOptions placement;
-  double placement_clearance = 0.002;    ///< m: the last part of the descent, where object-support contact is allowed
   double retreat_distance = 0.05;        ///< m along -z of the TCP before and after the transit
   double transit_timeout = 0.5;          ///< s of RRTConnect per transit
   double transit_resolution = 0.02;      ///< rad, joint step of the transit waypoints and their collision checks
@@ -68,10 +71,9 @@ class SwitchPlanner {
   const SwitchOptions& options() const { return options_; }
 
   /// The segments of one IK switch: a transfer down to the placement; release,
-  /// transit and regrasp of each switching arm; a transfer back up. Empty optional
-  /// (and `why`) when no placement works. Transfers carry the tracker's times,
-  /// releases and regrasps {0}, transits none (timeSegments in
-  /// timing/post_processing.hpp times the whole plan).
+  /// transit and grasp of each switching arm; a transfer back up. Empty optional
+  /// (and `why`) when no placement works. Geometric: the segments are timed
+  /// after planning (Python, ikswitch.timing).
   /// `stop` (may be empty) is polled between placements and inside every transit
   /// search; once it returns true, plan() returns nothing with `why` "stopped".
   std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const SwitchRequest& request,
@@ -81,7 +83,7 @@ class SwitchPlanner {
   /// Steps 2-5 at one given placement (object pose and support contacts, as from
   /// placementCandidates): static equilibrium with each switching arm released,
   /// the closed-chain paths down from `before` and from `after`, and for each
-  /// switching arm in `request.arms` order a release, a transit and a regrasp,
+  /// switching arm in `request.arms` order a release, a transit and a grasp,
   /// then the path back up. On Planned, `segments` holds them (as plan() returns
   /// them); otherwise it is left unchanged. Counts the placement and its failure
   /// in `stats`. Draws one transit seed per switching arm from `rng`.
@@ -100,11 +102,14 @@ class SwitchPlanner {
 
  private:
   std::optional<std::vector<CompositeConfig>> descend(TrackerWorkspace& ws, const CompositeConfig& from,
-                                                      const Placement& place, std::vector<double>& times) const;
+                                                      const Placement& place) const;
+  // The released arm's retreat, free motion and approach; the object rests on the
+  // environment bodies `resting` (its support).
   std::optional<std::vector<CompositeConfig>> transit(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
-                                                      const Eigen::VectorXd& goal, std::uint64_t seed,
-                                                      const std::function<bool()>& stop) const;
-  std::optional<std::vector<CompositeConfig>> retreat(TrackerWorkspace& ws, const CompositeConfig& c, int arm) const;
+                                                      const Eigen::VectorXd& goal, const std::vector<int>& resting,
+                                                      std::uint64_t seed, const std::function<bool()>& stop) const;
+  std::optional<std::vector<CompositeConfig>> retreat(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
+                                                      const std::vector<int>& resting) const;
   // RRTConnect in the joint space of `arm` from its joints in `c` to `goal` (the
   // other arms and the object as in `c`), shortcut and interpolated at
   // transit_resolution: the arm's joint vectors, first and last included.
@@ -120,12 +125,10 @@ class SwitchPlanner {
 };
 
 /// The segments of an IK switch (SwitchPlanner::plan) played backwards, the
-/// switch from `after` to `before`: transfers and transits run the other way
-/// (a transfer's times become T - t; a transit's are cleared, to be set by
-/// the time parameterisation), each regrasp becomes the release of the same arm
-/// at the same placement (with that release's contacts and equilibrium, which
-/// depend on the object pose and the released arm only) and each release a
-/// regrasp.
+/// switch from `after` to `before`: transfers and transits run the other way,
+/// each grasp becomes the release of the same arm at the same placement (with
+/// that release's contacts and equilibrium, which depend on the object pose and
+/// the released arm only) and each release a grasp.
 std::vector<PlanSegment> reversedSwitch(const std::vector<PlanSegment>& segments);
 
 }  // namespace ikswitch

@@ -1,4 +1,4 @@
-// Post-processing of a planned path into a complete timed plan: what comes
+// Post-processing of a planned path into a complete geometric plan: what comes
 // after stage 2 in the IK-switch planner (Xian et al., RA-L 2017, section V-B
 // executes the planned trajectories "after being smoothened"; the paper does
 // not say how). Here:
@@ -7,11 +7,10 @@
 //   2. each transfer is shortcut: random shortcuts (as OMPL's PathSimplifier and
 //      Hauser & Ng-Thow-Hing, ICRA 2010), each one re-tracked as a closed-chain
 //      path (ComputePath, Algorithm 2) and kept when the arms arrive in the same
-//      IK branches and the joint-space length drops;
-//   3. every segment is timed, rest to rest, by the TOPP-RA-style
-//      parameterisation within every joint's velocity and acceleration limits
-//      (time_parameterization.hpp); all arms share one time law, so a closed
-//      chain stays closed.
+//      IK branches and the joint-space length drops.
+// The plan stays geometric (collision-checked waypoints): the timing stage of the
+// Python pipeline (ikswitch.timing: TOPP-RA over splines, the closed chain
+// re-solved at every knot, timed gripper actions) makes it a trajectory.
 #pragma once
 
 #include <functional>
@@ -36,13 +35,7 @@ std::vector<PlanSegment> mergeTransfers(std::vector<PlanSegment> segments);
 void shortcutTransfers(std::vector<PlanSegment>& segments, const ClosedChainTracker& tracker, TrackerWorkspace& ws,
                        std::mt19937_64& rng, int attempts, const std::function<bool()>& stop);
 
-/// Times every segment: rest to rest within every joint's velocity and
-/// acceleration limits of `system`, followed at the waypoints
-/// (parameterizeTimeForWaypoints); one-configuration segments get {0}. Throws
-/// std::runtime_error if a parameterisation fails.
-void timeSegments(std::vector<PlanSegment>& segments, const ClosedChainSystem& system);
-
-/// The three steps in order: mergeTransfers, shortcutTransfers, timeSegments.
+/// The two steps in order: mergeTransfers, shortcutTransfers.
 std::vector<PlanSegment> finishPlan(std::vector<PlanSegment> segments, const ClosedChainTracker& tracker,
                                     TrackerWorkspace& ws, std::mt19937_64& rng, int shortcut_attempts,
                                     const std::function<bool()>& stop);

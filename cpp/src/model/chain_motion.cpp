@@ -1,0 +1,111 @@
+#include "ikswitch/model/chain_motion.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "ikswitch/core/error.hpp"
+
+namespace ikswitch {
+
+namespace {
+
+constexpr int kNewtonIterations = 6;
+constexpr double kNewtonTolerance = 1e-12;  // m and rad of the hand's pose error
+constexpr double kDifferenceStep = 1e-6;    // rad along qd, for dJ qd
+constexpr double kDamping = 1e-9;
+
+using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+
+// x = J^T (J J^T + lambda^2 I)^-1 b: the damped least-squares solution.
+Eigen::VectorXd solve(const Jacobian& J, const Vector6d& b) {
+  Eigen::Matrix<double, 6, 6> A = J * J.transpose();
+  A.diagonal().array() += kDamping * kDamping;
+  return J.transpose() * A.ldlt().solve(b);
+}
+
+// dJ/dt qd, for the arm at q moving with qd.
+Vector6d jacobianRate(const Arm& arm, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  const double speed = qd.norm();
+  if (speed == 0.0) return Vector6d::Zero();
+  const double eps = kDifferenceStep / speed;
+  return (arm.jacobian(q + eps * qd) - arm.jacobian(q - eps * qd)) * qd / (2 * eps);
+}
+
+}  // namespace
+
+ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::vector<Eigen::MatrixXd>& q,
+                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader) {
+  const int n = sys.numArms();
+  if (leader < 0 || leader >= n) throw InvalidInput("followLeader: no arm " + std::to_string(leader));
+  if (static_cast<int>(q.size()) != n) throw InvalidInput("followLeader: expected joint samples of every arm");
+  const Eigen::Index k = q[leader].rows();
+  for (int i = 0; i < n; ++i)
+    if (q[i].rows() != k || q[i].cols() != sys.arm(i).dof())
+      throw InvalidInput("followLeader: the joint samples of arm '" + sys.armNames()[i] + "' must be (" +
+                         std::to_string(k) + ", " + std::to_string(sys.arm(i).dof()) + ")");
+  const int nl = sys.arm(leader).dof();
+  if (qd_leader.rows() != k || qd_leader.cols() != nl || qdd_leader.rows() != k || qdd_leader.cols() != nl)
+    throw InvalidInput("followLeader: the leader's velocities and accelerations must be (k, n) like its positions");
+  if (!qd_leader.allFinite() || !qdd_leader.allFinite())
+    throw InvalidInput("followLeader: the leader's velocities and accelerations must be finite");
+  for (const auto& m : q)
+    if (!m.allFinite()) throw InvalidInput("followLeader: the joint samples must be finite");
+
+  ChainMotion out;
+  out.q = q;
+  out.qd.resize(n);
+  out.qdd.resize(n);
+  for (int i = 0; i < n; ++i) {
+    out.qd[i] = Eigen::MatrixXd::Zero(k, sys.arm(i).dof());
+    out.qdd[i] = Eigen::MatrixXd::Zero(k, sys.arm(i).dof());
+  }
+  out.qd[leader] = qd_leader;
+  out.qdd[leader] = qdd_leader;
+  out.object.resize(k);
+  out.object_velocity.resize(k, 6);
+  const Arm& L = sys.arm(leader);
+  const Pose GLinv = sys.grasp(leader).inverse();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::VectorXd qL = q[leader].row(j).transpose(), qdL = qd_leader.row(j).transpose(),
+                          qddL = qdd_leader.row(j).transpose();
+    const Pose TL = L.fk(qL);
+    const Jacobian JL = L.jacobian(qL);
+    const Vector6d VL = JL * qdL;
+    const Vector6d AL = JL * qddL + jacobianRate(L, qL, qdL);
+    const Pose T_obj = TL * GLinv;
+    out.object[j] = T_obj;
+    const Eigen::Vector3d w = VL.tail<3>(), dw = AL.tail<3>();
+    out.object_velocity.row(j).head<3>() = (VL.head<3>() + w.cross(T_obj.translation() - TL.translation())).transpose();
+    out.object_velocity.row(j).tail<3>() = w.transpose();
+    for (int f = 0; f < n; ++f) {
+      if (f == leader) continue;
+      const Arm& F = sys.arm(f);
+      const Pose target = T_obj * sys.grasp(f);
+      Eigen::VectorXd qf = q[f].row(j).transpose();
+      Pose Tf = F.fk(qf);
+      Vector6d e = poseError(Tf, target);
+      for (int it = 0; it < kNewtonIterations && e.cwiseAbs().maxCoeff() >= kNewtonTolerance; ++it) {
+        qf += solve(F.jacobian(qf), e);
+        Tf = F.fk(qf);
+        e = poseError(Tf, target);
+      }
+      out.residual = std::max(out.residual, e.cwiseAbs().maxCoeff());
+      const Jacobian Jf = F.jacobian(qf);
+      const Eigen::Vector3d r = Tf.translation() - TL.translation();
+      Vector6d vf, af;
+      vf << VL.head<3>() + w.cross(r), w;
+      const Eigen::VectorXd qdf = solve(Jf, vf);
+      af << AL.head<3>() + dw.cross(r) + w.cross(w.cross(r)), dw;
+      const Eigen::VectorXd qddf = solve(Jf, af - jacobianRate(F, qf, qdf));
+      out.q[f].row(j) = qf.transpose();
+      out.qd[f].row(j) = qdf.transpose();
+      out.qdd[f].row(j) = qddf.transpose();
+    }
+  }
+  return out;
+}
+
+}  // namespace ikswitch
