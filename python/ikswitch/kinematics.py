@@ -5,7 +5,14 @@ from __future__ import annotations
 from . import _core
 from .models import acceleration_limits as _limits_file
 
-__all__ = ["Arm"]
+__all__ = ["Arm", "DEFAULT_ACCELERATION_TIME"]
+
+#: s: an arm without acceleration limits (no ``<urdf stem>_limits.json`` and none
+#: given) gets, for each joint, its velocity limit divided by this: full speed
+#: from rest in 0.25 s. Chosen below the VS060's own ratios (its accelerations are
+#: 5.0 to 7.9 times its velocities, full speed in 0.13-0.2 s), as an unknown arm's
+#: drives are better assumed weaker than a small industrial arm's.
+DEFAULT_ACCELERATION_TIME = 0.25
 
 
 class Arm(_core.Arm):
@@ -14,8 +21,10 @@ class Arm(_core.Arm):
     ``base_pose`` (4x4) places the base link in the world. Acceleration limits
     (a sequence, or a dict by joint name) come from ``acceleration_limits`` or,
     when not given, from ``<urdf stem>_limits.json`` beside the URDF (as for the
-    bundled VS060); otherwise they are infinite. With ``expected_dof`` a chain
-    with another number of joints raises InvalidInputError.
+    bundled VS060); without either, each joint's velocity limit divided by
+    :data:`DEFAULT_ACCELERATION_TIME` (URDF has no field for them; a joint without
+    a finite velocity limit then has none). With ``expected_dof`` a chain with
+    another number of joints raises InvalidInputError.
 
     ``redundancy`` (keyword only, 7-joint arms): how ``ik`` resolves the
     redundancy, ``{"joint": name, "samples": n}`` or ``{"joint": name, "values":
@@ -48,7 +57,8 @@ class Arm(_core.Arm):
             acceleration_limits = _limits_file(urdf_path)
         super().__init__(urdf_path, base_link, tip_link, base_pose, acceleration_limits, expected_dof,
                          redundancy=redundancy, mesh_collision=mesh_collision, packages=packages,
-                         package_path=package_path, joint_positions=joint_positions)
+                         package_path=package_path, joint_positions=joint_positions,
+                         acceleration_time=DEFAULT_ACCELERATION_TIME if acceleration_limits is None else None)
 
     def __repr__(self):
         return f"Arm({self.name!r}, {self.base_link!r} -> {self.tip_link!r}, dof={self.dof})"

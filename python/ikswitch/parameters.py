@@ -2,7 +2,11 @@
 
 The planner's parameters are declared once, in C++ (``planner_parameters.hpp``:
 name, type, default, range, unit, one line of documentation); this module reads
-that registry through ``_core.planner_parameters()``. The task files' checks,
+that registry through ``_core.planner_parameters()``. The timing stage's
+parameters and the collision clearance are declared once too, in the same layout,
+where they are used (:data:`ikswitch.timing.parameters.DECLARED`: the timing of a
+plan is a Python stage, the clearance configures the collision world a task
+builds). The task files' checks,
 ``plan()``'s keyword checks, the CLI's ``--param`` help and the README's parameter
 table (:func:`markdown_table`) are all generated from :data:`PARAMETERS`, so they
 cannot disagree. An unknown name is an error that names it.
@@ -17,8 +21,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import _core
+from .timing.parameters import DECLARED as _STAGE_DECLARED
 
-__all__ = ["Parameter", "PARAMETERS", "RENAMED", "check_parameters", "markdown_table", "cli_help"]
+__all__ = ["CORE_PARAMETERS", "Parameter", "PARAMETERS", "RENAMED", "check_parameters", "markdown_table", "cli_help"]
 
 
 @dataclass(frozen=True)
@@ -76,11 +81,15 @@ def _fmt(x: float) -> str:
 
 _TYPES = {"float": float, "int": int, "bool": bool}
 
-#: Every parameter, by name, in the registry's order.
+#: Every parameter, by name: the C++ planner's in its registry's order, then the
+#: timing stage's and the clearance.
 PARAMETERS: dict[str, Parameter] = {
     d["name"]: Parameter(name=d["name"], type=_TYPES[d["type"]], stage=d["stage"], default=d["default"],
                          lower=d["lower"], upper=d["upper"], lower_open=d["lower_open"], unit=d["unit"], doc=d["doc"])
-    for d in _core.planner_parameters()}
+    for d in list(_core.planner_parameters()) + list(_STAGE_DECLARED)}
+
+#: The names the C++ planner takes (its registry); the others are read in Python.
+CORE_PARAMETERS = frozenset(d["name"] for d in _core.planner_parameters())
 
 #: Names that used to be accepted, and what to write instead.
 RENAMED = {

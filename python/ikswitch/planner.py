@@ -1,6 +1,10 @@
 """Planning entry point: :func:`plan` runs the IK-switch planner (or the OMPL
 constrained baseline) on a :class:`~ikswitch.tasks.Task`.
 
+The pipeline: the C++ planner (stage 1 and stage 2, with shortcuts) returns a
+geometric plan; :func:`ikswitch.timing.time_plan` times it (its time is part of
+``stats["total_time"]``, as ``stats["timing_time"]``).
+
 The C++ planner releases the GIL while it runs; Ctrl-C stops it within a few
 tens of milliseconds (KeyboardInterrupt). A planning failure is a result with
 ``success = False`` and a ``status`` saying why, not an exception; bad input
@@ -15,19 +19,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .parameters import PARAMETERS
+from .parameters import CORE_PARAMETERS, PARAMETERS
 from .paths import GlobalPath
+from .timing.parameters import TIMING_PARAMETERS
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 
 # "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
 PLANNERS = ("ikswitch", "ompl-projected", "hpp")
 
-# Task parameters that describe the hardware, not the search: the grip-force bound
-# and the finger friction of the grasps in the static-equilibrium check. They are
+# Task parameters that describe the hardware and the cell, not the search: the
+# grip-force bound and the finger friction of the grasps in the static-equilibrium
+# check, and the clearance kept between arms, object and environment. They are
 # read from the task only (task.replace(params=...) changes them), so that
 # validate(task, plan) judges a plan under the physics it was planned for.
-PHYSICAL_PARAMS = ("max_grip_force", "finger_friction")
+PHYSICAL_PARAMS = ("max_grip_force", "finger_friction", "clearance")
 
 
 @dataclass
@@ -88,9 +94,17 @@ def system_of(task) -> _core.ClosedChainSystem:
                    "friction": float(s.friction)} for s in task.supports],
         arm_names=[a.name for a in task.arms],
         object_mass=None if obj.mass is None else float(obj.mass),
-        object_com=None if obj.com is None else np.asarray(obj.com))
+        object_com=None if obj.com is None else np.asarray(obj.com),
+        clearance=clearance_of(task))
     object.__setattr__(task, "_ikswitch_system", system)  # tasks are immutable: cache it
     return system
+
+
+def clearance_of(task) -> float:
+    """The clearance (m) the planner keeps: the task's ``clearance`` parameter, or
+    its declared default (:data:`ikswitch.parameters.PARAMETERS`)."""
+    p = PARAMETERS["clearance"]
+    return p.check((task.params or {}).get("clearance", p.default))
 
 
 def goal_configurations(task) -> list:
@@ -125,8 +139,10 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
 
     ``max_regrasps`` defaults to the task's limit. ``params`` override the
     task's planner parameters (:data:`ikswitch.parameters.PARAMETERS`: ``range``,
-    ``nearest_k``, ``goal_configs``, ``velocity_scale``, ...); an unknown one
-    raises ValueError naming it.
+    ``nearest_k``, ``goal_configs``, ``velocity_scale``, ...) and timing
+    parameters (``velocity_scaling``, ``acceleration_scaling``,
+    ``object_speed_limit``, ...: the stage "timing" of the registry); an unknown
+    one raises ValueError naming it.
     """
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
@@ -139,6 +155,10 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                 f"planner parameter {name!r} describes the hardware, not the planner: set it in the task "
                 f"(task.replace(params={{..., {name!r}: value}}) or the task file's params) so that "
                 f"validate() checks the plan under the same physics")
+    timing_overrides = {}
+    for name in TIMING_PARAMETERS:
+        if name in params:
+            timing_overrides[name] = PARAMETERS[name].check(params.pop(name))
     if max_regrasps is None:
         max_regrasps = task.max_regrasps
     if isinstance(max_regrasps, bool) or not isinstance(max_regrasps, (int, np.integer)) or max_regrasps < 0:
@@ -153,7 +173,7 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     goal_pose = np.asarray(task.goal_pose)
 
     if planner == "ikswitch":
-        merged = {k: v for k, v in (task.params or {}).items() if k in PARAMETERS}
+        merged = {k: v for k, v in (task.params or {}).items() if k in CORE_PARAMETERS}
         merged.update(params)
         # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
         designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}
@@ -178,12 +198,23 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                                        seed=int(seed), **merged)
         if n_goals is not None:
             merged["goal_configs"] = n_goals
-    gp = GlobalPath.from_dict(raw["global_path"]) if raw["success"] else None
+    success, status, stats = bool(raw["success"]), raw["status"], dict(raw["stats"])
+    gp = GlobalPath.from_dict(raw["global_path"]) if success else None
     full = None
-    if raw["success"] and raw.get("plan") is not None:
-        from .plan import Plan
+    if success and raw.get("plan") is not None:
+        from .timing import TimingError, time_plan, timing_parameters
 
-        full = Plan.from_dict({**raw["plan"], "task": task.name, "stats": dict(raw["stats"])})
-    return PlanResult(success=bool(raw["success"]), status=raw["status"], stats=dict(raw["stats"]), global_path=gp,
+        try:
+            full = time_plan(task, raw["plan"], timing_parameters(task.params, timing_overrides), stats=stats)
+        except TimingError as e:
+            success, status, gp = False, f"timing failed: {e}", None
+            stats["timing_time"] = 0.0
+        else:
+            stats["timing_time"] = full.stats["timing_time"]
+            stats["total_time"] += stats["timing_time"]
+            stats["duration"] = full.duration
+            full.stats.update(total_time=stats["total_time"])
+    merged.update(timing_overrides)
+    return PlanResult(success=success, status=status, stats=stats, global_path=gp,
                       planner=planner, task=task.name, seed=int(seed), params=merged, plan=full)
 

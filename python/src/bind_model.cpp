@@ -4,6 +4,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -154,9 +156,12 @@ RigidBody.from_urdf(path, *, mesh_collision=None, packages=None, package_path=No
   py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
 
 Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None, *,
-    redundancy=None, mesh_collision=None, packages=None, package_path=None, joint_positions=None)
+    redundancy=None, mesh_collision=None, packages=None, package_path=None, joint_positions=None,
+    acceleration_time=None)
   base_pose: 4x4 world pose of the base link (identity by default).
   acceleration_limits: one value per joint, or a dict {joint name: value}.
+  acceleration_time: without acceleration_limits, each joint's velocity limit divided by this (s:
+    full speed from rest in that time); None: no acceleration limits.
   expected_dof: when given, a chain with another number of joints is an error.
   redundancy: 7-joint arms only: how ik() resolves the redundancy, a dict
     {"joint": name, "samples": n} or {"joint": name, "values": [...]}: the joint is
@@ -170,7 +175,8 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
       .def(py::init([](const std::string& path, const std::string& base, const std::string& tip,
                        const py::object& base_pose, const py::object& acc, const py::object& expected_dof,
                        const py::object& redundancy, const py::object& mesh_collision, const py::object& packages,
-                       const py::object& package_path, const py::object& joint_positions) {
+                       const py::object& package_path, const py::object& joint_positions,
+                       const py::object& acceleration_time) {
              const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
              int expected = -1;
              if (!expected_dof.is_none()) {
@@ -196,6 +202,15 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
                a = a.withAccelerationLimits(v);
              } else if (!acc.is_none()) {
                a = a.withAccelerationLimits(toJointVector(acc, a.dof(), "acceleration_limits"));
+             } else if (!acceleration_time.is_none()) {
+               const double t = isBool(acceleration_time) ? -1.0 : acceleration_time.cast<double>();
+               if (!(t > 0) || !std::isfinite(t))
+                 throw InvalidInput("acceleration_time must be a positive number of seconds, got " +
+                                    std::string(py::repr(acceleration_time)));
+               Eigen::VectorXd v = a.velocityLimits();
+               for (int i = 0; i < v.size(); ++i)
+                 v[i] = std::isfinite(v[i]) && v[i] > 0 ? v[i] / t : std::numeric_limits<double>::infinity();
+               a = a.withAccelerationLimits(v);
              }
              if (!redundancy.is_none()) {
                IkOptions o;
@@ -207,7 +222,8 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
            py::arg("urdf_path"), py::arg("base_link"), py::arg("tip_link"), py::arg("base_pose") = py::none(),
            py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none(), py::kw_only(),
            py::arg("redundancy") = py::none(), py::arg("mesh_collision") = py::none(), py::arg("packages") = py::none(),
-           py::arg("package_path") = py::none(), py::arg("joint_positions") = py::none())
+           py::arg("package_path") = py::none(), py::arg("joint_positions") = py::none(),
+           py::arg("acceleration_time") = py::none())
       .def_property_readonly("mesh_collision", [](const Arm& a) { return meshCollisionName(a.meshCollision()); })
       .def("with_mesh_collision", [](const Arm& a, const std::string& mode) {
              return a.withMeshCollision(parseMeshCollision(mode));

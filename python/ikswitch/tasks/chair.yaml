@@ -65,28 +65,30 @@ grasps:
 # Start composite configuration.
 # MOVED: the reference start p = (-0.3449, 0.0149, 0.4211) puts the bottom of the `front`
 # box 17.9 mm below the board top (z = -0.0179): in collision with the support surface.
-# Raised by 18.9 mm to p z = 0.4400 (the least move, along +z, that clears the board, with
-# 1.1 mm to spare); rotation and x, y as in the reference.
+# Raised by 21.9 mm to p z = 0.4430: the bottom of `front` 4.1 mm above the board, outside
+# the planner's clearance (params.clearance, 3 mm by default) with 1 mm to spare; rotation
+# and x, y as in the reference.
 start_pose:
   R: [[0.0142, -0.1105, 0.9938], [-0.9969, 0.0751, 0.0226], [-0.0771, -0.9910, -0.1091]]
-  p: [-0.3449, 0.0149, 0.4400]
+  p: [-0.3449, 0.0149, 0.4430]
 # start_q (left, right), chosen: among every IK solution of each arm at start_pose @ grasp
 # (6 per arm, 36 combinations, all collision free with the object held by both arms), the
-# combination with the largest sum of ik_score (q_upper - q)^T (q - q_lower): 87.28.
+# combination with the largest sum of ik_score (q_upper - q)^T (q - q_lower): 87.32.
 # Computed with ikswitch.tasks.workcell_task(..., start_q=None); written out so the file is
 # explicit.
 start_q:
-  - [-0.58228785676061, -1.1786907103963205, -1.1229562821092773, -1.9853975308224996, -1.1117158475124531, 0.9299738841132987]
-  - [1.0058733526692176, -1.0096110076166227, -1.9780685675810772, -0.5882952167187145, 1.4699013033264166, 1.5988741716319286]
+  - [-0.58228785676061, -1.171276564406605, -1.1261634034660792, -1.9834893109683092, -1.1100248248087778, 0.9256749539530382]
+  - [1.0058733526692176, -0.9988068325213765, -1.9829349081052392, -0.58863712665058, 1.464962249173811, 1.6021878626029002]
 
-# Goal: the reference goal pose, unchanged (back1 rests 0.2 mm above the board; 12 x 6 = 72 IK
-# combinations, all collision free).
+# Goal: the reference goal pose raised by 4 mm (MOVED: at the reference's p z = 0.0649 back1 is
+# 0.2 mm above the board, inside the planner's 3 mm clearance; at 0.0689 it is 4.2 mm above it;
+# 12 x 6 = 72 IK combinations, all collision free).
 goal_pose:
   R: [[0.0038, 0.1403, -0.9901], [-0.9972, 0.0739, 0.0066], [0.0741, 0.9873, 0.1402]]
-  p: [0.4820, -0.1426, 0.0649]
+  p: [0.4820, -0.1426, 0.0689]
 # goal_q (left, right), chosen: the designated goal configuration. The paper selects one goal
 # configuration for the chair and verifies that it and the start are essentially mutually
-# disconnected. This is the goal combination with the largest summed ik_score (97.45), by the
+# disconnected. This is the goal combination with the largest summed ik_score (97.51), by the
 # same rule as start_q: both arms face forward, away from their limits. The goal pose alone is
 # not enough here, because some of its 72 combinations are connected to the start without a
 # regrasp: the OMPL baseline found such a path in every run tried (1-24 s). The paths are
@@ -94,8 +96,8 @@ goal_pose:
 # over its head. To this goal_q, neither planner finds a path without a regrasp in 60 s
 # (benchmarks/RESULTS.md).
 goal_q:
-  - [0.2051735598609951, 1.4740486145427592, 0.5658076545458088, -1.4452874548211452, -1.3920566636048357, -0.34279675890863015]
-  - [-0.9424210830960799, 1.0865586554101803, 1.1805223896930424, 0.8758995414719989, -0.87985012408945, 0.8517518276859931]
+  - [0.2051735598609951, 1.4632506442912256, 0.5739473910482761, -1.4457644011882083, -1.3917245356560508, -0.3401165769261061]
+  - [-0.9424210830960799, 1.077747342293206, 1.1824746454933561, 0.8802837483173998, -0.8754697665423665, 0.8448903114819843]
 
 sampling_box:
   lower: [-0.8, -0.4, -0.2]
