@@ -1,10 +1,12 @@
-"""Command line of ikswitch: ``ikswitch demo | plan | validate | bench | execute``.
+"""Command line of ikswitch: ``ikswitch demo | plan | validate | export | bench | execute``.
 
 * ``demo``: FK, IK and collision checks on the two-arm workcell, then the chair
   flip planned, validated and executed in PyBullet (compliance and pure position
   control, with a small model error), with the animation, the internal-force plot
   and ``report.json`` written to ``--out`` (default ``out/``);
 * ``plan``, ``validate``: plan a task, re-check a saved result;
+* ``export``: a saved plan's trajectories for a controller (ROS JointTrajectory
+  layout as YAML or JSON, or CSV at a chosen rate; :mod:`ikswitch.export`);
 * ``bench``: the planning benchmarks (:mod:`ikswitch.bench.cli`);
 * ``execute``: run a saved plan in PyBullet (:mod:`ikswitch.sim.commands`).
 """
@@ -71,13 +73,24 @@ def _demo(args) -> int:
         return 1
     report = validate(task, result)
     print(f"  independent validation: {'OK' if report.ok else 'FAILED'}")
+    timing = result.plan.stats["timing"]
+    print(f"  timed at {timing['velocity_scaling']:g} of the joint velocity limits and "
+          f"{timing['acceleration_scaling']:g} of the acceleration limits, the object at most "
+          f"{timing['object_speed_limit']:g} m/s and {timing['object_angular_speed_limit']:g} rad/s; knots every "
+          f"{timing['knot_period'] * 1000:g} ms or less; {result.plan.duration:.1f} s in all:")
     for k, seg in enumerate(result.plan.segments):
         arm = "" if seg.arm is None else f" ({cell.arm_names[seg.arm]} arm)"
-        print(f"    {k:2d} {seg.kind:9s}{arm:12s} {len(seg.times):4d} waypoints {seg.duration:6.2f} s")
+        grip = "" if seg.gripper is None else (f"  gripper {seg.gripper['action']}s ({seg.gripper['force']:g} N, "
+                                               f"{seg.gripper['duration']:g} s + {seg.gripper['settle']:g} s)")
+        print(f"    {k:2d} {seg.kind:9s}{arm:12s} {len(seg.times):5d} knots {seg.duration:6.2f} s{grip}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     result.plan.save(out / "chair_plan.json")
-    print(f"  plan written to {out / 'chair_plan.json'}")
+    from .export import write_ros
+
+    write_ros(result.plan, out / "chair_trajectory.yaml")
+    print(f"  plan written to {out / 'chair_plan.json'}, its trajectories (ROS JointTrajectory layout) to "
+          f"{out / 'chair_trajectory.yaml'}")
     if not report.ok:
         return 1
     from .sim.commands import demo_execution
@@ -131,6 +144,43 @@ def _parameters(args) -> int:
     return 0
 
 
+def _export(args) -> int:
+    from pathlib import Path
+
+    from .export import write_csv, write_ros
+    from .plan import Plan
+
+    plan = Plan.load(args.plan)
+    if args.rate is not None and args.format != "csv":
+        raise ValueError("--rate applies to --format csv (the ros format writes the plan's own knots)")
+    out = args.out
+    if out is None:
+        stem = Path(args.plan).with_suffix("")
+        out = f"{stem}_trajectory.{'csv' if args.format == 'csv' else 'yaml'}"
+    if args.format == "csv":
+        rate = 100.0 if args.rate is None else args.rate
+        write_csv(plan, out, rate=rate)
+        print(f"{out}: {plan.duration:.2f} s of {len(plan.arms)} arm(s) at {rate:g} Hz")
+    else:
+        write_ros(plan, out)
+        print(f"{out}: {len(plan.arms)} JointTrajectory ({plan.num_waypoints - len(plan.segments) + 1} points each, "
+              f"{plan.duration:.2f} s) and {len(plan.gripper_events())} gripper event(s)")
+    return 0
+
+
+def _positive_rate(text):
+    import argparse
+    import math
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a rate in Hz, got {text!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"the rate must be a positive number of samples per second, got {text}")
+    return v
+
+
 def main(argv=None) -> int:
     from .parameters import cli_help
 
@@ -159,6 +209,15 @@ def main(argv=None) -> int:
     v.add_argument("path", help="JSON written by 'ikswitch plan --out', Plan.save or GlobalPath.save "
                                 "(the format is detected)")
     v.set_defaults(func=_validate)
+    x = sub.add_parser("export", help="write a plan's trajectories for a controller: ROS JointTrajectory layout "
+                                      "(YAML or JSON) with the gripper events, or CSV at a chosen rate")
+    x.add_argument("plan", help="plan JSON (ikswitch plan --out, Plan.save)")
+    x.add_argument("--format", choices=["ros", "csv"], default="ros",
+                   help="ros: each arm's trajectory_msgs/JointTrajectory (the plan's knots) and the gripper events; "
+                        "csv: samples at --rate (default ros)")
+    x.add_argument("--rate", type=_positive_rate, default=None, help="samples per second of --format csv (default 100)")
+    x.add_argument("--out", help="output file (ros: .yaml/.yml for YAML, else JSON; default: beside the plan)")
+    x.set_defaults(func=_export)
     from .bench.cli import add_parser as add_bench_parser
 
     add_bench_parser(sub)

@@ -1,9 +1,12 @@
-"""Execution of plans in PyBullet (ikswitch.sim): tracking, compliance against
-position control, releases on the support, the sensor model and bad input.
+"""Execution of plans in PyBullet (ikswitch.sim): the exported trajectory played as
+it is and the tracking error, compliance against position control, releases on
+the support, a grasp that holds what the planner's grasp model holds (and slips
+or drops what it does not), the sensor model and bad input.
 
 Plans are made here with a fixed seed (the L-shape plans in tens of
 milliseconds); every expectation is checked against quantities computed in
-the test (plan poses, the object's weight, the recorded wrenches)."""
+the test (plan poses, the object's weight, the recorded wrenches, the statics
+of the planner's grasp model)."""
 
 import json
 import math
@@ -20,6 +23,7 @@ from ikswitch.sim import ComplianceGains, ExecutionConfig, ModelError, damped_in
 pytest.importorskip("pybullet")
 
 ERROR = ModelError.from_magnitudes(3.0, 1.0)      # the follower's base 3 mm off, the object 1 deg in its hand
+BASE_ERROR = ModelError.from_magnitudes(3.0, 0.0)  # the follower's base 3 mm off
 
 @pytest.fixture(scope="module")
 def lshape():
@@ -46,6 +50,12 @@ def exact_run(lshape, lshape_plan):
 
 @pytest.fixture(scope="module")
 def error_runs(lshape, lshape_plan):
+    return (execute(lshape, lshape_plan, compliance=True, model_error=BASE_ERROR),
+            execute(lshape, lshape_plan, compliance=False, model_error=BASE_ERROR))
+
+
+@pytest.fixture(scope="module")
+def rotation_runs(lshape, lshape_plan):
     return (execute(lshape, lshape_plan, compliance=True, model_error=ERROR),
             execute(lshape, lshape_plan, compliance=False, model_error=ERROR))
 
@@ -110,8 +120,9 @@ def test_release_leaves_the_object_resting_on_the_support(exact_run, lshape_plan
 
 def test_compliance_lowers_the_internal_force(error_runs):
     comp, pos = error_runs
-    # Position control with 3 mm / 1 deg of model error builds a large internal force ...
-    assert pos.peak_internal_force > 20.0
+    # Position control with the follower's base 3 mm off squeezes the chair-less chain all
+    # along the plan (about 1e4 N/m of chain stiffness) ...
+    assert pos.rms_internal_force > 10.0
     # ... and compliance keeps it small: well below half, peak and RMS, on the same plan and error.
     assert comp.peak_internal_force < 0.5 * pos.peak_internal_force
     assert comp.rms_internal_force < 0.35 * pos.rms_internal_force
@@ -120,6 +131,80 @@ def test_compliance_lowers_the_internal_force(error_runs):
     m = comp.metrics_dict()
     assert m["peak_internal_force_n"] == pytest.approx(float(np.nanmax(comp.internal_force[comp.closed])))
     json.dumps(m)                              # plain numbers, JSON-ready
+
+
+def test_compliance_keeps_a_rotated_grasp_from_slipping(rotation_runs):
+    """The object 1 deg off in the follower's hand (and its base 3 mm off): a stiff chain
+    turns that into more torque about the closing axis than the grip holds (4 contact
+    points at +-10 mm, mu F / 2 = 25 N each: about 1 N m), so under position control the
+    grasp slips in the hand; compliance relieves the torque and the grasp holds."""
+    comp, pos = rotation_runs
+    assert pos.max_grasp_slip > 1e-3
+    assert comp.max_grasp_slip < 1e-4
+    assert comp.success, comp.reason
+    assert comp.peak_internal_torque < pos.peak_internal_torque
+
+
+def test_the_exported_trajectory_is_executed_as_it_is(exact_run, lshape_plan, lshape):
+    """The servos follow the exported trajectory itself: the recorded joint tracking error
+    is measured against it (a few hundredths of a degree when nothing else disturbs the
+    arms) and the recorded plan times run through the whole plan; the object's error
+    against the plan's object poses stays small."""
+    r = exact_run
+    playing = r.segments >= 0
+    assert r.plan_times[playing][-1] == pytest.approx(lshape_plan.duration, abs=r.times[1] - r.times[0] + 1e-9)
+    assert np.all(np.diff(r.plan_times[playing]) >= -1e-12)
+    # every segment of the plan is played, in order
+    assert list(np.unique(r.segments[playing])) == list(range(len(lshape_plan.segments)))
+    m = r.metrics_dict()
+    assert m["max_joint_tracking_error_rad"] == r.max_joint_error > 0
+    assert r.max_joint_error < math.radians(0.5)
+    assert r.rms_joint_error <= r.max_joint_error
+    assert r.joint_error.shape == (len(r.times), 2)
+    assert r.max_object_error < 0.003
+
+
+def _two_segment_plan(task, rest_z, released, grip=None):
+    """A hand-made plan of the L-shape (tests/python/test_plan_format.build_geometry),
+    timed: down from the start to height rest_z, arm `released` lets go, retreats and
+    comes back, grasps, up 10 cm. With `grip`, the task's max_grip_force."""
+    from handmade import build_geometry
+
+    from ikswitch.timing import time_plan
+
+    if grip is not None:
+        task = task.replace(params=dict(task.params, max_grip_force=grip))
+    task, geo = build_geometry(task, task.make_arms(), rest_z=rest_z, released=released)
+    return task, time_plan(task, geo)
+
+
+def test_a_release_out_of_equilibrium_drops_or_slides_the_object(lshape):
+    """The planner's grasp model (static_equilibrium of the validator, the planner's own
+    LP): the right arm releases the L-shape 8 cm above the board, the left arm alone
+    holds it, which with 100 N of grip it can (about 38 N needed) and with 20 N it
+    cannot. In simulation the 100 N plan holds; the 20 N one drops or slides it."""
+    from ikswitch.validate import static_equilibrium
+
+    strong, plan = _two_segment_plan(lshape, rest_z=0.10, released=1)
+    T = plan.segments[1].object_poses[0]
+    assert static_equilibrium(strong, T, [0], [])["feasible"]
+    r = execute(strong, plan, compliance=True)
+    assert r.success and not r.slid and not r.dropped, r.reason
+    weak, weak_plan = _two_segment_plan(lshape, rest_z=0.10, released=1, grip=20.0)
+    assert not static_equilibrium(weak, T, [0], [])["feasible"]
+    assert weak_plan.segments[1].gripper["force"] == 20.0
+    r = execute(weak, weak_plan, compliance=True)
+    assert not r.success and (r.slid or r.dropped), r.summary()
+
+
+def test_a_grip_too_weak_for_the_object_slips(lshape, lshape_plan):
+    """The planner's plan with 100 N of grip, executed by grippers that close with 3 N:
+    each finger contact holds mu F / 2 = 0.75 N, the two hands 6 N together, about the
+    L-shape's weight (5.6 N) before any acceleration: it slips out of the hands."""
+    weak = lshape.replace(params=dict(lshape.params, max_grip_force=3.0))
+    r = execute(weak, lshape_plan, compliance=True)
+    assert not r.success and (r.slid or r.dropped), r.summary()
+    assert r.max_grasp_slip > 0.005 or r.dropped
 
 
 def test_model_error_is_what_it_says():
@@ -190,8 +275,7 @@ def test_cli_execute_compare_writes_report(tmp_path, lshape_plan):
     path = tmp_path / "plan.json"
     lshape_plan.save(path)
     out = tmp_path / "out"
-    code = main(["execute", "lshape", str(path), "--compare", "--base-error-mm", "3", "--grasp-error-deg", "1",
-                 "--out", str(out)])
+    code = main(["execute", "lshape", str(path), "--compare", "--base-error-mm", "3", "--out", str(out)])
     report = json.loads((out / "report.json").read_text())
     assert code == (0 if report["success"] and report["position_control"]["success"] else 1)
     assert report["position_control"]["peak_internal_force_n"] > report["peak_internal_force_n"]
@@ -215,7 +299,10 @@ def test_demo_execution_writes_the_report(tmp_path, lshape, lshape_result):
     for key in ("success", "peak_internal_force_n", "rms_internal_force_n", "max_object_error_m", "dropped"):
         assert key in report and key in pc
     assert report["compliance"] and not pc["compliance"]
-    assert report["peak_internal_force_n"] < pc["peak_internal_force_n"]
+    assert "max_joint_tracking_error_rad" in report and "max_joint_tracking_error_rad" in pc
+    # the demo's model error rotates the object in the follower's hand: position control
+    # squeezes harder or lets the grasp slip
+    assert report["peak_internal_force_n"] < pc["peak_internal_force_n"] or pc["max_grasp_slip_m"] > 1e-3
     with Image.open(tmp_path / "lshape.gif") as gif:
         # Real-time playback of the simulated run (frames every 12 control cycles at 240 Hz;
         # the GIF writer merges identical frames, adding up their durations).

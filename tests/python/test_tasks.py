@@ -152,9 +152,18 @@ def test_reference_poses(lshape, chair):
         np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
         assert np.linalg.det(R) == pytest.approx(1.0)
         np.testing.assert_allclose(R, R_ref, atol=5e-4)
-    # the chair start is raised from z = 0.4211 to 0.4400 (the `front` bar was 17.9 mm in the board)
-    np.testing.assert_allclose(chair.start_pose[:3, 3], [-0.3449, 0.0149, 0.4400])
-    np.testing.assert_allclose(chair.goal_pose[:3, 3], [0.4820, -0.1426, 0.0649])
+    # the chair start is raised from z = 0.4211 to 0.4430 (the `front` bar was 17.9 mm in the board), the goal
+    # from 0.0649 to 0.0689 (back1 was 0.2 mm above it): both 4.1-4.2 mm above the board, outside the
+    # planner's default clearance of 3 mm
+    np.testing.assert_allclose(chair.start_pose[:3, 3], [-0.3449, 0.0149, 0.4430])
+    np.testing.assert_allclose(chair.goal_pose[:3, 3], [0.4820, -0.1426, 0.0689])
+    from ikswitch.planner import clearance_of
+
+    world = chair.make_world()
+    for qs, T in ((chair.start_q, chair.start_pose), (chair.goal_q, chair.goal_pose)):
+        d, a, b, kind = world.distance(list(qs), object_pose=T, holding=[True, True])
+        assert kind == "object-environment" and b == "env/support_surface"
+        assert clearance_of(chair) + 0.001 <= d < clearance_of(chair) + 0.0013, (d, a, b)
 
 
 def test_grasp_geometry(lshape, chair):

@@ -2,42 +2,49 @@
 
 :func:`execute` plays a :class:`~ikswitch.Plan` in a :class:`SimWorld` of its
 task and returns an :class:`ExecutionResult`: time series (internal force and
-torque between the arms, object tracking error, ...) and the metrics of the
-run (peak and RMS internal force, largest object error, dropped / slid,
-success).
+torque between the arms, object and joint tracking errors, ...) and the
+metrics of the run (peak and RMS internal force, largest object and joint
+tracking error, dropped / slid, success).
+
+What is executed
+----------------
+The exported trajectory, as it is: :meth:`ikswitch.Plan.to_joint_trajectory`
+(each arm's points with positions, velocities and accelerations, as a ROS
+``JointTrajectory``) played the way a joint-trajectory controller plays it,
+quintics between the points (:class:`ikswitch.export.TrajectoryPlayer`), and
+its gripper events. Every control period the servos get the reference at the
+period's start (position, velocity, acceleration; they move on along it within
+the period) and the state is compared with the plan at its end: the joint
+tracking error (planned minus measured joints, every arm) and the object's
+distance from its planned pose. There is no smoothing of the reference and no
+correction of the follower's reference: the plan's knots are already on the
+closed chain.
 
 Timeline
 --------
 * **start**: the arms stand at the plan's start, the object in the leader's
   hand; the follower's hand closes on it over ``settle_time`` (its fingers
   centre the object at the grasp, so a model error shows up here first).
-* **transfer**: both arms hold the object; the leader follows the plan under
-  position control, the follower follows ``q_t + q_c`` (compliance, see
+* then the plan's time line. While both arms hold the object the leader follows
+  the plan under position control, the follower ``q_t + q_c`` (compliance, see
   :mod:`ikswitch.sim.compliance`) or just ``q_t`` (``compliance=False``).
-* **release** of arm a: its hand opens (the constraint is removed) and the
-  world runs ``release_time`` s with every arm still, the object resting on
-  the support and the other hand; how far the object moves from then until
-  arm a's hand starts to close again is the run's ``max_release_motion_m``.
-* **transit** of arm a: open chain, every arm position controlled.
-* **regrasp** of arm a: its hand closes over ``grasp_time`` s (the approach
-  ends at the planned grasp; a hand more than :data:`MISS_DISTANCE` off
-  misses, and the run fails).
+* a gripper event ``open`` of arm a (a release): its grip force ramps down to 0
+  over the event's duration, then the hand lets go, and the arms rest for its
+  settle time; how far the object moves from the release until arm a's hand
+  closes again is the run's ``max_release_motion_m``.
+* a gripper event ``close`` of arm a (a grasp): the hand closes over the event's
+  duration with the event's force (the approach ends at the planned grasp; a
+  hand more than :data:`MISS_DISTANCE` off misses, and the run fails).
 
-Reference
----------
-Each moving segment is played through :class:`JointReference`: the planned
-joints, smoothed (a 10 ms Gaussian) so that the servos are not jerked at
-every waypoint, from 40 ms before the segment to 40 ms after it (rest to
-rest at the planned end configurations). During a transfer the follower's
-reference is put back on the leader's closed chain (:meth:`_Run.close_chain`:
-two Newton steps of the planning model), so that without model error the
-two references hold the object at the same pose to within microns.
+The grasps hold what the planner's grasp model holds (:mod:`ikswitch.sim.world`):
+a plan whose statics are wrong, or a grip force too small for the object,
+slips or drops it.
 
 Compliance runs whenever both arms hold the object (transfers and the
-closing of a regrasp); while the leader is away the follower keeps its
+closing of a grasp); while the leader is away the follower keeps its
 margin ``q_c`` fixed (it holds the object alone on the support, an open
 chain); while the follower is away its margin decays to zero over
-``release_time`` s so that it approaches the plan's own grasp.
+``margin_decay_time`` s so that it approaches the plan's own grasp.
 
 The ideal wrench of the follower (``f_i``) is an equal share of what the two
 hands together apply on the object, ``f_i = (w_L + w_F) / 2`` from the two
@@ -66,7 +73,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry import inverse, pose_residual, rot_y, so3_log
+from ..export import TrajectoryPlayer
+from ..geometry import inverse, pose_residual, rot_y
 from ..plan import Plan
 from .compliance import ComplianceController, ComplianceGains, damped_inverse
 from .ft_sensor import FTSensor, shift_wrench
@@ -156,8 +164,7 @@ class ExecutionConfig:
     gains: ComplianceGains = field(default_factory=ComplianceGains)
     settle_time: float = 0.5        # the follower's hand closes at the start
     sensor_warmup: float = 0.1      # no compliance before the sensor filters have settled
-    release_time: float = 0.3       # a hand opens; every arm still
-    grasp_time: float = 0.4         # a hand closes (over 75 % of it) and holds
+    margin_decay_time: float = 0.3  # the released follower's compliance margin returns to 0
     final_time: float = 0.3         # still at the goal before the final check
     goal_position_tolerance: float = 0.01     # m, success: object at the planned goal
     goal_rotation_tolerance: float = 0.05     # rad
@@ -168,7 +175,7 @@ class ExecutionConfig:
         if not 0 <= self.sensor_warmup < self.settle_time:
             raise ValueError(f"ExecutionConfig.sensor_warmup must be >= 0 and below settle_time, "
                              f"got {self.sensor_warmup!r}")
-        for name in ("settle_time", "release_time", "grasp_time", "final_time", "goal_position_tolerance",
+        for name in ("settle_time", "margin_decay_time", "final_time", "goal_position_tolerance",
                      "goal_rotation_tolerance", "slide_tolerance", "drop_distance"):
             _real(getattr(self, name), f"ExecutionConfig.{name}", 0.0, strict=name != "final_time")
         if isinstance(self.leader, bool) or not isinstance(self.leader, numbers.Integral) or self.leader < 0:
@@ -185,9 +192,10 @@ class ExecutionResult:
     ``segments`` (segment index, -1 for the start), ``closed`` (both arms
     hold), ``internal_force`` (N) and ``internal_torque`` (N m; NaN when not
     closed), ``object_error`` (m) and ``object_rotation_error`` (rad) against
-    the plan, ``wrenches`` (n, arms, 6) the hands apply on the object (world,
-    moments about its COM), ``support_force`` (N, normal force of the
-    environment on the object)."""
+    the plan, ``joint_error`` (n, arms): per arm the largest |planned -
+    measured| joint (rad), ``wrenches`` (n, arms, 6) the hands apply on the
+    object (world, moments about its COM), ``support_force`` (N, normal force of
+    the environment on the object)."""
 
     task: str
     compliance: bool
@@ -204,6 +212,7 @@ class ExecutionResult:
     object_rotation_error: np.ndarray
     wrenches: np.ndarray
     support_force: np.ndarray
+    joint_error: np.ndarray
     final_object_error: float
     final_object_rotation_error: float
     dropped: bool
@@ -242,6 +251,18 @@ class ExecutionResult:
     def max_object_error(self) -> float:
         return float(np.max(self.object_error)) if len(self.object_error) else 0.0
 
+    @property
+    def max_joint_error(self) -> float:
+        """rad: the largest |planned - measured| joint of any arm over the plan."""
+        v = self.joint_error[self.segments >= 0]
+        return float(v.max()) if v.size else 0.0
+
+    @property
+    def rms_joint_error(self) -> float:
+        """rad: the RMS over the plan's cycles of each cycle's largest joint error."""
+        v = self.joint_error[self.segments >= 0]
+        return float(np.sqrt(np.mean(v.max(axis=1) ** 2))) if v.size else 0.0
+
     def metrics_dict(self) -> dict:
         """The run's metrics as plain numbers (the report's entries)."""
         return {
@@ -254,6 +275,8 @@ class ExecutionResult:
             "rms_internal_torque_nm": self.rms_internal_torque,
             "max_object_error_m": self.max_object_error,
             "max_object_rotation_error_rad": float(np.max(self.object_rotation_error, initial=0.0)),
+            "max_joint_tracking_error_rad": self.max_joint_error,
+            "rms_joint_tracking_error_rad": self.rms_joint_error,
             "final_object_error_m": float(self.final_object_error),
             "final_object_rotation_error_rad": float(self.final_object_rotation_error),
             "dropped": bool(self.dropped),
@@ -274,6 +297,7 @@ class ExecutionResult:
                 f"; internal torque peak {m['peak_internal_torque_nm']:.2f} N m"
                 f"; object error max {m['max_object_error_m'] * 1000:.1f} mm, at the goal "
                 f"{m['final_object_error_m'] * 1000:.1f} mm"
+                f"; joint tracking error max {math.degrees(m['max_joint_tracking_error_rad']):.2f} deg"
                 f"; dropped {m['dropped']}, slid {m['slid']}")
         return line
 
@@ -313,66 +337,6 @@ def load_plan(task, plan) -> Plan:
     return plan
 
 
-#: Width (s, the standard deviation) of the Gaussian that smooths the joint reference.
-REFERENCE_SMOOTHING = 0.01
-
-
-class JointReference:
-    """The servo reference along a plan segment: the planned joints, joined
-    linearly between waypoints (:meth:`ikswitch.Segment.at`), sampled every
-    control period and smoothed with a zero-phase Gaussian of
-    :data:`REFERENCE_SMOOTHING` s; velocities and accelerations by central
-    differences of the smoothed samples.
-
-    Why: the waypoints are the planner's check points of a rest-to-rest object
-    motion, unevenly spaced (from under a millisecond to tens of them). Joined
-    linearly, the joint velocity jumps at every waypoint; an interpolating cubic
-    turns those jumps into acceleration spikes of hundreds of rad/s^2 at closely
-    spaced waypoints. A servo with inverse-dynamics feed-forward follows either
-    with a jerk per waypoint, which the stiff closed chain turns into internal
-    force that no model error caused. The Gaussian spreads each velocity jump
-    over about 4 sigma; it moves the reference by well under a millimetre (the
-    follower is then put back on the closed chain, see ``_Run.close_chain``), and
-    both ends stay at rest at the planned end configurations' values (the
-    samples are padded with them).
-
-    ``ref(t)`` (s from the segment's start, clamped) gives ``(q, qd, qdd)``,
-    each ``(arms, joints)``.
-    """
-
-    def __init__(self, seg, dt: float, sigma: float = REFERENCE_SMOOTHING):
-        self.dt = float(dt)
-        self.duration = float(seg.duration)
-        half = max(1, int(math.ceil(4.0 * sigma / self.dt)))
-        n = max(1, int(math.ceil(self.duration / self.dt - 1e-9)))
-        #: Sample times (s from the segment's start): 4 sigma before it to 4 sigma after it.
-        self.times = np.arange(-half, n + half + 1) * self.dt
-        t0 = float(seg.times[0])
-        Q = np.array([np.stack([np.asarray(q, dtype=float) for q in seg.at(t0 + min(max(t, 0.0), self.duration)).joints])
-                      for t in self.times])
-        self.shape = Q.shape[1:]
-        flat = Q.reshape(len(self.times), -1)
-        k = np.exp(-0.5 * ((np.arange(-half, half + 1) * self.dt) / sigma) ** 2)
-        k /= k.sum()
-        pad = half + 2
-        padded = np.concatenate([np.repeat(flat[:1], pad, 0), flat, np.repeat(flat[-1:], pad, 0)])
-        smooth = np.stack([np.convolve(padded[:, c], k, mode="same") for c in range(flat.shape[1])], axis=1)
-        vel = np.gradient(smooth, self.dt, axis=0)
-        acc = np.gradient(vel, self.dt, axis=0)
-        sl = slice(pad, pad + len(self.times))
-        self.q, self.qd, self.qdd = smooth[sl], vel[sl], acc[sl]
-        # The first and last samples are the planned end configurations at rest (to rounding).
-        self.q[0], self.q[-1] = flat[0], flat[-1]
-
-    def __len__(self):
-        return len(self.times)
-
-    def sample(self, j: int):
-        """``(t, q, qd, qdd)`` of sample j (t in s from the segment's start, may be
-        outside [0, duration] by up to 4 sigma)."""
-        return (float(self.times[j]),) + tuple(x[j].reshape(self.shape).copy() for x in (self.q, self.qd, self.qdd))
-
-
 class _Run:
     """The state of one execution (see :func:`execute`)."""
 
@@ -400,10 +364,9 @@ class _Run:
         self.controller = ComplianceController(self.models[self.follower], self.dt, config.gains)
         self.recorder = recorder
         self.progress = progress
-        self.total_time = (plan.duration + config.settle_time + config.final_time
-                           + 8.0 * REFERENCE_SMOOTHING * sum(1 for s in plan.segments if s.duration > 0)
-                           + sum(config.release_time for s in plan.segments if s.kind == "release")
-                           + sum(config.grasp_time for s in plan.segments if s.kind == "regrasp"))
+        # What is executed: the export of the plan, as a controller gets it.
+        self.trajectory = TrajectoryPlayer(plan.to_joint_trajectory())
+        self.total_time = plan.duration + config.settle_time + config.final_time
         self.mass = self.world.object_mass
         self.com = np.array(task.object.com, dtype=float)
         self.rows = []
@@ -412,7 +375,6 @@ class _Run:
         self.max_slip = 0.0
         self.release_motions = []
         self._release = None          # (arm, object pose at release, max motion so far)
-        self.plan_time = 0.0
         self._last_progress = -1.0
         self.frames = []
 
@@ -424,11 +386,12 @@ class _Run:
         c = (T_obj @ np.append(self.com, 1.0))[:3]
         return shift_wrench(np.array([0.0, 0.0, self.mass * _G / 2.0, 0.0, 0.0, 0.0]), c, point)
 
-    def cycle(self, qs, vs, accs, plan_time, k, planned_object):
+    def cycle(self, qs, vs, accs, plan_time, k, planned_object, planned_end):
+        """One control period from the reference (qs, vs, accs); ``planned_end``: every
+        arm's planned joints at the period's end, against which the state is recorded."""
         w = self.world
         both = all(w.holding(i) for i in range(2))
         f = self.follower
-        T_obj = w.object_pose()
         # The loop starts once the sensor filters have settled after the start (warm-up).
         if self.cfg.compliance and both and w.time >= self.cfg.sensor_warmup:
             tcp = w.tcp_pose(f)[:3, 3]
@@ -436,7 +399,7 @@ class _Run:
             ideal = (measured + self.sensors[self.leader].wrench_world(point=tcp)) / 2.0
             self.controller.update(w.joint_positions(f), ideal - measured)
         elif not w.holding(f):
-            self.controller.decay(self.dt / self.cfg.release_time)
+            self.controller.decay(self.dt / self.cfg.margin_decay_time)
         else:
             self.controller.hold()
         for i in range(2):
@@ -451,13 +414,14 @@ class _Run:
         w.step()
         for s in self.sensors:
             s.update()
-        self.record(plan_time, k, planned_object)
+        errors = [float(np.abs(np.asarray(planned_end[i]) - w.joint_positions(i)).max()) for i in range(2)]
+        self.record(plan_time, k, planned_object, errors)
         if self.recorder is not None:
             self.recorder.maybe_capture(w, len(self.rows) - 1)
         if self.gui:
             time.sleep(self.dt)
 
-    def record(self, plan_time, k, planned_object):
+    def record(self, plan_time, k, planned_object, joint_errors):
         w = self.world
         T = w.object_pose()
         c = (T @ np.append(self.com, 1.0))[:3]
@@ -473,7 +437,7 @@ class _Run:
         for b in w.environment:
             for cp in w.client.getContactPoints(w.object, b):
                 support += cp[9]
-        self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support))
+        self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support, joint_errors))
         for i in range(2):
             self.max_slip = max(self.max_slip, w.grasp_slip(i)[0])
         if self._release is not None:
@@ -493,45 +457,40 @@ class _Run:
         qs = [np.asarray(q, dtype=float) for q in config.joints]
         zero = [np.zeros_like(q) for q in qs]
         for _ in range(max(1, int(round(duration / self.dt)))):
-            self.cycle(qs, zero, zero, plan_time, k, config.object_pose)
+            self.cycle(qs, zero, zero, plan_time, k, config.object_pose, qs)
             if self.dropped:
                 return
 
-    def close_chain(self, q_leader, q_follower, iterations: int = 2) -> np.ndarray:
-        """The follower's planned joints between waypoints, on the closed chain of the
-        leader's: Newton steps (planning model, damped inverse) from the interpolated
-        value to the hand pose that holds the object where the leader's planned joints
-        put it. The joint interpolation alone leaves the two hands up to a few tenths of
-        a millimetre apart between waypoints, which a stiff chain turns into newtons of
-        internal force that no model error caused."""
-        L, F = self.leader, self.follower
-        target = self.models[L].fk(q_leader) @ inverse(self.task.grasps[L]) @ self.task.grasps[F]
-        q = np.array(q_follower, dtype=float)
-        for _ in range(iterations):
-            T = self.models[F].fk(q)
-            dx = np.concatenate([target[:3, 3] - T[:3, 3], so3_log(target[:3, :3] @ T[:3, :3].T)])
-            q = q + damped_inverse(self.models[F].jacobian(q)) @ dx
-        return q
-
-    def move(self, seg, k, t0):
-        ref = JointReference(seg, self.dt)
-        for j in range(len(ref) - 1):
-            # The servos get the reference at the start of the control period and move on along
-            # it; the state is recorded at its end, against the plan at that time.
-            _, q, v, acc = ref.sample(j)
-            qs, vs, accs = ([x[i] for i in range(len(x))] for x in (q, v, acc))
-            if seg.kind == "transfer":
-                qs[self.follower] = self.close_chain(qs[self.leader], qs[self.follower])
-            t = min(max(float(ref.times[j + 1]), 0.0), seg.duration)
-            self.cycle(qs, vs, accs, t0 + t, k, seg.at(seg.times[0] + t).object_pose)
-            if self.dropped:
+    def gripper_event(self, e) -> None:
+        """Start a gripper action of the export (at its time_from_start)."""
+        w, a = self.world, self.task.arm_names.index(e["arm"])
+        if e["action"] == "open":
+            if not w.holding(a):
+                self.failure = f"t = {e['time']:.2f} s: release of arm {e['arm']!r}, which does not hold the object"
                 return
+            w.release(a, opening_time=e["duration"])
+            self._release = (a, w.object_pose(), 0.0)
+            return
+        if w.holding(a):
+            self.failure = f"t = {e['time']:.2f} s: grasp by arm {e['arm']!r}, which already holds the object"
+            return
+        found = inverse(w.object_pose()) @ w.tcp_pose(a)
+        miss = pose_residual(found, self.grasps[a])[0]
+        if miss > MISS_DISTANCE:
+            self.failure = (f"t = {e['time']:.2f} s: arm {e['arm']!r} reaches the object {miss * 1000:.0f} mm from "
+                            f"the grasp and misses it")
+            return
+        # The released phase ends as the hand closes (closing centres the object in it).
+        if self._release is not None:
+            self.release_motions.append(self._release[2])
+            self._release = None
+        w.grasp(a, self.grasps[a], closing_time=e["duration"], force=e["force"])
 
     # -- the whole plan -----------------------------------------------------
 
     def run(self):
-        w, task, cfg = self.world, self.task, self.cfg
-        start = self.plan.start
+        w, cfg, plan = self.world, self.cfg, self.plan
+        start = plan.start
         for i in range(2):
             w.set_joint_positions(i, start.joints[i])
         # The object in the leader's hand (where the leader really holds it), then the follower closes.
@@ -540,39 +499,27 @@ class _Run:
         self.sensors = [FTSensor(w, i, self.dt) for i in range(2)]
         w.grasp(self.follower, self.grasps[self.follower], closing_time=0.75 * cfg.settle_time)
         self.hold(cfg.settle_time, 0.0, -1, start)
-        starts = self.plan.start_times()
-        for k, seg in enumerate(self.plan.segments):
+        events = list(self.trajectory.events)
+        T = plan.duration
+        n = max(1, int(math.ceil(T / self.dt - 1e-9)))
+        ref = self.trajectory.sample(0.0)
+        for j in range(n):
             if self.dropped or self.failure:
                 break
-            t0 = float(starts[k])
-            if seg.kind in ("transfer", "transit"):
-                self.move(seg, k, t0)
-            elif seg.kind == "release":
-                if not w.holding(seg.arm):
-                    self.failure = f"segment {k}: release of arm {seg.arm}, which does not hold the object"
+            t0, t1 = j * self.dt, min((j + 1) * self.dt, T)
+            while events and events[0]["time"] <= t0 + 1e-9:
+                self.gripper_event(events.pop(0))
+                if self.failure:
                     break
-                w.release(seg.arm)
-                self._release = (seg.arm, w.object_pose(), 0.0)
-                self.hold(cfg.release_time, t0, k, seg.configuration(0))
-            elif seg.kind == "regrasp":
-                a = seg.arm
-                if w.holding(a):
-                    self.failure = f"segment {k}: regrasp by arm {a}, which already holds the object"
-                    break
-                found = inverse(w.object_pose()) @ w.tcp_pose(a)
-                miss = pose_residual(found, self.grasps[a])[0]
-                if miss > MISS_DISTANCE:
-                    self.failure = (f"segment {k}: arm {task.arm_names[a]!r} reaches the object "
-                                    f"{miss * 1000:.0f} mm from the grasp and misses it")
-                    break
-                # The released phase ends as the hand closes (closing centres the object in it).
-                if self._release is not None:
-                    self.release_motions.append(self._release[2])
-                    self._release = None
-                w.grasp(a, self.grasps[a], closing_time=0.75 * cfg.grasp_time)
-                self.hold(cfg.grasp_time, t0, k, seg.configuration(0))
+            if self.failure:
+                break
+            end = self.trajectory.sample(t1)
+            planned = plan.sample(t1)
+            self.cycle([r[0] for r in ref], [r[1] for r in ref], [r[2] for r in ref], t1, int(planned.segment),
+                       planned.object_pose, [e[0] for e in end])
+            ref = end
         if not (self.dropped or self.failure):
-            self.hold(cfg.final_time, self.plan.duration, len(self.plan.segments) - 1, self.plan.final)
+            self.hold(cfg.final_time, plan.duration, len(plan.segments) - 1, plan.final)
         if self._release is not None:
             self.release_motions.append(self._release[2])
 
@@ -598,7 +545,8 @@ class _Run:
             reason=reason or "reached the goal", times=col(0), plan_times=col(1), segments=col(2, int),
             closed=col(3, bool), internal_force=col(4), internal_torque=col(5), object_error=col(6),
             object_rotation_error=col(7), wrenches=np.array([r[8] for r in rows]).reshape(len(rows), 2, 6),
-            support_force=col(9), final_object_error=dp, final_object_rotation_error=dr, dropped=self.dropped,
+            support_force=col(9), joint_error=np.array([r[10] for r in rows]).reshape(len(rows), 2),
+            final_object_error=dp, final_object_rotation_error=dr, dropped=self.dropped,
             slid=slid, max_release_motion=max_release, max_grasp_slip=self.max_slip,
             release_motions=list(self.release_motions), wall_time=wall_time,
             frames=self.recorder.frames if self.recorder is not None else [])

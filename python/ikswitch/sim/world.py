@@ -7,22 +7,35 @@ of the URDF files and Coulomb friction on the object-support contact.
 
 Grasp model
 -----------
-A grasp is a **fixed constraint** between the hand (the ``gripper_base`` link,
-behind the wrist F/T sensor) and the object, holding the object at the grasp
-pose ``T_tcp = T_object @ G``; a release removes the constraint. Why not
-closed fingers with friction: the bundled gripper model has its fingers fixed
-fully open (the planner's conservative collision model), and a friction grasp
-of a 30 mm bar between two boxes in PyBullet slips and jitters at the
-contact-solver level, which would swamp the few-newton internal forces this
-simulation measures. The constraint's strength is capped
-(:data:`GRASP_MAX_FORCE`), so a grasp that is overloaded yields (the object
-slides in the hand), which :meth:`SimWorld.grasp_slip` reports.
+A grasp holds what the planner's grasp model holds (``GraspContactModel`` of
+the static-equilibrium check): the two finger pads at +-half width along the
+TCP y axis (where the fingers meet the object, from its collision boxes), each
+pad two contact points at +-``pad_half_length`` along TCP x, each of the four
+points pressed with half the grip force F and holding, by friction, up to
+mu F / 2 (mu: the task's ``finger_friction``). In PyBullet each point is a
+point-to-point constraint between the hand (the ``gripper_base`` link, behind
+the wrist F/T sensor) and the object, its force capped at mu F / 2 (on each
+world axis: a box rather than the friction circle, and along the closing axis,
+which the model leaves to the fingers' normal forces, the same). Four
+non-collinear points fix the object in the hand; their lever arms give the
+grasp's torque capacity, as in the model. An overloaded grasp slips: a point
+whose constraint is stretched more than :data:`SLIP_DISTANCE` is re-anchored
+where the hand now holds the object (Coulomb slip is permanent), so a grasp
+that cannot hold its load walks along the object, which
+:meth:`SimWorld.grasp_slip` reports, and a plan whose statics are wrong drops
+or slides the object. Why not fingers with friction in the contact solver: the
+bundled gripper model has its fingers fixed fully open (the planner's
+conservative collision model), and a friction grasp of a 30 mm bar between two
+boxes in PyBullet jitters at the contact-solver level, which would swamp the
+few-newton internal forces this simulation measures.
 
-When a grasp closes, the constraint frame moves from where the object is
-found in the hand to the grasp pose over a closing time: the fingers centre
-the bar as a real parallel gripper does, so a hand that arrives a few
-millimetres off (a model error) pulls the object, and the closed chain, by
-that much.
+A grasp closes over the gripper's closing time (the plan's gripper duration):
+the contact points move from where the object is found in the hand to the
+grasp, each pushing with up to F / 2 (the closing fingers centre the bar with
+the gripper's force, as a real parallel gripper does, so a hand that arrives a
+few millimetres off, a model error, pulls the object, and the closed chain, by
+that much); once closed, friction holds (mu F / 2 per point). A release ramps
+the force down to 0 over the opening time, then removes the constraints.
 
 Joint servos
 ------------
@@ -62,7 +75,7 @@ import numpy as np
 
 from ..geometry import interpolate_pose, inverse
 
-__all__ = ["GRASP_MAX_FORCE", "SimWorld", "pose_from_pq", "pq_from_pose"]
+__all__ = ["SLIP_DISTANCE", "SimWorld", "pose_from_pq", "pq_from_pose"]
 
 #: Control period (s): sensors, compliance and plan at 240 Hz, PyBullet's
 #: default rate (its contact and constraint solver is tuned for it).
@@ -70,14 +83,9 @@ TIME_STEP = 1.0 / 240.0
 #: Constraint-solver iterations per step (PyBullet's default is 50); the two
 #: grasp constraints close a loop through two 6-joint arms, which needs more.
 SOLVER_ITERATIONS = 150
-#: Strength of a grasp constraint, per constraint row (N for the three force
-#: rows, N m for the three moment rows): a 2F-85 class gripper's 235 N of
-#: grip force with mu 0.4 on two pads gives about 190 N of friction; the
-#: rows are capped a little above that so a grasp does not yield at the
-#: internal forces a pure position-controlled chain builds with a few mm of
-#: model error (the simulation is to show those forces, not hide them in a
-#: slipping grasp), while a far larger overload still makes it slide.
-GRASP_MAX_FORCE = 400.0
+#: m: a finger contact point whose constraint is stretched more than this slips:
+#: it is re-anchored where the hand holds the object now.
+SLIP_DISTANCE = 2e-4
 #: Joint torque limit (N m) of the simulated servos. chosen: the URDF's
 #: effort limit (100 N m) is a placeholder the URDF format requires, close to
 #: the shoulder's gravity torque alone; 300 N m leaves the servos headroom
@@ -101,6 +109,14 @@ SUBSTEPS = 4
 #: so with 1.0 here the object-support contact gets the support's own
 #: coefficient, the task's ``friction``).
 OBJECT_FRICTION = 1.0
+
+#: The planner's defaults of the grasp model (C++ RegraspOptions): grip force bound
+#: (N), finger pad - object friction, half length of a pad along TCP x (m), the
+#: pads' half opening when no box of the object holds the TCP (m).
+DEFAULT_GRIP_FORCE = 100.0
+DEFAULT_FINGER_FRICTION = 0.5
+PAD_HALF_LENGTH = 0.01
+_FALLBACK_HALF_WIDTH = 0.02
 
 _HAND_LINK = "gripper_base"
 _SENSOR_JOINT = "ft_sensor_joint"
@@ -136,6 +152,39 @@ def _quiet_native(streams=("stdout",)):
         for fd, old in saved:
             os.dup2(old, fd)
             os.close(old)
+
+
+def _exit(p, d, size) -> float:
+    """Exit distance of the ray p + t d (t > 0) from an origin-centred box of full sizes ``size``."""
+    t = np.inf
+    for k in range(3):
+        if abs(d[k]) > 1e-12:
+            t = min(t, ((0.5 if d[k] > 0 else -0.5) * size[k] - p[k]) / d[k])
+    return t
+
+
+def _finger_contacts(object_urdf, G) -> np.ndarray:
+    """The four finger contact points of grasp G in its TCP frame (4, 3): where TCP +y and
+    -y leave the object's box that holds the TCP (as the planner's grasp model), at
+    +-PAD_HALF_LENGTH along TCP x."""
+    from .. import _core
+
+    G = np.asarray(G, dtype=float)
+    w_plus = w_minus = _FALLBACK_HALF_WIDTH
+    for shape in _core.RigidBody.from_urdf(object_urdf).shapes:
+        if shape["type"] != "box":
+            continue
+        L = np.asarray(shape["pose"], dtype=float)
+        size = np.asarray(shape["size"], dtype=float)
+        R = L[:3, :3].T
+        p = R @ (G[:3, 3] - L[:3, 3])
+        d = R @ G[:3, 1]
+        if np.any(np.abs(p) - 0.5 * size > 1e-9):
+            continue
+        w_plus, w_minus = _exit(p, d, size), _exit(p, -d, size)
+        break
+    l = PAD_HALF_LENGTH
+    return np.array([[l, w_plus, 0.0], [-l, w_plus, 0.0], [l, -w_minus, 0.0], [-l, -w_minus, 0.0]])
 
 
 def pose_from_pq(pos, quat) -> np.ndarray:
@@ -289,9 +338,11 @@ class SimWorld:
             for b in self.environment:   # the base stands on its pedestal
                 c.setCollisionFilterPair(arm.body, b, -1, -1, 0)
 
-        self._grasps = [None] * task.num_arms      # constraint id per arm
-        self._closing = [None] * task.num_arms     # (G_from, G_to, t0, duration)
-        self._grasp_targets = [None] * task.num_arms
+        self._grasps = [None] * task.num_arms      # per arm: its contact constraints and their state
+        params = task.params or {}
+        self.grip_force = float(params.get("max_grip_force", DEFAULT_GRIP_FORCE))
+        self.friction = float(params.get("finger_friction", DEFAULT_FINGER_FRICTION))
+        self._contacts = [_finger_contacts(task.object.urdf, G) for G in task.grasps]
         self.time = 0.0
 
     # -- state -------------------------------------------------------------
@@ -410,74 +461,137 @@ class SimWorld:
     # -- grasps ------------------------------------------------------------
 
     def holding(self, i: int) -> bool:
+        """Whether arm i's gripper is on the object (closing, closed or opening)."""
         return self._grasps[i] is not None
 
-    def _child_frame(self, G):
-        """The constraint's frame in the object's COM frame for grasp G (object -> TCP)."""
-        return inverse(self._C) @ G
+    def contact_points(self, i: int) -> np.ndarray:
+        """Arm i's four finger contact points in its TCP frame (4, 3): the pads at the
+        object's surface along TCP +y and -y, each at +-pad_half_length along TCP x."""
+        return self._contacts[i].copy()
 
-    def grasp(self, i: int, G, closing_time: float = 0.0) -> None:
-        """Close arm i's hand on the object at grasp ``G`` (object -> TCP, 4x4).
+    def grasp_capacity(self, i: int) -> float:
+        """N: what each finger contact point of arm i holds now: mu F / 2 once closed
+        (ramped down while the gripper opens), F / 2 while it closes; 0 when it does not
+        hold the object."""
+        g = self._grasps[i]
+        return 0.0 if g is None else g["cap"]
 
-        The constraint starts where the object is now in the hand and moves to
-        ``G`` over ``closing_time`` s of :meth:`step` (at once when 0)."""
+    def _hand_points(self, i):
+        """The contact points in the hand's COM frame (rigid) and in the world."""
+        arm = self.arms[i]
+        T_tcp = self.tcp_pose(i)
+        H = inverse(self.link_com_pose(i, arm.hand)) @ T_tcp
+        P = self._contacts[i]
+        return (P @ H[:3, :3].T + H[:3, 3]), (P @ T_tcp[:3, :3].T + T_tcp[:3, 3])
+
+    def _object_points(self, i, G):
+        """Arm i's contact points for grasp G (object -> TCP) in the object's COM frame (4, 3)."""
+        X = inverse(self._C) @ np.asarray(G, dtype=float)
+        return self._contacts[i] @ X[:3, :3].T + X[:3, 3]
+
+    def grasp(self, i: int, G, closing_time: float = 0.0, force: float | None = None) -> None:
+        """Close arm i's gripper on the object at grasp ``G`` (object -> TCP, 4x4) with
+        ``force`` N (default: the task's max_grip_force).
+
+        Over ``closing_time`` s of :meth:`step` (at once when 0) the contact points move
+        from where the object is now in the hand to ``G`` and the force ramps up."""
         if self._grasps[i] is not None:
             raise ValueError(f"arm {self.task.arm_names[i]!r} already holds the object")
+        F = self.grip_force if force is None else float(force)
+        if not (F >= 0 and np.isfinite(F)):
+            raise ValueError(f"grip force must be a finite force >= 0 (N), got {force!r}")
         arm = self.arms[i]
         G = np.asarray(G, dtype=float)
-        found = inverse(self.object_pose()) @ self.tcp_pose(i)
-        hand_com = self.link_com_pose(i, arm.hand)
-        parent = inverse(hand_com) @ self.tcp_pose(i)          # the TCP in the hand's COM frame (rigid)
-        start = found if closing_time > 0 else G
-        child = self._child_frame(start)
-        pp, po = pq_from_pose(parent)
-        cp, co = pq_from_pose(child)
-        cid = self.client.createConstraint(arm.body, arm.hand, self.object, -1, self.p.JOINT_FIXED, [0, 0, 0],
-                                           pp, cp, po, co)
-        self.client.changeConstraint(cid, maxForce=GRASP_MAX_FORCE)
-        self._grasps[i] = cid
-        self._grasp_targets[i] = G
-        self._closing[i] = (start, G, self.time, float(closing_time)) if closing_time > 0 else None
+        target = self._object_points(i, G)
+        T_obj = self.object_pose()
+        found_G = inverse(T_obj) @ self.tcp_pose(i)
+        start = self._object_points(i, found_G) if closing_time > 0 else target
+        hand, _ = self._hand_points(i)
+        cap = self.friction * F / 2.0          # friction, once closed
+        cids = []
+        for k in range(4):
+            cid = self.client.createConstraint(arm.body, arm.hand, self.object, -1, self.p.JOINT_POINT2POINT,
+                                               [0, 0, 0], hand[k].tolist(), start[k].tolist())
+            cids.append(cid)
+        self._grasps[i] = {"cids": cids, "anchors": start.copy(), "start": start, "target": target, "G": G,
+                           "force": F, "full": cap, "cap": cap if closing_time <= 0 else F / 2.0,
+                           "phase": "closing" if closing_time > 0 else "closed", "t0": self.time,
+                           "duration": float(closing_time)}
+        self._set_caps(i)
 
-    def release(self, i: int) -> None:
-        """Open arm i's hand: remove its grasp constraint."""
-        if self._grasps[i] is None:
+    def release(self, i: int, opening_time: float = 0.0) -> None:
+        """Open arm i's gripper: the force ramps down over ``opening_time`` s of
+        :meth:`step`, then the constraints go (at once when 0)."""
+        g = self._grasps[i]
+        if g is None:
             raise ValueError(f"arm {self.task.arm_names[i]!r} does not hold the object")
-        self.client.removeConstraint(self._grasps[i])
+        if opening_time <= 0:
+            self._remove(i)
+            return
+        g.update(phase="opening", t0=self.time, duration=float(opening_time))
+
+    def _remove(self, i):
+        for cid in self._grasps[i]["cids"]:
+            self.client.removeConstraint(cid)
         self._grasps[i] = None
-        self._closing[i] = None
-        self._grasp_targets[i] = None
+
+    def _set_caps(self, i):
+        g = self._grasps[i]
+        for cid in g["cids"]:
+            self.client.changeConstraint(cid, maxForce=max(g["cap"], 1e-6))
 
     def grasp_slip(self, i: int) -> tuple:
-        """(m, rad) between where arm i holds the object and where its grasp
-        constraint wants it (0 for a released arm and while the hand closes)."""
-        if self._grasps[i] is None or self._closing[i] is not None:
+        """(m, rad) between where arm i holds the object and the grasp it closed on
+        (0 for a released arm and while the gripper closes or opens)."""
+        g = self._grasps[i]
+        if g is None or g["phase"] != "closed":
             return 0.0, 0.0
         from ..geometry import pose_residual
 
-        return pose_residual(inverse(self.object_pose()) @ self.tcp_pose(i), self._grasp_targets[i])
+        return pose_residual(inverse(self.object_pose()) @ self.tcp_pose(i), g["G"])
 
-    def _update_closing(self):
-        for i, closing in enumerate(self._closing):
-            if closing is None:
+    def _update_grasps(self):
+        T_com = self.object_pose() @ self._C
+        for i, g in enumerate(self._grasps):
+            if g is None:
                 continue
-            start, G, t0, T = closing
-            s = min(1.0, (self.time - t0) / T)
-            s = s * s * (3.0 - 2.0 * s)       # smooth step: no jerk at either end
-            cp, co = pq_from_pose(self._child_frame(interpolate_pose(start, G, s)))
-            self.client.changeConstraint(self._grasps[i], jointChildPivot=cp, jointChildFrameOrientation=co,
-                                         maxForce=GRASP_MAX_FORCE)
-            if s >= 1.0:
-                self._closing[i] = None
+            if g["phase"] in ("closing", "opening"):
+                s = 1.0 if g["duration"] <= 0 else min(1.0, (self.time - g["t0"]) / g["duration"])
+                s = s * s * (3.0 - 2.0 * s)       # smooth step: no jerk at either end
+                if g["phase"] == "closing":
+                    g["anchors"] = g["start"] + s * (g["target"] - g["start"])
+                    if s >= 1.0:
+                        g["phase"], g["cap"] = "closed", g["full"]
+                    for cid, a in zip(g["cids"], g["anchors"]):
+                        self.client.changeConstraint(cid, jointChildPivot=a.tolist(), maxForce=g["cap"])
+                else:
+                    g["cap"] = (1.0 - s) * g["full"]
+                    if s >= 1.0:
+                        self._remove(i)
+                        continue
+                    self._set_caps(i)
+            # Slip: a contact point pulled further than SLIP_DISTANCE from its anchor on the
+            # object moves its anchor there (Coulomb friction does not pull back).
+            _, hand_world = self._hand_points(i)
+            anchors_world = g["anchors"] @ T_com[:3, :3].T + T_com[:3, 3]
+            gap = np.linalg.norm(hand_world - anchors_world, axis=1)
+            for k in np.flatnonzero(gap > SLIP_DISTANCE):
+                a = inverse(T_com) @ np.append(hand_world[k], 1.0)
+                g["anchors"][k] = a[:3]
+                if g["phase"] == "closing":
+                    g["start"][k] = a[:3]
+                    g["target"][k] = a[:3]
+                self.client.changeConstraint(g["cids"][k], jointChildPivot=a[:3].tolist(), maxForce=max(g["cap"], 1e-6))
 
     def closing(self, i: int) -> bool:
-        return self._closing[i] is not None
+        g = self._grasps[i]
+        return g is not None and g["phase"] == "closing"
 
     # -- stepping ------------------------------------------------------------
 
     def step(self) -> None:
         """One control period: the servos and PyBullet at each of its physics steps."""
-        self._update_closing()
+        self._update_grasps()
         for _ in range(SUBSTEPS):
             self._servo()
             self.client.stepSimulation()

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["LEADER", "follow_leader"]
+__all__ = ["LEADER", "follow_leader", "object_twist"]
 
 #: The arm whose joints the timed path follows exactly in a transfer.
 LEADER = 0
@@ -31,3 +31,13 @@ def follow_leader(system, q: list, qd: list, qdd: list) -> tuple:
     d = system.follow_leader(LEADER, [np.ascontiguousarray(x) for x in q], np.ascontiguousarray(qd[LEADER]),
                              np.ascontiguousarray(qdd[LEADER]))
     return d["q"], d["qd"], d["qdd"], d["object_poses"], d["object_velocity"], float(d["residual"])
+
+
+def object_twist(arm, grasp, q, qd) -> np.ndarray:
+    """The object's velocity (k, 6: linear of its frame's origin, then angular) when
+    ``arm`` holds it with ``grasp`` (object -> TCP) and moves with q, qd (k, n)."""
+    T = arm.fk_batch(q)
+    V = np.einsum("kij,kj->ki", arm.jacobian_batch(q), qd)
+    p_obj = T[:, :3, 3] - np.einsum("kij,j->ki", T[:, :3, :3] @ np.asarray(grasp)[:3, :3].T, np.asarray(grasp)[:3, 3])
+    w = V[:, 3:]
+    return np.concatenate([V[:, :3] + np.cross(w, p_obj - T[:, :3, 3]), w], axis=1)

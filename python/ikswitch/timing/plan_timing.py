@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import _quintic
 from ..plan import GRIPPER_ACTIONS, Plan, Segment
-from .closed_chain import follow_leader
+from .closed_chain import LEADER, follow_leader, object_twist
 from .parameters import TimingParameters, timing_parameters
 from .path import JointPath
 from .time_law import TimingError, optimal_laws
@@ -83,7 +83,7 @@ def _blend(times, duration):
 
 
 def time_segment_path(system, W: list, moving: list, params: TimingParameters, closed_chain: bool,
-                      start_pose=None):
+                      start_pose=None, grasps=None):
     """Time one moving segment: ``W`` per arm (m, n_i) waypoints, ``moving`` the arms
     whose joints follow the path (the others stay at W[i][0]). Returns
     (times, q, qd, qdd, object_poses or None, info).
@@ -95,6 +95,8 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
     first rest-to-rest piece with a quintic smoothstep (C2, at rest at both ends), so
     the plan is continuous without a jump at the second knot."""
     models = system.arms
+    if grasps is None:
+        grasps = [np.asarray(G) for G in system.grasps]
     dofs = [w.shape[1] for w in W]
     cols = np.cumsum([0] + [dofs[i] for i in moving])
     path = JointPath(np.hstack([W[i] for i in moving]))
@@ -173,10 +175,13 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
                 qdd[i][0] = qdd[i][-1] = 0.0
             if start_pose is not None:
                 poses = _fade_pose(poses, start_pose, beta)
-            sv, sw = np.linalg.norm(vel[1:, :3], axis=1), np.linalg.norm(vel[1:, 3:], axis=1)
+            # the object's speed at the knots and on the quintic between them (the leader's hand)
+            p_in, v_in, _, j = _interior(times, q[LEADER], qd[LEADER], qdd[LEADER], frac)
+            vel = np.vstack([vel[1:], object_twist(models[LEADER], grasps[LEADER], p_in, v_in)])
+            sv, sw = np.linalg.norm(vel[:, :3], axis=1), np.linalg.norm(vel[:, 3:], axis=1)
             os_max, ow_max = float(sv.max()), float(sw.max())
-            np.maximum.at(ratio, interval_piece, np.maximum(sv / params.object_speed_limit,
-                                                            sw / params.object_angular_speed_limit))
+            np.maximum.at(ratio, np.concatenate([interval_piece, interval_piece[j]]),
+                          np.maximum(sv / params.object_speed_limit, sw / params.object_angular_speed_limit))
         # Limits on the knots and on the quintic between them, per piece.
         vr = ar = 0.0
         for k, i in enumerate(moving):

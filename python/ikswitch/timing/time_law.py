@@ -43,11 +43,13 @@ logging.getLogger("toppra").setLevel(logging.ERROR)
 SMOOTHING_TIME = 0.1
 #: rad (path parameter): the spacing of the TOPP-RA grid; each piece gets between
 #: MIN_INTERVALS and MAX_INTERVALS grid intervals.
-GRID_STEP = 0.1
+GRID_STEP = 0.3
 MIN_INTERVALS = 4
-MAX_INTERVALS = 60
+MAX_INTERVALS = 20
 #: rad: where the path bends, the grid is finer: q' turns by at most this per interval.
-CURVE_TURN = 0.02
+#: (The acceleration bounds hold for the whole range of q'' inside each interval, so a
+#: coarse grid only costs a little speed; each grid point costs toppra some 10 us.)
+CURVE_TURN = 0.1
 _BIG = 1e12
 _STOP = 1e-12
 

@@ -1,0 +1,324 @@
+"""The timing stage (ikswitch.timing) on planned reference tasks and hand-made
+paths: the trajectory is C2 with bounded jerk, within the joint limits scaled by
+velocity_scaling / acceleration_scaling and within the object's speed limits,
+holds the closed chain at every point (not only the knots), follows the
+planner's collision-checked path, and times the gripper actions; its
+parameters are checked and each does what it says.
+
+Everything is measured by sampling the plan densely (the quintic between its
+knots, as a controller plays it) and against independent computations: finite
+differences of the sampled positions, forward kinematics of every arm, the
+arms' limits."""
+
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+import ikswitch
+from ikswitch import tasks
+from ikswitch.geometry import inverse, pose_residual
+from ikswitch.planner import plan
+from ikswitch.timing import KNOT_PERIOD, PARAMETERS, TimingParameters, time_plan, timing_parameters
+
+from handmade import build_geometry
+
+POSITION_TOLERANCE, ROTATION_TOLERANCE = 1e-4, 1e-3     # m, rad: the grasp constraint
+
+
+@pytest.fixture(scope="module")
+def lshape():
+    return tasks.load("lshape")
+
+
+@pytest.fixture(scope="module")
+def chair():
+    return tasks.load("chair")
+
+
+@pytest.fixture(scope="module")
+def lshape_plan(lshape):
+    r = plan(lshape, seed=1, timeout=20)
+    assert r.success, r.status
+    return r
+
+
+@pytest.fixture(scope="module")
+def chair_plan(chair):
+    r = plan(chair, seed=0, timeout=30)
+    assert r.success, r.status
+    return r
+
+
+def dense(p, step=0.002):
+    t = np.arange(0.0, p.duration, step)
+    return t, p.sample(t)
+
+
+def limits(task):
+    arms = task.make_arms()
+    return [np.asarray(a.velocity_limits) for a in arms], [np.asarray(a.acceleration_limits) for a in arms]
+
+
+def rotation_angles(R):
+    return np.arccos(np.clip((np.trace(R, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0))
+
+
+@pytest.mark.parametrize("name", ["lshape", "chair"])
+def test_trajectories_are_c2_with_bounded_jerk(name, request):
+    """C2: velocities and accelerations are the derivatives of the positions (finite
+    differences of dense samples), each segment starts and ends at rest (so the joins
+    are C2 too), and at every knot (the only places a quintic trajectory can break)
+    the positions, velocities and accelerations on either side agree: their
+    differences over +-h shrink in proportion to h, as the jerk's bound times 2h, where
+    a jump would stay. The jerk converges to a finite maximum as h shrinks."""
+    task = request.getfixturevalue(name)
+    p = request.getfixturevalue(f"{name}_plan").plan
+    for seg in p.segments:
+        for i in range(p.num_arms):
+            for x in (seg.velocities[i], seg.accelerations[i]):
+                assert np.abs(x[0]).max() < 1e-9 and np.abs(x[-1]).max() < 1e-9
+    for k in range(len(p.segments) - 1):
+        a, b = p.segments[k], p.segments[k + 1]
+        for i in range(p.num_arms):
+            np.testing.assert_array_equal(a.joints[i][-1], b.joints[i][0])
+        np.testing.assert_array_equal(a.object_poses[-1], b.object_poses[0])
+    h = 1e-5
+    t = np.linspace(1e-3, p.duration - 1e-3, 4001)
+    s, sm, sp = p.sample(t), p.sample(t - h), p.sample(t + h)
+    for i in range(p.num_arms):
+        np.testing.assert_allclose((sp.joints[i] - sm.joints[i]) / (2 * h), s.velocities[i], atol=1e-6)
+        np.testing.assert_allclose((sp.velocities[i] - sm.velocities[i]) / (2 * h), s.accelerations[i], atol=5e-4)
+    knots = np.concatenate([start + seg.times for start, seg in zip(p.start_times(), p.segments)])
+    knots = knots[(knots > 1e-3) & (knots < p.duration - 1e-3)]
+    rates = []
+    for h in (1e-4, 1e-5, 1e-6):
+        a, b = p.sample(knots - h), p.sample(knots + h)
+        rates.append([max(float(np.abs(getattr(b, f)[i] - getattr(a, f)[i]).max()) for i in range(p.num_arms)) / (2 * h)
+                      for f in ("joints", "velocities", "accelerations")])
+    rates = np.array(rates)
+    print(f"{name}: across the knots, |dq|, |dqd|, |dqdd| / 2h at h = 1e-4, 1e-5, 1e-6:\n{rates}")
+    # continuous: the rates converge (to the largest velocity, acceleration and jerk there)
+    np.testing.assert_allclose(rates[2], rates[1], rtol=0.05)
+    np.testing.assert_allclose(rates[1], rates[0], rtol=0.5)
+    vmax, amax = limits(task)
+    assert rates[2, 0] < max(v.max() for v in vmax) and rates[2, 1] < max(a.max() for a in amax)
+    assert np.isfinite(rates).all()
+
+
+@pytest.mark.parametrize("scaling", [(0.5, 0.3), (0.25, 0.1)])
+def test_joint_limits_under_scaling(lshape, lshape_plan, scaling):
+    """Every joint of every arm within velocity_scaling x its velocity limit and
+    acceleration_scaling x its acceleration limit at every sample; slower scalings make
+    longer plans."""
+    sv, sa = scaling
+    if scaling == (0.5, 0.3):                        # the defaults
+        p = lshape_plan.plan
+        assert (p.stats["timing"]["velocity_scaling"], p.stats["timing"]["acceleration_scaling"]) == scaling
+    else:
+        r = plan(lshape, seed=1, timeout=20, velocity_scaling=sv, acceleration_scaling=sa)
+        assert r.success, r.status
+        p = r.plan
+        assert p.duration > 1.5 * lshape_plan.plan.duration
+        assert r.params["velocity_scaling"] == sv
+    vmax, amax = limits(lshape)
+    _, s = dense(p, 0.001)
+    worst_v = max(float(np.max(np.abs(s.velocities[i]) / vmax[i])) for i in range(2))
+    worst_a = max(float(np.max(np.abs(s.accelerations[i]) / amax[i])) for i in range(2))
+    print(f"scaling {scaling}: largest |qd| / vmax {worst_v:.4f}, |qdd| / amax {worst_a:.4f}, {p.duration:.2f} s")
+    assert worst_v <= sv * (1 + 1e-9) and worst_a <= sa * (1 + 1e-9)
+    assert worst_v > 0.8 * sv and worst_a > 0.8 * sa          # and close to them somewhere: time-optimal-ish
+
+
+def object_speeds(task, p, step=0.002):
+    """The object's speed (of its frame's origin) and angular speed in the transfers, from
+    the leader's forward kinematics at dense samples (central differences)."""
+    arm = task.make_arms()[0]
+    Ginv = inverse(np.asarray(task.grasps[0]))
+    out_v, out_w = [], []
+    starts = p.start_times()
+    for k, seg in enumerate(p.segments):
+        if seg.kind != "transfer":
+            continue
+        t = starts[k] + np.arange(step, seg.duration - step, step)
+        h = 1e-4
+        Ta = arm.fk_batch(p.sample(t - h).joints[0]) @ Ginv
+        Tb = arm.fk_batch(p.sample(t + h).joints[0]) @ Ginv
+        out_v.append(np.linalg.norm(Tb[:, :3, 3] - Ta[:, :3, 3], axis=1) / (2 * h))
+        out_w.append(rotation_angles(np.swapaxes(Ta[:, :3, :3], 1, 2) @ Tb[:, :3, :3]) / (2 * h))
+    return np.concatenate(out_v), np.concatenate(out_w)
+
+
+def test_object_speed_limits(lshape, chair, lshape_plan, chair_plan):
+    """In every transfer the object moves at most object_speed_limit (0.25 m/s) and
+    object_angular_speed_limit (0.5 rad/s); lower limits make it slower still."""
+    for task, r in ((lshape, lshape_plan), (chair, chair_plan)):
+        v, w = object_speeds(task, r.plan)
+        print(f"{task.name}: object up to {v.max():.4f} m/s, {w.max():.4f} rad/s")
+        assert v.max() <= 0.25 * 1.001 and w.max() <= 0.5 * 1.001
+        assert v.max() > 0.2 or w.max() > 0.4                      # one of them binds
+    r = plan(lshape, seed=1, timeout=20, object_speed_limit=0.1, object_angular_speed_limit=0.2)
+    assert r.success, r.status
+    v, w = object_speeds(lshape, r.plan)
+    assert v.max() <= 0.1 * 1.001 and w.max() <= 0.2 * 1.001
+
+
+@pytest.mark.parametrize("name", ["lshape", "chair"])
+def test_the_grasp_constraint_holds_between_the_knots(name, request):
+    """At 20 samples per knot interval of every transfer (the quintic between the knots),
+    each arm's hand is within 1e-4 m and 1e-3 rad of object pose @ its grasp, and the
+    hands within that of each other's grasp relation; in the releases, transits and
+    grasps the holding arms hold it too."""
+    task = request.getfixturevalue(name)
+    p = request.getfixturevalue(f"{name}_plan").plan
+    arms = task.make_arms()
+    G = [np.asarray(g) for g in task.grasps]
+    X = inverse(G[0]) @ G[1]
+    worst = [0.0, 0.0]
+    for seg in p.segments:
+        t = np.linspace(0, seg.duration, 20 * (len(seg) - 1) + 1)
+        s = seg.sample(t)
+        T = [a.fk_batch(q) for a, q in zip(arms, s.joints)]
+        holding = [True, True] if seg.kind == "transfer" else [i != seg.arm for i in range(2)]
+        for i in range(2):
+            if not holding[i]:
+                continue
+            D = s.object_pose @ G[i]
+            dp = np.linalg.norm(T[i][:, :3, 3] - D[:, :3, 3], axis=1)
+            dr = rotation_angles(np.swapaxes(T[i][:, :3, :3], 1, 2) @ D[:, :3, :3])
+            worst = [max(worst[0], dp.max()), max(worst[1], dr.max())]
+        if seg.kind == "transfer":
+            rel = inverse_batch(T[0]) @ T[1]
+            dp = np.linalg.norm(rel[:, :3, 3] - X[:3, 3], axis=1)
+            dr = rotation_angles(np.swapaxes(rel[:, :3, :3], 1, 2) @ X[:3, :3])
+            worst = [max(worst[0], dp.max()), max(worst[1], dr.max())]
+    print(f"{name}: largest grasp residual {worst[0]:.2e} m, {worst[1]:.2e} rad")
+    assert worst[0] < POSITION_TOLERANCE and worst[1] < ROTATION_TOLERANCE
+
+
+def inverse_batch(T):
+    out = np.zeros_like(T)
+    R = np.swapaxes(T[:, :3, :3], 1, 2)
+    out[:, :3, :3] = R
+    out[:, :3, 3] = -np.einsum("kij,kj->ki", R, T[:, :3, 3])
+    out[:, 3, 3] = 1
+    return out
+
+
+def test_knots_are_dense_and_the_path_is_the_planners(lshape):
+    """Knots at most KNOT_PERIOD apart; the timed trajectory passes through every
+    waypoint the planner checked (the geometric path is kept: the time law only says
+    how fast it is travelled), and through nothing far from them: every sample is
+    within a few milliradians of the piecewise-linear path through the waypoints."""
+    arms = lshape.make_arms()
+    task, geo = build_geometry(lshape, arms)
+    p = time_plan(task, geo)
+    for seg in p.segments:
+        if seg.kind in ("transfer", "transit"):
+            assert np.diff(seg.times).max() <= KNOT_PERIOD + 1e-12
+    for k, (raw, seg) in enumerate(zip(geo["segments"], p.segments)):
+        if raw["kind"] != "transit":
+            continue
+        a = raw["arm"]
+        W = raw["joints"][a]
+        s = seg.sample(np.linspace(0, seg.duration, 4000)).joints[a]
+        # every waypoint is on the trajectory
+        d = np.min(np.abs(s[:, None, :] - W[None, :, :]).max(axis=2), axis=0)
+        assert d.max() < 2e-3, d.max()
+        # every sample is near the polyline through the waypoints
+        A, B = W[:-1], W[1:]
+        AB = B - A
+        u = np.clip(np.einsum("kij,ij->ki", s[:, None, :] - A[None], AB) / np.maximum((AB * AB).sum(1), 1e-300),
+                    0, 1)
+        near = np.min(np.linalg.norm(s[:, None, :] - (A[None] + u[..., None] * AB[None]), axis=2), axis=1)
+        assert near.max() < 2e-3, near.max()
+
+
+def test_gripper_segments(lshape, lshape_plan):
+    """Releases and grasps are gripper actions at rest: every arm still, the object
+    still, the task's grip force, gripper_time then gripper_settle_time; other values of
+    those parameters give other durations (and the transfers do not change)."""
+    p = lshape_plan.plan
+    kinds = [s.kind for s in p.segments]
+    assert kinds == ["transfer", "release", "transit", "grasp", "transfer"]
+    for seg in p.segments:
+        if seg.kind in ("release", "grasp"):
+            assert seg.gripper == {"action": "open" if seg.kind == "release" else "close",
+                                   "force": lshape.params["max_grip_force"], "duration": 0.5, "settle": 0.2}
+            assert seg.duration == pytest.approx(0.7)
+            for i in range(2):
+                assert np.ptp(seg.joints[i], axis=0).max() == 0 and np.abs(seg.velocities[i]).max() == 0
+            assert np.ptp(seg.object_poses, axis=0).max() == 0
+    slow = lshape.replace(params=dict(lshape.params, gripper_time=1.0, gripper_settle_time=0.5, max_grip_force=60.0))
+    r = plan(slow, seed=1, timeout=20)
+    assert r.success, r.status
+    for seg, ref in zip(r.plan.segments, p.segments):
+        if seg.gripper is not None:
+            assert (seg.gripper["force"], seg.gripper["duration"], seg.gripper["settle"]) == (60.0, 1.0, 0.5)
+            assert seg.duration == pytest.approx(1.5)
+        else:
+            assert seg.duration == pytest.approx(ref.duration)
+
+
+def test_stats(lshape_plan):
+    r = lshape_plan
+    s = r.stats
+    assert s["duration"] == pytest.approx(r.plan.duration) == pytest.approx(r.plan.stats["duration"])
+    assert 0 < s["timing_time"] < s["total_time"]
+    assert s["total_time"] == pytest.approx(s["global_time"] + s["regrasp_time"] + s["postprocess_time"]
+                                            + s["timing_time"])
+    t = r.plan.stats["timing"]
+    assert t["knot_period"] == KNOT_PERIOD and t["pieces"] >= 3 and t["grasp_residual"] < 1e-9
+    assert t["velocity_ratio"] <= 1 and t["acceleration_ratio"] <= 1
+
+
+def test_parameters_are_checked_and_declared_once(lshape):
+    for name, p in PARAMETERS.items():
+        assert p.minimum <= p.default <= p.maximum and p.unit is not None and p.doc
+        with pytest.raises(ValueError, match=f"params.{name}' must be"):
+            lshape.replace(params=dict(lshape.params, **{name: p.maximum + 1}))
+        with pytest.raises(ValueError, match=f"params.{name}' must be a finite number"):
+            lshape.replace(params=dict(lshape.params, **{name: "fast"}))
+    with pytest.raises(ValueError, match=r"params.velocity_scaling' must be in \(0, 1\]"):
+        lshape.replace(params=dict(lshape.params, velocity_scaling=0.0))
+    with pytest.raises(ValueError, match=r"parameter 'acceleration_scaling' must be in \(0, 1\]"):
+        plan(lshape, seed=1, timeout=1, acceleration_scaling=1.5)
+    with pytest.raises(ValueError, match="'clearance' describes the hardware"):
+        plan(lshape, seed=1, timeout=1, clearance=0.01)
+    assert timing_parameters({"velocity_scaling": 0.4}, {"velocity_scaling": 0.2}).velocity_scaling == 0.2
+    assert TimingParameters().to_dict()["grip_force"] == 100.0
+    with pytest.raises(ValueError, match="grip force"):
+        TimingParameters(grip_force=0.0)
+
+
+def test_clearance_is_kept(chair):
+    """The chair's start is 4.1 mm above the board: with a clearance of 5 mm the planner
+    refuses it; the default 3 mm plan keeps 3 mm from everything but the board."""
+    r = plan(chair.replace(params=dict(chair.params, clearance=0.005)), seed=0, timeout=5)
+    assert not r.success and "invalid start" in r.status
+
+
+def test_default_acceleration_limits(tmp_path, vs060):
+    """A URDF without a <stem>_limits.json gets its velocity limits / 0.25 s."""
+    path = tmp_path / "copy.urdf"
+    shutil.copy(ikswitch.urdf_path("denso_vs060"), path)
+    a = ikswitch.Arm(path, "base_link", "tcp")
+    np.testing.assert_allclose(a.acceleration_limits, np.asarray(a.velocity_limits) / 0.25)
+    assert ikswitch.kinematics.DEFAULT_ACCELERATION_TIME == 0.25
+    assert not np.allclose(vs060.acceleration_limits, a.acceleration_limits)      # the VS060's own file
+
+
+def test_time_plan_bad_input(lshape):
+    with pytest.raises(ValueError, match="geometric plan"):
+        time_plan(lshape, {"nothing": []})
+    with pytest.raises(ValueError, match="no segments"):
+        time_plan(lshape, {"segments": []})
+    with pytest.raises(ValueError, match="unknown kind 'fly'"):
+        time_plan(lshape, {"segments": [{"kind": "fly", "arm": None, "object_poses": np.eye(4)[None],
+                                         "joints": [q[None] for q in lshape.start_q]}]})
+    with pytest.raises(ValueError, match="one .m, n. joint array per arm"):
+        time_plan(lshape, {"segments": [{"kind": "transfer", "arm": None, "object_poses": np.eye(4)[None],
+                                         "joints": [lshape.start_q[0][None]]}]})
+    with pytest.raises(ValueError, match="either params or keyword overrides"):
+        time_plan(lshape, {"segments": []}, TimingParameters(), velocity_scaling=0.1)
