@@ -16,6 +16,9 @@
 //   BM_ValidityCheckFree  the same on collision-free samples only: every checked pair is
 //                         visited (the worst case, and the common one for a planner's edges).
 //   BM_ValidityCheckColliding  the same on colliding samples only (exit at the first hit).
+//   BM_ValidityCheckFreeClearance  BM_ValidityCheckFree with a 3 mm clearance (the planner's
+//                         default): pairs whose widened boxes overlap get a distance query;
+//                         counter `collision_fraction`: the samples nearer than 3 mm.
 //
 // Other arm families, read from their own URDFs without meshes (tests/cpp/robot_models.hpp;
 // skipped when example-robot-data or pybullet_data were not found at configure time):
@@ -216,17 +219,19 @@ void BM_DiffIkStep(benchmark::State& state) {
   state.counters["converged_fraction"] = benchmark::Counter(converged, benchmark::Counter::kAvgIterations);
 }
 
-void runValidity(benchmark::State& state, const std::vector<WorkcellData::Sample>& pool) {
+void runValidity(benchmark::State& state, const std::vector<WorkcellData::Sample>& pool, double clearance = -1.0) {
   const auto& d = WorkcellData::get();
   if (pool.empty()) {
     state.SkipWithError("no samples");
     return;
   }
   CollisionWorkspace ws(d.world);
+  CollisionQuery query = d.query;
+  query.clearance = clearance;
   size_t i = 0;
   double hits = 0;
   for (auto _ : state) {
-    const bool hit = d.world.inCollision(ws, pool[i].q, &pool[i].object, d.query);
+    const bool hit = d.world.inCollision(ws, pool[i].q, &pool[i].object, query);
     hits += hit ? 1 : 0;
     benchmark::DoNotOptimize(hit);
     if (++i == pool.size()) i = 0;
@@ -371,6 +376,11 @@ void BM_IkCombinations(benchmark::State& state, const std::string& name) {
   state.counters["combinations"] = benchmark::Counter(combos, benchmark::Counter::kAvgIterations);
 }
 
+void BM_ValidityCheckFreeClearance(benchmark::State& state) {
+  const auto& d = WorkcellData::get();
+  runValidity(state, d.free, 0.003);
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_IkFamily, vs060, std::string("vs060"))->Unit(benchmark::kMicrosecond);
@@ -402,6 +412,7 @@ BENCHMARK(BM_DiffIkStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ValidityCheck)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ValidityCheckFree)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ValidityCheckColliding)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ValidityCheckFreeClearance)->Unit(benchmark::kMicrosecond);
 
 // One static-equilibrium LP (Clp) of stage 2: a cube balanced on an edge (2 support
 // contacts) and held by one top-down grasp, 49 columns and 12 rows.

@@ -28,6 +28,12 @@ __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 # "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
 PLANNERS = ("ikswitch", "ompl-projected", "hpp")
 
+#: s: the IK-switch planner's search stops this much (at most a quarter of the
+#: timeout) before the timeout, so that the timing of a plan found at the last
+#: moment (tens of milliseconds for the reference tasks) ends near the timeout
+#: rather than past it.
+TIMING_RESERVE = 0.05
+
 # Task parameters that describe the hardware and the cell, not the search: the
 # grip-force bound and the finger friction of the grasps in the static-equilibrium
 # check, and the clearance kept between arms, object and environment. They are
@@ -137,9 +143,10 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
          **params) -> PlanResult:
     """Plans the task: returns a :class:`PlanResult`.
 
-    ``max_regrasps`` defaults to the task's limit. ``params`` override the
-    task's planner parameters (:data:`ikswitch.parameters.PARAMETERS`: ``range``,
-    ``nearest_k``, ``goal_configs``, ``velocity_scale``, ...) and timing
+    ``timeout`` (s) bounds the whole call: the search, then the timing of its plan
+    (:data:`TIMING_RESERVE`). ``max_regrasps`` defaults to the task's limit. ``params``
+    override the task's planner parameters (:data:`ikswitch.parameters.PARAMETERS`:
+    ``range``, ``nearest_k``, ``goal_configs``, ``velocity_scale``, ...) and timing
     parameters (``velocity_scaling``, ``acceleration_scaling``,
     ``object_speed_limit``, ...: the stage "timing" of the registry); an unknown
     one raises ValueError naming it.
@@ -177,8 +184,10 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
         merged.update(params)
         # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
         designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}
+        # The search leaves the timing stage its share of the timeout (see TIMING_RESERVE).
+        search = float(timeout) - min(TIMING_RESERVE, 0.25 * float(timeout))
         raw = _core.plan_ikswitch(system, start_q, start_pose, goal_pose, np.asarray(task.sampling_box.lower),
-                                  np.asarray(task.sampling_box.upper), timeout=float(timeout), seed=int(seed),
+                                  np.asarray(task.sampling_box.upper), timeout=search, seed=int(seed),
                                   max_regrasps=int(max_regrasps), **merged, **designated)
     else:
         merged = dict(params)

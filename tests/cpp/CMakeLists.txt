@@ -6,6 +6,7 @@ add_executable(ikswitch_cpp_tests
   model/test_ik.cpp
   model/test_ik_families.cpp
   model/test_meshes.cpp
+  model/test_chain_motion.cpp
   collision/test_collision.cpp
   test_bad_input.cpp
   test_planner_parameters.cpp

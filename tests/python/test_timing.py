@@ -10,7 +10,6 @@ knots, as a controller plays it) and against independent computations: finite
 differences of the sampled positions, forward kinematics of every arm, the
 arms' limits."""
 
-import math
 import shutil
 
 import numpy as np
@@ -18,7 +17,7 @@ import pytest
 
 import ikswitch
 from ikswitch import tasks
-from ikswitch.geometry import inverse, pose_residual
+from ikswitch.geometry import inverse
 from ikswitch.planner import plan
 from ikswitch.timing import KNOT_PERIOD, PARAMETERS, TimingParameters, time_plan, timing_parameters
 

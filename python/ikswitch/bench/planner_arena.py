@@ -65,6 +65,7 @@ RUN_PROPERTIES = [
     ("global planning time REAL", "global_time", "real"),
     ("regrasp planning time REAL", "regrasp_time", "real"),
     ("postprocess time REAL", "postprocess_time", "real"),
+    ("timing time REAL", "timing_time", "real"),
     ("solved BOOLEAN", "success", "bool"),
     ("correct solution BOOLEAN", "valid", "bool"),
     ("planner solved BOOLEAN", "planner_success", "bool"),

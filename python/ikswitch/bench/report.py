@@ -30,7 +30,8 @@ PAPER = {
 }
 
 RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "success", "total_time", "global_time",
-              "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
+              "regrasp_time", "postprocess_time", "timing_time", "stage2_failures", "regrasps", "iterations",
+              "plan_duration", "plan_scaling",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
               "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
               "setup_time", "planning_cpu_time"]
@@ -81,7 +82,7 @@ def summarize(result) -> dict:
         "stats_over": "successful runs",
     }
     for key, name in [("total_time", "total"), ("global_time", "global"), ("regrasp_time", "regrasp"),
-                      ("postprocess_time", "postprocess")]:
+                      ("postprocess_time", "postprocess"), ("timing_time", "timing")]:
         out[f"mean_{name}_s"] = _mean(col(key))
         out[f"median_{name}_s"] = _median(col(key))
     out["median_total_censored_s"] = _median(censored)
@@ -97,6 +98,8 @@ def summarize(result) -> dict:
     out["mean_stage2_failures_all_runs"] = _mean([r["stage2_failures"] for r in recs])
     out["mean_plan_duration_s"] = _mean(col("plan_duration"))
     out["median_plan_duration_s"] = _median(col("plan_duration"))
+    scalings = sorted({tuple(r["plan_scaling"]) for r in ok if r.get("plan_scaling")})
+    out["plan_scaling"] = [list(x) for x in scalings]
     out["wall_time_s"] = result.wall_time
     out["started"] = result.started
     out["load_average_1min"] = list(result.load_average)
@@ -124,8 +127,8 @@ def fmt(x, digits=3) -> str:
 
 
 TABLE_HEADER = ("| | regrasp limit | success | stage-2 failures | global planning (s) | regrasp planning (s) "
-                "| post-processing (s) | total (s) | plan duration (s) | plan waypoints | regrasps |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|")
+                "| post-processing (s) | timing (s) | total (s) | plan duration (s) | plan waypoints | regrasps |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def table_rows(s: dict, label: str | None = None) -> list:
@@ -138,12 +141,13 @@ def table_rows(s: dict, label: str | None = None) -> list:
         rows.append(
             f"| {label}, {stat} | {s['max_regrasps'] if stat == 'mean' else ''} | {rate if stat == 'mean' else ''} "
             f"| {fmt(s[f'{stat}_stage2_failures'], 2)} | {fmt(s[f'{stat}_global_s'])} | {fmt(s[f'{stat}_regrasp_s'])} "
-            f"| {fmt(s[f'{stat}_postprocess_s'])} | {fmt(s[f'{stat}_total_s'])} | {fmt(dur, 2)} "
+            f"| {fmt(s[f'{stat}_postprocess_s'])} | {fmt(s.get(f'{stat}_timing_s'))} | {fmt(s[f'{stat}_total_s'])} "
+            f"| {fmt(dur, 2)} "
             f"| {fmt(s[f'{stat}_plan_waypoints'], 0)} | {fmt(s[f'{stat}_regrasps'], 2)} |")
     p = paper_row(s)
     if p is not None:
         rows.append(f"| paper, {p['label']}, mean | {p['regrasp_limit']} | ({p['runs']} runs) "
-                    f"| {p['stage2_failures']} | {p['global_time']} | {p['regrasp_time']} | - | {p['total_time']} "
+                    f"| {p['stage2_failures']} | {p['global_time']} | {p['regrasp_time']} | - | - | {p['total_time']} "
                     f"| - | - | - |")
     return rows
 
@@ -165,8 +169,13 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
              "",
              TABLE_HEADER, *table_rows(s), ""]
     notes = ["Statistics over the successful runs (planner success and a plan that passes `ikswitch.validate`). "
-             "Our total includes post-processing (shortcuts and time parameterisation); the paper's total is "
-             "global + regrasp planning."]
+             "Our total includes post-processing (the C++ planner's shortcuts) and timing (ikswitch.timing: "
+             "TOPP-RA, smoothing, the closed chain at every knot); the paper's total is global + regrasp "
+             "planning."]
+    if s.get("plan_scaling"):
+        notes.append("Plan duration: the timed plan (transfers, transits, gripper actions) at "
+                     + ", ".join(f"velocity_scaling {a:g}, acceleration_scaling {b:g}" for a, b in s["plan_scaling"])
+                     + "; the paper reports no plan durations.")
     if s["planner"] == "hpp":
         from ..peers.hpp.report import table_notes
 

@@ -224,10 +224,12 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         "global_time": None if s.get("global_time") is None else float(s["global_time"]),
         "regrasp_time": None if s.get("regrasp_time") is None else float(s["regrasp_time"]),
         "postprocess_time": float(s.get("postprocess_time", 0.0)),
+        "timing_time": float(s.get("timing_time", 0.0)),
         "stage2_failures": int(s.get("stage2_failures", 0)),
         "regrasps": int(s.get("regrasps", 0)),
         "iterations": int(s.get("iterations", s.get("tree_states", 0))),
         "plan_duration": None,
+        "plan_scaling": None,
         "plan_waypoints": None,
         "plan_segments": None,
         "global_waypoints": None,
@@ -247,6 +249,7 @@ def record_of(task, r, seed: int, wall: float) -> dict:
 
         rec.update(plan_path_lengths(r.plan))
         rec["plan_duration"] = float(r.plan.duration)
+        rec["plan_scaling"] = [r.plan.stats["timing"]["velocity_scaling"], r.plan.stats["timing"]["acceleration_scaling"]]
         rec["plan_waypoints"] = int(r.plan.num_waypoints)
         rec["plan_segments"] = len(r.plan.segments)
     elif r.global_path is not None:  # the baseline: a geometric path without a time law

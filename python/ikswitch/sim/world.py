@@ -73,7 +73,7 @@ import sys
 
 import numpy as np
 
-from ..geometry import interpolate_pose, inverse
+from ..geometry import inverse
 
 __all__ = ["SLIP_DISTANCE", "SimWorld", "pose_from_pq", "pq_from_pose"]
 

@@ -216,8 +216,9 @@ def _fade_pose(poses, start, beta):
     w = _quintic._log_so3((start[:3, :3] @ R0.T)[None])[0]
     dp = start[:3, 3] - poses[0, :3, 3]
     out = poses.copy()
-    out[:, :3, :3] = _quintic._exp_so3(beta[:, None] * w[None]) @ poses[:, :3, :3]
-    out[:, :3, 3] = poses[:, :3, 3] + beta[:, None] * dp
+    k = np.flatnonzero(beta > 0)                      # the first piece only
+    out[k, :3, :3] = _quintic._exp_so3(beta[k, None] * w[None]) @ poses[k, :3, :3]
+    out[k, :3, 3] = poses[k, :3, 3] + beta[k, None] * dp
     out[0] = start
     return out
 
