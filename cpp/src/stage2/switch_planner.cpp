@@ -117,6 +117,24 @@ EquilibriumResult SwitchPlanner::equilibrium(const Pose& object_pose, const std:
 
 std::optional<std::vector<CompositeConfig>> SwitchPlanner::descend(TrackerWorkspace& ws, const CompositeConfig& from,
                                                                    const Placement& place) const {
+  CollisionQuery touching;
+  touching.resting_on = system_->supportBodies(place.support);
+  // A cheap test first: the arms at the placement in the IK solutions nearest to where
+  // they start (the branches the tracking stays in) must keep the clearance to all but
+  // the support. Most placements that fail, fail there (a gripper too near the support).
+  {
+    CompositeConfig at = from;
+    at.object = place.pose;
+    for (int i = 0; i < system_->numArms(); ++i) {
+      const auto sols = system_->arm(i).ik(system_->tcpTarget(i, place.pose));
+      if (sols.empty()) return std::nullopt;
+      const Eigen::VectorXd* best = &sols.front();
+      for (const auto& q : sols)
+        if ((q - from.q[i]).cwiseAbs().maxCoeff() < (*best - from.q[i]).cwiseAbs().maxCoeff()) best = &q;
+      at.q[i] = *best;
+    }
+    if (!system_->isValid(ws.collision, at, touching)) return std::nullopt;
+  }
   // Down to the clearance (and kPlacementApproach) above the support with every check,
   // then the rest of the way with contact allowed between the object and the bodies of
   // that support only (the clearance kept to everything else).
@@ -125,8 +143,6 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::descend(TrackerWorksp
   above.translation() += (system_->world().clearance() + kPlacementApproach) * n;
   const TrackResult r1 = tracker_->track(ws, from, above, false);
   if (r1.status != TrackStatus::Reached) return std::nullopt;
-  CollisionQuery touching;
-  touching.resting_on = system_->supportBodies(place.support);
   const TrackResult r2 = tracker_->track(ws, r1.waypoints.back(), place.pose, false, touching);
   if (r2.status != TrackStatus::Reached) return std::nullopt;
   std::vector<CompositeConfig> out{from};

@@ -54,8 +54,9 @@ def _turn_angles(P: np.ndarray, c: np.ndarray, window: float) -> np.ndarray:
     if ok.any():
         a = P[k[ok]] - P[prev[ok]]
         b = P[nxt[ok]] - P[k[ok]]
-        cos = np.einsum("ij,ij->i", a, b) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
-        ang[ok] = np.arccos(np.clip(cos, -1.0, 1.0))
+        norms = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+        cos = np.einsum("ij,ij->i", a, b) / np.where(norms > 0, norms, 1.0)
+        ang[ok] = np.where(norms > 0, np.arccos(np.clip(cos, -1.0, 1.0)), 0.0)
     return ang
 
 
@@ -174,12 +175,13 @@ class JointPath:
         chord's own sagitta allows (the turns at its ends over 4 times its length: twice
         the sagitta of the arc through them)."""
         P, c, ang = self._P, self._c, self._ang
-        idx = [a]
-        for j in range(a + 1, b):
-            if c[j] - c[idx[-1]] >= MIN_SPACING and c[b] - c[j] >= MIN_SPACING:
-                idx.append(j)
-        idx.append(b)
-        idx = np.array(idx)
+        # the first waypoint of every MIN_SPACING of arc length (and the piece's ends)
+        inner = np.arange(a + 1, b)
+        inner = inner[(c[inner] - c[a] >= MIN_SPACING) & (c[b] - c[inner] >= MIN_SPACING)]
+        if len(inner):
+            bins = np.floor((c[inner] - c[a]) / MIN_SPACING)
+            inner = inner[np.concatenate([[True], np.diff(bins) > 0])]
+        idx = np.concatenate([[a], inner, [b]])
         x = c[idx]
         coef = _spline(x, P[idx])
         if len(idx) <= 2:
@@ -206,6 +208,18 @@ class JointPath:
         """The spline interval of each s on its given piece."""
         i = np.searchsorted(self.x, s, side="right") - 1
         return np.clip(i, self.first[pieces], self.last[pieces])
+
+    def evaluate_all(self, s: np.ndarray, pieces: np.ndarray) -> tuple:
+        """(q, q', q'') at s, each s on its given piece."""
+        s = np.asarray(s, dtype=float)
+        if not self.num_pieces:
+            q = np.empty((len(s), len(self.start)))
+            q[:] = self.start
+            return q, np.zeros_like(q), np.zeros_like(q)
+        i = self.intervals(s, np.minimum(pieces, self.num_pieces - 1))
+        h = (s - self.x[i])[:, None]
+        c0, c1, c2, c3 = self.coeffs[0, i], self.coeffs[1, i], self.coeffs[2, i], self.coeffs[3, i]
+        return ((c0 * h + c1) * h + c2) * h + c3, (3 * c0 * h + 2 * c1) * h + c2, 6 * c0 * h + 2 * c1
 
     def evaluate(self, s: np.ndarray, pieces: np.ndarray, order: int = 0) -> np.ndarray:
         """q(s) (order 0), q'(s) or q''(s) (k, n) with each s on its given piece."""

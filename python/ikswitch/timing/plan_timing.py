@@ -54,10 +54,7 @@ def _evaluate(path, laws, piece, local):
         s[sel], sd[sel], sdd[sel] = laws[p](local[sel])
     # knot 0 starts piece 0 at rest
     s[0], sd[0], sdd[0] = (float(x[0]) for x in laws[0](np.array([0.0])))
-    pp = np.minimum(piece, path.num_pieces - 1)
-    q = path.evaluate(s, pp, 0)
-    q1 = path.evaluate(s, pp, 1)
-    q2 = path.evaluate(s, pp, 2)
+    q, q1, q2 = path.evaluate_all(s, piece)
     qd = q1 * sd[:, None]
     qdd = q2 * (sd ** 2)[:, None] + q1 * sdd[:, None]
     return q, qd, qdd
@@ -83,7 +80,7 @@ def _blend(times, duration):
 
 
 def time_segment_path(system, W: list, moving: list, params: TimingParameters, closed_chain: bool,
-                      start_pose=None, grasps=None):
+                      start_pose=None, grasps=None, models=None):
     """Time one moving segment: ``W`` per arm (m, n_i) waypoints, ``moving`` the arms
     whose joints follow the path (the others stay at W[i][0]). Returns
     (times, q, qd, qdd, object_poses or None, info).
@@ -94,7 +91,7 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
     small start offset of every arm (and of the object pose) is faded out over the
     first rest-to-rest piece with a quintic smoothstep (C2, at rest at both ends), so
     the plan is continuous without a jump at the second knot."""
-    models = system.arms
+    models = system.arms if models is None else models
     if grasps is None:
         grasps = [np.asarray(G) for G in system.grasps]
     dofs = [w.shape[1] for w in W]
@@ -128,9 +125,8 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
         def derivatives(g, pieces):
             # the followers' derivatives on the closed chain (exact), not their splines';
             # the object's speed per unit of s bounds s'
-            pp = np.minimum(pieces, path.num_pieces - 1)
-            _, d1, d2, _, vel, _ = follow_leader(system, split(path.evaluate(g, pp, 0)),
-                                                  split(path.evaluate(g, pp, 1)), split(path.evaluate(g, pp, 2)))
+            q0, q1, q2 = path.evaluate_all(g, pieces)
+            _, d1, d2, _, vel, _ = follow_leader(system, split(q0), split(q1), split(q2))
             with np.errstate(divide="ignore"):
                 x = np.minimum((lim_v / np.linalg.norm(vel[:, :3], axis=1)) ** 2,
                                (lim_w / np.linalg.norm(vel[:, 3:], axis=1)) ** 2)
@@ -175,27 +171,26 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
                 qdd[i][0] = qdd[i][-1] = 0.0
             if start_pose is not None:
                 poses = _fade_pose(poses, start_pose, beta)
+        # Limits on the knots and on the quintic between them, per piece (all moving arms'
+        # joints in one evaluation).
+        Q = np.hstack([q[i] for i in moving])
+        QD = np.hstack([qd[i] for i in moving])
+        QDD = np.hstack([qdd[i] for i in moving])
+        p_in, v_in, a_in, j = _interior(times, Q, QD, QDD, frac)
+        p_all = np.concatenate([interval_piece, interval_piece[j]])
+        rv = np.max(np.abs(np.vstack([QD[1:], v_in])) / vlim, axis=1)
+        with np.errstate(invalid="ignore"):
+            ra = np.max(np.where(np.isfinite(alim), np.abs(np.vstack([QDD[1:], a_in])) / alim, 0.0), axis=1)
+        vr, ar = float(rv.max()), float(ra.max())
+        np.maximum.at(ratio, p_all, np.maximum(rv, np.sqrt(ra)))
+        if closed_chain:
             # the object's speed at the knots and on the quintic between them (the leader's hand)
-            p_in, v_in, _, j = _interior(times, q[LEADER], qd[LEADER], qdd[LEADER], frac)
-            vel = np.vstack([vel[1:], object_twist(models[LEADER], grasps[LEADER], p_in, v_in)])
+            sl = slice(cols[LEADER], cols[LEADER + 1])
+            vel = np.vstack([vel[1:], object_twist(models[LEADER], grasps[LEADER], p_in[:, sl], v_in[:, sl])])
             sv, sw = np.linalg.norm(vel[:, :3], axis=1), np.linalg.norm(vel[:, 3:], axis=1)
             os_max, ow_max = float(sv.max()), float(sw.max())
-            np.maximum.at(ratio, np.concatenate([interval_piece, interval_piece[j]]),
-                          np.maximum(sv / params.object_speed_limit, sw / params.object_angular_speed_limit))
-        # Limits on the knots and on the quintic between them, per piece.
-        vr = ar = 0.0
-        for k, i in enumerate(moving):
-            _, v_in, a_in, j = _interior(times, q[i], qd[i], qdd[i], frac)
-            vlim_i = vlim[cols[k]:cols[k + 1]]
-            alim_i = alim[cols[k]:cols[k + 1]]
-            v_all = np.vstack([qd[i][1:], v_in])
-            a_all = np.vstack([qdd[i][1:], a_in])
-            p_all = np.concatenate([interval_piece, interval_piece[j]])
-            rv = np.max(np.abs(v_all) / vlim_i, axis=1)
-            with np.errstate(invalid="ignore"):
-                ra = np.max(np.where(np.isfinite(alim_i), np.abs(a_all) / alim_i, 0.0), axis=1)
-            vr, ar = max(vr, float(rv.max())), max(ar, float(ra.max()))
-            np.maximum.at(ratio, p_all, np.maximum(rv, np.sqrt(ra)))
+            np.maximum.at(ratio, p_all, np.maximum(sv / params.object_speed_limit,
+                                                   sw / params.object_angular_speed_limit))
         if np.all(ratio <= 1.0) or attempt == _MAX_STRETCHES:
             break
         for p in np.flatnonzero(ratio > 1.0):
@@ -302,11 +297,11 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
                 W[i][0] = prev_q[i]
             if kind == "transfer":
                 times, q, qd, qdd, poses, info = time_segment_path(system, W, list(range(n)), params, True,
-                                                                   prev_pose)
+                                                                   prev_pose, grasps, models)
             else:
                 if arm is None or not 0 <= arm < n:
                     raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
-                times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False)
+                times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False, models=models)
                 poses = np.repeat(prev_pose[None], len(times), axis=0)
             for key in ("pieces", "stretched_pieces"):
                 totals[key] += info[key]

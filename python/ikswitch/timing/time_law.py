@@ -183,18 +183,53 @@ def optimal_laws(path, vmax: np.ndarray, amax: np.ndarray, derivatives=None) -> 
     if derivatives is None:
         def derivatives(ss, pieces):
             return path.evaluate(ss, pieces, 1), path.evaluate(ss, pieces, 2), None
-    # Grid: GRID_STEP, finer where the path bends (q' turns by at most CURVE_TURN per
-    # interval), between MIN_INTERVALS and MAX_INTERVALS per piece.
+    g, interval_piece = _grid(path)
+    laws, crawl = _solve(path, g, interval_piece, vmax, amax, derivatives)
+    if len(crawl):
+        # A grid interval travelled at a crawl (the greedy TOPP step before it spent the
+        # speed on a coarse, strongly curved interval): split it and its neighbours in 4.
+        split = np.zeros(len(g) - 1, dtype=bool)
+        for i in crawl:
+            split[max(0, i - 1):i + 2] = True
+        new = [g[:1]]
+        for i in range(len(g) - 1):
+            new.append(np.linspace(g[i], g[i + 1], 5)[1:] if split[i] else g[i + 1:i + 2])
+        g2 = np.concatenate(new)
+        ip2 = np.repeat(interval_piece, np.where(split, 4, 1))
+        laws, _ = _solve(path, g2, ip2, vmax, amax, derivatives)
+    return laws
+
+
+def _grid(path):
+    """The TOPP-RA grid: per piece between MIN_INTERVALS and MAX_INTERVALS intervals,
+    GRID_STEP apart on straight stretches and denser where the path bends (q' turns by
+    at most CURVE_TURN per interval), from the splines' curvature at their breakpoints.
+    Returns the grid points and the piece of each interval."""
+    stops = path.stops
     q2s, q2e = path.curvature_at_breakpoints()
-    bend = np.maximum.reduceat(np.maximum(np.abs(q2s), np.abs(q2e)).max(axis=1), path.first)
+    bend = np.maximum(np.abs(q2s), np.abs(q2e)).max(axis=1)          # per spline interval
+    ends = np.empty(len(path.x))
+    ends[:-1] = path.x[1:]
+    ends[path.last] = stops[1:]
+    density = np.maximum(1.0 / GRID_STEP, bend / CURVE_TURN)         # grid intervals per unit of s
     grid, piece = [stops[:1]], []
     for p, (a, b) in enumerate(zip(stops[:-1], stops[1:])):
-        step = GRID_STEP if bend[p] <= 0 else min(GRID_STEP, CURVE_TURN / bend[p])
-        m = int(np.clip(np.ceil((b - a) / step), MIN_INTERVALS, MAX_INTERVALS))
-        grid.append(np.linspace(a, b, m + 1)[1:])
+        k = np.arange(path.first[p], path.last[p] + 1)
+        x = np.concatenate([[a], ends[k]])
+        units = np.concatenate([[0.0], np.cumsum(density[k] * (ends[k] - path.x[k]))])
+        m = int(np.clip(np.ceil(units[-1]), MIN_INTERVALS, MAX_INTERVALS))
+        pts = np.interp(np.linspace(0.0, units[-1], m + 1), units, x)
+        pts[0], pts[-1] = a, b
+        grid.append(pts[1:])
         piece.append(np.full(m, p))
-    g = np.concatenate(grid)
-    interval_piece = np.concatenate(piece)      # the piece of each grid interval
+    return np.concatenate(grid), np.concatenate(piece)
+
+
+def _solve(path, g, interval_piece, vmax, amax, derivatives):
+    """TOPP-RA on grid g: the laws of the pieces, and the grid intervals where the law
+    crawls (more than 10 times the piece's median interval time, and over 0.2 s)."""
+    stops = path.stops
+    n = len(vmax)
     N = len(g) - 1
     boundary = np.isin(g, stops)
     # Each grid point seen from the interval after it and from the one before it
@@ -247,7 +282,7 @@ def optimal_laws(path, vmax: np.ndarray, amax: np.ndarray, derivatives=None) -> 
                           f"(return code {inst.problem_data.return_code})")
     sd = np.maximum(sd, 0.0)
     sd[boundary] = 0.0
-    laws = []
+    laws, crawl = [], []
     idx = np.flatnonzero(boundary)
     for a, b in zip(idx[:-1], idx[1:]):
         s = g[a:b + 1]
@@ -255,5 +290,6 @@ def optimal_laws(path, vmax: np.ndarray, amax: np.ndarray, derivatives=None) -> 
         dt = 2 * np.diff(s) / (v[:-1] + v[1:])
         if not np.all(np.isfinite(dt)):
             raise TimingError("TOPP-RA stopped inside a piece of the path")
+        crawl += [a + i for i in np.flatnonzero((dt > 10 * np.median(dt)) & (dt > 0.2))]
         laws.append(PieceLaw(np.concatenate([[0.0], np.cumsum(dt)]), s, v))
-    return laws
+    return laws, crawl
