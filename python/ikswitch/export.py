@@ -80,7 +80,7 @@ def to_joint_trajectory(plan) -> dict:
     for i, a in enumerate(plan.arms):
         Q, V, A = per_arm[i]
         points = [{"positions": Q[k].tolist(), "velocities": V[k].tolist(), "accelerations": A[k].tolist(),
-                   "effort": [], "time_from_start": stamps[k]} for k in range(len(t))]
+                   "effort": [], "time_from_start": dict(stamps[k])} for k in range(len(t))]   # own dicts: no YAML aliases
         arms[a["name"]] = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""},
                            "joint_names": list(a["joint_names"]), "points": points}
     events = [{"arm": e["arm_name"], "action": e["action"], "force": e["force"], "duration": e["duration"],

@@ -71,6 +71,7 @@ def test_ros_round_trip(lshape_plan, tmp_path, suffix):
     p = lshape_plan
     f = write_ros(p, tmp_path / f"traj{suffix}")
     text = f.read_text()
+    assert "&id" not in text and "*id" not in text                 # plain YAML, no anchors or aliases
     d = yaml.safe_load(text) if suffix == ".yaml" else json.loads(text)
     assert d == read_ros(f)
     player = TrajectoryPlayer(d)

@@ -321,3 +321,38 @@ def test_time_plan_bad_input(lshape):
                                          "joints": [lshape.start_q[0][None]]}]})
     with pytest.raises(ValueError, match="either params or keyword overrides"):
         time_plan(lshape, {"segments": []}, TimingParameters(), velocity_scaling=0.1)
+
+
+@pytest.mark.parametrize("name", ["lshape", "chair"])
+def test_the_clearance_is_kept_along_the_timed_plan(name, request):
+    """At 4 samples per knot interval of every segment, every pair of bodies of
+    different groups (arms, object, environment) is at least the clearance (3 mm) apart
+    (FCL distances, in a world of its own without the planner's culling), but the
+    object and the bodies of the support it is placed on. The object touches that
+    support somewhere (a placement), and the start and goal are clear of it."""
+    from ikswitch import _core
+    from ikswitch.planner import clearance_of, system_of
+
+    task = request.getfixturevalue(name)
+    p = request.getfixturevalue(f"{name}_plan").plan
+    clearance = clearance_of(task)
+    assert clearance == 0.003
+    world = _core.CollisionWorld(task.make_arms(), object_urdf=task.object.urdf,
+                                 environment=[(e.urdf, np.array(e.pose)) for e in task.environment],
+                                 arm_names=task.arm_names, allowed_pairs=[(a, a) for a in task.arm_names])
+    board = system_of(task).support_bodies[0]
+    assert "env/support_surface" in board
+    least, touching = np.inf, 0
+    for seg in p.segments:
+        holding = [True, True] if seg.arm is None else [i != seg.arm for i in range(2)]
+        s = seg.sample(np.linspace(0, seg.duration, 4 * (len(seg) - 1) + 1))
+        for j in range(len(s.object_pose)):
+            qs = [q[j] for q in s.joints]
+            least = min(least, world.distance(qs, object_pose=s.object_pose[j], holding=holding,
+                                              resting_on=board)[0])
+            touching += world.in_collision(qs, object_pose=s.object_pose[j], holding=holding, clearance=clearance)
+    print(f"{name}: least distance {least * 1000:.2f} mm (the support exempt); {touching} samples near the support")
+    assert least >= clearance
+    assert touching > 0
+    for qs, T in ((p.start.joints, p.start.object_pose), (p.final.joints, p.final.object_pose)):
+        assert not world.in_collision(qs, object_pose=T, holding=[True, True], clearance=clearance)
