@@ -110,7 +110,7 @@ SUBSTEPS = 4
 #: coefficient, the task's ``friction``).
 OBJECT_FRICTION = 1.0
 
-#: The planner's defaults of the grasp model (C++ RegraspOptions): grip force bound
+#: The planner's defaults of the grasp model (C++ SwitchOptions): grip force bound
 #: (N), finger pad - object friction, half length of a pad along TCP x (m), the
 #: pads' half opening when no box of the object holds the TCP (m).
 DEFAULT_GRIP_FORCE = 100.0
