@@ -130,6 +130,45 @@ def test_joint_limits_under_scaling(lshape, lshape_plan, scaling):
     assert worst_v > 0.8 * sv and worst_a > 0.8 * sa          # and close to them somewhere: time-optimal-ish
 
 
+def test_the_quintic_extrema_are_exact():
+    """interval_extrema: the largest |acceleration| of every interval equals the largest
+    of a dense sampling (1e-6 of the interval apart) and the velocity bound is never
+    below the sampled largest |velocity| nor far above it, on random knots (steep
+    accelerations included)."""
+    from ikswitch import _quintic
+
+    rng = np.random.default_rng(4)
+    times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.005, 0.02, 40))])
+    p = np.cumsum(rng.normal(0, 0.01, (41, 3)), axis=0)
+    v = rng.normal(0, 0.5, (41, 3))
+    a = rng.normal(0, 5.0, (41, 3)) * rng.choice([1.0, 20.0], (41, 3))
+    vb, ab = _quintic.interval_extrema(times, p, v, a)
+    fine = np.linspace(0.0, 1.0, 100001)
+    for k in range(40):
+        tq = times[k] + fine * (times[k + 1] - times[k])
+        _, vel, acc, _ = _quintic.evaluate(times, p, v, a, tq[:-1])
+        vel, acc = np.vstack([vel, v[k + 1]]), np.vstack([acc, a[k + 1]])     # the interval's end too
+        np.testing.assert_allclose(ab[k], np.abs(acc).max(axis=0), rtol=1e-6)
+        assert np.all(vb[k] >= np.abs(vel).max(axis=0) * (1 - 1e-9))
+        assert np.all(vb[k] <= np.abs(vel).max(axis=0) + 0.5 * 0.25 * (times[k + 1] - times[k]) * ab[k] + 1e-12)
+
+
+def test_limits_hold_between_knots_where_the_acceleration_rises_steeply(chair):
+    """The chair without a designated goal configuration, seed 0: in its first transfer
+    a joint's acceleration rises from -0.07 to 0.98 of its limit within one knot
+    interval (the spline bends there), and the quintic through those knots overshoots
+    in between (17 % over the limit when the limits were checked at two points per
+    interval). On a 0.2 ms grid every joint is within its scaled limits."""
+    r = plan(chair.replace(goal_q=None), seed=0, timeout=30)
+    assert r.success, r.status
+    vmax, amax = limits(chair)
+    _, s = dense(r.plan, 0.0002)
+    worst_v = max(float(np.max(np.abs(s.velocities[i]) / vmax[i])) for i in range(2))
+    worst_a = max(float(np.max(np.abs(s.accelerations[i]) / amax[i])) for i in range(2))
+    print(f"largest |qd| / vmax {worst_v:.4f}, |qdd| / amax {worst_a:.4f}")
+    assert worst_v <= 0.5 * (1 + 1e-9) and worst_a <= 0.3 * (1 + 1e-9)
+
+
 def object_speeds(task, p, step=0.002):
     """The object's speed (of its frame's origin) and angular speed in the transfers, from
     the leader's forward kinematics at dense samples (central differences)."""

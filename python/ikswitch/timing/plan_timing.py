@@ -21,7 +21,9 @@ __all__ = ["KNOT_PERIOD", "time_plan", "time_segment_path"]
 #: split into equal intervals of at most this (a quintic joins every two knots).
 KNOT_PERIOD = 0.02
 #: The time law aims at this fraction of every limit, so that the quintic between
-#: the knots (checked at QUINTIC_CHECKS points inside every interval) stays inside.
+#: the knots mostly stays inside. The joint limits are checked on the quintic exactly
+#: (:func:`ikswitch._quintic.interval_extrema`), the object's speed at the knots and
+#: at QUINTIC_CHECKS points inside every interval; a piece over a limit is slowed down.
 LIMIT_TARGET = 0.98
 QUINTIC_CHECKS = 2
 _MAX_STRETCHES = 4
@@ -171,22 +173,24 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
                 qdd[i][0] = qdd[i][-1] = 0.0
             if start_pose is not None:
                 poses = _fade_pose(poses, start_pose, beta)
-        # Limits on the knots and on the quintic between them, per piece (all moving arms'
-        # joints in one evaluation).
+        # Limits on the quintic a controller plays through the knots, per piece: its exact
+        # largest acceleration and a bound on its largest velocity in every interval (all
+        # moving arms' joints in one evaluation).
         Q = np.hstack([q[i] for i in moving])
         QD = np.hstack([qd[i] for i in moving])
         QDD = np.hstack([qdd[i] for i in moving])
-        p_in, v_in, a_in, j = _interior(times, Q, QD, QDD, frac)
-        p_all = np.concatenate([interval_piece, interval_piece[j]])
-        rv = np.max(np.abs(np.vstack([QD[1:], v_in])) / vlim, axis=1)
+        vb, ab = _quintic.interval_extrema(times, Q, QD, QDD)
+        rv = np.max(vb / vlim, axis=1)
         with np.errstate(invalid="ignore"):
-            ra = np.max(np.where(np.isfinite(alim), np.abs(np.vstack([QDD[1:], a_in])) / alim, 0.0), axis=1)
+            ra = np.max(np.where(np.isfinite(alim), ab / alim, 0.0), axis=1)
         vr, ar = float(rv.max()), float(ra.max())
-        np.maximum.at(ratio, p_all, np.maximum(rv, np.sqrt(ra)))
+        np.maximum.at(ratio, interval_piece, np.maximum(rv, np.sqrt(ra)))
         if closed_chain:
             # the object's speed at the knots and on the quintic between them (the leader's hand)
             sl = slice(cols[LEADER], cols[LEADER + 1])
-            vel = np.vstack([vel[1:], object_twist(models[LEADER], grasps[LEADER], p_in[:, sl], v_in[:, sl])])
+            p_in, v_in, _, j = _interior(times, Q[:, sl], QD[:, sl], QDD[:, sl], frac)
+            p_all = np.concatenate([interval_piece, interval_piece[j]])
+            vel = np.vstack([vel[1:], object_twist(models[LEADER], grasps[LEADER], p_in, v_in)])
             sv, sw = np.linalg.norm(vel[:, :3], axis=1), np.linalg.norm(vel[:, 3:], axis=1)
             os_max, ow_max = float(sv.max()), float(sw.max())
             np.maximum.at(ratio, p_all, np.maximum(sv / params.object_speed_limit,
