@@ -150,6 +150,8 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     parameters (``velocity_scaling``, ``acceleration_scaling``,
     ``object_speed_limit``, ...: the stage "timing" of the registry); an unknown
     one raises ValueError naming it.
+    A timing parameter where nothing is timed is an error too (the
+    ``ompl-projected`` baseline and ``plan_regrasps=False`` return global paths only).
     """
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
@@ -166,6 +168,18 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     for name in TIMING_PARAMETERS:
         if name in params:
             timing_overrides[name] = PARAMETERS[name].check(params.pop(name))
+    if timing_overrides:
+        # A timing parameter of a call that times nothing would do nothing: an error.
+        name = next(iter(timing_overrides))
+        if planner == "ompl-projected":
+            raise _core.InvalidInputError(
+                f"planner parameter {name!r} times a complete plan, and the {planner} planner returns a global "
+                f"path only (no plan to time)")
+        plans = params.get("plan_regrasps", (task.params or {}).get("plan_regrasps", True))
+        if not plans:
+            raise _core.InvalidInputError(
+                f"planner parameter {name!r} times a complete plan, and with plan_regrasps=False the planner "
+                f"returns a global path only (no plan to time)")
     if max_regrasps is None:
         max_regrasps = task.max_regrasps
     if isinstance(max_regrasps, bool) or not isinstance(max_regrasps, (int, np.integer)) or max_regrasps < 0:

@@ -324,6 +324,12 @@ def test_parameters_are_checked_and_declared_once(lshape):
         plan(lshape, seed=1, timeout=1, acceleration_scaling=1.5)
     with pytest.raises(ValueError, match="'clearance' describes the hardware"):
         plan(lshape, seed=1, timeout=1, clearance=0.01)
+    # A timing keyword where nothing is timed would do nothing: the baseline and stage 1 alone
+    # return global paths.
+    with pytest.raises(ValueError, match="'velocity_scaling' times a complete plan, and the ompl-projected"):
+        plan(lshape, seed=1, timeout=1, planner="ompl-projected", velocity_scaling=0.4)
+    with pytest.raises(ValueError, match="'gripper_time' times a complete plan, and with plan_regrasps=False"):
+        plan(lshape, seed=1, timeout=1, plan_regrasps=False, gripper_time=1.0)
     assert timing_parameters({"velocity_scaling": 0.4}, {"velocity_scaling": 0.2}).velocity_scaling == 0.2
     assert TimingParameters().to_dict()["grip_force"] == 100.0
     with pytest.raises(ValueError, match="grip force"):
