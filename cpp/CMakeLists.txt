@@ -8,8 +8,10 @@
 #   stage1/    closed-chain tracking, the goal, the search trees, the global path and
 #              the IK-switch planner (object SE(3) trees)
 #   stage2/    IK-switch moves: placements, static equilibrium, the free arm's transit
-#   timing/    post-processing: the transfers merged and shortcut (the time law is a
-#              Python stage, ikswitch.timing: the C++ planner returns geometric plans)
+#   timing/    post-processing (the transfers merged and shortcut: the planner returns
+#              geometric plans) and the timing of each segment (splines, TOPP-RA's
+#              problem, smoothed laws, knots on the closed chain; the Python pipeline,
+#              ikswitch.timing, solves TOPP-RA with toppra)
 #   baseline/  the OMPL constrained-planning peer
 set(IKSWITCH_SOURCES
   src/core/pose_utils.cpp
@@ -40,6 +42,9 @@ set(IKSWITCH_SOURCES
   src/stage2/static_equilibrium.cpp
   src/stage2/placement.cpp
   src/timing/post_processing.cpp
+  src/timing/joint_path.cpp
+  src/timing/time_law.cpp
+  src/timing/segment_timing.cpp
   src/baseline/closed_chain_constraint.cpp
   src/planning.cpp
   src/planner_parameters.cpp

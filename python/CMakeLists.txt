@@ -4,7 +4,7 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
 pybind11_add_module(_core MODULE src/bindings.cpp src/bind_model.cpp src/bind_collision.cpp src/bind_planning.cpp
-                    src/convert.cpp)
+                    src/bind_timing.cpp src/convert.cpp)
 target_link_libraries(_core PRIVATE ikswitch::ikswitch)
 # What the module was built with, for benchmark reports (ikswitch._core.build_info()).
 # OMPL 1.5's config.h leaves OMPL_VERSION empty and KDL has no

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["evaluate", "interpolate_poses", "interval_extrema", "pose_curve"]
+__all__ = ["evaluate", "interpolate_poses", "pose_curve"]
 
 
 def evaluate(times: np.ndarray, p: np.ndarray, v: np.ndarray, a: np.ndarray, t) -> tuple:
@@ -46,51 +46,6 @@ def evaluate(times: np.ndarray, p: np.ndarray, v: np.ndarray, a: np.ndarray, t) 
     if scalar:
         return pos[0], vel[0], acc[0], int(j[0])
     return pos, vel, acc, j
-
-
-def _coefficients(times, p, v, a):
-    """h (m - 1, 1) and c3, c4, c5 (m - 1, n) of every interval's quintic."""
-    h = np.diff(times)[:, None]
-    p0, v0, a0, p1, v1, a1 = p[:-1], v[:-1], a[:-1], p[1:], v[1:], a[1:]
-    dp = p1 - p0
-    c3 = (20 * dp - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h * h) / (2 * h ** 3)
-    c4 = (-30 * dp + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h * h) / (2 * h ** 4)
-    c5 = (12 * dp - 6 * (v1 + v0) * h - (a0 - a1) * h * h) / (2 * h ** 5)
-    return h, c3, c4, c5
-
-
-def interval_extrema(times: np.ndarray, p: np.ndarray, v: np.ndarray, a: np.ndarray, samples: int = 4) -> tuple:
-    """Per interval of the quintic through the knots and per joint, the largest |acceleration|
-    (exact: at the interval's ends or where the jerk, a quadratic, vanishes) and a bound
-    on the largest |velocity| that is never below it: the velocity at ``samples`` + 1
-    equally spaced points, and between two of them, d apart, at most the mean of their
-    |velocities| plus d / 2 times the interval's largest |acceleration|. Two (m - 1, n)
-    arrays. (A limit check at a few points inside each interval misses the quintic's
-    overshoot where the acceleration rises steeply.)"""
-    h, c3, c4, c5 = _coefficients(times, p, v, a)
-    v0, a0 = v[:-1], a[:-1]
-    # jerk 6 c3 + 24 c4 tau + 60 c5 tau^2 = 0, i.e. A tau^2 + B tau + C = 0 (stable roots)
-    A, B, C = 10 * c5, 4 * c4, c3
-    disc = B * B - 4 * A * C
-    q = -0.5 * (B + np.copysign(np.sqrt(np.maximum(disc, 0.0)), B))
-
-    def acc(tau):
-        return a0 + tau * (6 * c3 + tau * (12 * c4 + tau * 20 * c5))
-
-    amax = np.maximum(np.abs(a0), np.abs(a[1:]))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for r in (q / A, C / q):
-            ok = np.isfinite(r) & (disc >= 0)
-            amax = np.maximum(amax, np.abs(acc(np.where(ok, np.clip(r, 0.0, h), 0.0))))
-    d = h / samples
-    vs = [np.abs(v0)]
-    for k in range(1, samples + 1):
-        tau = k * d
-        vs.append(np.abs(v0 + tau * (a0 + tau * (3 * c3 + tau * (4 * c4 + tau * 5 * c5)))))
-    vbound = np.abs(v0)
-    for k in range(samples):
-        vbound = np.maximum(vbound, 0.5 * (vs[k] + vs[k + 1] + d * amax))
-    return vbound, amax
 
 
 def _log_so3(R: np.ndarray) -> np.ndarray:

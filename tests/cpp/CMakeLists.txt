@@ -15,6 +15,7 @@ add_executable(ikswitch_cpp_tests
   stage2/test_switch_planner.cpp
   stage2/test_static_equilibrium.cpp
   stage2/test_placement.cpp
+  timing/test_segment_timing.cpp
   baseline/test_closed_chain_constraint.cpp)
 target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")

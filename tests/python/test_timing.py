@@ -131,18 +131,19 @@ def test_joint_limits_under_scaling(lshape, lshape_plan, scaling):
 
 
 def test_the_quintic_extrema_are_exact():
-    """interval_extrema: the largest |acceleration| of every interval equals the largest
-    of a dense sampling (1e-6 of the interval apart) and the velocity bound is never
-    below the sampled largest |velocity| nor far above it, on random knots (steep
-    accelerations included)."""
-    from ikswitch import _quintic
+    """The timing's limit check between knots (C++ quinticIntervalExtrema): the largest
+    |acceleration| of every interval equals the largest of a dense sampling of the
+    quintic a controller plays (1e-6 of the interval apart; ikswitch._quintic, what
+    Plan.sample evaluates) and the velocity bound is never below the sampled largest
+    |velocity| nor far above it, on random knots (steep accelerations included)."""
+    from ikswitch import _core, _quintic
 
     rng = np.random.default_rng(4)
     times = np.concatenate([[0.0], np.cumsum(rng.uniform(0.005, 0.02, 40))])
     p = np.cumsum(rng.normal(0, 0.01, (41, 3)), axis=0)
     v = rng.normal(0, 0.5, (41, 3))
     a = rng.normal(0, 5.0, (41, 3)) * rng.choice([1.0, 20.0], (41, 3))
-    vb, ab = _quintic.interval_extrema(times, p, v, a)
+    vb, ab = _core.quintic_interval_extrema(times, p, v, a)
     fine = np.linspace(0.0, 1.0, 100001)
     for k in range(40):
         tq = times[k] + fine * (times[k + 1] - times[k])

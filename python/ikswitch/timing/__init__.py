@@ -3,31 +3,31 @@
 transits, and the releases and grasps between them); :func:`time_plan` turns it
 into the timed plan of format v2 (:mod:`ikswitch.plan`) that a controller runs.
 
-Why TOPP-RA (``toppra``) and not Ruckig: the waypoints are checked configurations
-on one geometric path, and in a transfer that path lies on the closed chain;
-the timing must keep the path and only choose how fast to travel it. TOPP-RA
-does exactly that (a time-optimal law s(t) for a fixed path under velocity and
-acceleration bounds). Ruckig (community version) plans each state-to-state
-motion on its own, jerk-limited but off the path between the waypoints: the arms
-would leave the closed chain and the checked free space.
+Why TOPP-RA (``toppra``) and not Ruckig: see :mod:`ikswitch.timing.time_law`.
 
-For each moving segment (see the submodules):
+For each moving segment (C++ ``ikswitch::timeSegment``,
+``cpp/include/ikswitch/timing/segment_timing.hpp``, which calls back into
+:func:`~ikswitch.timing.time_law.solve` for TOPP-RA):
 
-1. :mod:`~ikswitch.timing.path`: the waypoints of all moving arms are split at
-   corners into rest-to-rest pieces, a cubic spline each (C2 inside a piece);
-2. :mod:`~ikswitch.timing.time_law`: TOPP-RA over the segment within the joint
-   velocity and acceleration limits scaled by ``velocity_scaling`` and
-   ``acceleration_scaling``, and in a transfer the object's speed limits, with a
-   stop at every piece boundary; each piece's law is then averaged over
-   :data:`~ikswitch.timing.time_law.SMOOTHING_TIME`, which makes it C2 with
-   bounded jerk;
+1. the waypoints of all moving arms are split at corners into rest-to-rest pieces,
+   a cubic spline each (C2 inside a piece; ``timing/joint_path.hpp``);
+2. TOPP-RA over the segment within the joint velocity and acceleration limits
+   scaled by ``velocity_scaling`` and ``acceleration_scaling``, and in a transfer
+   the object's speed limits, with a stop at every piece boundary (``toppra``
+   solves the problem ``timing/time_law.hpp`` states); each piece's law is then
+   averaged over :data:`~ikswitch.timing.time_law.SMOOTHING_TIME`, which makes it
+   C2 with bounded jerk;
 3. knots every :data:`KNOT_PERIOD` s at most (equal intervals per piece), with
    positions, velocities and accelerations; in a transfer the followers are
    re-solved on the leader's closed chain at every knot, with exact velocities
-   and accelerations (:mod:`~ikswitch.timing.closed_chain`);
-4. the limits are measured on the knots and on the quintic between them (the
-   trajectory a controller plays), and a piece that exceeds one is slowed down
-   uniformly by the factor it needs.
+   and accelerations (C++ ``ikswitch::followLeader``);
+4. the limits are measured on the trajectory a controller plays, the quintic
+   through the knots (the joints' exactly, the object's speed at the knots and
+   inside every interval), and a piece that exceeds one is slowed down uniformly
+   by the factor it needs.
+
+Why the numerics are C++: a plan has thousands of knots, and the per-segment
+work in numpy (many small arrays) cost several times the planning itself.
 
 The trajectory is C2: inside a piece s(t) is C2 and the spline is C2; at a piece
 boundary and at a segment's ends the motion is at rest with zero acceleration.
