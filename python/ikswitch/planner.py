@@ -186,8 +186,12 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
         raise ValueError(f"max_regrasps must be a non-negative integer, got {max_regrasps!r}")
     if planner == "hpp":
         from .peers.hpp import plan_hpp
+        from .timing import timing_parameters
 
-        return plan_hpp(task, seed=int(seed), timeout=float(timeout), max_regrasps=int(max_regrasps), **params)
+        r = plan_hpp(task, seed=int(seed), timeout=float(timeout), max_regrasps=int(max_regrasps),
+                     timing=timing_parameters(task.params, timing_overrides), **params)
+        r.params.update(timing_overrides)
+        return r
     system = system_of(task)
     start_q = [np.asarray(q) for q in task.start_q]
     start_pose = np.asarray(task.start_pose)

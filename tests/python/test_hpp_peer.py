@@ -40,7 +40,7 @@ def hpp_pieces(p: Plan, noise: float, rng) -> list:
     projection error) except at the ends shared with the neighbouring pieces."""
     pieces = []
     for seg in p.segments:
-        if seg.kind in ("release", "regrasp"):
+        if seg.kind in ("release", "grasp"):
             continue
         Q = np.hstack([np.asarray(q) for q in seg.joints]
                       + [np.array([hpp_model.pose_to_xyzquat(T) for T in seg.object_poses])])
@@ -102,39 +102,30 @@ def test_arm_srdf_disables_exactly_the_pairs_fewer_than_two_joints_apart(lshape)
     assert ("link1", "link3") not in pairs and ("link4", "link6") not in pairs
 
 
-def test_rest_to_rest_times_respect_the_limits_and_reach_one_of_them(rng):
-    Q = np.cumsum(rng.normal(scale=0.01, size=(200, 6)), axis=0)
-    v = np.array([3.9, 2.6, 2.9, 3.9, 3.0, 6.3])
-    a = np.array([19.7, 16.8, 20.7, 21.0, 23.7, 33.5])
-    t = convert.rest_to_rest_times([Q], [v], [a])
-    assert t[0] == 0 and np.all(np.diff(t) > 0)
-    vel = np.diff(Q, axis=0) / np.diff(t)[:, None]
-    acc = (vel[1:] - vel[:-1]) / (0.5 * (t[2:] - t[:-2]))[:, None]
-    rv, ra = np.max(np.abs(vel) / v), np.max(np.abs(acc) / a)
-    assert rv <= 1.0 and ra <= 1.0
-    assert max(rv, np.sqrt(ra)) == pytest.approx(1 / convert.TIMING_MARGIN, rel=1e-6)   # as fast as the limits allow
-    assert abs(vel[0]).max() < 0.1 * abs(vel).max() and abs(vel[-1]).max() < 0.1 * abs(vel).max()   # at rest
-
-
 def test_conversion_rebuilds_the_segments_of_a_plan_from_its_hpp_pieces(lshape, ikswitch_plan, rng):
     noise = 2e-7
     pieces = hpp_pieces(ikswitch_plan, noise, rng)
     converted = convert.plan_from_pieces(lshape, pieces, STATES, SLICES, OBJECT)
     assert [(s.kind, s.arm) for s in converted.segments] == [(s.kind, s.arm) for s in ikswitch_plan.segments]
     for a, b in zip(converted.segments, ikswitch_plan.segments):
-        assert len(a) == len(b)
+        # timed again by the timing stage: the same ends (the noise gone: held still at the release)
         for qa, qb in zip(a.joints, b.joints):
-            assert np.abs(qa - qb).max() < 1e-12          # the noise is gone: held still at the release
-        assert np.abs(a.object_poses - b.object_poses).max() < 1e-9
+            assert np.abs(qa[[0, -1]] - qb[[0, -1]]).max() < 1e-9
+        if a.kind == "transit":                          # the arm follows the same path
+            other = 1 - a.arm
+            assert np.abs(a.joints[other] - b.joints[other][0]).max() < 1e-12
+        assert np.abs(a.object_poses[[0, -1]] - b.object_poses[[0, -1]]).max() < 1e-9
     assert noise / 10 < converted.stats["hpp_snap"] <= noise
-    assert "rest-to-rest" in converted.stats["timing"]
+    assert converted.stats["timing"]["velocity_scaling"] == lshape.params.get("velocity_scaling", 0.5)
     report = validate(lshape, converted)
     assert report.ok, str(report)
     la, lb = plan_path_lengths(converted), plan_path_lengths(ikswitch_plan)
-    assert la == pytest.approx(lb, rel=1e-9)
+    assert la["path_length_joint"] == pytest.approx(lb["path_length_joint"], rel=1e-3)
 
 
-def test_conversion_keeps_a_real_motion_of_the_holding_arm_for_the_validator(lshape, ikswitch_plan, rng):
+def test_conversion_refuses_a_real_motion_of_the_holding_arm(lshape, ikswitch_plan, rng):
+    """More than HPP's projection error: the holding arm moves during a transit, which
+    the timing stage, moving the transit's arm only, cannot time as a transit."""
     pieces = hpp_pieces(ikswitch_plan, 0.0, rng)
     k = next(i for i, p in enumerate(pieces) if p["state"] != STATES["both"])
     Q = np.array(pieces[k]["configs"])
@@ -142,11 +133,8 @@ def test_conversion_keeps_a_real_motion_of_the_holding_arm_for_the_validator(lsh
     bump = 0.05 * np.sin(np.linspace(0, np.pi, len(Q)))       # the holding arm's J6 turns and comes back
     Q[:, SLICES[holder][0] + 5] += bump
     pieces[k]["configs"] = Q.tolist()
-    converted = convert.plan_from_pieces(lshape, pieces, STATES, SLICES, OBJECT)
-    transit = [s for s in converted.segments if s.kind == "transit"][0]
-    assert np.abs(transit.joints[holder][:, 5] - transit.joints[holder][0, 5]).max() == pytest.approx(0.05, rel=1e-3)
-    report = validate(lshape, converted)
-    assert not report.ok and "moves during the transit" in str(report)
+    with pytest.raises(ValueError, match=rf"transit of arm {1 - holder}\): arm {holder} moves by 0.05"):
+        convert.plan_from_pieces(lshape, pieces, STATES, SLICES, OBJECT)
 
 
 def test_conversion_names_a_state_outside_the_graph(lshape, ikswitch_plan, rng):

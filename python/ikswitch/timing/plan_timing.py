@@ -23,6 +23,8 @@ KNOT_PERIOD = _DEFAULTS["knot_period"]
 #: exactly, the object's speed at the knots and at two points inside every
 #: interval, and a piece over a limit is slowed down.
 LIMIT_TARGET = _DEFAULTS["limit_target"]
+# rad, m: how still the bodies a transit does not move must be in its waypoints
+_STILL = 1e-9
 
 
 def time_segment_path(system, W: list, moving: list, params: TimingParameters, closed_chain: bool,
@@ -121,6 +123,19 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
                           gripper, sd.get("contacts") or [] if kind == "release" else [],
                           (sd.get("equilibrium") or {}) if kind == "release" else {})
         else:
+            if kind == "transit":
+                if arm is None or not 0 <= arm < n:
+                    raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
+                # the timing moves the transit's arm only: another body's motion is no transit
+                for i in range(n):
+                    moved = float(np.abs(J[i] - J[i][0]).max())
+                    if i != arm and moved > _STILL:
+                        raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): arm {i} moves by "
+                                         f"{moved:.3g} rad; only the transit's arm may move")
+                moved = float(np.abs(P - P[0]).max())
+                if moved > _STILL:
+                    raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): the object moves (its pose "
+                                     f"by {moved:.3g}); it rests during a transit")
             W = [j.copy() for j in J]
             for i in range(n):
                 W[i][0] = prev_q[i]
@@ -128,8 +143,6 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
                 times, q, qd, qdd, poses, info = time_segment_path(system, W, list(range(n)), params, True,
                                                                    prev_pose, models)
             else:
-                if arm is None or not 0 <= arm < n:
-                    raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
                 times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False, models=models)
                 poses = np.repeat(prev_pose[None], len(times), axis=0)
             for key in ("pieces", "stretched_pieces"):

@@ -207,15 +207,19 @@ def _describe_search(stats: dict) -> str:
             f"component(s); nodes per state: {parts or 'none'}")
 
 
-def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = None, **params):
+def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = None, *, timing=None, **params):
     """Plans ``task`` with HPP; returns a :class:`~ikswitch.planner.PlanResult`
-    (``planner="hpp"``) whose ``plan`` is HPP's path as an ikswitch plan.
+    (``planner="hpp"``) whose ``plan`` is HPP's path as an ikswitch plan, timed by
+    the timing stage with ``timing`` (:class:`~ikswitch.timing.TimingParameters`;
+    default: the task's). A path the timing refuses (a body moving where it must be
+    still) or cannot time is a failed run that says why.
 
     ``params`` are HPP's (:data:`DEFAULT_PARAMS`); an unknown one raises
     ValueError. ``max_regrasps`` bounds the StatesPathFinder's depth; the
     ManipulationPlanner has no such bound (a plan over the task's limit fails
     validation)."""
     from ...planner import PlanResult
+    from ...timing import TimingError
     from .convert import plan_from_pieces
 
     hpp_library_dir()             # the missing extra is an error, not a failed run
@@ -252,14 +256,20 @@ def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | Non
         return PlanResult(success=False, status=status, stats=stats, global_path=None, planner="hpp",
                           task=task.name, seed=int(seed), params=merged)
     t1 = time.perf_counter()
-    full = plan_from_pieces(task, answer["pieces"], names, st["arm_slices"], st["object_slice"], stats=None)
+    try:
+        full = plan_from_pieces(task, answer["pieces"], names, st["arm_slices"], st["object_slice"], stats=None,
+                                timing=timing)
+    except (TimingError, ValueError) as e:
+        return PlanResult(success=False, status=f"HPP's path is not a plan the timing stage can time: {e}",
+                          stats=stats, global_path=None, planner="hpp", task=task.name, seed=int(seed), params=merged)
     # post-processing: HPP's path optimizer (when chosen), sampling, conversion and timing
     post = time.perf_counter() - t1 + float(st.get("sampling_time", 0.0)) + float(st.get("optimization_time", 0.0))
     switches = sum(1 for k, s in enumerate(full.segments) if s.kind == "release"
                    and (k == 0 or full.segments[k - 1].kind == "transfer"))
     stats.update(postprocess_time=post, total_time=planning + post, regrasps=switches,
                  grasp_changes=sum(1 for s in full.segments if s.kind == "release"),
-                 hpp_snap=full.stats["hpp_snap"], timing=full.stats["timing"])
+                 hpp_snap=full.stats["hpp_snap"], timing=full.stats["timing"], timing_time=full.stats["timing_time"],
+                 duration=full.duration)
     full.stats = dict(stats)
     return PlanResult(success=True, status="solved", stats=stats, global_path=None, planner="hpp", task=task.name,
                       seed=int(seed), params=merged, plan=full)

@@ -7,50 +7,48 @@ that contains the edge (:mod:`.worker`). The state says who holds the object:
 * the state in which every arm grasps the object: a closed-chain **transfer**;
 * the state in which only arm ``a`` grasps it (and the object rests on a
   support, the graph requires it): the other arm is free: a **transit** of
-  that arm, after its **release** and before its **regrasp**.
+  that arm, after its **release** and before its **grasp**.
 
 So the grasp-state sequence gives the plan's segments::
 
-    transfer, release(b), transit(b), regrasp(b), transfer, ...
+    transfer, release(b), transit(b), grasp(b), transfer, ...
 
 A transfer of no length between two transits (HPP's preplacement waypoints
 crossed down and up again in one place) is dropped: the two switches then
 follow each other, as the plan format allows.
 
 HPP's configurations satisfy the constraints to its error threshold, not
-exactly. In a release, transit and regrasp of arm ``b`` the object and the
+exactly. In a release, transit and grasp of arm ``b`` the object and the
 other arms must be still (the validator checks it to 1e-6 / 1e-9): where they
 moved by at most :data:`SNAP_TOLERANCE`, they are held at their values at the
-release, and the first configuration of the next transfer is the regrasp's.
+release, and the first configuration of the next transfer is the grasp's.
 The largest change this makes to a joint or the object position is
 ``stats["hpp_snap"]`` (a few times the error threshold). A larger motion is
-HPP's own and stays in the plan, for the validator to report.
+HPP's own, and not a transit: the timing stage refuses it (ValueError).
 
-Timing: each segment is timed rest to rest on its own (:func:`rest_to_rest_times`),
-a placeholder until the project's timing stage times HPP's plans too; the plan's
-``stats["timing"]`` says so.
+Timing: the segments, sampled densely from HPP's path, are a geometric plan
+that the project's timing stage times like the IK-switch planner's
+(:func:`ikswitch.timing.time_plan`: TOPP-RA along the sampled path within the
+task's scaled limits, the followers of a transfer re-solved on the leader's
+closed chain at every knot, timed gripper actions).
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from ...plan import Plan, Segment
+from ...plan import Plan
+from ...timing import time_plan
 from .hpp_model import xyzquat_to_pose
 
-__all__ = ["pieces_to_segments", "plan_from_pieces", "rest_to_rest_times", "xyzquat_to_pose", "TIMING"]
+__all__ = ["pieces_to_segments", "plan_from_pieces", "xyzquat_to_pose", "TIMING"]
 
-TIMING = "rest-to-rest per segment (quintic time scaling along the sampled path; provisional)"
+TIMING = ("the timing stage's, as for the IK-switch planner (ikswitch.timing: TOPP-RA along the sampled path, the "
+          "closed chain re-solved at every knot)")
 
 # The largest motion (rad, m) of a body that should be still that is taken for
 # HPP's projection error and removed; more is a motion of HPP's plan.
 SNAP_TOLERANCE = 1e-3
-
-# How much slower than the limits the rest-to-rest timing goes (finite-difference
-# speeds and accelerations stay this far under them).
-TIMING_MARGIN = 1.01
 
 
 def _mode(state: str, state_names: dict, arm_names: list):
@@ -137,68 +135,18 @@ def pieces_to_segments(pieces, state_names: dict, arm_names: list, arm_slices, o
         segments.append({"kind": "release", "arm": a, "joints": rj, "object_poses": rp})
         segments.append({"kind": "transit", "arm": a, "joints": joints, "object_poses": poses})
         gj, gp = one(len(Q) - 1)
-        segments.append({"kind": "regrasp", "arm": a, "joints": gj, "object_poses": gp})
+        segments.append({"kind": "grasp", "arm": a, "joints": gj, "object_poses": gp})
         pending_start = ([j[0] for j in gj], gp[0])
     return segments, snap
 
 
-def rest_to_rest_times(joints, velocity_limits, acceleration_limits, margin: float = TIMING_MARGIN) -> np.ndarray:
-    """Times of the samples of one segment, rest to rest: the samples are
-    passed along their joint-space arc length with a quintic time scaling
-    (zero speed and acceleration at both ends), slowed down as a whole until
-    the finite-difference joint speeds and accelerations at the samples are
-    within ``1 / margin`` of the limits. ``joints``: one (m, n_i) array per arm.
-
-    A hand-written stand-in (a time scaling of the path as sampled) until the
-    project's timing stage takes HPP's plans."""
-    Q = np.hstack([np.asarray(j, dtype=float) for j in joints])
-    m = len(Q)
-    if m < 2:
-        return np.zeros(m)
-    vmax = np.concatenate([np.asarray(v, dtype=float) for v in velocity_limits])
-    amax = np.concatenate([np.asarray(a, dtype=float) for a in acceleration_limits])
-    step = np.linalg.norm(np.diff(Q, axis=0), axis=1)
-    total = float(step.sum())
-    if total <= 0:
-        return np.linspace(0.0, 1e-3, m)  # a still segment: any strictly increasing times
-    u = np.concatenate([[0.0], np.cumsum(step)]) / total
-    # invert the quintic smoothstep s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on a fine table
-    tau_tab = np.linspace(0.0, 1.0, 20001)
-    s_tab = tau_tab ** 3 * (10 - 15 * tau_tab + 6 * tau_tab ** 2)
-    tau = np.interp(u, s_tab, tau_tab)
-    # strictly increasing times even for repeated samples
-    tau = np.maximum.accumulate(tau)
-    for k in range(1, m):
-        if tau[k] <= tau[k - 1]:
-            tau[k] = tau[k - 1] + 1e-12
-    dt = np.diff(tau)
-    v = np.diff(Q, axis=0) / dt[:, None]
-    ratio_v = float(np.max(np.abs(v) / vmax)) if len(v) else 0.0
-    ratio_a = 0.0
-    if m > 2:
-        a = (v[1:] - v[:-1]) / (0.5 * (tau[2:] - tau[:-2]))[:, None]
-        ratio_a = float(np.max(np.abs(a) / amax))
-    T = margin * max(ratio_v, math.sqrt(ratio_a), 1e-9)
-    return tau * T
-
-
-def plan_from_pieces(task, pieces, state_names: dict, arm_slices, object_slice, stats=None) -> Plan:
-    """The timed :class:`Plan` of HPP's pieces for ``task`` (see the module)."""
-    arms = task.make_arms()
+def plan_from_pieces(task, pieces, state_names: dict, arm_slices, object_slice, stats=None, timing=None) -> Plan:
+    """The timed :class:`Plan` (format v2) of HPP's pieces for ``task`` (see the
+    module): their segments timed by :func:`ikswitch.timing.time_plan` with the
+    :class:`~ikswitch.timing.TimingParameters` ``timing`` (default: the task's).
+    Raises ValueError for a path that is not a plan (a body that moves where it must
+    be still) and :data:`ikswitch.timing.TimingError` when no time law is found."""
     segs, snap = pieces_to_segments(pieces, state_names, task.arm_names, arm_slices, object_slice)
-    vel = [np.asarray(a.velocity_limits) for a in arms]
-    acc = [np.asarray(a.acceleration_limits) for a in arms]
-    out = []
-    for s in segs:
-        if s["kind"] in ("release", "regrasp"):
-            times = np.zeros(1)
-        elif s["kind"] == "transit":
-            i = s["arm"]
-            times = rest_to_rest_times([s["joints"][i]], [vel[i]], [acc[i]])
-        else:
-            times = rest_to_rest_times(s["joints"], vel, acc)
-        out.append(Segment(s["kind"], s["arm"], s["object_poses"], s["joints"], times))
     st = dict(stats or {})
     st["hpp_snap"] = snap
-    st["timing"] = TIMING
-    return Plan(out, task=task.name, stats=st)
+    return time_plan(task, {"segments": segs}, timing, stats=st)
