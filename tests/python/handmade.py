@@ -8,6 +8,10 @@ from ikswitch.geometry import translation
 from ikswitch.validate import static_equilibrium, support_contacts
 
 REST_Z = 0.017          # object frame height when the L-shape (0.034 thick) lies on the board z = 0
+# Lying flat on the board the L-shape has the fingertips of the grasps from above 2 mm over the
+# board, inside the default 3 mm clearance (the planner places it tilted instead): the hand-built
+# plans' task keeps this clearance.
+CLEARANCE = 0.001
 # The hand-built plans put it 1 um into the board (within the 1e-4 m support tolerance), so
 # that the collision checks see the contact: the timed plan's object pose is where the
 # leader's hand holds it, which rounding may otherwise leave a hair above the board.
@@ -38,7 +42,7 @@ def build_geometry(task, arms, rest_z=REST_Z - TOUCH, steps=20, lift=0.10, relea
     for REST_Z), release arm `released` (equilibrium computed when a solver is
     available), retreat it 5 cm along -TCP z and come back down the same way,
     grasp, and lift the object `lift` m. Returns (task with the final pose as its
-    goal, geometric plan)."""
+    goal and a clearance of CLEARANCE, geometric plan)."""
     T0 = np.asarray(task.start_pose)
     down = [translation(0, 0, (rest_z - T0[2, 3]) * k / steps) @ T0 for k in range(steps + 1)]
     J0 = track(task, arms, task.start_q, down)
@@ -65,4 +69,4 @@ def build_geometry(task, arms, rest_z=REST_Z - TOUCH, steps=20, lift=0.10, relea
                       [moving if i == released else np.repeat(q[i][None], m, axis=0) for i in range(len(arms))]),
             geometric("grasp", released, T[None], one),
             geometric("transfer", None, ups, J1)]
-    return task.replace(goal_pose=ups[-1]), {"segments": segs}
+    return task.replace(goal_pose=ups[-1], params={**task.params, "clearance": CLEARANCE}), {"segments": segs}

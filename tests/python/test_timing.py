@@ -19,7 +19,8 @@ import ikswitch
 from ikswitch import tasks
 from ikswitch.geometry import inverse
 from ikswitch.planner import plan
-from ikswitch.timing import KNOT_PERIOD, PARAMETERS, TimingParameters, time_plan, timing_parameters
+from ikswitch.parameters import PARAMETERS
+from ikswitch.timing import DECLARED, KNOT_PERIOD, TIMING_PARAMETERS, TimingParameters, time_plan, timing_parameters
 
 from handmade import build_geometry
 
@@ -313,11 +314,17 @@ def test_stats(lshape_plan):
 
 
 def test_parameters_are_checked_and_declared_once(lshape):
-    for name, p in PARAMETERS.items():
-        assert p.minimum <= p.default <= p.maximum and p.unit is not None and p.doc
+    """The timing stage's parameters and the clearance are in the one registry, with the
+    stage that reads them; task files and plan() check them there."""
+    assert set(TIMING_PARAMETERS) | {"clearance"} == {d["name"] for d in DECLARED}
+    for d in DECLARED:
+        name = d["name"]
+        p = PARAMETERS[name]
+        assert p.stage == ("collision" if name == "clearance" else "timing")
+        assert p.lower <= p.default <= p.upper and p.unit is not None and p.doc and p.type is float
         with pytest.raises(ValueError, match=f"params.{name}' must be"):
-            lshape.replace(params=dict(lshape.params, **{name: p.maximum + 1}))
-        with pytest.raises(ValueError, match=f"params.{name}' must be a finite number"):
+            lshape.replace(params=dict(lshape.params, **{name: p.upper + 1}))
+        with pytest.raises(ValueError, match=f"params.{name}' must be a number"):
             lshape.replace(params=dict(lshape.params, **{name: "fast"}))
     with pytest.raises(ValueError, match=r"params.velocity_scaling' must be in \(0, 1\]"):
         lshape.replace(params=dict(lshape.params, velocity_scaling=0.0))
@@ -335,6 +342,19 @@ def test_parameters_are_checked_and_declared_once(lshape):
     assert TimingParameters().to_dict()["grip_force"] == 100.0
     with pytest.raises(ValueError, match="grip force"):
         TimingParameters(grip_force=0.0)
+
+
+def test_the_validator_judges_with_the_declared_defaults():
+    """The validator shares no code with the planner and keeps its own copy of the
+    defaults it judges a task without these parameters by: they are the registry's."""
+    from ikswitch.validate import collision, plan as vplan, statics
+
+    assert vplan.DEFAULT_VELOCITY_SCALING == PARAMETERS["velocity_scaling"].default
+    assert vplan.DEFAULT_ACCELERATION_SCALING == PARAMETERS["acceleration_scaling"].default
+    assert vplan.DEFAULT_OBJECT_SPEED_LIMIT == PARAMETERS["object_speed_limit"].default
+    assert vplan.DEFAULT_OBJECT_ANGULAR_SPEED_LIMIT == PARAMETERS["object_angular_speed_limit"].default
+    assert collision.DEFAULT_CLEARANCE == PARAMETERS["clearance"].default
+    assert statics.DEFAULT_MAX_GRIP_FORCE == PARAMETERS["max_grip_force"].default
 
 
 def test_clearance_is_kept(chair):
