@@ -357,6 +357,17 @@ def test_the_validator_judges_with_the_declared_defaults():
     assert statics.DEFAULT_MAX_GRIP_FORCE == PARAMETERS["max_grip_force"].default
 
 
+def test_a_descent_where_two_links_reach_the_clearance_in_one_sample_validates(chair):
+    """The chair, seed 48: in the descent of its second transfer two of its links come
+    within the clearance of the board at the same sample of the validator's grid, the one
+    measured first still clear. The validator once took that sample for the object's last
+    clear one, and the descent that starts there for an approach away from a placement."""
+    r = plan(chair, seed=48, timeout=30)
+    assert r.success, r.status
+    report = ikswitch.validate(chair, r)
+    assert report.ok, str(report)
+
+
 def test_clearance_is_kept(chair):
     """The chair's start is 4.1 mm above the board: with a clearance of 5 mm the planner
     refuses it; the default 3 mm plan keeps 3 mm from everything but the board."""

@@ -237,7 +237,9 @@ def check_samples(scene, task, pairs, movers, joints, poses, holding, waivers, c
     for x in list(seg.runs):
         _emit(seg, seg.runs.pop(x), label, fails)
     for run in seg.approaches:        # the last stretch of a transfer near its support is its descent
-        if run.start <= seg.last_clear or not seg.waive_end:
+        # (strictly after the last clear sample: at that sample another object-support pair, measured
+        # after the one found clear, may have started the descent, the clear verdict using its older value)
+        if run.start < seg.last_clear or not seg.waive_end:
             fails.add("clearance", f"{label(run.worst)}: {run.text}")
 
 
