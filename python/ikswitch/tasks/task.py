@@ -964,11 +964,14 @@ class Task:
 
     def make_world(self, arms=None):
         """A new :class:`ikswitch.CollisionWorld` of the arms (``make_arms()`` when not
-        given), the object and the environment."""
+        given), the object and the environment, with the task's clearance (``params``,
+        or the declared default), as the planner checks them."""
         arms = self.make_arms() if arms is None else arms
+        clearance = PARAMETERS["clearance"]
         return _core.CollisionWorld(arms, object_urdf=self.object.make_body(),
                                     environment=[(e.make_body(), np.array(e.pose)) for e in self.environment],
-                                    arm_names=self.arm_names)
+                                    arm_names=self.arm_names,
+                                    clearance=clearance.check(self.params.get("clearance", clearance.default)))
 
     def tcp_poses(self, object_pose=None) -> list:
         """World TCP pose of every arm when the object is at ``object_pose`` (default: the start)."""
