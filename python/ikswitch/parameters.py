@@ -2,7 +2,8 @@
 
 The planner's parameters are declared once, in C++ (``planner_parameters.hpp``:
 name, type, default, range, unit, one line of documentation); this module reads
-that registry through ``_core.planner_parameters()``. The task files' checks,
+that registry through ``_core.planner_parameters()`` and adds the parameters of
+the stages written in Python (timing, gripper segments, clearance). The task files' checks,
 ``plan()``'s keyword checks, the CLI's ``--param`` help and the README's parameter
 table (:func:`markdown_table`) are all generated from :data:`PARAMETERS`, so they
 cannot disagree. An unknown name is an error that names it.
@@ -18,7 +19,7 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["Parameter", "PARAMETERS", "RENAMED", "check_parameters", "markdown_table", "cli_help"]
+__all__ = ["Parameter", "PARAMETERS", "PLANNER_PARAMETERS", "RENAMED", "check_parameters", "markdown_table", "cli_help"]
 
 
 @dataclass(frozen=True)
@@ -76,11 +77,37 @@ def _fmt(x: float) -> str:
 
 _TYPES = {"float": float, "int": int, "bool": bool}
 
-#: Every parameter, by name, in the registry's order.
+def _timing(name, default, lower, upper, unit, doc, lower_open=True):
+    return Parameter(name=name, type=float, stage="timing", default=default, lower=lower, upper=upper,
+                     lower_open=lower_open, unit=unit, doc=doc)
+
+
+# The parameters of the stages after the C++ planner (the timing's limits and the
+# clearance a plan keeps), declared here as the planner's are in C++; the validator
+# judges a plan against them.
+_PYTHON_DECLARED = (
+    _timing("velocity_scaling", 0.5, 0.0, 1.0, "", "fraction of every joint velocity limit a timed plan may use"),
+    _timing("acceleration_scaling", 0.3, 0.0, 1.0, "",
+            "fraction of every joint acceleration limit a timed plan may use"),
+    _timing("object_speed_limit", 0.25, 0.0, 10.0, "m/s",
+            "largest speed of the object frame's origin in a closed-chain transfer"),
+    _timing("object_angular_speed_limit", 0.5, 0.0, 20.0, "rad/s",
+            "largest angular speed of the object in a closed-chain transfer"),
+    _timing("clearance", 0.003, 0.0, 0.1, "m",
+            "least distance between arms, object and environment (but the support a placed object rests on)",
+            lower_open=False),
+)
+
+#: The C++ planner's parameters (its registry), by name.
+PLANNER_PARAMETERS: frozenset = frozenset(d["name"] for d in _core.planner_parameters())
+
+#: Every parameter, by name: the C++ registry's, then the later stages'.
 PARAMETERS: dict[str, Parameter] = {
-    d["name"]: Parameter(name=d["name"], type=_TYPES[d["type"]], stage=d["stage"], default=d["default"],
-                         lower=d["lower"], upper=d["upper"], lower_open=d["lower_open"], unit=d["unit"], doc=d["doc"])
-    for d in _core.planner_parameters()}
+    **{d["name"]: Parameter(name=d["name"], type=_TYPES[d["type"]], stage=d["stage"], default=d["default"],
+                            lower=d["lower"], upper=d["upper"], lower_open=d["lower_open"], unit=d["unit"],
+                            doc=d["doc"])
+       for d in _core.planner_parameters()},
+    **{p.name: p for p in _PYTHON_DECLARED}}
 
 #: Names that used to be accepted, and what to write instead.
 RENAMED = {

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
-from .parameters import PARAMETERS
+from .parameters import PLANNER_PARAMETERS
 from .paths import GlobalPath
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
@@ -153,7 +153,7 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     goal_pose = np.asarray(task.goal_pose)
 
     if planner == "ikswitch":
-        merged = {k: v for k, v in (task.params or {}).items() if k in PARAMETERS}
+        merged = {k: v for k, v in (task.params or {}).items() if k in PLANNER_PARAMETERS}
         merged.update(params)
         # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
         designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}
