@@ -37,6 +37,8 @@ from ..paths import GlobalPath
 __all__ = ["Malformed", "PlanData", "SegmentData", "load"]
 
 KINDS = ("transfer", "release", "transit", "grasp")
+SEGMENT_KEYS = ("kind", "arm", "times", "joints", "velocities", "accelerations", "object_poses", "gripper", "contacts",
+                "equilibrium")
 V1_GRIPPER_DURATION = 0.5      # s, of a converted v1 release or regrasp (no settle time)
 
 
@@ -114,6 +116,7 @@ def _segment(d, k, version) -> SegmentData:
     kinds = KINDS if version >= 2 else ("transfer", "release", "transit", "regrasp")
     if d["kind"] not in kinds:
         raise Malformed("plan", f"{what}: kind must be one of {', '.join(kinds)}, got {d['kind']!r}")
+    _check_keys(d, what, version)
     arm = d.get("arm")
     if arm == -1 and d["kind"] == "transfer":
         arm = None
@@ -142,8 +145,42 @@ def _segment(d, k, version) -> SegmentData:
     eq = d.get("equilibrium") or {}
     if not isinstance(eq, Mapping):
         raise Malformed("plan", f"{what}: 'equilibrium' must be a mapping")
-    return SegmentData(d["kind"], arm, times, joints, vel, acc, poses, dict(gripper), list(d.get("contacts") or []),
-                       dict(eq))
+    return SegmentData(d["kind"], arm, times, joints, vel, acc, poses, dict(gripper), _contacts(d, what), dict(eq))
+
+
+def _contacts(d, what) -> list:
+    """The recorded support contacts: each a point, a normal and a friction coefficient."""
+    out = d.get("contacts") or []
+    if isinstance(out, (str, bytes, Mapping)) or not isinstance(out, (list, tuple)):
+        raise Malformed("plan", f"{what}: 'contacts' must be a list of contacts")
+    for j, c in enumerate(out):
+        where = f"{what}.contacts[{j}]"
+        if not isinstance(c, Mapping):
+            raise Malformed("plan", f"{where} must be a mapping (point, normal, friction)")
+        for key in ("point", "normal", "friction"):
+            if key not in c:
+                raise Malformed("plan", f"{where}: key {key!r} is missing")
+        _array(c["point"], f"{where}.point", (3,))
+        _array(c["normal"], f"{where}.normal", (3,))
+        f = c["friction"]
+        if isinstance(f, bool) or not isinstance(f, (int, float)) or not math.isfinite(f) or f < 0:
+            raise Malformed("plan", f"{where}.friction must be a number >= 0, got {f!r}")
+    return list(out)
+
+
+def _check_keys(d, what, version) -> None:
+    """No key the format does not define for the segment's kind (a misspelt key would
+    otherwise go unread): a gripper entry only in releases and grasps, contacts and
+    an equilibrium only in releases."""
+    allowed = SEGMENT_KEYS if version >= 2 else tuple(k for k in SEGMENT_KEYS
+                                                      if k not in ("velocities", "accelerations", "gripper"))
+    unknown = sorted(k for k in d if k not in allowed)
+    if unknown:
+        raise Malformed("plan", f"{what}: unknown key {unknown[0]!r} (a segment has {', '.join(allowed)})")
+    kind = d["kind"]
+    for key, kinds in (("gripper", ("release", "grasp")), ("contacts", ("release",)), ("equilibrium", ("release",))):
+        if d.get(key) and kind not in kinds:
+            raise Malformed("plan", f"{what} ({kind}): only a {' or a '.join(kinds)} has {key!r}")
 
 
 def plan_from_dict(d: Mapping) -> PlanData:
