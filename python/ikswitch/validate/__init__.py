@@ -135,14 +135,14 @@ def support_contacts(task, object_pose, tolerance: float = _statics.SUPPORT_TOLE
     PyBullet reads the object, within ``tolerance`` m of a support plane of the
     task); see :func:`ikswitch.validate.statics.support_contacts`."""
     with scene_of(task) as scene:
-        found = _statics.support_contacts(task, object_pose, scene.object_boxes, tolerance)
+        found = _statics.support_contacts(task, object_pose, scene.object_shape, tolerance)
     return [{k: c[k] for k in ("point", "normal", "friction")} for c in found]
 
 
 def grasp_half_widths(task) -> list:
     """Per arm, the distances from its TCP to the object's surface along TCP +y and -y."""
     with scene_of(task) as scene:
-        return _statics.grasp_half_widths(task, scene.object_boxes)
+        return _statics.grasp_half_widths(task, scene.object_shape)
 
 
 def static_equilibrium(task, object_pose, holding, contacts=None, grip_bounds=None) -> dict:
@@ -150,7 +150,7 @@ def static_equilibrium(task, object_pose, holding, contacts=None, grip_bounds=No
     :func:`support_contacts`) held by the arms ``holding``, as :func:`validate`
     checks it at a release; see :func:`ikswitch.validate.statics.static_equilibrium`."""
     with scene_of(task) as scene:
-        boxes = scene.object_boxes
+        boxes = scene.object_shape
         contacts = _statics.support_contacts(task, object_pose, boxes) if contacts is None else list(contacts)
         return _statics.static_equilibrium(task, object_pose, holding, contacts, boxes,
                                            [a.pad_half_length for a in scene.arms], grip_bounds)

@@ -5,7 +5,9 @@ engine, none of the planner's FCL world, pair lists or exclusions).
 Pairs checked, link by link (every link with a collision shape):
 
 * self: links of one arm, except links joined rigidly (fixed joints) or by one
-  moving joint (adjacent: their shapes meet at the joint by construction);
+  moving joint (adjacent: their shapes meet at the joint by construction) and
+  links that touch at the arm's reference configuration
+  (:attr:`ikswitch.validate.scene.ArmModel.rest_contacts`);
 * arm-arm, arm-object, arm-environment (not an arm's base, which stands on the
   environment and never moves), object-environment.
 
@@ -13,8 +15,8 @@ Every pair must stay at least ``clearance`` apart (the task's
 ``params["clearance"]``), but the links of one arm, which must only not touch;
 touching (distance 0) or penetrating is a collision. Two contacts are allowed:
 
-* a holding arm's fingers (the leaf links rigidly attached to its TCP link)
-  and the object; an arm holds in transfers, and in every segment of an IK
+* a holding arm's fingers (the leaf links on its TCP's link, rigidly or on
+  the gripper's own joints) and the object; an arm holds in transfers, and in every segment of an IK
   switch but the transit of that arm;
 * the object and a support it rests on: closest points on a support plane of
   the task, inside its extents, with the support's normal, may come closer
@@ -29,6 +31,10 @@ object displacements between samples (:class:`ikswitch.validate.scene.ArmModel`
 levers), can have used up its margin above the clearance: every pair is known
 to keep the clearance at every sample, at the cost of a query per pair only
 when its margin runs out.
+
+Meshes are checked by PyBullet as convex hulls with a collision margin
+(:data:`ikswitch.validate.urdf.MESH_MARGIN`), which is added back to each
+distance measured from a link made of meshes.
 """
 
 from __future__ import annotations
@@ -59,6 +65,7 @@ class Pair:
     kind: str
     movers: tuple
     finger_of: int | None = None
+    pad: float = 0.0            # m, the collision margins PyBullet puts around the two links' hulls
 
 
 def pairs_of(scene) -> tuple:
@@ -82,7 +89,8 @@ def pairs_of(scene) -> tuple:
         for x, la in enumerate(links):
             for lb in links[x + 1:]:
                 ga, gb = arm.group[la], arm.group[lb]
-                if ga == gb or arm.parent_group[ga] == gb or arm.parent_group[gb] == ga:
+                if ga == gb or arm.parent_group[ga] == gb or arm.parent_group[gb] == ga \
+                        or (la, lb) in arm.rest_contacts:
                     continue
                 pairs.append(Pair((arm.body, la), (arm.body, lb), (arm.link_names[la], arm.link_names[lb]), "self",
                                   (index.get((i, la)), index.get((i, lb)))))
@@ -103,6 +111,8 @@ def pairs_of(scene) -> tuple:
                                       (ma, None)))
     for body, link, name in scene.environment:
         pairs.append(Pair(obj, (body, link), ("object", name), "object-environment", (index["object"], None)))
+    for pr in pairs:
+        pr.pad = scene.margin.get(pr.a, 0.0) + scene.margin.get(pr.b, 0.0)
     scene._pairs = (pairs, movers)
     return scene._pairs
 
@@ -171,7 +181,7 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
         clearance = 0.0
     slack, worst, near = QUERY_DISTANCE - clearance, None, None
     for pt in pts:
-        d = pt[8]
+        d = pt[8] + pr.pad
         name = support.name_of(pt[6], pt[7]) if pr.kind == "object-environment" else None
         waived = name is not None and (not seg.transfer or seg.prefix)
         if name is not None:

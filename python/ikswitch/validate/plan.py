@@ -421,10 +421,10 @@ def _check_statics(ctx) -> None:
         if seg.equilibrium and not seg.equilibrium.get("feasible", False):
             fails.add("statics", f"{w}: the plan records an infeasible static equilibrium "
                                  f"({seg.equilibrium.get('reason') or 'no reason given'})")
-        contacts = statics.support_contacts(task, T, scene.object_boxes)
+        contacts = statics.support_contacts(task, T, scene.object_shape)
         contacts_count.append(len(contacts))
         holders = [i for i in range(ctx.n) if i != seg.arm]
-        r = statics.static_equilibrium(task, T, holders, contacts, scene.object_boxes, pads, grip)
+        r = statics.static_equilibrium(task, T, holders, contacts, scene.object_shape, pads, grip)
         if r["feasible"]:
             forces.append(float(sum(r["grip_forces"])))
         else:

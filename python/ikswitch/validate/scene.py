@@ -1,6 +1,10 @@
 """The task's models as PyBullet reads them: the validator's own kinematics and
 geometry, built afresh from the URDF files (PyBullet's URDF parser, shapes and
-collision engine; nothing of the planner's KDL/FCL models).
+collision engine; nothing of the planner's KDL/FCL models). Meshes and
+``package://`` URIs resolve as the task's do (:mod:`ikswitch.validate.urdf`);
+PyBullet checks each mesh as its convex hull, which holds the mesh, so a mesh
+checked as given by the planner (``mesh_collision: bvh``) is checked here
+conservatively, one checked as hulls (``convex``) as the planner does.
 
 :class:`Scene` loads every arm at its base pose, the environment and the
 object into a headless PyBullet client, and provides forward kinematics of
@@ -8,18 +12,24 @@ the arms' TCP links, the joint limits of each arm's chain (URDF velocity
 limits; acceleration limits from ``<urdf stem>_limits.json``, URDF having no
 field for them), the object's boxes, and for the collision check: the links,
 which of them are rigidly joined (fixed joints), the fingers of each hand, and
-a bound on how far each link can move when the joints move.
+a bound on how far each link can move when the joints move. The links off an
+arm's chain (gripper fingers on their own joints) stand where the planner
+puts them: at the arm's ``joint_positions``, else as their URDF ``<mimic>``
+says, else at 0 clamped into their limits.
 """
 
 from __future__ import annotations
 
 import functools
 import json
+import tempfile
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from . import urdf as _urdf
 
 __all__ = ["ArmModel", "Scene", "scene_of"]
 
@@ -44,11 +54,13 @@ def _pose(pos, quat) -> np.ndarray:
 class ArmModel:
     """One arm in the scene: its PyBullet ``body``, the moving ``joints`` of the
     chain base -> TCP (PyBullet joint indices, in chain order) with their names
-    and limits, the ``tcp`` link, the ``fingers`` (leaf links rigidly attached
-    to the TCP's link, other than the TCP), each link's rigid ``group`` (links
-    joined by fixed joints share one) and ``lever[link]``: per chain joint, a
-    bound (m/rad) on how far any point of that link moves per radian of the joint
-    (1 per metre for a prismatic joint; 0 for joints that do not move it)."""
+    and limits, the ``tcp`` link, the ``fingers`` (leaf links with collision
+    shapes hanging from the TCP's rigid group off the chain, other than the
+    TCP), each link's rigid ``group`` (links joined by fixed joints share one)
+    and ``lever[link]``: per chain joint, a bound (m/rad) on how far any point of
+    that link moves per radian of the joint (1 per metre for a prismatic joint;
+    0 for joints that do not move it). ``rest_contacts``: the pairs of its links
+    that touch at its reference configuration (see :meth:`Scene._rest_contacts`)."""
 
     name: str
     body: int
@@ -66,6 +78,7 @@ class ArmModel:
     lever: dict = field(default_factory=dict)
     parent_group: dict = field(default_factory=dict)
     pad_half_length: float = 0.0
+    rest_contacts: set = field(default_factory=set)
 
 
 class _Client:
@@ -101,26 +114,33 @@ class Scene:
         with _quiet_native(("stdout", "stderr")):
             import pybullet as p
         self.p = p
+        self._files = tempfile.TemporaryDirectory(prefix="ikswitch-validate-")   # resolved URDF copies
+        self.margin = {}                                # (body, link) -> collision margin of its hulls
         with _quiet_native():
             self.client = c = _Client(p)
             self.cid = c.cid
             flags = p.URDF_USE_IMPLICIT_CYLINDER        # exact cylinders, not tessellated hulls
             self.environment = []                       # (body, link, name)
             for e in task.environment:
-                b = self._load(e.urdf, e.pose, flags)
+                b = self._load(e.urdf, e.pose, flags, getattr(e, "packages", None))
                 for link in range(-1, c.getNumJoints(b)):
                     if c.getCollisionShapeData(b, link):
                         self.environment.append((b, link, f"env/{self._link_name(b, link)}"))
             self.arms = [self._load_arm(spec, flags) for spec in task.arms]
-            self.object = self._load(task.object.urdf, np.eye(4), flags)
-        self._object_inertial = self._inertial(self.object, -1)
-        self.object_boxes = self._boxes(self.object)
-        self.object_radius = self._radius(self.object, -1, np.eye(4))
+            self.object = self._load(task.object.urdf, np.eye(4), flags, getattr(task.object, "packages", None))
+            self._object_inertial = self._inertial(self.object, -1)
+            self.object_radius = self._radius(self.object, -1, np.eye(4))
+            self.object_shape = self._object_shape(self.object, task.object, flags)
+
+    @property
+    def object_boxes(self) -> list:
+        return self.object_shape.boxes
 
     def __del__(self):
-        client = self.__dict__.get("client")
-        if client is not None:
-            client.close()
+        for name in ("client", "_probe"):
+            client = self.__dict__.get(name)
+            if client is not None:
+                client.close()
 
     # -- loading ----------------------------------------------------------
 
@@ -128,10 +148,21 @@ class Scene:
         info = self.client.getDynamicsInfo(body, link)
         return _pose(info[3], info[4])
 
-    def _load(self, urdf, T, flags) -> int:
-        b = self.client.loadURDF(str(urdf), useFixedBase=True, flags=flags)
+    def _load(self, urdf, T, flags, packages) -> int:
+        b = self._read(urdf, flags, packages)[0]
         self._place(b, T)
         return b
+
+    def _read(self, urdf, flags, packages) -> tuple:
+        """(body, :class:`ikswitch.validate.urdf.UrdfInfo`) of a URDF loaded into the
+        client; its mesh links' collision margins noted."""
+        path = _urdf.for_pybullet(urdf, packages, self._files.name)
+        info = _urdf.read(path)
+        b = self.client.loadURDF(path, useFixedBase=True, flags=flags)
+        for link in range(-1, self.client.getNumJoints(b)):
+            if self._link_name(b, link) in info.mesh_links:
+                self.margin[(b, link)] = _urdf.MESH_MARGIN
+        return b, info
 
     def _place(self, body, T) -> None:
         """Put the URDF root link frame of ``body`` at the world pose T (PyBullet's
@@ -146,7 +177,7 @@ class Scene:
 
     def _load_arm(self, spec, flags) -> ArmModel:
         c = self.client
-        b = c.loadURDF(str(spec.urdf), useFixedBase=True, flags=flags)
+        b, info = self._read(spec.urdf, flags, getattr(spec, "packages", None))
         names = {self._link_name(b, link): link for link in range(-1, c.getNumJoints(b))}
         parent = {j: c.getJointInfo(b, j)[16] for j in range(c.getNumJoints(b))}
         moving = {j for j in parent if c.getJointInfo(b, j)[2] != c.JOINT_FIXED}
@@ -167,20 +198,47 @@ class Scene:
         T_base = self._link_pose(b, base)
         self._place(b, np.asarray(spec.base_pose, dtype=float) @ np.linalg.inv(T_base))
         joints = [j for j in chain if j in moving]
-        info = [c.getJointInfo(b, j) for j in joints]
-        joint_names = [i[1].decode() for i in info]
+        joint_info = [c.getJointInfo(b, j) for j in joints]
+        joint_names = [i[1].decode() for i in joint_info]
         arm = ArmModel(name=spec.name, body=b, joints=joints, joint_names=joint_names,
-                       lower=np.array([i[8] for i in info]), upper=np.array([i[9] for i in info]),
-                       velocity=np.array([i[11] for i in info]),
+                       lower=np.array([i[8] for i in joint_info]), upper=np.array([i[9] for i in joint_info]),
+                       velocity=np.array([i[11] for i in joint_info]),
                        acceleration=_acceleration_limits(spec, joint_names),
                        tcp=tip, links=[link for link in range(-1, c.getNumJoints(b))
                                        if c.getCollisionShapeData(b, link)],
                        link_names={link: f"{spec.name}/{self._link_name(b, link)}" for link in names.values()},
                        fingers=set(), group={})
+        self._place_off_chain(arm, spec, info, moving)
         self._groups(arm, parent, moving)
-        self._levers(arm, parent, info)
+        self._levers(arm, parent, joint_info)
         arm.pad_half_length = self._pad_half_length(arm)
+        arm.rest_contacts = self._rest_contacts(arm)
         return arm
+
+    def _place_off_chain(self, arm, spec, info, moving) -> None:
+        """The movable joints off the chain at the arm's ``joint_positions``, else at
+        their ``<mimic>`` of another such joint, else at 0 clamped into their limits."""
+        c, given = self.client, dict(getattr(spec, "joint_positions", None) or {})
+        off = {c.getJointInfo(arm.body, j)[1].decode(): j for j in moving if j not in arm.joints}
+        values: dict = {}
+
+        def value(name, depth=0):
+            if name not in values:
+                lo, hi = c.getJointInfo(arm.body, off[name])[8:10]
+                if name in given:
+                    values[name] = float(given[name])
+                elif name in info.mimic and depth < 16:
+                    master, mult, offset = info.mimic[name]
+                    if master not in off:
+                        raise ValueError(f"arm {spec.name!r}: joint {name!r} off the chain mimics {master!r}, "
+                                         "which is not a movable joint off the chain; give it in joint_positions")
+                    values[name] = mult * value(master, depth + 1) + offset
+                else:
+                    values[name] = min(max(0.0, lo), hi) if lo <= hi else 0.0
+            return values[name]
+
+        for name, j in off.items():
+            c.resetJointState(arm.body, j, value(name))
 
     def _pad_half_length(self, arm) -> float:
         """Half the extent along TCP x of the finger boxes (the smallest), the
@@ -200,7 +258,8 @@ class Scene:
 
     def _groups(self, arm, parent, moving) -> None:
         """Rigid groups (links joined by fixed joints), the group each group hangs
-        from, and the fingers: leaf links of the TCP's group other than the TCP."""
+        from, and the fingers: leaf links with shapes, other than the TCP, in the
+        TCP's group or hanging from it (on fixed joints or the gripper's own)."""
         c = self.client
         n = c.getNumJoints(arm.body)
         group = {-1: -1}
@@ -209,8 +268,32 @@ class Scene:
         arm.group = group
         arm.parent_group = {g: (group[parent[g]] if g != -1 else None) for g in set(group.values())}
         children = {link: [k for k in range(n) if parent[k] == link] for link in range(-1, n)}
-        arm.fingers = {link for link in range(n) if group[link] == group[arm.tcp] and link != arm.tcp
-                       and not children[link] and c.getCollisionShapeData(arm.body, link)}
+        def on_hand(link):
+            while link != -1 and group[link] != group[arm.tcp]:
+                link = parent[link]
+            return link != -1 or group[-1] == group[arm.tcp]
+
+        arm.fingers = {link for link in range(n) if link != arm.tcp and not children[link] and on_hand(link)
+                       and c.getCollisionShapeData(arm.body, link)}
+
+    def _rest_contacts(self, arm) -> set:
+        """Pairs (la, lb) of the arm's links, neither rigidly nor adjacently joined,
+        that touch or overlap at its reference configuration (every chain joint at
+        0 clamped into its limits): coarse geometry where the links meet, left
+        out of the check as the planner leaves them (MoveIt's "Default" pairs)."""
+        c = self.client
+        q = np.clip(0.0, arm.lower, arm.upper)
+        c.resetJointStatesMultiDof(arm.body, arm.joints, [[float(v)] for v in q])
+        out = set()
+        for x, la in enumerate(arm.links):
+            for lb in arm.links[x + 1:]:
+                ga, gb = arm.group[la], arm.group[lb]
+                if ga == gb or arm.parent_group[ga] == gb or arm.parent_group[gb] == ga:
+                    continue
+                pad = self.margin.get((arm.body, la), 0.0) + self.margin.get((arm.body, lb), 0.0)
+                if any(pt[8] + pad <= 0.0 for pt in c.getClosestPoints(arm.body, arm.body, 0.0, la, lb)):
+                    out.add((la, lb))
+        return out
 
     def _levers(self, arm, parent, info) -> None:
         """lever[link][k]: a bound on the displacement of any point of ``link`` per unit
@@ -243,19 +326,44 @@ class Scene:
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
         return float(np.linalg.norm(corners - T_link[:3, 3], axis=1).max())
 
-    def _boxes(self, body) -> list:
-        """The object's boxes as PyBullet reads them: (name, pose in the object's
-        link frame, full sizes), and whether it has shapes of other kinds."""
+    def _object_shape(self, body, spec, flags):
+        """The object as PyBullet reads it (:class:`ikswitch.validate.statics.ObjectShape`):
+        its boxes (name, pose in the object's link frame, full sizes), the vertices
+        of its meshes' hulls, and rays against it in a client of its own."""
+        from .statics import ObjectShape
+
         c = self.client
+        self._probe = _Client(self.p)
         inertial = self._inertial(body, -1)
-        boxes, self.object_other_shapes = [], 0
+        boxes, vertices, self.object_other_shapes = [], [], 0
         for k, s in enumerate(c.getCollisionShapeData(body, -1)):
-            if s[2] != c.GEOM_BOX:
+            L = inertial @ _pose(s[5], s[6])    # shape frames are given in the link's inertial frame
+            if s[2] == c.GEOM_BOX:
+                boxes.append((f"box {k}", L, np.array(s[3], dtype=float)))
+            elif s[2] == c.GEOM_MESH:
+                # getMeshData gives the first mesh of a link only: each mesh's hull on its own in the probe
+                shape = self._probe.createCollisionShape(c.GEOM_MESH, fileName=s[4].decode(), meshScale=s[3])
+                alone = self._probe.createMultiBody(0, shape)
+                v = np.array(self._probe.getMeshData(alone)[1], dtype=float).reshape(-1, 3)
+                self._probe.removeBody(alone)
+                vertices.append(v @ L[:3, :3].T + L[:3, 3])
+            else:
                 self.object_other_shapes += 1
-                continue
-            # shape frames are given in the link's inertial frame
-            boxes.append((f"box {k}", inertial @ _pose(s[5], s[6]), np.array(s[3], dtype=float)))
-        return boxes
+        probe = self._probe.loadURDF(_urdf.for_pybullet(spec.urdf, getattr(spec, "packages", None), self._files.name),
+                                     useFixedBase=True, flags=flags)
+        pos, orn = _pq(inertial)                # the object frame at the probe's origin
+        self._probe.resetBasePositionAndOrientation(probe, pos, orn)
+        reach = 2.0 * self.object_radius + 0.1
+
+        def ray(origin, direction):
+            start = np.asarray(origin, dtype=float) + reach * np.asarray(direction, dtype=float)
+            hit = self._probe.rayTest(start.tolist(), np.asarray(origin, dtype=float).tolist())[0]
+            if hit[0] != probe:
+                return None
+            # a ray meets a mesh's hull at its collision margin
+            return float(np.linalg.norm(np.asarray(hit[3]) - origin)) - self.margin.get((body, hit[1]), 0.0)
+
+        return ObjectShape(boxes, np.concatenate(vertices) if vertices else np.zeros((0, 3)), ray)
 
     def _link_pose(self, body, link) -> np.ndarray:
         if link == -1:
@@ -328,10 +436,17 @@ def _acceleration_limits(spec, joint_names) -> np.ndarray:
         raise ValueError(f"arm {spec.name!r}: {f.name}: bad acceleration limits file ({e})") from None
 
 
+def _options(spec) -> tuple:
+    """A model's loading options that change the scene: its packages and off-chain joint positions."""
+    return tuple(sorted(dict(getattr(spec, "packages", None) or {}).items())), tuple(sorted(
+        dict(getattr(spec, "joint_positions", None) or {}).items()))
+
+
 def _key(task) -> tuple:
-    return (tuple((a.name, str(a.urdf), a.base_link, a.tip_link, np.asarray(a.base_pose).tobytes())
+    return (tuple((a.name, str(a.urdf), a.base_link, a.tip_link, np.asarray(a.base_pose).tobytes(), _options(a))
                   for a in task.arms),
-            tuple((str(e.urdf), np.asarray(e.pose).tobytes()) for e in task.environment), str(task.object.urdf))
+            tuple((str(e.urdf), np.asarray(e.pose).tobytes(), _options(e)) for e in task.environment),
+            str(task.object.urdf), _options(task.object))
 
 
 class scene_of:

@@ -17,14 +17,17 @@ cones with 8 edges (92 % of ``mu``).
 
 Contacts
 --------
-* Supports: the corners of the object's boxes (as PyBullet reads the object's
-  URDF) within :data:`SUPPORT_TOLERANCE` of a support plane of the task and
-  inside its extents; normal the support's, friction the support's.
+* Supports: the corners of the object's boxes and the vertices of its meshes'
+  hulls (as PyBullet reads the object's URDF) within :data:`SUPPORT_TOLERANCE`
+  of a support plane of the task and inside its extents; normal the
+  support's, friction the support's.
 * A holding arm: a parallel grip at ``object_pose @ grasp``. Each finger pad
   is a line contact: two points at ``+-l`` along TCP x (``l`` the finger's half
   extent along TCP x, from the arm's finger links; 0, a single point, when they
   are not boxes), on the object's surface along TCP ``+y`` and ``-y`` (ray-box
-  intersection with the box holding the TCP). The two fingers squeeze with the
+  intersection with the box holding the TCP; for a TCP in none of the boxes,
+  where a ray from outside the object along TCP -y, resp. +y, through the TCP
+  first meets it, in PyBullet). The two fingers squeeze with the
   same force ``s``, split freely between the two points of a pad (a pad can
   press harder at one end), ``0 <= s <=`` the grip bound; each point's friction
   force lies in its pyramid (finger friction ``task.params["finger_friction"]``,
@@ -37,10 +40,12 @@ centre of mass) and its moment; minimise the total grip force.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
+from typing import Callable, Optional
 
 import numpy as np
 
-__all__ = ["CONE_EDGES", "DEFAULT_FINGER_FRICTION", "DEFAULT_MAX_GRIP_FORCE", "SUPPORT_TOLERANCE",
+__all__ = ["CONE_EDGES", "ObjectShape", "DEFAULT_FINGER_FRICTION", "DEFAULT_MAX_GRIP_FORCE", "SUPPORT_TOLERANCE",
            "grasp_half_widths", "static_equilibrium", "support_contacts"]
 
 CONE_EDGES = 48                 # edges of each friction pyramid
@@ -51,23 +56,39 @@ DEFAULT_FINGER_FRICTION = 0.5   # the planner's default
 _SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
 
 
-def object_corners(boxes) -> tuple:
-    """(box names (8 each), corners (8 k, 3) in the object frame) of the object's boxes."""
+@dataclass
+class ObjectShape:
+    """The object as the statics see it: ``boxes`` (name, pose in the object frame,
+    full sizes), ``vertices`` (k, 3) of its meshes' hulls in the object frame, and
+    ``ray(origin, direction)``: the distance from ``origin`` (object frame) back
+    along ``-direction`` to where a ray coming from outside the object along
+    ``-direction`` first meets it (None: it misses), or None without meshes."""
+
+    boxes: list
+    vertices: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    ray: Optional[Callable] = None
+
+
+def object_corners(shape: ObjectShape) -> tuple:
+    """(names, points (k, 3) in the object frame): the corners of the object's boxes
+    (8 each) and its mesh vertices."""
     names, pts = [], []
-    for name, L, size in boxes:
+    for name, L, size in shape.boxes:
         pts.append((0.5 * _SIGNS * size) @ L[:3, :3].T + L[:3, 3])
         names += [name] * 8
-    return names, (np.concatenate(pts) if pts else np.zeros((0, 3)))
+    pts.append(np.asarray(shape.vertices, dtype=float).reshape(-1, 3))
+    names += ["mesh"] * len(pts[-1])
+    return names, np.concatenate(pts)
 
 
-def support_contacts(task, object_pose, boxes, tolerance: float = SUPPORT_TOLERANCE) -> list:
+def support_contacts(task, object_pose, shape: ObjectShape, tolerance: float = SUPPORT_TOLERANCE) -> list:
     """The support contacts of the object at ``object_pose``: the corners of its
-    ``boxes`` within ``tolerance`` (m) of a support plane of the task and inside
+    boxes and its mesh vertices within ``tolerance`` (m) of a support plane of the task and inside
     the support's extents, as dicts ``point`` (world), ``normal`` (the support's,
     into the object), ``friction`` (the support's) and ``support`` (its name).
     Coincident corners are listed once."""
     T = np.asarray(object_pose, dtype=float)
-    _, P = object_corners(boxes)
+    _, P = object_corners(shape)
     P = P @ T[:3, :3].T + T[:3, 3]
     out = []
     for s in task.supports:
@@ -92,21 +113,25 @@ def _exit_distance(p, d, size) -> float:
     return t
 
 
-def grasp_half_widths(task, boxes) -> list:
+def grasp_half_widths(task, shape: ObjectShape) -> list:
     """Per arm, ``(w_plus, w_minus)``: the distances (m) from the TCP to the object
-    surface along TCP +y and -y (where the pads close), in the box of ``boxes``
-    that holds the TCP; None when no box holds it."""
+    surface along TCP +y and -y (where the pads close), in the box that holds the
+    TCP, else where rays from outside the object meet it (``shape.ray``); None
+    when neither finds the surface."""
     out = []
     for G in task.grasps:
         G = np.asarray(G, dtype=float)
         found = None
-        for _, L, size in boxes:
+        for _, L, size in shape.boxes:
             R = L[:3, :3].T
             p = R @ (G[:3, 3] - L[:3, 3])
             if np.all(np.abs(p) <= 0.5 * size + 1e-9):
                 d = R @ G[:3, 1]
                 found = (_exit_distance(p, d, size), _exit_distance(p, -d, size))
                 break
+        if found is None and shape.ray is not None:
+            w = (shape.ray(G[:3, 3], G[:3, 1]), shape.ray(G[:3, 3], -G[:3, 1]))
+            found = None if None in w else w
         out.append(found)
     return out
 
@@ -189,7 +214,8 @@ def _solve(mass, com, contacts, grasps, mu_scale=1.0, grip_bounded=True):
             "grip_forces": x[int(offsets[-1]):].tolist(), "residual": residual}, res
 
 
-def static_equilibrium(task, object_pose, holding, contacts, boxes, pad_half_lengths, grip_bounds=None) -> dict:
+def static_equilibrium(task, object_pose, holding, contacts, shape: ObjectShape, pad_half_lengths,
+                       grip_bounds=None) -> dict:
     """Is the object at ``object_pose`` in static equilibrium on ``contacts`` (see
     :func:`support_contacts`), held by the arms ``holding`` (indices)? Mass and
     centre of mass from ``task.object``; ``grip_bounds[i]`` the most arm i can
@@ -202,13 +228,13 @@ def static_equilibrium(task, object_pose, holding, contacts, boxes, pad_half_len
     com = T[:3, :3] @ np.asarray(task.object.com, dtype=float) + T[:3, 3]
     fmax = float(task.params.get("max_grip_force", DEFAULT_MAX_GRIP_FORCE))
     mu = float(task.params.get("finger_friction", DEFAULT_FINGER_FRICTION))
-    widths = grasp_half_widths(task, boxes)
+    widths = grasp_half_widths(task, shape)
     holding = [int(i) for i in holding]
     missing = [i for i in holding if widths[i] is None]
     if missing:
         return {"feasible": False, "support_forces": [], "finger_forces": [], "grip_forces": [], "residual": None,
-                "reason": f"the TCP of arm {task.arms[missing[0]].name!r} is in none of the object's boxes, so "
-                          "where its fingers touch is not known"}
+                "reason": f"the fingers of arm {task.arms[missing[0]].name!r} closing along its TCP's y axis "
+                          "find no surface of the object, so where they touch is not known"}
     if not contacts and not holding:
         return {"feasible": mass == 0.0, "support_forces": [], "finger_forces": [], "grip_forces": [],
                 "residual": None, "reason": "" if mass == 0.0 else _why_not(mass, com, [], [], [])}

@@ -1,0 +1,157 @@
+"""The validator on models with meshes and package:// URIs: PyBullet's hull margin
+taken out of its distances, a mesh object read through its package (support
+contacts, grasp widths, clearance and sinking as for the same object of boxes),
+and a mesh arm (a Panda) with its fingers, its off-chain joints and the pairs
+that touch at rest."""
+
+import os
+import xml.etree.ElementTree as ET
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import ikswitch
+from ikswitch import tasks
+from ikswitch.tasks import ArmSpec, ObjectSpec
+from ikswitch.validate import grasp_half_widths, support_contacts
+from ikswitch.validate.scene import Scene
+from ikswitch.validate.urdf import MESH_MARGIN
+from plans_v2 import REST_Z, lshape_plan
+
+CLEARANCE = 0.001   # m, as in test_validate_plan.py: the fingertips are 2 mm above the board at the placement
+
+
+def write_box_obj(path, size):
+    """A closed box mesh, outward faces, centred at the origin."""
+    h = 0.5 * np.asarray(size, dtype=float)
+    v = [(sx * h[0], sy * h[1], sz * h[2]) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    quads = [(1, 2, 4, 3), (5, 7, 8, 6), (1, 5, 6, 2), (3, 4, 8, 7), (1, 3, 7, 5), (2, 6, 8, 4)]
+    text = "".join(f"v {x} {y} {z}\n" for x, y, z in v)
+    text += "".join(f"f {a} {b} {c}\nf {a} {c} {d}\n" for a, b, c, d in quads)
+    path.write_text(text)
+
+
+def test_pybullet_hull_margin(tmp_path):
+    """A box as an OBJ mesh against a sphere: PyBullet's distance plus MESH_MARGIN is
+    the exact one, at a distance, near contact and in penetration."""
+    import pybullet as p
+
+    write_box_obj(tmp_path / "box.obj", (0.6, 0.04, 0.04))
+    (tmp_path / "box.urdf").write_text('<robot name="b"><link name="l"><collision><geometry>'
+                                       f'<mesh filename="{tmp_path / "box.obj"}"/></geometry></collision></link></robot>')
+    (tmp_path / "ball.urdf").write_text('<robot name="s"><link name="l"><collision><geometry><sphere radius="0.05"/>'
+                                        '</geometry></collision></link></robot>')
+    cid = p.connect(p.DIRECT)
+    try:
+        box = p.loadURDF(str(tmp_path / "box.urdf"), useFixedBase=True, physicsClientId=cid)
+        ball = p.loadURDF(str(tmp_path / "ball.urdf"), useFixedBase=True, physicsClientId=cid)
+        for gap in (0.1, 0.01, 0.0005, -0.002):
+            p.resetBasePositionAndOrientation(ball, [0.1, 0.0, 0.02 + 0.05 + gap], [0, 0, 0, 1], physicsClientId=cid)
+            d = min(c[8] for c in p.getClosestPoints(box, ball, 1.0, -1, -1, physicsClientId=cid))
+            assert d + MESH_MARGIN == pytest.approx(gap, abs=1e-6)
+    finally:
+        p.disconnect(cid)
+
+
+def lshape_of_meshes(folder):
+    """The bundled L-shape with each collision box an OBJ mesh of a package
+    ``lshape_meshes`` in ``folder``, named by package:// URIs: its ObjectSpec."""
+    pkg = folder / "lshape_meshes"
+    (pkg / "meshes").mkdir(parents=True)
+    (pkg / "urdf").mkdir()
+    root = ET.parse(ikswitch.urdf_path("lshape")).getroot()
+    for k, geometry in enumerate(root.iter("geometry")):
+        box = geometry.find("box")
+        if box is None:
+            continue
+        write_box_obj(pkg / "meshes" / f"box{k}.obj", [float(v) for v in box.get("size").split()])
+        geometry.remove(box)
+        ET.SubElement(geometry, "mesh", filename=f"package://lshape_meshes/meshes/box{k}.obj")
+    ET.ElementTree(root).write(pkg / "urdf" / "lshape.urdf")
+    return ObjectSpec("package://lshape_meshes/urdf/lshape.urdf", packages={"lshape_meshes": str(pkg)})
+
+
+@pytest.fixture(scope="module")
+def lshape():
+    task = tasks.load("lshape")
+    return task.replace(params={**task.params, "clearance": CLEARANCE})
+
+
+@pytest.fixture(scope="module")
+def meshes(lshape, tmp_path_factory):
+    """The L-shape task with the L made of meshes in a package."""
+    return lshape.replace(object=lshape_of_meshes(tmp_path_factory.mktemp("models")))
+
+
+def test_mesh_object_reads_as_its_boxes(lshape, meshes):
+    """Support contacts (the hulls' vertices on the board) and grasp widths (rays
+    from outside) of the mesh L are those of the L of boxes."""
+    assert support_contacts(lshape, lshape.start_pose) == support_contacts(meshes, lshape.start_pose) == []
+    T = lshape.start_pose.copy()
+    T[2, 3] = REST_Z
+    a, b = support_contacts(lshape, T), support_contacts(meshes, T)
+    assert len(a) == 7                  # 8 box corners, one shared by both bars
+    # PyBullet's hulls are good to about 4e-5 m (its hull of bar A is 35 um short at each end): the
+    # corner the bars share is two vertices of the mesh L, 35 um apart
+    assert 7 <= len(b) <= 8
+    for x, y in ((a, b), (b, a)):
+        for c in x:
+            assert min(np.abs(c["point"] - d["point"]).max() for d in y) < 4e-5
+    assert all(c["normal"].tolist() == [0, 0, 1] and c["friction"] == 0.4 for c in a + b)   # the board
+    assert grasp_half_widths(meshes) == [pytest.approx((0.02, 0.02), abs=4e-5)] * 2
+    assert grasp_half_widths(lshape) == [pytest.approx((0.02, 0.02))] * 2
+
+
+def test_mesh_object_plan_validates_as_with_boxes(lshape, meshes):
+    """The hand-built plan (down onto the board, an IK switch, up) is valid for both,
+    with the same support contacts, grip force and clearance figures."""
+    task, plan = lshape_plan(lshape, lshape.make_arms())
+    reports = [ikswitch.validate(t.replace(goal_pose=task.goal_pose), plan) for t in (lshape, meshes)]
+    for r in reports:
+        assert r.ok, str(r)
+    a, b = (r.checks for r in reports)
+    assert a["support_contacts"] == [7] and b["support_contacts"] in ([7], [8])
+    assert b["required_grip_force"] == pytest.approx(a["required_grip_force"], abs=1e-6)
+    assert b["min_clearance"] == pytest.approx(a["min_clearance"], abs=4e-5)
+
+
+def test_mesh_object_sinking_is_measured_without_the_margin(lshape, meshes):
+    """Placed 1.5 mm into the board, both objects sink by 1.5 mm (not 2.5 mm for the mesh)."""
+    task, plan = lshape_plan(lshape, lshape.make_arms(), rest_z=REST_Z - 0.0015)
+    for t in (lshape, meshes):
+        report = ikswitch.validate(t.replace(goal_pose=task.goal_pose), plan)
+        sinks = [f for f in report.failures if "sinks" in f]
+        assert sinks, report.failures
+        depths = [float(f.split("sinks ")[1].split(" m")[0]) for f in sinks]
+        assert max(depths) == pytest.approx(0.0015, abs=4e-5), sinks
+
+
+def panda(**kw):
+    import pybullet_data
+
+    return ArmSpec("panda", os.path.join(pybullet_data.getDataPath(), "franka_panda/panda.urdf"), "panda_link0",
+                   "panda_hand", **kw)
+
+
+def test_panda_fingers_rest_contacts_and_off_chain_joints():
+    """A Panda from pybullet_data (OBJ meshes): its fingers (on their own prismatic
+    joints) are its fingers, the pairs the planner leaves out as touching at rest
+    are left out here too, and the fingers stand at the given joint positions."""
+    lsh = tasks.load("lshape")
+    scene = Scene(SimpleNamespace(arms=[panda()], environment=[], object=lsh.object))
+    arm = scene.arms[0]
+    names = lambda pairs: {tuple(sorted(arm.link_names[x].split("/")[1] for x in p)) for p in pairs}   # noqa: E731
+    assert {arm.link_names[f] for f in arm.fingers} == {"panda/panda_leftfinger", "panda/panda_rightfinger"}
+    assert all(scene.margin[(arm.body, link)] == MESH_MARGIN for link in arm.links)
+    planner = ikswitch.CollisionWorld([ikswitch.Arm(panda().urdf, "panda_link0", "panda_hand")], environment=[],
+                                      grasp_links=[])
+    theirs = {tuple(sorted(n.split("/")[1] for n in p)) for p in planner.reference_contacts}
+    assert theirs and theirs <= names(arm.rest_contacts)
+    # closed, the fingers touch each other; opened 4 cm each they stand 8 cm apart
+    assert ("panda_leftfinger", "panda_rightfinger") in names(arm.rest_contacts)
+    opened = Scene(SimpleNamespace(arms=[panda(joint_positions={"panda_finger_joint1": 0.04,
+                                                                "panda_finger_joint2": 0.04})],
+                                   environment=[], object=lsh.object)).arms[0]
+    assert ("panda_leftfinger", "panda_rightfinger") not in {
+        tuple(sorted(opened.link_names[x].split("/")[1] for x in p)) for p in opened.rest_contacts}
