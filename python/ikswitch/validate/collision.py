@@ -32,9 +32,11 @@ levers), can have used up its margin above the clearance: every pair is known
 to keep the clearance at every sample, at the cost of a query per pair only
 when its margin runs out.
 
-Meshes are checked by PyBullet as convex hulls with a collision margin
-(:data:`ikswitch.validate.urdf.MESH_MARGIN`), which is added back to each
-distance measured from a link made of meshes.
+Every collision shape but spheres is a convex hull in PyBullet (meshes, and
+boxes and cylinders written as meshes, see :mod:`ikswitch.validate.urdf`) with
+a collision margin outside it (:data:`ikswitch.validate.urdf.MESH_MARGIN`),
+added back to each distance measured from a link made of such shapes (a link
+mixing them with spheres keeps it: conservative by 1 mm).
 """
 
 from __future__ import annotations
@@ -66,6 +68,7 @@ class Pair:
     movers: tuple
     finger_of: int | None = None
     pad: float = 0.0            # m, the collision margins PyBullet puts around the two links' hulls
+    pad_b: float = 0.0          # m, that of link b (its closest points lie that far outside it)
 
 
 def pairs_of(scene) -> tuple:
@@ -112,7 +115,8 @@ def pairs_of(scene) -> tuple:
     for body, link, name in scene.environment:
         pairs.append(Pair(obj, (body, link), ("object", name), "object-environment", (index["object"], None)))
     for pr in pairs:
-        pr.pad = scene.margin.get(pr.a, 0.0) + scene.margin.get(pr.b, 0.0)
+        pr.pad_b = scene.margin.get(pr.b, 0.0)
+        pr.pad = scene.margin.get(pr.a, 0.0) + pr.pad_b
     scene._pairs = (pairs, movers)
     return scene._pairs
 
@@ -139,10 +143,14 @@ class _Support:
         self.planes = [(np.asarray(s.pose, dtype=float), np.asarray(s.half_extents, dtype=float), s.name)
                        for s in task.supports]
 
-    def name_of(self, point_on_env, normal_on_env):
+    def name_of(self, point_on_env, normal_on_env, margin=0.0):
+        """The support plane a closest point on the environment lies on, or None.
+        Against a hull with a collision ``margin``, PyBullet gives that point on the
+        hull or on its margin: either counts."""
         for S, half, name in self.planes:
             local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
-            if (abs(local[2]) <= SUPPORT_TOLERANCE and np.all(np.abs(local[:2]) <= half + 1e-9)
+            if (-SUPPORT_TOLERANCE <= local[2] <= margin + SUPPORT_TOLERANCE
+                    and np.all(np.abs(local[:2]) <= half + 1e-9)
                     and float(np.dot(normal_on_env, S[:3, 2])) >= _NORMAL_COS):
                 return name
         return None
@@ -182,7 +190,7 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
     slack, worst, near = QUERY_DISTANCE - clearance, None, None
     for pt in pts:
         d = pt[8] + pr.pad
-        name = support.name_of(pt[6], pt[7]) if pr.kind == "object-environment" else None
+        name = support.name_of(pt[6], pt[7], pr.pad_b) if pr.kind == "object-environment" else None
         waived = name is not None and (not seg.transfer or seg.prefix)
         if name is not None:
             near = d if near is None else min(near, d)

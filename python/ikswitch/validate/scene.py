@@ -1,10 +1,12 @@
 """The task's models as PyBullet reads them: the validator's own kinematics and
 geometry, built afresh from the URDF files (PyBullet's URDF parser, shapes and
 collision engine; nothing of the planner's KDL/FCL models). Meshes and
-``package://`` URIs resolve as the task's do (:mod:`ikswitch.validate.urdf`);
-PyBullet checks each mesh as its convex hull, which holds the mesh, so a mesh
-checked as given by the planner (``mesh_collision: bvh``) is checked here
-conservatively, one checked as hulls (``convex``) as the planner does.
+``package://`` URIs resolve as the task's do, and boxes and cylinders are
+handed to PyBullet as convex meshes (:mod:`ikswitch.validate.urdf`: PyBullet
+rounds a primitive's corners by its collision margin); PyBullet checks each
+mesh as its convex hull, which holds the mesh, so a mesh checked as given by
+the planner (``mesh_collision: bvh``) is checked here conservatively, one
+checked as hulls (``convex``) as the planner does.
 
 :class:`Scene` loads every arm at its base pose, the environment and the
 object into a headless PyBullet client, and provides forward kinematics of
@@ -116,10 +118,11 @@ class Scene:
         self.p = p
         self._files = tempfile.TemporaryDirectory(prefix="ikswitch-validate-")   # resolved URDF copies
         self.margin = {}                                # (body, link) -> collision margin of its hulls
+        self._paths = {}                                # body -> the URDF file PyBullet read
         with _quiet_native():
             self.client = c = _Client(p)
             self.cid = c.cid
-            flags = p.URDF_USE_IMPLICIT_CYLINDER        # exact cylinders, not tessellated hulls
+            flags = 0                                   # boxes and cylinders come as meshes (validate.urdf)
             self.environment = []                       # (body, link, name)
             for e in task.environment:
                 b = self._load(e.urdf, e.pose, flags, getattr(e, "packages", None))
@@ -159,6 +162,7 @@ class Scene:
         path = _urdf.for_pybullet(urdf, packages, self._files.name)
         info = _urdf.read(path)
         b = self.client.loadURDF(path, useFixedBase=True, flags=flags)
+        self._paths[b] = path
         for link in range(-1, self.client.getNumJoints(b)):
             if self._link_name(b, link) in info.mesh_links:
                 self.margin[(b, link)] = _urdf.MESH_MARGIN
@@ -211,7 +215,7 @@ class Scene:
         self._place_off_chain(arm, spec, info, moving)
         self._groups(arm, parent, moving)
         self._levers(arm, parent, joint_info)
-        arm.pad_half_length = self._pad_half_length(arm)
+        arm.pad_half_length = self._pad_half_length(arm, info)
         arm.rest_contacts = self._rest_contacts(arm)
         return arm
 
@@ -240,20 +244,20 @@ class Scene:
         for name, j in off.items():
             c.resetJointState(arm.body, j, value(name))
 
-    def _pad_half_length(self, arm) -> float:
+    def _pad_half_length(self, arm, info) -> float:
         """Half the extent along TCP x of the finger boxes (the smallest), the
         half length of a pad's line contact; 0 (a point contact) for fingers that
-        are not boxes, or no fingers."""
-        c = self.client
+        are not boxes (as the URDF gives them), or no fingers."""
         R_tcp = self._link_pose(arm.body, arm.tcp)[:3, :3]
         out = []
         for link in arm.fingers:
-            frame = self._link_pose(arm.body, link) @ self._inertial(arm.body, link)
-            for s in c.getCollisionShapeData(arm.body, link):
-                if s[2] != c.GEOM_BOX:
-                    return 0.0
-                R = R_tcp.T @ frame[:3, :3] @ _pose(s[5], s[6])[:3, :3]
-                out.append(0.5 * float(np.abs(R[0]) @ np.asarray(s[3], dtype=float)))
+            name = self._link_name(arm.body, link)
+            boxes = info.boxes.get(name, [])
+            if len(boxes) != len(self.client.getCollisionShapeData(arm.body, link)):
+                return 0.0                      # shapes other than boxes
+            for L, size in boxes:
+                R = R_tcp.T @ self._link_pose(arm.body, link)[:3, :3] @ L[:3, :3]
+                out.append(0.5 * float(np.abs(R[0]) @ size))
         return min(out) if out else 0.0
 
     def _groups(self, arm, parent, moving) -> None:
@@ -335,12 +339,14 @@ class Scene:
         c = self.client
         self._probe = _Client(self.p)
         inertial = self._inertial(body, -1)
-        boxes, vertices, self.object_other_shapes = [], [], 0
+        info = _urdf.read(self._paths[body])
+        boxes = [(f"box {k}", L, size) for k, (L, size) in enumerate(info.boxes.get(self._link_name(body, -1), []))]
+        vertices, self.object_other_shapes = [], 0
         for k, s in enumerate(c.getCollisionShapeData(body, -1)):
             L = inertial @ _pose(s[5], s[6])    # shape frames are given in the link's inertial frame
-            if s[2] == c.GEOM_BOX:
-                boxes.append((f"box {k}", L, np.array(s[3], dtype=float)))
-            elif s[2] == c.GEOM_MESH:
+            if s[2] == c.GEOM_MESH and _urdf.is_primitive(s[4].decode()):
+                continue                        # a box (above) or a cylinder
+            if s[2] == c.GEOM_MESH:
                 # getMeshData gives the first mesh of a link only: each mesh's hull on its own in the probe
                 shape = self._probe.createCollisionShape(c.GEOM_MESH, fileName=s[4].decode(), meshScale=s[3])
                 alone = self._probe.createMultiBody(0, shape)
@@ -349,8 +355,7 @@ class Scene:
                 vertices.append(v @ L[:3, :3].T + L[:3, 3])
             else:
                 self.object_other_shapes += 1
-        probe = self._probe.loadURDF(_urdf.for_pybullet(spec.urdf, getattr(spec, "packages", None), self._files.name),
-                                     useFixedBase=True, flags=flags)
+        probe = self._probe.loadURDF(self._paths[body], useFixedBase=True, flags=flags)
         pos, orn = _pq(inertial)                # the object frame at the probe's origin
         self._probe.resetBasePositionAndOrientation(probe, pos, orn)
         reach = 2.0 * self.object_radius + 0.1
