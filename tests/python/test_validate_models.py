@@ -155,3 +155,42 @@ def test_panda_fingers_rest_contacts_and_off_chain_joints():
                                    environment=[], object=lsh.object)).arms[0]
     assert ("panda_leftfinger", "panda_rightfinger") not in {
         tuple(sorted(opened.link_names[x].split("/")[1] for x in p)) for p in opened.rest_contacts}
+
+
+def test_distances_agree_with_fcl_at_corners_and_edges(lshape):
+    """The validator's distances (PyBullet, boxes and cylinders as hulls, margins taken
+    back) against the planner's FCL world at random configurations of the arms, pair
+    by pair: the closest pair FCL finds measures in PyBullet never more than 4e-5 m
+    farther (PyBullet's hull of a long box can be 35 um short of it at its ends), and
+    mostly within 2e-5 m. Closer by up to 0.2 mm where FCL's GJK overestimates: two
+    cylinders of a VS060 wrist 16.07 mm apart (a minimisation over both solids)
+    are 16.22 mm apart for FCL, 16.08 mm for PyBullet's hulls. PyBullet's own
+    primitives, with their corners rounded by the margin, read up to 0.73 mm too far."""
+    from ikswitch import _core
+    from ikswitch.validate import collision
+    from ikswitch.validate.scene import scene_of
+
+    world = _core.CollisionWorld(lshape.make_arms(), object_urdf=lshape.object.urdf,
+                                 environment=[(e.urdf, np.array(e.pose)) for e in lshape.environment],
+                                 arm_names=lshape.arm_names)
+    rng = np.random.default_rng(5)
+    gaps, kinds = [], set()
+    with scene_of(lshape) as scene:
+        pairs = {pr.names: pr for pr in collision.pairs_of(scene)[0]}
+        arms = scene.arms
+        for _ in range(150):
+            qs = [rng.uniform(np.maximum(a.lower, -np.pi), np.minimum(a.upper, np.pi)) for a in arms]
+            d, a, b, kind = world.distance(qs, object_pose=lshape.start_pose, holding=[False, False])[:4]
+            pr = pairs.get((a, b)) or pairs.get((b, a))
+            if pr is None or not 0 < d < 0.1:
+                continue
+            for i, q in enumerate(qs):
+                scene.set_arm(i, q)
+            scene.set_object(lshape.start_pose)
+            pts = scene.p.getClosestPoints(pr.a[0], pr.b[0], 0.3, pr.a[1], pr.b[1], physicsClientId=scene.cid)
+            mine = min(pt[8] for pt in pts) + pr.pad
+            assert d - 2e-4 <= mine <= d + 4e-5, (a, b, d, mine)
+            gaps.append(mine - d)
+            kinds.add(kind)
+    assert len(gaps) > 30 and len(kinds) >= 2, (len(gaps), kinds)
+    assert np.mean(np.abs(gaps) < 2e-5) > 0.8, gaps

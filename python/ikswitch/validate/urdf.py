@@ -43,8 +43,8 @@ __all__ = ["CYLINDER_SIDES", "MESH_MARGIN", "UrdfInfo", "for_pybullet", "is_prim
 #: mesh against a sphere, tests/python/test_validate_models.py).
 MESH_MARGIN = 0.001
 #: sides of the prism a cylinder is checked as: it holds the cylinder and stands
-#: at most r (1 / cos(pi / 64) - 1) = 0.12 % of its radius off it (60 um at 5 cm).
-CYLINDER_SIDES = 64
+#: at most r (1 / cos(pi / 128) - 1) = 0.03 % of its radius off it (15 um at 5 cm).
+CYLINDER_SIDES = 128
 _PRIMITIVES = "primitives"          # the folder of the meshes written for boxes and cylinders
 
 
