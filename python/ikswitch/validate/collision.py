@@ -48,9 +48,7 @@ import numpy as np
 
 from .statics import SUPPORT_TOLERANCE
 
-__all__ = ["DEFAULT_CLEARANCE", "Pair", "pairs_of", "check_samples"]
-
-DEFAULT_CLEARANCE = 0.003   # m, the planner's default (params "clearance")
+__all__ = ["Pair", "pairs_of", "check_samples"]
 QUERY_DISTANCE = 0.3        # m: distances measured up to this; farther pairs count as this far
 _NORMAL_COS = 0.999         # a support point's normal within 2.6 deg of the support's
 

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..geometry import as_pose, interpolate_pose, pose_residual
-from . import collision
+from . import collision, params
 from .grasps import check_grasps
 from .limits import LIMIT_SLACK
 from .plan import GOAL_TOLERANCE, check_goal_q
@@ -28,7 +28,7 @@ def validate_path(task, path, scene, fails, checks) -> None:
     checks.update(transfers=len(path.transfers), regrasps=len(path.regrasps),
                   waypoints=sum(len(t) for t in path.transfers), max_position_residual=0.0,
                   max_rotation_residual=0.0, max_joint_speed_ratio=0.0, max_continuity_gap=0.0,
-                  clearance=float(task.params.get("clearance", collision.DEFAULT_CLEARANCE)), min_clearance=None,
+                  clearance=params.value(task, "clearance"), min_clearance=None,
                   distance_queries=0)
     if not _structure(path, arms, names, n, fails):
         return

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry import as_pose, pose_residual
-from . import collision, statics
+from . import collision, params, statics
 from .grasps import check_grasps, implied_object_poses, residuals, rotation_angles, runs
 from .inputs import PlanData, convert_v1
 from .limits import check_limits, check_rest, check_still
@@ -18,11 +18,6 @@ CONTINUITY_TOLERANCE = 1e-6    # rad, rad/s, rad/s^2, m: segment joins, a restin
 START_TOLERANCE = 1e-4         # m, rad: the plan's first configuration vs the task's start
 GOAL_TOLERANCE = 1e-4          # m, rad: the final object pose (and goal_q) vs the task's goal
 GRIPPER_ACTIONS = {"release": "open", "grasp": "close"}
-# The planner's defaults of the task parameters the validator reads (params of the timing stage).
-DEFAULT_VELOCITY_SCALING = 0.5
-DEFAULT_ACCELERATION_SCALING = 0.3
-DEFAULT_OBJECT_SPEED_LIMIT = 0.25           # m/s, the object frame's origin
-DEFAULT_OBJECT_ANGULAR_SPEED_LIMIT = 0.5    # rad/s
 # Relative slack of the object speed limits: the speeds are finite differences (second order, on the
 # 2 ms grid) of single-precision forward kinematics, good to about 1e-4 of the limits.
 OBJECT_SPEED_SLACK = 1e-3
@@ -49,17 +44,14 @@ class _Context:
         self.task, self.plan, self.scene, self.fails, self.checks, self.step = task, plan, scene, fails, checks, step
         self.n = len(scene.arms)
         self.names = task.arm_names
-        vs = float(task.params.get("velocity_scaling", DEFAULT_VELOCITY_SCALING))
-        acs = float(task.params.get("acceleration_scaling", DEFAULT_ACCELERATION_SCALING))
-        self.object_speed = (float(task.params.get("object_speed_limit", DEFAULT_OBJECT_SPEED_LIMIT)),
-                             float(task.params.get("object_angular_speed_limit", DEFAULT_OBJECT_ANGULAR_SPEED_LIMIT)))
+        vs, acs = params.value(task, "velocity_scaling"), params.value(task, "acceleration_scaling")
+        self.object_speed = (params.value(task, "object_speed_limit"), params.value(task, "object_angular_speed_limit"))
         self.vmax = [a.velocity * vs for a in scene.arms]
         self.amax = [a.acceleration * acs for a in scene.arms]
         # A v1 plan was made without a clearance: unless the task sets one, contact is what it must avoid.
-        default = 0.0 if plan.version == 1 else collision.DEFAULT_CLEARANCE
-        self.clearance = float(task.params.get("clearance", default))
+        self.clearance = params.value(task, "clearance") if plan.version >= 2 or "clearance" in task.params else 0.0
         self.v1 = plan.version == 1
-        self.max_grip = float(task.params.get("max_grip_force", statics.DEFAULT_MAX_GRIP_FORCE))
+        self.max_grip = params.value(task, "max_grip_force")
         self.pairs, self.movers = collision.pairs_of(scene)
 
     def where(self, k: int) -> str:

@@ -31,7 +31,7 @@ Contacts
   same force ``s``, split freely between the two points of a pad (a pad can
   press harder at one end), ``0 <= s <=`` the grip bound; each point's friction
   force lies in its pyramid (finger friction ``task.params["finger_friction"]``,
-  default :data:`DEFAULT_FINGER_FRICTION`).
+  default the registry's, :mod:`ikswitch.validate.params`).
 
 The LP: the contact forces cancel gravity (``-m g``, at the task object's
 centre of mass) and its moment; minimise the total grip force.
@@ -45,14 +45,12 @@ from typing import Callable, Optional
 
 import numpy as np
 
-__all__ = ["CONE_EDGES", "ObjectShape", "DEFAULT_FINGER_FRICTION", "DEFAULT_MAX_GRIP_FORCE", "SUPPORT_TOLERANCE",
+__all__ = ["CONE_EDGES", "ObjectShape", "SUPPORT_TOLERANCE",
            "grasp_half_widths", "static_equilibrium", "support_contacts"]
 
 CONE_EDGES = 48                 # edges of each friction pyramid
 SUPPORT_TOLERANCE = 1e-4        # m: a corner this close to a support plane touches it
 GRAVITY = np.array([0.0, 0.0, -9.81])
-DEFAULT_MAX_GRIP_FORCE = 100.0  # N, the planner's default
-DEFAULT_FINGER_FRICTION = 0.5   # the planner's default
 _SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
 
 
@@ -226,8 +224,9 @@ def static_equilibrium(task, object_pose, holding, contacts, shape: ObjectShape,
     T = np.asarray(object_pose, dtype=float)
     mass = float(task.object.mass)
     com = T[:3, :3] @ np.asarray(task.object.com, dtype=float) + T[:3, 3]
-    fmax = float(task.params.get("max_grip_force", DEFAULT_MAX_GRIP_FORCE))
-    mu = float(task.params.get("finger_friction", DEFAULT_FINGER_FRICTION))
+    from .params import value
+
+    fmax, mu = value(task, "max_grip_force"), value(task, "finger_friction")
     widths = grasp_half_widths(task, shape)
     holding = [int(i) for i in holding]
     missing = [i for i in holding if widths[i] is None]
