@@ -531,6 +531,14 @@ def test_structure(built, tmp_path):
                                                               r"transit, grasp, got 'walk'$")
     malformed(lambda d: d["segments"][1].update(times=[0.0], joints=[q[:1] for q in d["segments"][1]["joints"]]),
               r"segment 1: ")
+    # only the keys the format defines for the segment's kind (a misspelt one would go unread)
+    malformed(lambda d: d["segments"][2].update(colour="red"), r"segment 2: unknown key 'colour' \(a segment has ")
+    malformed(lambda d: d["segments"][0].update(gripper=d["segments"][1]["gripper"]),
+              r"segment 0 \(transfer\): only a release or a grasp has 'gripper'$")
+    malformed(lambda d: d["segments"][3].update(contacts=[{"point": [0, 0, 0], "normal": [0, 0, 1], "friction": 0.4}]),
+              r"segment 3 \(grasp\): only a release has 'contacts'$")
+    malformed(lambda d: d["segments"][1].update(contacts=[{"point": [0, 0, 0], "friction": 0.4}]),
+              r"segment 1\.contacts\[0\]: key 'normal' is missing$")
     f = tmp_path / "plan.json"
     f.write_text(json.dumps(plan)[:1000])
     check(task, f, r"^malformed plan: .*plan.json' is not valid JSON: ")
