@@ -337,32 +337,60 @@ def srand(seed: int) -> None:
 
 def build(spec: dict, workdir: str) -> HppModel:
     """Builds the HPP problem of ``spec`` (SRDF files go into ``workdir``)."""
-    from pinocchio import SE3
-    import pyhpp.core as hcore
     import pyhpp.manipulation as hm
-    import pyhpp.manipulation.urdf as hurdf
-    from pyhpp.manipulation.constraint_graph_factory import Rule
 
     params = check_params(spec.get("params") or {})
     os.makedirs(workdir, exist_ok=True)
-
-    def write(name, text):
-        path = os.path.abspath(os.path.join(workdir, name))   # HPP needs absolute paths
-        with open(path, "w") as f:
-            f.write(text)
-        return path
-
     robot = hm.Device("ikswitch")
     arm_names = [a["name"] for a in spec["arms"]]
+    obj_root = _load_bodies(robot, spec, workdir)
+    grippers, handles = _add_grippers_and_handles(robot, spec, obj_root)
+    arm_slices, object_slice = _configuration_layout(robot, spec)
+
+    problem = hm.Problem(robot)
+    problem.clearConfigValidations()
+    problem.addConfigValidation("CollisionValidation")
+    problem.addConfigValidation("JointBoundValidation")
+    graph, both = _constraint_graph(robot, problem, spec, params, grippers, handles)
+    _configure_paths(robot, problem, graph, params)
+
+    start = configuration((arm_slices, object_slice), spec["start"]["q"], spec["start"]["pose"])
+    problem.initConfig(start)
+    goals = [configuration((arm_slices, object_slice), g["q"], g["pose"]) for g in spec["goals"]]
+    planner, algorithm = _planner(problem, spec, params, goals)
+
+    state_names = {"both": both}
+    for i, a in enumerate(arm_names):
+        state_names[a] = f"{grippers[i]} grasps {handles[i]}"
+    params = dict(params, algorithm_used=algorithm)
+    return HppModel(robot=robot, problem=problem, graph=graph, planner=planner, params=params, arm_names=arm_names,
+                    arm_slices=arm_slices, object_slice=object_slice, grippers=grippers, handles=handles,
+                    start=start, goals=goals, state_names=state_names)
+
+
+def _write(workdir: str, name: str, text: str) -> str:
+    """Writes ``text`` to ``workdir/name`` and returns its absolute path (HPP needs absolute paths)."""
+    path = os.path.abspath(os.path.join(workdir, name))
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def _load_bodies(robot, spec: dict, workdir: str) -> str:
+    """Loads the arms, the object and the environment into ``robot``, with their SRDFs
+    (contact surfaces of the object and of the supports); returns the object's root link."""
+    from pinocchio import SE3
+    import pyhpp.manipulation.urdf as hurdf
+
     for a in spec["arms"]:
-        srdf = write(f"{a['name']}.srdf", arm_srdf(a["urdf"]))
+        srdf = _write(workdir, f"{a['name']}.srdf", arm_srdf(a["urdf"]))
         hurdf.loadModel(robot, 0, a["name"], "anchor", a["urdf"], srdf, _se3(a["base_pose"]))
 
     # The object: contact surfaces from the convex hull of its collision boxes.
     obj_root, _ = _moving_frame_depths(spec["object"]["urdf"])
     corners = object_box_corners(spec["object"]["urdf"])
     faces = hull_faces(corners)
-    obj_srdf = write("object.srdf", contact_srdf("object", obj_root, faces))
+    obj_srdf = _write(workdir, "object.srdf", contact_srdf("object", obj_root, faces))
     hurdf.loadModel(robot, 0, OBJECT, "freeflyer", spec["object"]["urdf"], obj_srdf, SE3.Identity())
 
     # The environment; the supports are contact surfaces of the first body.
@@ -377,7 +405,7 @@ def build(spec: dict, workdir: str) -> HppModel:
                 P = support_polygon(s)
                 polys.append((inv[:3, :3] @ P.T).T + inv[:3, 3])
         root, _ = _moving_frame_depths(e["urdf"])
-        srdf = write(f"env{k}.srdf", contact_srdf(f"env{k}", root, polys))
+        srdf = _write(workdir, f"env{k}.srdf", contact_srdf(f"env{k}", root, polys))
         hurdf.loadModel(robot, 0, f"{ENVIRONMENT}{k}" if k else ENVIRONMENT, "anchor", e["urdf"], srdf,
                         _se3(e["pose"]))
     if not spec["supports"]:
@@ -386,8 +414,11 @@ def build(spec: dict, workdir: str) -> HppModel:
     lo, hi = spec["sampling_box"]["lower"], spec["sampling_box"]["upper"]
     robot.setJointBounds(f"{OBJECT}/root_joint", [lo[0], hi[0], lo[1], hi[1], lo[2], hi[2],
                                                   -1.0001, 1.0001, -1.0001, 1.0001, -1.0001, 1.0001, -1.0001, 1.0001])
+    return obj_root
 
-    # Grippers at the TCPs and handles at the grasps (approach axis x in HPP).
+
+def _add_grippers_and_handles(robot, spec: dict, obj_root: str):
+    """Grippers at the TCPs and handles at the grasps (approach axis x in HPP); returns their names."""
     grippers, handles = [], []
     clearance = float(spec["retreat_distance"])
     for a, G in zip(spec["arms"], spec["grasps"]):
@@ -398,7 +429,11 @@ def build(spec: dict, workdir: str) -> HppModel:
                         [True] * 6)
         grippers.append(g)
         handles.append(h)
+    return grippers, handles
 
+
+def _configuration_layout(robot, spec: dict):
+    """The slices of each arm's joints and of the object's pose in HPP's configuration vector."""
     model = robot.model()
     arm_slices = []
     for a in spec["arms"]:
@@ -408,11 +443,14 @@ def build(spec: dict, workdir: str) -> HppModel:
     object_slice = slice(oj.idx_q, oj.idx_q + 7)
     if object_slice.stop != robot.configSize():
         raise ValueError(f"unexpected HPP configuration layout: object at {object_slice}, size {robot.configSize()}")
+    return arm_slices, object_slice
 
-    problem = hm.Problem(robot)
-    problem.clearConfigValidations()
-    problem.addConfigValidation("CollisionValidation")
-    problem.addConfigValidation("JointBoundValidation")
+
+def _constraint_graph(robot, problem, spec: dict, params: dict, grippers, handles):
+    """The manipulation graph of the grasp states (placed unless every arm holds the object),
+    initialised; returns it and the name of the state in which every arm holds it."""
+    import pyhpp.manipulation as hm
+    from pyhpp.manipulation.constraint_graph_factory import Rule
 
     graph = hm.Graph("ikswitch", robot, problem)
     graph.maxIterations(params["projection_iterations"])
@@ -452,6 +490,12 @@ def build(spec: dict, workdir: str) -> HppModel:
             if name.startswith("Loop | ") and graph.getContainingNode(t) == both:
                 graph.setWeight(t, int(weight))
     graph.initialize()
+    return graph, both
+
+
+def _configure_paths(robot, problem, graph, params: dict) -> None:
+    """Gives the problem its graph, path validation, path projector and extension step."""
+    import pyhpp.core as hcore
 
     problem.constraintGraph(graph)
     problem.pathValidation(hcore.Progressive(robot, params["validation_tolerance"]))
@@ -459,9 +503,12 @@ def build(spec: dict, workdir: str) -> HppModel:
                                                      params["projector_step"]))
     problem.setParameter("ManipulationPlanner/extendStep", float(params["extend_step"]))
 
-    start = configuration((arm_slices, object_slice), spec["start"]["q"], spec["start"]["pose"])
-    problem.initConfig(start)
-    goals = [configuration((arm_slices, object_slice), g["q"], g["pose"]) for g in spec["goals"]]
+
+def _planner(problem, spec: dict, params: dict, goals):
+    """Adds the goal configurations and makes the planner of the chosen algorithm;
+    returns it and the algorithm's name."""
+    import pyhpp.manipulation as hm
+
     algorithm = resolve_algorithm(params["algorithm"], len(goals))
     if algorithm == "states" and len(goals) != 1:
         raise ValueError(f"HPP's StatesPathFinder takes one goal configuration, the problem has {len(goals)} "
@@ -473,7 +520,7 @@ def build(spec: dict, workdir: str) -> HppModel:
     if algorithm == "states":
         if spec.get("max_regrasps") is not None:
             # one IK switch of each arm: both -> one arm -> both, twice (two graph transitions per arm)
-            problem.setParameter("StatesPathFinder/maxDepth", int(2 * len(arm_names) * spec["max_regrasps"]))
+            problem.setParameter("StatesPathFinder/maxDepth", int(2 * len(spec["arms"]) * spec["max_regrasps"]))
         problem.setParameter("StatesPathFinder/innerPlannerTimeOut", float(params["spf_inner_timeout"]))
         problem.setParameter("StatesPathFinder/innerPlannerMaxIterations", int(params["spf_inner_iterations"]))
         problem.setParameter("StatesPathFinder/nTriesUntilBacktrack", int(params["spf_tries_until_backtrack"]))
@@ -481,14 +528,7 @@ def build(spec: dict, workdir: str) -> HppModel:
     else:
         planner = hm.ManipulationPlanner(problem)
     planner.maxIterations(params["max_iterations"])
-
-    state_names = {"both": both}
-    for i, a in enumerate(arm_names):
-        state_names[a] = f"{grippers[i]} grasps {handles[i]}"
-    params = dict(params, algorithm_used=algorithm)
-    return HppModel(robot=robot, problem=problem, graph=graph, planner=planner, params=params, arm_names=arm_names,
-                    arm_slices=arm_slices, object_slice=object_slice, grippers=grippers, handles=handles,
-                    start=start, goals=goals, state_names=state_names)
+    return planner, algorithm
 
 
 def _hold_still(robot, graph, arms, grippers, handles) -> None:
