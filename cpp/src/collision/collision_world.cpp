@@ -168,6 +168,126 @@ struct CollisionWorld::Impl {
     }
     return true;
   }
+
+  /// The bodies: each shape of each arm's links, of the object and of the environment
+  /// (environment bodies with their world AABB).
+  void addBodies(const std::vector<Arm>& arms, const std::optional<RigidBody>& object,
+                 const std::vector<std::pair<RigidBody, Pose>>& environment, const std::vector<std::string>& arm_names,
+                 const std::vector<std::string>& grasp_links) {
+    auto& B = bodies;
+    std::map<std::pair<const TriangleMesh*, MeshCollision>, MeshGeometry> meshes;
+    auto add = [&](int owner, const std::string& owner_name, int frame, const PlacedShape& s) {
+      Body b;
+      b.owner = owner;
+      b.owner_name = owner_name;
+      b.name = owner_name + "/" + s.name;
+      b.frame = frame;
+      b.local = s.local;
+      const MeshGeometry g = makeGeometry(s.shape, meshes);
+      b.geometry = g.geometry;
+      b.hull = g.hull;
+      b.mesh = s.shape.type == Shape::Type::Mesh;
+      b.bvh = b.mesh && g.geometry->getObjectType() == fcl::OT_BVH;
+      b.center = s.shape.boundingCenter();
+      b.radius = s.shape.boundingRadius();
+      b.grasp_link = owner >= 0 && std::find(grasp_links.begin(), grasp_links.end(), s.link) != grasp_links.end();
+      B.push_back(b);
+    };
+    for (size_t i = 0; i < arms.size(); ++i)
+      for (const auto& ls : arms[i].linkShapes()) add(static_cast<int>(i), arm_names[i], ls.frame, ls.placed);
+    if (object)
+      for (const auto& s : object->shapes) add(kObject, "object", 0, s);
+    for (const auto& [body, pose] : environment) {
+      for (const auto& s : body.shapes) {
+        PlacedShape w = s;
+        w.local = pose * s.local;
+        add(kEnvironment, "env", 0, w);
+        auto& b = B.back();
+        // World AABB of the local AABB under the body's rigid placement.
+        const auto& box = b.geometry->aabb_local;
+        const Eigen::Vector3d c = b.local * box.center(), h = b.local.linear().cwiseAbs() * (0.5 * (box.max_ - box.min_));
+        b.aabb_min = c - h;
+        b.aabb_max = c + h;
+      }
+    }
+  }
+
+  /// Unique names: a URDF may repeat collision names; suffix the repeats.
+  void makeNamesUnique() {
+    auto& B = bodies;
+    for (size_t i = 0; i < B.size(); ++i) {
+      int k = 1;
+      for (size_t j = i + 1; j < B.size(); ++j)
+        if (B[j].name == B[i].name) B[j].name += "#" + std::to_string(k++);
+    }
+  }
+
+  /// The pairs to check: of two arms, of links of one arm two frames apart or more,
+  /// of an arm and the object, of an arm (past its base) and the environment, of the
+  /// object and the environment; less the allowed pairs.
+  void listPairs(const std::vector<std::pair<std::string, std::string>>& allowed_pairs) {
+    const auto& B = bodies;
+    auto matches = [](const Body& b, const std::string& pattern) { return b.name == pattern || b.owner_name == pattern; };
+    auto allowed = [&](const Body& a, const Body& b) {
+      for (const auto& [x, y] : allowed_pairs)
+        if ((matches(a, x) && matches(b, y)) || (matches(a, y) && matches(b, x))) return true;
+      return false;
+    };
+    for (int i = 0; i < static_cast<int>(B.size()); ++i) {
+      for (int j = i + 1; j < static_cast<int>(B.size()); ++j) {
+        const auto &a = B[i], &b = B[j];
+        std::optional<PairKind> kind;
+        if (a.owner >= 0 && b.owner >= 0) {
+          if (a.owner != b.owner) kind = PairKind::ArmArm;
+          else if (std::abs(a.frame - b.frame) >= 2) kind = PairKind::Self;
+        } else if (a.owner >= 0 && b.owner == kObject) {
+          kind = PairKind::ArmObject;
+        } else if (a.owner >= 0 && b.owner == kEnvironment) {
+          if (a.frame > 0) kind = PairKind::ArmEnvironment;
+        } else if (a.owner == kObject && b.owner == kEnvironment) {
+          kind = PairKind::ObjectEnvironment;
+        }
+        if (kind && !allowed(a, b)) pairs.push_back({i, j, *kind});
+      }
+    }
+  }
+
+  /// FCL's collision and distance requests.
+  void configureRequests() {
+    request.num_max_contacts = 1;
+    // libccd's boolean test stops at overlap; FCL's own GJK solver always runs EPA
+    // for the penetration depth after an overlap, which doubles the cost.
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    distance_request.enable_signed_distance = true;
+    distance_request.gjk_solver_type = fcl::GST_LIBCCD;
+    unsigned_distance_request.gjk_solver_type = fcl::GST_LIBCCD;
+  }
+
+  /// Drops the self pairs in contact at the reference configuration (each joint at 0
+  /// clamped into its limits): they touch by design of the meshes.
+  void dropReferenceContacts(const std::vector<Arm>& arms) {
+    const auto& B = bodies;
+    std::vector<std::vector<Pose>> frames(arms.size());
+    for (size_t i = 0; i < arms.size(); ++i) {
+      const Arm& a = arms[i];
+      Eigen::VectorXd q = Eigen::VectorXd::Zero(a.dof()).cwiseMax(a.lower()).cwiseMin(a.upper());
+      a.framePoses(q, frames[i]);
+    }
+    std::vector<Pair> kept;
+    for (const auto& p : pairs) {
+      if (p.kind == PairKind::Self) {
+        const auto &a = B[p.a], &b = B[p.b];
+        fcl::CollisionResultd r;
+        if (fcl::collide(a.geometry.get(), frames[a.owner][a.frame] * a.local, b.geometry.get(),
+                         frames[b.owner][b.frame] * b.local, request, r) > 0) {
+          reference_contacts.emplace_back(a.name, b.name);
+          continue;
+        }
+      }
+      kept.push_back(p);
+    }
+    pairs = std::move(kept);
+  }
 };
 
 struct CollisionWorkspace::Data {
@@ -212,109 +332,16 @@ CollisionWorld::~CollisionWorld() = default;
 CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> object,
                                std::vector<std::pair<RigidBody, Pose>> environment, CollisionWorldOptions options)
     : arms_(std::move(arms)), has_object_(object.has_value()), impl_(std::make_unique<Impl>()) {
-  auto& B = impl_->bodies;
   if (options.arm_names.empty())
     for (size_t i = 0; i < arms_.size(); ++i) options.arm_names.push_back("arm" + std::to_string(i));
   if (options.arm_names.size() != arms_.size())
     throw InvalidInput("collision world: " + std::to_string(options.arm_names.size()) + " arm names for " +
                        std::to_string(arms_.size()) + " arms");
-  std::map<std::pair<const TriangleMesh*, MeshCollision>, MeshGeometry> meshes;
-  auto add = [&](int owner, const std::string& owner_name, int frame, const PlacedShape& s) {
-    Impl::Body b;
-    b.owner = owner;
-    b.owner_name = owner_name;
-    b.name = owner_name + "/" + s.name;
-    b.frame = frame;
-    b.local = s.local;
-    const MeshGeometry g = makeGeometry(s.shape, meshes);
-    b.geometry = g.geometry;
-    b.hull = g.hull;
-    b.mesh = s.shape.type == Shape::Type::Mesh;
-    b.bvh = b.mesh && g.geometry->getObjectType() == fcl::OT_BVH;
-    b.center = s.shape.boundingCenter();
-    b.radius = s.shape.boundingRadius();
-    b.grasp_link = owner >= 0 && std::find(options.grasp_links.begin(), options.grasp_links.end(), s.link) != options.grasp_links.end();
-    B.push_back(b);
-  };
-  for (size_t i = 0; i < arms_.size(); ++i)
-    for (const auto& ls : arms_[i].linkShapes()) add(static_cast<int>(i), options.arm_names[i], ls.frame, ls.placed);
-  if (object)
-    for (const auto& s : object->shapes) add(kObject, "object", 0, s);
-  for (const auto& [body, pose] : environment) {
-    for (const auto& s : body.shapes) {
-      PlacedShape w = s;
-      w.local = pose * s.local;
-      add(kEnvironment, "env", 0, w);
-      auto& b = B.back();
-      // World AABB of the local AABB under the body's rigid placement.
-      const auto& box = b.geometry->aabb_local;
-      const Eigen::Vector3d c = b.local * box.center(), h = b.local.linear().cwiseAbs() * (0.5 * (box.max_ - box.min_));
-      b.aabb_min = c - h;
-      b.aabb_max = c + h;
-    }
-  }
-  // Unique names: a URDF may repeat collision names; suffix the repeats.
-  for (size_t i = 0; i < B.size(); ++i) {
-    int k = 1;
-    for (size_t j = i + 1; j < B.size(); ++j)
-      if (B[j].name == B[i].name) B[j].name += "#" + std::to_string(k++);
-  }
-
-  auto matches = [](const Impl::Body& b, const std::string& pattern) { return b.name == pattern || b.owner_name == pattern; };
-  auto allowed = [&](const Impl::Body& a, const Impl::Body& b) {
-    for (const auto& [x, y] : options.allowed_pairs)
-      if ((matches(a, x) && matches(b, y)) || (matches(a, y) && matches(b, x))) return true;
-    return false;
-  };
-  for (int i = 0; i < static_cast<int>(B.size()); ++i) {
-    for (int j = i + 1; j < static_cast<int>(B.size()); ++j) {
-      const auto &a = B[i], &b = B[j];
-      std::optional<PairKind> kind;
-      if (a.owner >= 0 && b.owner >= 0) {
-        if (a.owner != b.owner) kind = PairKind::ArmArm;
-        else if (std::abs(a.frame - b.frame) >= 2) kind = PairKind::Self;
-      } else if (a.owner >= 0 && b.owner == kObject) {
-        kind = PairKind::ArmObject;
-      } else if (a.owner >= 0 && b.owner == kEnvironment) {
-        if (a.frame > 0) kind = PairKind::ArmEnvironment;
-      } else if (a.owner == kObject && b.owner == kEnvironment) {
-        kind = PairKind::ObjectEnvironment;
-      }
-      if (kind && !allowed(a, b)) impl_->pairs.push_back({i, j, *kind});
-    }
-  }
-  impl_->request.num_max_contacts = 1;
-  // libccd's boolean test stops at overlap; FCL's own GJK solver always runs EPA
-  // for the penetration depth after an overlap, which doubles the cost.
-  impl_->request.gjk_solver_type = fcl::GST_LIBCCD;
-  impl_->distance_request.enable_signed_distance = true;
-  impl_->distance_request.gjk_solver_type = fcl::GST_LIBCCD;
-  impl_->unsigned_distance_request.gjk_solver_type = fcl::GST_LIBCCD;
-
-  if (options.skip_reference_contacts) {
-    // Self pairs in contact at the reference configuration (each joint at 0
-    // clamped into its limits) touch by design of the meshes.
-    std::vector<std::vector<Pose>> frames(arms_.size());
-    for (size_t i = 0; i < arms_.size(); ++i) {
-      const Arm& a = arms_[i];
-      Eigen::VectorXd q = Eigen::VectorXd::Zero(a.dof()).cwiseMax(a.lower()).cwiseMin(a.upper());
-      a.framePoses(q, frames[i]);
-    }
-    std::vector<Impl::Pair> kept;
-    for (const auto& p : impl_->pairs) {
-      if (p.kind == PairKind::Self) {
-        const auto &a = B[p.a], &b = B[p.b];
-        fcl::CollisionResultd r;
-        if (fcl::collide(a.geometry.get(), frames[a.owner][a.frame] * a.local, b.geometry.get(),
-                         frames[b.owner][b.frame] * b.local, impl_->request, r) > 0) {
-          impl_->reference_contacts.emplace_back(a.name, b.name);
-          continue;
-        }
-      }
-      kept.push_back(p);
-    }
-    impl_->pairs = std::move(kept);
-  }
+  impl_->addBodies(arms_, object, environment, options.arm_names, options.grasp_links);
+  impl_->makeNamesUnique();
+  impl_->listPairs(options.allowed_pairs);
+  impl_->configureRequests();
+  if (options.skip_reference_contacts) impl_->dropReferenceContacts(arms_);
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionWorld::referenceContacts() const {
