@@ -196,6 +196,127 @@ Feature vertexFeature(const ConvexHull& h, const Topology& t, const Eigen::Vecto
   return best;
 }
 
+/// Throws InvalidInput naming the first placement option out of its range.
+void checkOptions(const PlacementOptions& o) {
+  if (o.lateral_samples < 1) throw InvalidInput("placement: lateral_samples must be >= 1");
+  if (!std::isfinite(o.lateral_perturbation) || o.lateral_perturbation < 0)
+    throw InvalidInput("placement: lateral_perturbation must be finite and >= 0");
+  if (!(o.max_rotation >= 0 && o.max_rotation <= M_PI)) throw InvalidInput("placement: max_rotation must be in [0, pi]");
+  if (!std::isfinite(o.max_drop) || o.max_drop < 0) throw InvalidInput("placement: max_drop must be finite and >= 0");
+  if (!(o.feature_margin >= 0 && o.feature_margin < M_PI / 4))
+    throw InvalidInput("placement: feature_margin must be in [0, pi/4)");
+}
+
+/// The tolerance within which two hull vertices are equally low: 1e-9 of the hull's
+/// radius about its vertex centroid (at least 1e-9).
+double tieTolerance(const ConvexHull& hull) {
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& v : hull.vertices) centroid += v;
+  centroid /= static_cast<double>(hull.vertices.size());
+  double radius = 0;
+  for (const auto& v : hull.vertices) radius = std::max(radius, (v - centroid).norm());
+  return 1e-9 * std::max(radius, 1.0);
+}
+
+/// A support surface's plane: its pose, normal n and origin, with the height of a
+/// point above it and whether a point lies within its (grown) extents.
+struct SupportPlane {
+  const SupportSurface& s;
+  Pose S, S_inv;
+  Eigen::Vector3d n, o_s;
+
+  double height(const Pose& P, const Eigen::Vector3d& v) const { return n.dot(P * v - o_s); }
+  bool inExtents(const Eigen::Vector3d& world, double grow) const {
+    const Eigen::Vector3d q = S_inv * world;
+    return std::abs(q.x()) <= s.half_extents.x() + grow && std::abs(q.y()) <= s.half_extents.y() + grow;
+  }
+};
+
+/// The plane of support `s`, after checking its fields (the error names the support and the field).
+SupportPlane supportPlane(const SupportSurface& s) {
+  const std::string what = "placement: support '" + s.name + "'";
+  const Pose S = checkedPose(s.pose.matrix(), what + " pose");
+  if (!s.half_extents.allFinite() || (s.half_extents.array() < 0).any())
+    throw InvalidInput(what + ": half_extents must be finite and >= 0");
+  if (!std::isfinite(s.friction) || s.friction < 0) throw InvalidInput(what + ": friction must be finite and >= 0");
+  return {s, S, S.inverse(), S.linear().col(2), S.translation()};
+}
+
+/// Whether the object at X is above the plane: its lowest hull vertex on it or at most
+/// max_drop above it, within the extents grown by the lateral perturbation.
+bool isAbove(const ConvexHull& hull, const Pose& X, const SupportPlane& plane, const PlacementOptions& o) {
+  int lowest = 0;
+  double h_min = 1e300;
+  for (size_t i = 0; i < hull.vertices.size(); ++i) {
+    const double h = plane.height(X, hull.vertices[i]);
+    if (h < h_min) {
+      h_min = h;
+      lowest = static_cast<int>(i);
+    }
+  }
+  if (h_min < -1e-6 || h_min > o.max_drop) return false;
+  return plane.inExtents(X * hull.vertices[lowest], o.lateral_perturbation + 1e-12);
+}
+
+/// The hull's feature of one contact type for the downward direction u (object frame);
+/// its index is negative when that type is switched off or has no feature.
+Feature contactFeature(Placement::Contact type, const ConvexHull& hull, const Topology& topo, const Eigen::Vector3d& u,
+                       const PlacementOptions& o, double tie) {
+  if (type == Placement::Contact::Face) return o.face ? faceFeature(hull, u) : Feature{};
+  if (type == Placement::Contact::Edge) return o.edge ? edgeFeature(hull, topo, u, o.feature_margin) : Feature{};
+  return o.vertex ? vertexFeature(hull, topo, u, o.feature_margin, tie) : Feature{};
+}
+
+/// The object at X turned about the feature's centre so that the feature's target
+/// direction points along -n, then moved along -n until the feature is on the plane.
+Pose restingPose(const ConvexHull& hull, const Pose& X, const Feature& f, const SupportPlane& plane) {
+  const Eigen::Vector3d& n = plane.n;
+  const Eigen::Matrix3d W =
+      Eigen::Quaterniond::FromTwoVectors(X.linear() * f.target, -n).normalized().toRotationMatrix();
+  const Eigen::Vector3d c = X * f.centre;
+  Pose P = Pose::Identity();
+  P.linear() = W * X.linear();
+  P.translation() = c + W * (X.translation() - c);
+  double low = 1e300;
+  for (const auto& v : hull.vertices) low = std::min(low, plane.height(P, v));
+  P.translation() -= low * n;
+  return P;
+}
+
+/// Appends the resting pose P and lateral_samples - 1 random shifts of it (uniform over a
+/// disc of radius lateral_perturbation in the plane), each whose contacts all lie on the support.
+void appendShifted(std::vector<Placement>& out, const ConvexHull& hull, const Pose& P, const Feature& f,
+                   Placement::Contact type, int support, const SupportPlane& plane, const PlacementOptions& o,
+                   std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Pose& S = plane.S;
+  for (int k = 0; k < o.lateral_samples; ++k) {
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    if (k > 0) {
+      const double r = o.lateral_perturbation * std::sqrt(unit(rng)), a = 2.0 * M_PI * unit(rng);
+      shift = r * (std::cos(a) * S.linear().col(0) + std::sin(a) * S.linear().col(1));
+    }
+    Placement pl;
+    pl.pose = P;
+    pl.pose.translation() += shift;
+    pl.type = type;
+    pl.support = support;
+    pl.feature = f.index;
+    pl.rotation = f.angle;
+    bool inside = true;
+    for (int v : f.vertices) {
+      Eigen::Vector3d p = pl.pose * hull.vertices[v];
+      p -= plane.height(pl.pose, hull.vertices[v]) * plane.n;  // exactly on the plane (removes rounding)
+      if (!plane.inExtents(p, 1e-12)) {
+        inside = false;
+        break;
+      }
+      pl.contacts.push_back({p, plane.n, plane.s.friction});
+    }
+    if (inside) out.push_back(std::move(pl));
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- placement
@@ -204,104 +325,20 @@ std::vector<Placement> placementCandidates(const ConvexHull& hull, const Pose& o
                                            const std::vector<SupportSurface>& supports, std::mt19937_64& rng,
                                            const PlacementOptions& o) {
   const Pose X = checkedPose(object_pose.matrix(), "placement: object pose");
-  if (o.lateral_samples < 1) throw InvalidInput("placement: lateral_samples must be >= 1");
-  if (!std::isfinite(o.lateral_perturbation) || o.lateral_perturbation < 0)
-    throw InvalidInput("placement: lateral_perturbation must be finite and >= 0");
-  if (!(o.max_rotation >= 0 && o.max_rotation <= M_PI)) throw InvalidInput("placement: max_rotation must be in [0, pi]");
-  if (!std::isfinite(o.max_drop) || o.max_drop < 0) throw InvalidInput("placement: max_drop must be finite and >= 0");
-  if (!(o.feature_margin >= 0 && o.feature_margin < M_PI / 4))
-    throw InvalidInput("placement: feature_margin must be in [0, pi/4)");
+  checkOptions(o);
   const Topology topo = topology(hull);
-
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& v : hull.vertices) centroid += v;
-  centroid /= static_cast<double>(hull.vertices.size());
-  double radius = 0;
-  for (const auto& v : hull.vertices) radius = std::max(radius, (v - centroid).norm());
-  const double tie = 1e-9 * std::max(radius, 1.0);
+  const double tie = tieTolerance(hull);
 
   std::vector<Placement> out;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (size_t si = 0; si < supports.size(); ++si) {
-    const SupportSurface& s = supports[si];
-    const std::string what = "placement: support '" + s.name + "'";
-    const Pose S = checkedPose(s.pose.matrix(), what + " pose");
-    if (!s.half_extents.allFinite() || (s.half_extents.array() < 0).any())
-      throw InvalidInput(what + ": half_extents must be finite and >= 0");
-    if (!std::isfinite(s.friction) || s.friction < 0) throw InvalidInput(what + ": friction must be finite and >= 0");
-    const Eigen::Vector3d n = S.linear().col(2), o_s = S.translation();
-    const Pose S_inv = S.inverse();
-    auto height = [&](const Pose& P, const Eigen::Vector3d& v) { return n.dot(P * v - o_s); };
-    auto inExtents = [&](const Eigen::Vector3d& world, double grow) {
-      const Eigen::Vector3d q = S_inv * world;
-      return std::abs(q.x()) <= s.half_extents.x() + grow && std::abs(q.y()) <= s.half_extents.y() + grow;
-    };
-
-    // Is the object above this surface?
-    int lowest = 0;
-    double h_min = 1e300;
-    for (size_t i = 0; i < hull.vertices.size(); ++i) {
-      const double h = height(X, hull.vertices[i]);
-      if (h < h_min) {
-        h_min = h;
-        lowest = static_cast<int>(i);
-      }
-    }
-    if (h_min < -1e-6 || h_min > o.max_drop) continue;
-    if (!inExtents(X * hull.vertices[lowest], o.lateral_perturbation + 1e-12)) continue;
-
-    const Eigen::Vector3d u = X.linear().transpose() * (-n);  // downward direction, object frame
+    const SupportPlane plane = supportPlane(supports[si]);
+    if (!isAbove(hull, X, plane, o)) continue;
+    const Eigen::Vector3d u = X.linear().transpose() * (-plane.n);  // downward direction, object frame
     for (Placement::Contact type : {Placement::Contact::Face, Placement::Contact::Edge, Placement::Contact::Vertex}) {
-      Feature f;
-      if (type == Placement::Contact::Face) {
-        if (!o.face) continue;
-        f = faceFeature(hull, u);
-      } else if (type == Placement::Contact::Edge) {
-        if (!o.edge) continue;
-        f = edgeFeature(hull, topo, u, o.feature_margin);
-      } else {
-        if (!o.vertex) continue;
-        f = vertexFeature(hull, topo, u, o.feature_margin, tie);
-      }
+      const Feature f = contactFeature(type, hull, topo, u, o, tie);
       if (f.index < 0 || f.angle > o.max_rotation + 1e-12) continue;
-
-      // Turn the object about the feature's centre so that the target direction points along -n ...
-      const Eigen::Matrix3d W =
-          Eigen::Quaterniond::FromTwoVectors(X.linear() * f.target, -n).normalized().toRotationMatrix();
-      const Eigen::Vector3d c = X * f.centre;
-      Pose P = Pose::Identity();
-      P.linear() = W * X.linear();
-      P.translation() = c + W * (X.translation() - c);
-      // ... and translate it along -n until its lowest point (the feature) is on the plane.
-      double low = 1e300;
-      for (const auto& v : hull.vertices) low = std::min(low, height(P, v));
-      P.translation() -= low * n;
-
-      for (int k = 0; k < o.lateral_samples; ++k) {
-        Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-        if (k > 0) {
-          const double r = o.lateral_perturbation * std::sqrt(unit(rng)), a = 2.0 * M_PI * unit(rng);
-          shift = r * (std::cos(a) * S.linear().col(0) + std::sin(a) * S.linear().col(1));
-        }
-        Placement pl;
-        pl.pose = P;
-        pl.pose.translation() += shift;
-        pl.type = type;
-        pl.support = static_cast<int>(si);
-        pl.feature = f.index;
-        pl.rotation = f.angle;
-        bool inside = true;
-        for (int v : f.vertices) {
-          Eigen::Vector3d p = pl.pose * hull.vertices[v];
-          p -= height(pl.pose, hull.vertices[v]) * n;  // exactly on the plane (removes rounding)
-          if (!inExtents(p, 1e-12)) {
-            inside = false;
-            break;
-          }
-          pl.contacts.push_back({p, n, s.friction});
-        }
-        if (inside) out.push_back(std::move(pl));
-      }
+      const Pose P = restingPose(hull, X, f, plane);
+      appendShifted(out, hull, P, f, type, static_cast<int>(si), plane, o, rng);
     }
   }
   return out;
