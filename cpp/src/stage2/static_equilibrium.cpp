@@ -71,24 +71,10 @@ void wrenchEntries(Lp& lp, const Eigen::Vector3d& e, const Eigen::Vector3d& p, c
   for (int r = 0; r < 3; ++r) lp.entry(3 + r, m[r]);
 }
 
-}  // namespace
-
-std::vector<Eigen::Vector3d> GraspContactModel::contactPoints() const {
-  const Eigen::Vector3d p = tcp.translation(), x = tcp.linear().col(0), y = tcp.linear().col(1);
-  return {p + half_width * y + pad_half_length * x, p + half_width * y - pad_half_length * x,
-          p - half_width * y + pad_half_length * x, p - half_width * y - pad_half_length * x};
-}
-
-std::vector<Eigen::Vector3d> GraspContactModel::contactNormals() const {
-  const Eigen::Vector3d y = tcp.linear().col(1);
-  return {-y, -y, y, y};
-}
-
-EquilibriumResult checkStaticEquilibrium(double mass, const Eigen::Vector3d& com_world,
-                                         const std::vector<SupportContact>& supports,
-                                         const std::vector<GraspContactModel>& grasps,
-                                         const EquilibriumOptions& options) {
-  // ---- validation
+/// Throws InvalidInput naming the first input out of its range (the mass, the centre of
+/// mass, an option, or the field of a support contact or grasp).
+void checkInputs(double mass, const Eigen::Vector3d& com_world, const std::vector<SupportContact>& supports,
+                 const std::vector<GraspContactModel>& grasps, const EquilibriumOptions& options) {
   if (!std::isfinite(mass) || mass < 0) throw InvalidInput("static equilibrium: the mass must be finite and >= 0");
   if (!finite(com_world)) throw InvalidInput("static equilibrium: the centre of mass has NaN or infinite entries");
   if (options.cone_edges < 3) throw InvalidInput("static equilibrium: cone_edges must be >= 3");
@@ -112,7 +98,162 @@ EquilibriumResult checkStaticEquilibrium(double mass, const Eigen::Vector3d& com
     if (!std::isfinite(g.max_grip_force) || g.max_grip_force < 0)
       throw InvalidInput(what + ": max_grip_force must be finite and >= 0");
   }
+}
 
+/// The equilibrium LP: its columns (support generators, [grip s_k, finger generators]
+/// per grasp, the load bound T) and rows (force balance, moment balance about the COM,
+/// finger normal split, support loads <= T), with where each contact's columns start.
+struct EquilibriumLp {
+  Lp lp;
+  std::vector<std::vector<Eigen::Vector3d>> gens;  // generators per contact: supports, then fingers
+  std::vector<int> first_col, grip_col;
+  std::vector<double> row_lo, row_hi;
+  int n_supports = 0, n_rows = 0;
+};
+
+/// Adds the generator columns of every support contact.
+void addSupportColumns(EquilibriumLp& q, const std::vector<SupportContact>& supports, const Eigen::Vector3d& com_world,
+                       int cone_edges, int load_row0) {
+  Eigen::Vector3d t1, t2;
+  for (int i = 0; i < q.n_supports; ++i) {
+    const auto& c = supports[i];
+    tangents(c.normal, t1, t2);
+    generators(c.normal, t1, t2, c.friction, cone_edges, q.gens[i]);
+    q.first_col[i] = q.lp.columns();
+    for (const auto& e : q.gens[i]) {
+      q.lp.addColumn(0.0, COIN_DBL_MAX, 0.0);
+      wrenchEntries(q.lp, e, c.point, com_world);
+      q.lp.entry(load_row0 + i, 1.0);  // normal force of contact i (every generator has normal part 1) <= T
+      q.lp.endColumn();
+    }
+  }
+}
+
+/// Adds, per grasp, the grip column s_k and the generator columns of its four finger contacts.
+void addGraspColumns(EquilibriumLp& q, const std::vector<GraspContactModel>& grasps, const Eigen::Vector3d& com_world,
+                     int cone_edges, int finger_row0) {
+  for (size_t k = 0; k < grasps.size(); ++k) {
+    const auto& g = grasps[k];
+    q.grip_col[k] = q.lp.columns();
+    q.lp.addColumn(0.0, g.max_grip_force, 1.0);
+    for (int f = 0; f < 4; ++f) q.lp.entry(finger_row0 + 4 * static_cast<int>(k) + f, -0.5);
+    q.lp.endColumn();
+    const auto points = g.contactPoints();
+    const auto normals = g.contactNormals();
+    for (int f = 0; f < 4; ++f) {
+      const int ci = q.n_supports + 4 * static_cast<int>(k) + f, row = finger_row0 + 4 * static_cast<int>(k) + f;
+      // tangents along the approach (TCP z) and the pad length (TCP x)
+      generators(normals[f], g.tcp.linear().col(2), g.tcp.linear().col(0), g.friction, cone_edges, q.gens[ci]);
+      q.first_col[ci] = q.lp.columns();
+      for (const auto& e : q.gens[ci]) {
+        q.lp.addColumn(0.0, COIN_DBL_MAX, 0.0);
+        wrenchEntries(q.lp, e, points[f], com_world);
+        q.lp.entry(row, 1.0);  // sum_j lambda_j = s_k / 2
+        q.lp.endColumn();
+      }
+    }
+  }
+}
+
+/// The LP of contact forces balancing `force_rhs` and its moment: least total grip force,
+/// plus a small weight on the largest support load.
+EquilibriumLp equilibriumLp(const Eigen::Vector3d& com_world, const std::vector<SupportContact>& supports,
+                            const std::vector<GraspContactModel>& grasps, const Eigen::Vector3d& force_rhs,
+                            int cone_edges) {
+  EquilibriumLp q;
+  q.n_supports = static_cast<int>(supports.size());
+  const int n_fingers = 4 * static_cast<int>(grasps.size());
+  const int finger_row0 = 6, load_row0 = 6 + n_fingers;
+  q.n_rows = load_row0 + q.n_supports;
+  q.gens.resize(q.n_supports + n_fingers);
+  q.first_col.resize(q.n_supports + n_fingers);
+  q.grip_col.resize(grasps.size());
+
+  addSupportColumns(q, supports, com_world, cone_edges, load_row0);
+  addGraspColumns(q, grasps, com_world, cone_edges, finger_row0);
+  if (q.n_supports > 0) {
+    q.lp.addColumn(0.0, COIN_DBL_MAX, kLoadWeight);
+    for (int i = 0; i < q.n_supports; ++i) q.lp.entry(load_row0 + i, -1.0);
+    q.lp.endColumn();
+  }
+
+  q.row_lo.assign(q.n_rows, 0.0);
+  q.row_hi.assign(q.n_rows, 0.0);
+  for (int r = 0; r < 3; ++r) q.row_lo[r] = q.row_hi[r] = force_rhs[r];
+  for (int i = 0; i < q.n_supports; ++i) q.row_lo[load_row0 + i] = -COIN_DBL_MAX;
+  return q;
+}
+
+/// Solves the LP with Clp's dual simplex into `model`; false with the reason when not optimal.
+bool solve(EquilibriumLp& q, ClpSimplex& model, std::string& reason) {
+  // A fresh model per call (reentrant). The rows are already O(1) N and N m, so
+  // no scaling: with Clp's scaling the dual simplex may stop "optimal" on the
+  // scaled problem with unscaled dual infeasibilities (secondary status 3), i.e.
+  // a feasible but not least squeeze. The dense factorisation suits these tiny
+  // bases and halves the solve time (the default one allocates ~1 MB per factorisation).
+  model.setLogLevel(0);
+  model.loadProblem(q.lp.columns(), q.n_rows, q.lp.start.data(), q.lp.index.data(), q.lp.value.data(),
+                    q.lp.lower.data(), q.lp.upper.data(), q.lp.cost.data(), q.row_lo.data(), q.row_hi.data());
+  model.setOptimizationDirection(1.0);
+  model.scaling(0);
+  if (q.n_rows <= kDenseRows) model.factorization()->forceOtherFactorization(1);
+  model.dual();
+  if (model.isProvenOptimal() && model.secondaryStatus() != 0) model.primal(1);  // clean up, should not happen
+
+  if (model.isProvenOptimal()) return true;
+  if (model.isProvenPrimalInfeasible())
+    reason = "infeasible: no contact forces within the friction cones and grip bounds balance gravity";
+  else
+    reason = "the LP solver stopped with Clp status " + std::to_string(model.status());
+  return false;
+}
+
+/// The contact forces of the LP's solution `x` into `result`, with the residual of an
+/// independent check of the wrench balance.
+void readForces(const EquilibriumLp& q, const double* x, const Eigen::Vector3d& com_world,
+                const std::vector<SupportContact>& supports, const std::vector<GraspContactModel>& grasps,
+                const Eigen::Vector3d& force_rhs, EquilibriumResult& result) {
+  auto force = [&](int ci) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (size_t j = 0; j < q.gens[ci].size(); ++j) f += std::max(0.0, x[q.first_col[ci] + j]) * q.gens[ci][j];
+    return f;
+  };
+  Eigen::Vector3d F = Eigen::Vector3d::Zero(), M = Eigen::Vector3d::Zero();
+  for (int i = 0; i < q.n_supports; ++i) {
+    result.support_forces.push_back(force(i));
+    F += result.support_forces.back();
+    M += (supports[i].point - com_world).cross(result.support_forces.back());
+  }
+  for (size_t k = 0; k < grasps.size(); ++k) {
+    result.grip_forces.push_back(x[q.grip_col[k]]);
+    const auto points = grasps[k].contactPoints();
+    for (int f = 0; f < 4; ++f) {
+      result.finger_forces.push_back(force(q.n_supports + 4 * static_cast<int>(k) + f));
+      F += result.finger_forces.back();
+      M += (points[f] - com_world).cross(result.finger_forces.back());
+    }
+  }
+  result.residual = std::max((F - force_rhs).cwiseAbs().maxCoeff(), M.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> GraspContactModel::contactPoints() const {
+  const Eigen::Vector3d p = tcp.translation(), x = tcp.linear().col(0), y = tcp.linear().col(1);
+  return {p + half_width * y + pad_half_length * x, p + half_width * y - pad_half_length * x,
+          p - half_width * y + pad_half_length * x, p - half_width * y - pad_half_length * x};
+}
+
+std::vector<Eigen::Vector3d> GraspContactModel::contactNormals() const {
+  const Eigen::Vector3d y = tcp.linear().col(1);
+  return {-y, -y, y, y};
+}
+
+EquilibriumResult checkStaticEquilibrium(double mass, const Eigen::Vector3d& com_world,
+                                         const std::vector<SupportContact>& supports,
+                                         const std::vector<GraspContactModel>& grasps,
+                                         const EquilibriumOptions& options) {
+  checkInputs(mass, com_world, supports, grasps, options);
   EquilibriumResult result;
   const Eigen::Vector3d force_rhs = -mass * options.gravity;  // sum f_i
   const double scale = 1.0 + force_rhs.norm();
@@ -124,109 +265,10 @@ EquilibriumResult checkStaticEquilibrium(double mass, const Eigen::Vector3d& com
     return result;
   }
 
-  // ---- columns: support generators, [grip s_k, finger generators] per grasp, the load bound T
-  const int n_supports = static_cast<int>(supports.size());
-  const int n_fingers = 4 * static_cast<int>(grasps.size());
-  const int finger_row0 = 6, load_row0 = 6 + n_fingers;
-  const int n_rows = load_row0 + n_supports;
-  const double inf = COIN_DBL_MAX;
-
-  Lp lp;
-  std::vector<std::vector<Eigen::Vector3d>> gens(n_supports + n_fingers);  // generators per contact
-  std::vector<int> first_col(n_supports + n_fingers);
-  std::vector<int> grip_col(grasps.size());
-  Eigen::Vector3d t1, t2;
-
-  for (int i = 0; i < n_supports; ++i) {
-    const auto& c = supports[i];
-    tangents(c.normal, t1, t2);
-    generators(c.normal, t1, t2, c.friction, options.cone_edges, gens[i]);
-    first_col[i] = lp.columns();
-    for (const auto& e : gens[i]) {
-      lp.addColumn(0.0, inf, 0.0);
-      wrenchEntries(lp, e, c.point, com_world);
-      lp.entry(load_row0 + i, 1.0);  // normal force of contact i (every generator has normal part 1) <= T
-      lp.endColumn();
-    }
-  }
-  for (size_t k = 0; k < grasps.size(); ++k) {
-    const auto& g = grasps[k];
-    grip_col[k] = lp.columns();
-    lp.addColumn(0.0, g.max_grip_force, 1.0);
-    for (int f = 0; f < 4; ++f) lp.entry(finger_row0 + 4 * static_cast<int>(k) + f, -0.5);
-    lp.endColumn();
-    const auto points = g.contactPoints();
-    const auto normals = g.contactNormals();
-    for (int f = 0; f < 4; ++f) {
-      const int ci = n_supports + 4 * static_cast<int>(k) + f, row = finger_row0 + 4 * static_cast<int>(k) + f;
-      // tangents along the approach (TCP z) and the pad length (TCP x)
-      generators(normals[f], g.tcp.linear().col(2), g.tcp.linear().col(0), g.friction, options.cone_edges, gens[ci]);
-      first_col[ci] = lp.columns();
-      for (const auto& e : gens[ci]) {
-        lp.addColumn(0.0, inf, 0.0);
-        wrenchEntries(lp, e, points[f], com_world);
-        lp.entry(row, 1.0);  // sum_j lambda_j = s_k / 2
-        lp.endColumn();
-      }
-    }
-  }
-  if (n_supports > 0) {
-    lp.addColumn(0.0, inf, kLoadWeight);
-    for (int i = 0; i < n_supports; ++i) lp.entry(load_row0 + i, -1.0);
-    lp.endColumn();
-  }
-
-  // ---- rows: force balance, moment balance about the COM, finger normal split, support loads <= T
-  std::vector<double> row_lo(n_rows, 0.0), row_hi(n_rows, 0.0);
-  for (int r = 0; r < 3; ++r) row_lo[r] = row_hi[r] = force_rhs[r];
-  for (int i = 0; i < n_supports; ++i) row_lo[load_row0 + i] = -inf;
-
-  // A fresh model per call (reentrant). The rows are already O(1) N and N m, so
-  // no scaling: with Clp's scaling the dual simplex may stop "optimal" on the
-  // scaled problem with unscaled dual infeasibilities (secondary status 3), i.e.
-  // a feasible but not least squeeze. The dense factorisation suits these tiny
-  // bases and halves the solve time (the default one allocates ~1 MB per factorisation).
+  EquilibriumLp lp = equilibriumLp(com_world, supports, grasps, force_rhs, options.cone_edges);
   ClpSimplex model;
-  model.setLogLevel(0);
-  model.loadProblem(lp.columns(), n_rows, lp.start.data(), lp.index.data(), lp.value.data(), lp.lower.data(),
-                    lp.upper.data(), lp.cost.data(), row_lo.data(), row_hi.data());
-  model.setOptimizationDirection(1.0);
-  model.scaling(0);
-  if (n_rows <= kDenseRows) model.factorization()->forceOtherFactorization(1);
-  model.dual();
-  if (model.isProvenOptimal() && model.secondaryStatus() != 0) model.primal(1);  // clean up, should not happen
-
-  if (!model.isProvenOptimal()) {
-    if (model.isProvenPrimalInfeasible())
-      result.reason = "infeasible: no contact forces within the friction cones and grip bounds balance gravity";
-    else
-      result.reason = "the LP solver stopped with Clp status " + std::to_string(model.status());
-    return result;
-  }
-
-  // ---- forces and an independent check of the wrench balance
-  const double* x = model.primalColumnSolution();
-  auto force = [&](int ci) {
-    Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    for (size_t j = 0; j < gens[ci].size(); ++j) f += std::max(0.0, x[first_col[ci] + j]) * gens[ci][j];
-    return f;
-  };
-  Eigen::Vector3d F = Eigen::Vector3d::Zero(), M = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n_supports; ++i) {
-    result.support_forces.push_back(force(i));
-    F += result.support_forces.back();
-    M += (supports[i].point - com_world).cross(result.support_forces.back());
-  }
-  for (size_t k = 0; k < grasps.size(); ++k) {
-    result.grip_forces.push_back(x[grip_col[k]]);
-    const auto points = grasps[k].contactPoints();
-    for (int f = 0; f < 4; ++f) {
-      result.finger_forces.push_back(force(n_supports + 4 * static_cast<int>(k) + f));
-      F += result.finger_forces.back();
-      M += (points[f] - com_world).cross(result.finger_forces.back());
-    }
-  }
-  result.residual = std::max((F - force_rhs).cwiseAbs().maxCoeff(), M.cwiseAbs().maxCoeff());
+  if (!solve(lp, model, result.reason)) return result;
+  readForces(lp, model.primalColumnSolution(), com_world, supports, grasps, force_rhs, result);
   if (result.residual > tol) {
     result.reason = "the LP solution leaves a wrench residual of " + std::to_string(result.residual);
     result.support_forces.clear();
