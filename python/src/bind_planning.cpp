@@ -280,6 +280,44 @@ struct InterruptCheck {
   }
 };
 
+/// Support surfaces from Python: dicts {name, pose, half_extents, friction} (pose required).
+std::vector<SupportSurface> toSupports(const py::sequence& supports) {
+  std::vector<SupportSurface> sup;
+  for (auto item : supports) {
+    auto d = item.cast<py::dict>();
+    SupportSurface s;
+    s.name = d.contains("name") ? d["name"].cast<std::string>() : "support" + std::to_string(sup.size());
+    if (!d.contains("pose")) throw InvalidInput("support surface '" + s.name + "': no pose");
+    s.pose = toPose(d["pose"], "support surface '" + s.name + "' pose");
+    if (d.contains("half_extents")) s.half_extents = toJointVector(d["half_extents"], 2, "support surface '" + s.name + "' half_extents");
+    if (d.contains("friction")) s.friction = d["friction"].cast<double>();
+    sup.push_back(s);
+  }
+  return sup;
+}
+
+/// ClosedChainSystem's constructor from Python's arguments (see its docstring).
+std::shared_ptr<ClosedChainSystem> makeSystem(std::vector<Arm> arms, const py::object& object_urdf,
+                                              const py::sequence& grasps, const py::sequence& environment,
+                                              const py::sequence& supports, const py::object& arm_names,
+                                              const py::object& mass, const py::object& com) {
+  RigidBody obj = toRigidBody(object_urdf, "object_urdf");
+  if (!mass.is_none()) {
+    obj.mass = mass.cast<double>();
+    if (!(obj.mass > 0) || !std::isfinite(obj.mass)) throw InvalidInput("object mass must be positive");
+  }
+  if (!com.is_none()) {
+    obj.com = toJointVector(com, 3, "object centre of mass");
+  }
+  std::vector<Pose> G;
+  for (size_t i = 0; i < grasps.size(); ++i) G.push_back(toPose(grasps[i], "grasp " + std::to_string(i)));
+  auto env = toEnvironment(environment);
+  std::vector<SupportSurface> sup = toSupports(supports);
+  CollisionWorldOptions o;
+  if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
+  return std::make_shared<ClosedChainSystem>(std::move(arms), obj, G, std::move(env), sup, o);
+}
+
 void bindSystem(py::module_& m) {
   py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
 
@@ -289,35 +327,7 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
   grasps: one object -> TCP 4x4 transform per arm.
   environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
   supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}.)doc")
-      .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::sequence& grasps,
-                       const py::sequence& environment, const py::sequence& supports, const py::object& arm_names,
-                       const py::object& mass, const py::object& com) {
-             RigidBody obj = toRigidBody(object_urdf, "object_urdf");
-             if (!mass.is_none()) {
-               obj.mass = mass.cast<double>();
-               if (!(obj.mass > 0) || !std::isfinite(obj.mass)) throw InvalidInput("object mass must be positive");
-             }
-             if (!com.is_none()) {
-               obj.com = toJointVector(com, 3, "object centre of mass");
-             }
-             std::vector<Pose> G;
-             for (size_t i = 0; i < grasps.size(); ++i) G.push_back(toPose(grasps[i], "grasp " + std::to_string(i)));
-             auto env = toEnvironment(environment);
-             std::vector<SupportSurface> sup;
-             for (auto item : supports) {
-               auto d = item.cast<py::dict>();
-               SupportSurface s;
-               s.name = d.contains("name") ? d["name"].cast<std::string>() : "support" + std::to_string(sup.size());
-               if (!d.contains("pose")) throw InvalidInput("support surface '" + s.name + "': no pose");
-               s.pose = toPose(d["pose"], "support surface '" + s.name + "' pose");
-               if (d.contains("half_extents")) s.half_extents = toJointVector(d["half_extents"], 2, "support surface '" + s.name + "' half_extents");
-               if (d.contains("friction")) s.friction = d["friction"].cast<double>();
-               sup.push_back(s);
-             }
-             CollisionWorldOptions o;
-             if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
-             return std::make_shared<ClosedChainSystem>(std::move(arms), obj, G, std::move(env), sup, o);
-           }),
+      .def(py::init(&makeSystem),
            py::arg("arms"), py::arg("object_urdf"), py::arg("grasps"), py::arg("environment") = py::tuple(),
            py::arg("supports") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("object_mass") = py::none(),
            py::arg("object_com") = py::none())
