@@ -104,7 +104,10 @@ py::object fromRedundancy(const Arm& a) {
   return std::move(d);
 }
 
-void bindModel(py::module_& m) {
+namespace {
+
+/// resolve_resource and package_search_path: where package:// URIs point.
+void bindResources(py::module_& m) {
   m.def("resolve_resource", [](const std::string& uri, const py::object& base_dir, const py::object& packages,
                                const py::object& package_path) {
           const ModelOptions o = toModelOptions(py::none(), packages, package_path);
@@ -123,7 +126,10 @@ Raises InvalidInputError naming the URI and every place looked.)doc");
           return packageSearchPath(toModelOptions(py::none(), py::none(), package_path));
         }, py::arg("package_path") = py::none(),
         "The folders package:// URIs are searched in before the URDF's own folder and its ancestors.");
+}
 
+/// RigidBody: an object or environment body read from a URDF.
+void bindRigidBody(py::module_& m) {
   py::class_<RigidBody>(m, "RigidBody", R"doc(A rigid body (object or environment) read from a URDF with fixed joints only.
 
 RigidBody.from_urdf(path, *, mesh_collision=None, packages=None, package_path=None, density=None)
@@ -150,8 +156,50 @@ RigidBody.from_urdf(path, *, mesh_collision=None, packages=None, package_path=No
         for (const auto& s : b.shapes) l.append(shapeDict(s));
         return l;
       });
+}
 
-  py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
+/// Arm's constructor from Python's arguments (see its docstring).
+Arm makeArm(const std::string& path, const std::string& base, const std::string& tip, const py::object& base_pose,
+            const py::object& acc, const py::object& expected_dof, const py::object& redundancy,
+            const py::object& mesh_collision, const py::object& packages, const py::object& package_path,
+            const py::object& joint_positions) {
+  const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
+  int expected = -1;
+  if (!expected_dof.is_none()) {
+    if (isBool(expected_dof) || !py::isinstance<py::int_>(expected_dof) || expected_dof.cast<long long>() < 1)
+      throw InvalidInput("expected_dof must be a positive integer, got " + std::string(py::repr(expected_dof)));
+    expected = static_cast<int>(std::min<long long>(expected_dof.cast<long long>(), 1 << 20));
+  }
+  Arm a(path, base, tip, B, toModelOptions(mesh_collision, packages, package_path, joint_positions));
+  if (expected >= 0 && a.dof() != expected) {
+    std::string joints;
+    for (const auto& j : a.jointNames()) joints += (joints.empty() ? "" : ", ") + j;
+    throw InvalidInput("arm chain '" + base + "' -> '" + tip + "' has " + std::to_string(a.dof()) +
+                       " joints (" + joints + "), expected_dof is " + std::to_string(expected));
+  }
+  if (py::isinstance<py::dict>(acc)) {  // {joint name: limit}
+    auto d = acc.cast<py::dict>();
+    Eigen::VectorXd v(a.dof());
+    const auto names = a.jointNames();
+    for (int i = 0; i < a.dof(); ++i) {
+      if (!d.contains(names[i])) throw InvalidInput("acceleration_limits: no value for joint '" + names[i] + "'");
+      v[i] = d[py::str(names[i])].cast<double>();
+    }
+    a = a.withAccelerationLimits(v);
+  } else if (!acc.is_none()) {
+    a = a.withAccelerationLimits(toJointVector(acc, a.dof(), "acceleration_limits"));
+  }
+  if (!redundancy.is_none()) {
+    IkOptions o;
+    o.redundancy = toRedundancy(redundancy);
+    a = a.withIkOptions(o);
+  }
+  return a;
+}
+
+/// Arm: the class, its constructor and its model's properties (limits, IK method, redundancy).
+py::class_<Arm> bindArmClass(py::module_& m) {
+  return py::class_<Arm>(m, "Arm", R"doc(A serial arm read from a URDF chain.
 
 Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, expected_dof=None, *,
     redundancy=None, mesh_collision=None, packages=None, package_path=None, joint_positions=None)
@@ -167,43 +215,7 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
   packages, package_path: where package:// URIs point (see resolve_resource).
   joint_positions: {joint: value} for movable joints off the chain (gripper fingers);
                    others stand at 0 clamped into their limits, mimic joints follow their master.)doc")
-      .def(py::init([](const std::string& path, const std::string& base, const std::string& tip,
-                       const py::object& base_pose, const py::object& acc, const py::object& expected_dof,
-                       const py::object& redundancy, const py::object& mesh_collision, const py::object& packages,
-                       const py::object& package_path, const py::object& joint_positions) {
-             const Pose B = base_pose.is_none() ? Pose::Identity() : toPose(base_pose, "base_pose");
-             int expected = -1;
-             if (!expected_dof.is_none()) {
-               if (isBool(expected_dof) || !py::isinstance<py::int_>(expected_dof) || expected_dof.cast<long long>() < 1)
-                 throw InvalidInput("expected_dof must be a positive integer, got " + std::string(py::repr(expected_dof)));
-               expected = static_cast<int>(std::min<long long>(expected_dof.cast<long long>(), 1 << 20));
-             }
-             Arm a(path, base, tip, B, toModelOptions(mesh_collision, packages, package_path, joint_positions));
-             if (expected >= 0 && a.dof() != expected) {
-               std::string joints;
-               for (const auto& j : a.jointNames()) joints += (joints.empty() ? "" : ", ") + j;
-               throw InvalidInput("arm chain '" + base + "' -> '" + tip + "' has " + std::to_string(a.dof()) +
-                                  " joints (" + joints + "), expected_dof is " + std::to_string(expected));
-             }
-             if (py::isinstance<py::dict>(acc)) {  // {joint name: limit}
-               auto d = acc.cast<py::dict>();
-               Eigen::VectorXd v(a.dof());
-               const auto names = a.jointNames();
-               for (int i = 0; i < a.dof(); ++i) {
-                 if (!d.contains(names[i])) throw InvalidInput("acceleration_limits: no value for joint '" + names[i] + "'");
-                 v[i] = d[py::str(names[i])].cast<double>();
-               }
-               a = a.withAccelerationLimits(v);
-             } else if (!acc.is_none()) {
-               a = a.withAccelerationLimits(toJointVector(acc, a.dof(), "acceleration_limits"));
-             }
-             if (!redundancy.is_none()) {
-               IkOptions o;
-               o.redundancy = toRedundancy(redundancy);
-               a = a.withIkOptions(o);
-             }
-             return a;
-           }),
+      .def(py::init(&makeArm),
            py::arg("urdf_path"), py::arg("base_link"), py::arg("tip_link"), py::arg("base_pose") = py::none(),
            py::arg("acceleration_limits") = py::none(), py::arg("expected_dof") = py::none(), py::kw_only(),
            py::arg("redundancy") = py::none(), py::arg("mesh_collision") = py::none(), py::arg("packages") = py::none(),
@@ -229,22 +241,20 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
                              "7-joint arms: the redundancy in force, {'joint', 'samples', 'values'}; None otherwise.")
       .def_property_readonly("redundancy_joint", &Arm::redundancyJoint,
                              "Index of the joint held by ik() (-1 unless the arm has 7 joints).")
-      .def("with_redundancy", [](const Arm& a, const py::object& redundancy) {
-             IkOptions o;
-             o.redundancy = toRedundancy(redundancy);
-             return a.withIkOptions(o);
-           }, py::arg("redundancy"), "The same arm with other redundancy options (see the class docstring; None: the defaults).")
-      .def("ik_at", [](const Arm& a, const py::object& T, double value) {
-             const Pose P = toPose(T, "ik target");
-             std::vector<Eigen::VectorXd> s;
-             {
-               py::gil_scoped_release release;
-               s = a.ikAt(P, value);
-             }
-             return fromRows(s, a.dof());
-           }, py::arg("T"), py::arg("value"),
-           "7-joint arms: every IK solution with the redundancy joint at `value`: an (m, 7) array.")
-      .def("with_base_pose", [](const Arm& a, const py::object& T) { return a.withBasePose(toPose(T, "base_pose")); },
+      .def_property_readonly("link_shapes", [](const Arm& a) {
+        py::list l;
+        for (const auto& s : a.linkShapes()) {
+          py::dict d = shapeDict(s.placed);
+          d["frame"] = s.frame;
+          l.append(d);
+        }
+        return l;
+      });
+}
+
+/// Arm's forward kinematics: at another base pose, limits, FK, frame poses, Jacobians (single and batched).
+void bindArmKinematics(py::class_<Arm>& c) {
+  c.def("with_base_pose", [](const Arm& a, const py::object& T) { return a.withBasePose(toPose(T, "base_pose")); },
            py::arg("base_pose"), "The same arm at another base pose.")
       .def("within_limits", [](const Arm& a, const py::object& q, double tol) {
              return a.withinLimits(toJointVector(q, a.dof(), "q"), tol);
@@ -287,8 +297,13 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
                }
              }
              return out;
-           }, py::arg("qs"), "Jacobians of an (m, n) batch: an (m, 6, n) array.")
-      .def("ik", [](const Arm& a, const py::object& T) {
+           }, py::arg("qs"), "Jacobians of an (m, n) batch: an (m, 6, n) array.");
+}
+
+/// Arm's inverse kinematics: every solution (batched too), each solver alone, differential IK,
+/// the limit score, and the redundancy options.
+void bindArmIk(py::class_<Arm>& c) {
+  c.def("ik", [](const Arm& a, const py::object& T) {
              const Pose P = toPose(T, "ik target");
              std::vector<Eigen::VectorXd> s;
              {
@@ -342,16 +357,31 @@ Arm(urdf_path, base_link, tip_link, base_pose=None, acceleration_limits=None, ex
            "Damped least-squares iterations from q0 towards T; returns a dict (status, q, error_sq, iterations, limit_joint).")
       .def("ik_score", [](const Arm& a, const py::object& q) { return a.ikScore(toJointVector(q, a.dof(), "q")); },
            py::arg("q"), "(q_upper - q)^T (q - q_lower): larger is farther from the limits.")
-      .def_property_readonly("link_shapes", [](const Arm& a) {
-        py::list l;
-        for (const auto& s : a.linkShapes()) {
-          py::dict d = shapeDict(s.placed);
-          d["frame"] = s.frame;
-          l.append(d);
-        }
-        return l;
-      });
+      .def("with_redundancy", [](const Arm& a, const py::object& redundancy) {
+             IkOptions o;
+             o.redundancy = toRedundancy(redundancy);
+             return a.withIkOptions(o);
+           }, py::arg("redundancy"), "The same arm with other redundancy options (see the class docstring; None: the defaults).")
+      .def("ik_at", [](const Arm& a, const py::object& T, double value) {
+             const Pose P = toPose(T, "ik target");
+             std::vector<Eigen::VectorXd> s;
+             {
+               py::gil_scoped_release release;
+               s = a.ikAt(P, value);
+             }
+             return fromRows(s, a.dof());
+           }, py::arg("T"), py::arg("value"),
+           "7-joint arms: every IK solution with the redundancy joint at `value`: an (m, 7) array.");
+}
 
+}  // namespace
+
+void bindModel(py::module_& m) {
+  bindResources(m);
+  bindRigidBody(m);
+  py::class_<Arm> arm = bindArmClass(m);
+  bindArmKinematics(arm);
+  bindArmIk(arm);
 }
 
 }  // namespace ikswitch::py_bind
