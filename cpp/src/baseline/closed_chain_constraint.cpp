@@ -359,6 +359,7 @@ ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> syste
   return planProjected(std::move(system), start, std::vector<CompositeConfig>{goal}, options, should_stop);
 }
 
+// long: one OMPL set-up and solve, kept whole until the constrained-planning peer (planConstrained) replaces it.
 ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
                                   const std::vector<CompositeConfig>& goals, const ProjectedPlanOptions& options,
                                   const std::function<bool()>& should_stop) {

@@ -156,6 +156,7 @@ void checkScale(double v, const char* name) {
 
 }  // namespace
 
+// long: the TOPP-RA passes in one piece, kept whole until the timing stage (ikswitch.timing) replaces this file.
 TimedPath parameterizeTime(const Eigen::MatrixXd& W, const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
                            const TimeParameterizationOptions& opt) {
   const Eigen::Index m = W.rows(), n = W.cols();
