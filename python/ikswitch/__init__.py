@@ -12,7 +12,7 @@ from ._core import (CollisionWorld, InvalidInputError, RigidBody, UnsupportedMod
 from .kinematics import Arm
 from .models import urdf_dir, urdf_path
 from .workcell import Workcell
-from . import geometry, tasks
+from . import geometry, planner, tasks
 from .paths import GlobalPath, Regrasp, Transfer
 from .plan import Plan, Segment
 from .tasks import Task
