@@ -5,7 +5,9 @@ engine, none of the planner's FCL world, pair lists or exclusions).
 Pairs checked, link by link (every link with a collision shape):
 
 * self: links of one arm, except links joined rigidly (fixed joints) or by one
-  moving joint (adjacent: their shapes meet at the joint by construction);
+  moving joint (adjacent: their shapes meet at the joint by construction) and
+  links that touch at the arm's reference configuration
+  (:attr:`ikswitch.validate.scene.ArmModel.rest_contacts`);
 * arm-arm, arm-object, arm-environment (not an arm's base, which stands on the
   environment and never moves), object-environment.
 
@@ -13,8 +15,8 @@ Every pair must stay at least ``clearance`` apart (the task's
 ``params["clearance"]``), but the links of one arm, which must only not touch;
 touching (distance 0) or penetrating is a collision. Two contacts are allowed:
 
-* a holding arm's fingers (the leaf links rigidly attached to its TCP link)
-  and the object; an arm holds in transfers, and in every segment of an IK
+* a holding arm's fingers (the leaf links on its TCP's link, rigidly or on
+  the gripper's own joints) and the object; an arm holds in transfers, and in every segment of an IK
   switch but the transit of that arm;
 * the object and a support it rests on: closest points on a support plane of
   the task, inside its extents, with the support's normal, may come closer
@@ -29,6 +31,12 @@ object displacements between samples (:class:`ikswitch.validate.scene.ArmModel`
 levers), can have used up its margin above the clearance: every pair is known
 to keep the clearance at every sample, at the cost of a query per pair only
 when its margin runs out.
+
+Every collision shape but spheres is a convex hull in PyBullet (meshes, and
+boxes and cylinders written as meshes, see :mod:`ikswitch.validate.urdf`) with
+a collision margin outside it (:data:`ikswitch.validate.urdf.MESH_MARGIN`),
+added back to each distance measured from a link made of such shapes (a link
+mixing them with spheres keeps it: conservative by 1 mm).
 """
 
 from __future__ import annotations
@@ -40,9 +48,7 @@ import numpy as np
 
 from .statics import SUPPORT_TOLERANCE
 
-__all__ = ["DEFAULT_CLEARANCE", "Pair", "pairs_of", "check_samples"]
-
-DEFAULT_CLEARANCE = 0.003   # m, the planner's default (params "clearance")
+__all__ = ["Pair", "pairs_of", "check_samples"]
 QUERY_DISTANCE = 0.3        # m: distances measured up to this; farther pairs count as this far
 _NORMAL_COS = 0.999         # a support point's normal within 2.6 deg of the support's
 
@@ -59,6 +65,8 @@ class Pair:
     kind: str
     movers: tuple
     finger_of: int | None = None
+    pad: float = 0.0            # m, the collision margins PyBullet puts around the two links' hulls
+    pad_b: float = 0.0          # m, that of link b (its closest points lie that far outside it)
 
 
 def pairs_of(scene) -> tuple:
@@ -82,7 +90,8 @@ def pairs_of(scene) -> tuple:
         for x, la in enumerate(links):
             for lb in links[x + 1:]:
                 ga, gb = arm.group[la], arm.group[lb]
-                if ga == gb or arm.parent_group[ga] == gb or arm.parent_group[gb] == ga:
+                if ga == gb or arm.parent_group[ga] == gb or arm.parent_group[gb] == ga \
+                        or (la, lb) in arm.rest_contacts:
                     continue
                 pairs.append(Pair((arm.body, la), (arm.body, lb), (arm.link_names[la], arm.link_names[lb]), "self",
                                   (index.get((i, la)), index.get((i, lb)))))
@@ -103,6 +112,9 @@ def pairs_of(scene) -> tuple:
                                       (ma, None)))
     for body, link, name in scene.environment:
         pairs.append(Pair(obj, (body, link), ("object", name), "object-environment", (index["object"], None)))
+    for pr in pairs:
+        pr.pad_b = scene.margin.get(pr.b, 0.0)
+        pr.pad = scene.margin.get(pr.a, 0.0) + pr.pad_b
     scene._pairs = (pairs, movers)
     return scene._pairs
 
@@ -129,10 +141,14 @@ class _Support:
         self.planes = [(np.asarray(s.pose, dtype=float), np.asarray(s.half_extents, dtype=float), s.name)
                        for s in task.supports]
 
-    def name_of(self, point_on_env, normal_on_env):
+    def name_of(self, point_on_env, normal_on_env, margin=0.0):
+        """The support plane a closest point on the environment lies on, or None.
+        Against a hull with a collision ``margin``, PyBullet gives that point on the
+        hull or on its margin: either counts."""
         for S, half, name in self.planes:
             local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
-            if (abs(local[2]) <= SUPPORT_TOLERANCE and np.all(np.abs(local[:2]) <= half + 1e-9)
+            if (-SUPPORT_TOLERANCE <= local[2] <= margin + SUPPORT_TOLERANCE
+                    and np.all(np.abs(local[:2]) <= half + 1e-9)
                     and float(np.dot(normal_on_env, S[:3, 2])) >= _NORMAL_COS):
                 return name
         return None
@@ -171,8 +187,8 @@ def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
         clearance = 0.0
     slack, worst, near = QUERY_DISTANCE - clearance, None, None
     for pt in pts:
-        d = pt[8]
-        name = support.name_of(pt[6], pt[7]) if pr.kind == "object-environment" else None
+        d = pt[8] + pr.pad
+        name = support.name_of(pt[6], pt[7], pr.pad_b) if pr.kind == "object-environment" else None
         waived = name is not None and (not seg.transfer or seg.prefix)
         if name is not None:
             near = d if near is None else min(near, d)
