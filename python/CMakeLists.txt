@@ -3,7 +3,7 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 # Debian's pybind11 2.10 returns corrupt arrays under numpy 2: require PyPI's.
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
-pybind11_add_module(_core MODULE src/bindings.cpp src/bind_model.cpp src/bind_collision.cpp src/bind_planning.cpp
+pybind11_add_module(_core MODULE src/bindings.cpp src/bind_model.cpp src/bind_collision.cpp src/bind_planning.cpp src/bind_stage2.cpp
                     src/convert.cpp)
 target_link_libraries(_core PRIVATE ikswitch::ikswitch)
 # What the module was built with, for benchmark reports (ikswitch._core.build_info()).

@@ -1,10 +1,11 @@
-"""Command line of ikswitch: ``ikswitch demo | plan | validate | bench | execute``.
+"""Command line of ikswitch: ``ikswitch demo | plan | check | validate | bench | execute``.
 
 * ``demo``: FK, IK and collision checks on the two-arm workcell, then the chair
   flip planned, validated and executed in PyBullet (compliance and pure position
   control, with a small model error), with the animation, the internal-force plot
   and ``report.json`` written to ``--out`` (default ``out/``);
 * ``plan``, ``validate``: plan a task, re-check a saved result;
+* ``check``: is a task file sound (:mod:`ikswitch.tasks.check`);
 * ``bench``: the planning benchmarks (:mod:`ikswitch.bench.cli`);
 * ``execute``: run a saved plan in PyBullet (:mod:`ikswitch.sim.commands`).
 """
@@ -131,6 +132,27 @@ def _parameters(args) -> int:
     return 0
 
 
+def _check(args) -> int:
+    from pathlib import Path
+
+    from . import tasks
+
+    out = Path(args.out)
+    try:
+        task = tasks.load(args.task)
+    except ValueError as e:
+        # the task does not even build: that is the report (the message names the field)
+        out.mkdir(parents=True, exist_ok=True)
+        text = f"task {args.task!r}: check FAILED: it does not load\n  error: {e}"
+        print(text)
+        (out / f"{Path(args.task).stem}_check.txt").write_text(text + "\n")
+        return 1
+    report = task.check(budget=args.budget, out_dir=out, seed=args.seed, render=not args.no_render)
+    print(report)
+    print(f"report: {out / (task.name + '_check.txt')} (and .json)")
+    return 0 if report.ok else 1
+
+
 def main(argv=None) -> int:
     from .parameters import cli_help
 
@@ -154,6 +176,15 @@ def main(argv=None) -> int:
     p.add_argument("--param", action="append", metavar="KEY=VALUE", help=cli_help())
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)
+    c = sub.add_parser("check", help="is a task sound? reachability, IK combinations, nearest pairs, mass, "
+                                     "placements, connectivity, pictures of start and goal (into --out)")
+    c.add_argument("task", help="a built-in task name or a YAML task file")
+    c.add_argument("--budget", type=float, default=20.0,
+                   help="seconds for the connectivity screening (default 20; 0 skips it)")
+    c.add_argument("--out", default="out/check", help="folder for the report and the pictures (default out/check)")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--no-render", action="store_true", help="no pictures")
+    c.set_defaults(func=_check)
     v = sub.add_parser("validate", help="re-check a saved result, plan or path from scratch")
     v.add_argument("task")
     v.add_argument("path", help="JSON written by 'ikswitch plan --out', Plan.save or GlobalPath.save "

@@ -6,11 +6,12 @@ The installed package carries them in ``ikswitch/urdf``; a source checkout
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 from pathlib import Path
 
-__all__ = ["urdf_dir", "urdf_path", "acceleration_limits", "urdf_with_resolved_meshes"]
+__all__ = ["urdf_dir", "urdf_path", "acceleration_limits", "urdf_with_resolved_meshes", "installed_packages"]
 
 
 def urdf_dir() -> Path:
@@ -35,6 +36,45 @@ def urdf_path(name: str) -> str:
         known = sorted(f.name for f in urdf_dir().glob("*.urdf"))
         raise ValueError(f"no bundled model {name!r}; known models: {', '.join(known)}")
     return str(p)
+
+
+@functools.lru_cache(maxsize=None)
+def _installed_packages() -> tuple:
+    return tuple(_find_installed_packages().items())
+
+
+def installed_packages() -> dict:
+    """``{package name: folder}`` of the robot descriptions that install from PyPI, for
+    ``package://NAME/...`` URIs in task files (an explicit ``packages:`` entry wins):
+
+    * ``example-robot-data`` (the ``example-robot-data`` wheel, data under
+      ``<site-packages>/cmeel.prefix/share/example-robot-data``): UR3/5/10, Panda, ...;
+    * ``pybullet_data`` (inside the ``pybullet`` wheel): ``franka_panda/panda.urdf``,
+      ``kuka_iiwa/model.urdf``, ...
+
+    Only those that are installed are listed.
+    """
+    return dict(_installed_packages())
+
+
+def _find_installed_packages() -> dict:
+    import site
+    import sys
+
+    out = {}
+    roots = list(dict.fromkeys([*site.getsitepackages(), site.getusersitepackages(), *sys.path]))
+    for root in roots:
+        d = Path(root) / "cmeel.prefix" / "share" / "example-robot-data"
+        if (d / "robots").is_dir():
+            out["example-robot-data"] = str(d.resolve())
+            break
+    try:
+        import pybullet_data
+
+        out["pybullet_data"] = str(Path(pybullet_data.getDataPath()).resolve())
+    except ImportError:
+        pass
+    return out
 
 
 def acceleration_limits(urdf: str):

@@ -42,4 +42,5 @@ PYBIND11_MODULE(_core, m) {
   bindModel(m);
   bindCollision(m);
   bindPlanning(m);
+  bindStage2(m);
 }

@@ -10,6 +10,7 @@ namespace ikswitch::py_bind {
 void bindModel(pybind11::module_& m);      // bind_model.cpp: RigidBody, Arm
 void bindCollision(pybind11::module_& m);  // bind_collision.cpp: CollisionWorld
 void bindPlanning(pybind11::module_& m);   // bind_planning.cpp: the system, tracking, the planners, statics
+void bindStage2(pybind11::module_& m);     // bind_stage2.cpp: placements and their statics on their own
 
 /// A collision shape as a dict (link, name, type, size, pose).
 pybind11::dict shapeDict(const PlacedShape& s);

@@ -44,7 +44,7 @@ def pose(R, p):
 # ---------------------------------------------------------------------------
 
 def test_builtin_names():
-    assert tasks.names() == ["chair", "lshape"]
+    assert tasks.names() == ["chair", "lshape", "panda_rod", "ur5_bar", "ur5_trio"]
     assert ikswitch.tasks.load("chair").name == "chair"
 
 
@@ -407,9 +407,14 @@ def test_start_in_collision(lshape):
     low = translation(0, 0, -0.15) @ lshape.start_pose         # bar bottoms at z = -0.008
     arms = lshape.make_arms()
     qs = [arm.ik(low @ G)[0].tolist() for arm, G in zip(arms, lshape.grasps)]
+    # the start pose's fault (not start_q's), with the depth: the bar's bottom 8 mm below the board top
     raises(corrupt(lshape, start_pose=low.tolist(), start_q=qs),
-           "field 'start_q' puts the start in collision \\(object held by every arm\\): "
-           ".*object/bar_a - env/support_surface \\(object-environment\\)")
+           "field 'start_pose' puts the object into the environment: object/bar_[ab] - env/support_surface, "
+           "penetration depth 8.0 mm at the start pose")
+    # without start_q: the same fault, found before any IK combination is tried
+    raises(corrupt(lshape, start_pose=low.tolist(), start_q=None),
+           "field 'start_pose' puts the object into the environment: object/bar_[ab] - env/support_surface, "
+           "penetration depth 8.0 mm")
 
 
 def test_sampling_box(lshape):
@@ -426,11 +431,12 @@ def test_bad_goals(lshape):
     # in the board: every arm reaches it, but the object collides with the support in every combination
     low = translation(0, 0, -0.154) @ lshape.start_pose
     raises(corrupt(lshape, goal_pose=low.tolist()),
-           "field 'goal_pose' has no collision-free IK combination \\(36 checked.*env/support_surface")
+           "field 'goal_pose' puts the object into the environment: object/bar_[ab] - env/support_surface, "
+           "penetration depth 12.0 mm at the goal pose")
 
 
 def test_task_files(tmp_path):
-    with pytest.raises(ValueError, match="no built-in task or task file 'nope'; built-in tasks: chair, lshape"):
+    with pytest.raises(ValueError, match="no built-in task or task file 'nope'; built-in tasks: chair, lshape, panda_rod, ur5_bar, ur5_trio"):
         tasks.load("nope")
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: [unclosed\n")

@@ -110,29 +110,14 @@ def workcell_task(name, object, grasps, start_pose, goal_pose, sampling_box, max
     ``object`` is a bundled model name, a URDF path or an :class:`ObjectSpec`;
     ``grasps`` one object -> TCP pose per arm (left, right). When ``start_q`` is
     None it is the collision-free IK combination at ``start_pose`` (object held
-    by both arms) with the largest summed ``ik_score``.
+    by both arms) with the largest summed ``ik_score`` (as for every task
+    without a ``start_q``).
     """
     arms = [ArmSpec("left", "denso_vs060", base_pose=translation(0.0, -base_distance / 2, 0.0)),
             ArmSpec("right", "denso_vs060", base_pose=translation(0.0, base_distance / 2, 0.0))]
     obj = object if isinstance(object, ObjectSpec) else ObjectSpec(object)
     environment = [EnvironmentSpec("workcell")]
     supports = [SupportSurface("board", translation(0.10, 0.0, 0.0), [0.85, 1.0], friction)]
-    if start_q is None:
-        try:
-            start_pose = _parse_pose(start_pose, "start_pose")
-            grasps = [_parse_pose(G, f"grasps[{i}]") for i, G in enumerate(grasps)]
-        except FieldError as e:
-            raise ValueError(f"task {name!r}: field {e.field!r} {e.problem}") from None
-        probe = [spec.make_arm() for spec in arms]
-        from .. import _core
-
-        world = _core.CollisionWorld(probe, object_urdf=obj.urdf, environment=[e.urdf for e in environment],
-                                     arm_names=[a.name for a in arms])
-        best = best_ik_combination(probe, world, start_pose, grasps)
-        if best is None:
-            raise ValueError(f"task {name!r}: field 'start_pose' has no collision-free IK combination "
-                             "for the grasps; give start_q or move the start")
-        start_q = best[0]
     return Task(name=name, description=description, arms=arms, object=obj, environment=environment,
-                supports=supports, grasps=list(grasps), start_q=list(start_q), start_pose=start_pose,
+                supports=supports, grasps=list(grasps), start_q=None if start_q is None else list(start_q), start_pose=start_pose,
                 goal_pose=goal_pose, sampling_box=sampling_box, max_regrasps=max_regrasps, params=params)

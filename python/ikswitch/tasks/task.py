@@ -188,7 +188,7 @@ def resolve_urdf(ref: Any, base_dir: str | os.PathLike | None = None, name: str 
         return str(p)
     if ref.startswith("package://") or ref.startswith("file://"):
         try:
-            return _core.resolve_resource(ref, base_dir=str(base), packages=dict(packages or {}))
+            return _core.resolve_resource(ref, base_dir=str(base), packages=search_packages(packages))
         except ValueError as e:
             raise FieldError(name, str(e).replace("resolve_resource: ", "", 1)) from None
     if "/" not in ref and os.sep not in ref:
@@ -253,6 +253,54 @@ def _parse_packages(value: Any, base_dir=None, name: str = "packages"):
             raise FieldError(f"{name}.{k}", f"is not a folder: {str(folder)!r}")
         out[k] = str(folder.resolve())
     return types.MappingProxyType(out)
+
+
+def search_packages(packages=None) -> dict:
+    """The package map a model is read with: the PyPI robot descriptions that are
+    installed (:func:`ikswitch.models.installed_packages`), then ``packages`` over them."""
+    from ..models import installed_packages
+
+    return {**installed_packages(), **dict(packages or {})}
+
+
+_TCP_URDFS: dict = {}
+
+
+def _urdf_with_tcp(urdf: str, tip_link: str, offset, packages) -> str:
+    """A copy of ``urdf`` with the link ``ikswitch_tcp`` fixed to ``tip_link`` at
+    ``offset`` and its mesh paths made absolute, in a temporary folder (once per
+    process and content)."""
+    import hashlib
+    import tempfile
+    import xml.etree.ElementTree as ET
+
+    from ..geometry import matrix_to_rpy
+    from ..models import urdf_with_resolved_meshes
+
+    T = np.asarray(offset, dtype=float)
+    key = (str(urdf), tip_link, T.tobytes(), tuple(sorted(dict(packages or {}).items())))
+    if key in _TCP_URDFS and Path(_TCP_URDFS[key]).is_file():
+        return _TCP_URDFS[key]
+    digest = hashlib.sha1(repr(key).encode()).hexdigest()[:16]
+    folder = Path(tempfile.gettempdir()) / f"ikswitch-tcp-{os.getuid() if hasattr(os, 'getuid') else 0}" / digest
+    resolved = urdf_with_resolved_meshes(urdf, out_dir=folder / "resolved", packages=search_packages(packages))
+    tree = ET.parse(resolved)
+    robot = tree.getroot()
+    links = {e.get("name") for e in robot.findall("link")}
+    if tip_link not in links:
+        raise FieldError("tip_link", f"{tip_link!r} is not a link of {Path(urdf).name} (the tcp_offset is given in it)")
+    if ArmSpec.TCP_LINK in links:
+        raise FieldError("tcp_offset", f"{Path(urdf).name} already has a link {ArmSpec.TCP_LINK!r}")
+    ET.SubElement(robot, "link", name=ArmSpec.TCP_LINK)
+    joint = ET.SubElement(robot, "joint", name=ArmSpec.TCP_LINK + "_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=tip_link)
+    ET.SubElement(joint, "child", link=ArmSpec.TCP_LINK)
+    ET.SubElement(joint, "origin", xyz=" ".join(f"{v:.17g}" for v in T[:3, 3]),
+                  rpy=" ".join(f"{v:.17g}" for v in matrix_to_rpy(T[:3, :3])))
+    out = folder / Path(urdf).name
+    tree.write(out)
+    _TCP_URDFS[key] = str(out)
+    return str(out)
 
 
 def _parse_joint_positions(value: Any, name: str = "joint_positions"):
@@ -325,6 +373,12 @@ class ArmSpec:
     joints off the chain (gripper fingers; others at 0 clamped into their limits);
     ``packages``: ``{package name: folder}`` for ``package://`` URIs (a task file's
     ``packages:`` fills it).
+
+    ``tcp_offset``: the TCP in the ``tip_link`` frame, for a URDF without a link at
+    the TCP (the fingertip centre, fingers closing along TCP y, approach along TCP z,
+    the convention of the grasps and of the statics). The arm is then read from a
+    copy of the URDF with a link ``ikswitch_tcp`` fixed there (``model_urdf``,
+    ``model_tip_link``: what every consumer loads); the task file keeps the original.
     """
 
     name: str
@@ -337,6 +391,7 @@ class ArmSpec:
     mesh_collision: Any = None
     joint_positions: Any = None
     packages: Any = None
+    tcp_offset: Any = None
 
     def __post_init__(self):
         try:
@@ -353,8 +408,25 @@ class ArmSpec:
                 object.__setattr__(self, "dof", _parse_count(self.dof, "dof", positive=True))
             if self.redundancy is not None:
                 object.__setattr__(self, "redundancy", _parse_redundancy(self.redundancy, "redundancy"))
+            if self.tcp_offset is not None:
+                object.__setattr__(self, "tcp_offset", _parse_pose(self.tcp_offset, "tcp_offset"))
         except FieldError as e:
             raise FieldError(e.field, e.problem, "ArmSpec") from None
+
+    TCP_LINK = "ikswitch_tcp"
+
+    @property
+    def model_tip_link(self) -> str:
+        """The chain's tip: ``tip_link``, or ``ikswitch_tcp`` with a ``tcp_offset``."""
+        return self.tip_link if self.tcp_offset is None else self.TCP_LINK
+
+    @property
+    def model_urdf(self) -> str:
+        """The URDF the arm is read from: ``urdf``, or with a ``tcp_offset`` a copy with
+        the TCP link added (mesh paths made absolute), written once per process."""
+        if self.tcp_offset is None:
+            return self.urdf
+        return _urdf_with_tcp(self.urdf, self.tip_link, self.tcp_offset, self.packages)
 
     @property
     def expected_dof(self):
@@ -369,9 +441,10 @@ class ArmSpec:
         expected = self.expected_dof
         redundancy = None if self.redundancy is None else dict(self.redundancy)
         try:
-            return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose),
+            return Arm(self.model_urdf, self.base_link, self.model_tip_link, base_pose=np.array(self.base_pose),
+                       acceleration_limits=acceleration_limits(self.urdf),
                        expected_dof=expected, redundancy=redundancy, mesh_collision=self.mesh_collision,
-                       packages=dict(self.packages),
+                       packages=search_packages(self.packages),
                        joint_positions=None if self.joint_positions is None else dict(self.joint_positions))
         except ValueError as e:
             if redundancy is not None and "IK options" in str(e):
@@ -393,16 +466,18 @@ class ArmSpec:
             d["mesh_collision"] = self.mesh_collision
         if self.joint_positions is not None:
             d["joint_positions"] = dict(self.joint_positions)
+        if self.tcp_offset is not None:
+            d["tcp_offset"] = _pose_dict(self.tcp_offset)
         return d
 
     @classmethod
     def from_dict(cls, d: Mapping, base_dir=None, packages=None) -> "ArmSpec":
         _check_keys(d, "", ("name", "urdf"), ("base_link", "tip_link", "base_pose", "dof", "redundancy",
-                                               "mesh_collision", "joint_positions"))
+                                               "mesh_collision", "joint_positions", "tcp_offset"))
         return cls(d["name"], resolve_urdf(d["urdf"], base_dir, packages=packages), d.get("base_link", "base_link"),
                    d.get("tip_link", "tcp"), d.get("base_pose"), d.get("dof"), redundancy=d.get("redundancy"),
                    mesh_collision=d.get("mesh_collision"), joint_positions=d.get("joint_positions"),
-                   packages=packages)
+                   packages=packages, tcp_offset=d.get("tcp_offset"))
 
     def __eq__(self, other):
         return isinstance(other, ArmSpec) and (
@@ -410,7 +485,9 @@ class ArmSpec:
             _plain(self.joint_positions), dict(self.packages)) == (
             other.name, other.urdf, other.base_link, other.tip_link, other.dof, other.redundancy,
             other.mesh_collision, _plain(other.joint_positions), dict(other.packages)) and np.array_equal(
-                self.base_pose, other.base_pose)
+                self.base_pose, other.base_pose) \
+            and (self.tcp_offset is None) == (other.tcp_offset is None) \
+            and (self.tcp_offset is None or np.array_equal(self.tcp_offset, other.tcp_offset))
 
     __hash__ = None
 
@@ -461,7 +538,7 @@ class ObjectSpec:
 
     def make_body(self):
         """The object as a :class:`ikswitch.RigidBody` (read with this spec's options)."""
-        return _core.RigidBody.from_urdf(self.urdf, mesh_collision=self.mesh_collision, packages=dict(self.packages),
+        return _core.RigidBody.from_urdf(self.urdf, mesh_collision=self.mesh_collision, packages=search_packages(self.packages),
                                          density=self.density)
 
     def to_dict(self, relative_to=None) -> dict:
@@ -511,7 +588,7 @@ class EnvironmentSpec:
 
     def make_body(self):
         """The environment model as a :class:`ikswitch.RigidBody` (in its own frame)."""
-        return _core.RigidBody.from_urdf(self.urdf, mesh_collision=self.mesh_collision, packages=dict(self.packages))
+        return _core.RigidBody.from_urdf(self.urdf, mesh_collision=self.mesh_collision, packages=search_packages(self.packages))
 
     def to_dict(self, relative_to=None) -> dict:
         d = {"urdf": _urdf_ref(self.urdf, relative_to), "pose": _pose_dict(self.pose)}
@@ -690,9 +767,8 @@ class _Missing:
 
 MISSING = _Missing()
 
-_REQUIRED = ("name", "arms", "object", "grasps", "start_q", "start_pose", "goal_pose", "sampling_box",
-             "max_regrasps")
-_OPTIONAL = ("description", "environment", "supports", "params", "goal_q", "packages")
+_REQUIRED = ("name", "arms", "object", "grasps", "start_pose", "goal_pose", "sampling_box", "max_regrasps")
+_OPTIONAL = ("start_q", "description", "environment", "supports", "params", "goal_q", "packages")
 _MODEL_PARTS = ("ArmSpec", "ObjectSpec", "EnvironmentSpec")
 # Fields whose change needs the start (grasps, limits, collisions) checked again.
 _START_FIELDS = ("arms", "object", "environment", "grasps", "start_q", "start_pose", "packages")
@@ -735,7 +811,10 @@ class Task:
     arms: Any = MISSING
     object: Any = MISSING
     grasps: Any = MISSING
-    start_q: Any = MISSING
+    #: One joint vector per arm holding the object at ``start_pose``, or None: then the
+    #: collision-free IK combination there with the largest summed ``ik_score`` (as
+    #: :func:`best_ik_combination` finds it; ``start_q_chosen`` is then True).
+    start_q: Any = None
     start_pose: Any = MISSING
     goal_pose: Any = MISSING
     sampling_box: Any = MISSING
@@ -745,7 +824,9 @@ class Task:
     params: Any = None
     description: str = ""
     #: The designated goal configuration (one joint vector per arm at the goal pose),
-    #: or None: any collision-free IK combination at the goal pose will do. The
+    #: ``"best"`` (the best-scoring collision-free IK combination there, chosen when the
+    #: task is built; ``goal_q_chosen`` is then True), or None: any collision-free IK
+    #: combination at the goal pose will do. The
     #: paper selects one goal configuration per task (section VI); the planners then
     #: end there, and validate() checks that they do.
     goal_q: Any = None
@@ -809,9 +890,13 @@ class Task:
         self._set("goal_pose", _parse_pose(self.goal_pose, "goal_pose"))
         grasps = self._per_arm(self.grasps, "grasps", "grasp")
         self._set("grasps", tuple(_parse_pose(g, f"grasps[{i}]") for i, g in enumerate(grasps)))
-        qs = self._per_arm(self.start_q, "start_q", "joint vector")
-        self._set("start_q", tuple(_parse_vector(q, f"start_q[{i}]") for i, q in enumerate(qs)))
-        if self.goal_q is not None:
+        if self.start_q is not None:
+            qs = self._per_arm(self.start_q, "start_q", "joint vector")
+            self._set("start_q", tuple(_parse_vector(q, f"start_q[{i}]") for i, q in enumerate(qs)))
+        if isinstance(self.goal_q, str):
+            if self.goal_q != "best":
+                raise FieldError("goal_q", f"must be one joint vector per arm, 'best' or absent, got {self.goal_q!r}")
+        elif self.goal_q is not None:
             qs = self._per_arm(self.goal_q, "goal_q", "joint vector")
             self._set("goal_q", tuple(_parse_vector(q, f"goal_q[{i}]") for i, q in enumerate(qs)))
 
@@ -910,7 +995,83 @@ class Task:
         return self.__dict__["_world"]
 
     def _check_start(self):
-        self._check_configuration("start_q", self.start_q, self.start_pose, "start")
+        if self.start_q is None:
+            qs = self._choose_configuration("start_pose", self.start_pose, "start")
+            self._set("start_q", tuple(_readonly(q) for q in qs))
+            self._set("_start_q_chosen", True)
+        else:
+            self._set("_start_q_chosen", False)
+            self._check_configuration("start_q", self.start_q, self.start_pose, "start")
+
+    @property
+    def goal_q_chosen(self) -> bool:
+        """True when the task file says ``goal_q: best``: the designated goal
+        configuration is the best-scoring collision-free IK combination at ``goal_pose``."""
+        return bool(self.__dict__.get("_goal_q_chosen", False))
+
+    @property
+    def start_q_chosen(self) -> bool:
+        """True when ``start_q`` was not given and is the best-scoring collision-free
+        IK combination at ``start_pose`` (a new start pose then chooses again)."""
+        return bool(self.__dict__.get("_start_q_chosen", False))
+
+    def group_world(self, pair):
+        """A collision world of this task that checks only the pairs between two
+        owners (``("left", "env")``, ``("object", "env")``, ``("left", "left")`` for
+        an arm's self pairs, ...): the others are allowed. Built once per pair."""
+        cache = self.__dict__.setdefault("_group_worlds", {})
+        key = tuple(sorted(pair))
+        if key not in cache:
+            owners = self.arm_names + ["object", "env"]
+            allowed = [(a, b) for i, a in enumerate(owners) for b in owners[i:]
+                       if tuple(sorted((a, b))) != key and not (a == b and a in ("object", "env"))]
+            cache[key] = _core.CollisionWorld(self._arms, object_urdf=self.object.make_body(),
+                                              environment=[(e.make_body(), np.array(e.pose)) for e in self.environment],
+                                              arm_names=self.arm_names, allowed_pairs=allowed)
+        return cache[key]
+
+    def object_clearance(self, object_pose):
+        """``(distance, object body, environment body)`` of the object at ``object_pose``
+        to the environment (negative: the penetration depth), or None without an
+        environment."""
+        if not self.environment:
+            return None
+        world = self.group_world(("object", "env"))
+        qs = [np.clip(np.zeros(a.dof), a.lower, a.upper) for a in self._arms]
+        d, a, b, _ = world.distance(qs, object_pose=np.asarray(object_pose), holding=[True] * len(self._arms))
+        if a.startswith("env/"):
+            a, b = b, a
+        return float(d), a, b
+
+    def _check_object_placement(self, pose_field, pose, where):
+        """The object at ``pose`` must not touch the environment: that is the pose's fault."""
+        c = self.object_clearance(pose)
+        if c is not None and c[0] <= 0.0:
+            d, a, b = c
+            self._fail(pose_field, f"puts the object into the environment: {a} - {b}, penetration depth "
+                                   f"{-d * 1000:.1f} mm at the {where} pose (move the {where} pose out by at least "
+                                   f"that much)")
+
+    def _choose_configuration(self, pose_field, pose, where):
+        """The best-scoring collision-free IK combination at ``pose``; a failure names
+        ``pose_field`` and says why (the object in the environment, an arm out of
+        reach, every combination colliding)."""
+        self._check_object_placement(pose_field, pose, where)
+        for i, (spec, arm, G) in enumerate(zip(self.arms, self._arms, self.grasps)):
+            if len(arm.ik(pose @ G)) == 0:
+                tcp = (pose @ G)[:3, 3]
+                r = float(np.linalg.norm(tcp - np.asarray(spec.base_pose)[:3, 3]))
+                self._fail(pose_field, f"is out of reach: arm {spec.name!r} has no IK solution within its limits for "
+                                       f"{pose_field} @ grasps[{i}] (TCP at {np.round(tcp, 3).tolist()}, {r:.3f} m from "
+                                       f"its base; move the {where} pose, arms[{i}].base_pose or grasps[{i}])")
+        best = best_ik_combination(self._arms, self._get_world(), pose, self.grasps)
+        if best is None:
+            combos = ik_combinations(self._arms, self._get_world(), pose, self.grasps, collision_free=False)
+            hits = self._get_world().collisions(combos[0][0], object_pose=pose, holding=[True] * len(self.arms))
+            pairs = ", ".join(f"{a} - {b} ({k})" for a, b, k in hits[:4])
+            self._fail(pose_field, f"has no collision-free IK combination ({len(combos)} checked; the best-scored "
+                                   f"one collides: {pairs}; move the {where} pose, the arms' base_pose or the grasps)")
+        return best[0]
 
     def _check_configuration(self, field_name, qs, pose, where):
         """Joint vectors of the right size within the limits, matching the grasps at
@@ -930,21 +1091,18 @@ class Task:
                                        f"{where}_pose @ grasps[{i}] (tolerance {GRASP_POSITION_TOLERANCE:g} m, "
                                        f"{GRASP_ROTATION_TOLERANCE:g} rad)")
         hits = self._get_world().collisions(list(qs), object_pose=pose, holding=[True] * len(self.arms))
+        if any(k == "object-environment" for _, _, k in hits):
+            self._check_object_placement(f"{where}_pose", pose, where)
         if hits:
             pairs = ", ".join(f"{a} - {b} ({k})" for a, b, k in hits)
             self._fail(field_name, f"puts the {where} in collision (object held by every arm): {pairs}")
 
     def _check_goal(self):
-        for i, (spec, arm, G) in enumerate(zip(self.arms, self._arms, self.grasps)):
-            if len(arm.ik(self.goal_pose @ G)) == 0:
-                self._fail("goal_pose", f"is out of reach: arm {spec.name!r} has no IK solution within its limits "
-                                        f"for goal_pose @ grasps[{i}]")
-        if best_ik_combination(self._arms, self._get_world(), self.goal_pose, self.grasps) is None:
-            combos = ik_combinations(self._arms, self._get_world(), self.goal_pose, self.grasps, collision_free=False)
-            hits = self._get_world().collisions(combos[0][0], object_pose=self.goal_pose, holding=[True] * len(self.arms))
-            pairs = ", ".join(f"{a} - {b}" for a, b, _ in hits[:4])
-            self._fail("goal_pose", f"has no collision-free IK combination ({len(combos)} checked; the best-scored "
-                                    f"one collides: {pairs})")
+        best = self._choose_configuration("goal_pose", self.goal_pose, "goal")
+        self._set("_goal_q_chosen", isinstance(self.goal_q, str))
+        if self._goal_q_chosen:
+            self._set("goal_q", tuple(_readonly(q) for q in best))
+            return
         if self.goal_q is not None:
             self._check_configuration("goal_q", self.goal_q, self.goal_pose, "goal")
 
@@ -970,6 +1128,17 @@ class Task:
                                     environment=[(e.make_body(), np.array(e.pose)) for e in self.environment],
                                     arm_names=self.arm_names)
 
+    def check(self, budget: float = 20.0, out_dir=None, seed: int = 0, render: bool = True):
+        """Is the task sound? A :class:`ikswitch.tasks.check.CheckReport`: per arm the IK
+        solutions of the grasps at start and goal, IK combinations (collision free),
+        nearest pairs with distances, object mass and COM, support placements, whether
+        the goal is trivially connected or needs IK switches (screened within
+        ``budget`` s), pictures of the start and goal scenes in ``out_dir``. Every
+        problem names the field to change."""
+        from .check import check_task
+
+        return check_task(self, budget=budget, out_dir=out_dir, seed=seed, render=render)
+
     def tcp_poses(self, object_pose=None) -> list:
         """World TCP pose of every arm when the object is at ``object_pose`` (default: the start)."""
         T = self.start_pose if object_pose is None else np.asarray(object_pose, dtype=float)
@@ -989,11 +1158,18 @@ class Task:
         unknown = sorted(set(changes) - set(_REQUIRED) - set(_OPTIONAL))
         if unknown:
             raise ValueError(f"task {self.name!r}: replace() got an unknown field {unknown[0]!r}")
+        if self.goal_q_chosen and "goal_q" not in changes and (
+                "goal_pose" in changes or any(k in changes for k in _START_FIELDS)):
+            changes = {**changes, "goal_q": "best"}  # chosen again at the new goal pose
         if "goal_pose" in changes and "goal_q" not in changes:
             changes = {**changes, "goal_q": None}   # a new goal pose: any configuration there
+        if self.start_q_chosen and "start_q" not in changes and any(k in changes for k in _START_FIELDS):
+            changes = {**changes, "start_q": None}  # a chosen start_q is chosen again
         new = object.__new__(Task)
         for f in fields(self):
             object.__setattr__(new, f.name, changes.get(f.name, getattr(self, f.name)))
+        for flag in ("_start_q_chosen", "_goal_q_chosen"):   # kept unless the start / goal is chosen again
+            object.__setattr__(new, flag, self.__dict__.get(flag, False))
         start = any(k in changes for k in _START_FIELDS)
         goal = start or "goal_pose" in changes or "goal_q" in changes
         models_changed = any(k in changes for k in ("arms", "object", "environment", "packages"))
@@ -1015,10 +1191,13 @@ class Task:
         d["environment"] = [e.to_dict(relative_to) for e in self.environment]
         d["supports"] = [s.to_dict(relative_to) for s in self.supports]
         d["grasps"] = [_pose_dict(G) for G in self.grasps]
-        d["start_q"] = [[float(v) for v in q] for q in self.start_q]
+        if not self.start_q_chosen:   # a chosen start_q is not written: it is chosen again on reading
+            d["start_q"] = [[float(v) for v in q] for q in self.start_q]
         d["start_pose"] = _pose_dict(self.start_pose)
         d["goal_pose"] = _pose_dict(self.goal_pose)
-        if self.goal_q is not None:
+        if self.goal_q_chosen:
+            d["goal_q"] = "best"
+        elif self.goal_q is not None:
             d["goal_q"] = [[float(v) for v in q] for q in self.goal_q]
         d["sampling_box"] = self.sampling_box.to_dict()
         d["max_regrasps"] = self.max_regrasps

@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<!-- A wooden bar, 0.60 x 0.04 x 0.04 m, long along its x axis, frame at its centre.
+     Mass 0.672 kg (density 700 kg/m^3), uniform. -->
+<robot name="bar">
+  <link name="bar">
+    <inertial>
+      <origin xyz="0 0 0"/>
+      <mass value="0.672"/>
+      <inertia ixx="1.792e-4" ixy="0" ixz="0" iyy="2.0250e-2" iyz="0" izz="2.0250e-2"/>
+    </inertial>
+    <visual>
+      <geometry><box size="0.60 0.04 0.04"/></geometry>
+      <material name="wood"><color rgba="0.8 0.55 0.3 1"/></material>
+    </visual>
+    <collision>
+      <geometry><box size="0.60 0.04 0.04"/></geometry>
+    </collision>
+  </link>
+</robot>

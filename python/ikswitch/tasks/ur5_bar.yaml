@@ -1,0 +1,67 @@
+# Two UR5 arms carrying a bar, with IK switches (a reference cell with robots from PyPI).
+#
+# Robots: example-robot-data (PyPI package `example-robot-data`, data under
+# <site-packages>/cmeel.prefix/share/example-robot-data), robots/ur_description/urdf/ur5_gripper.urdf:
+# the UR5 with a parallel gripper (two finger boxes on tool0, 55 mm apart, fixed open) and joint
+# limits of +-pi on every joint. The package's default ur5_robot.urdf gives +-2 pi on five joints: with
+# two full turns per joint every closed-chain motion can unwind a wrist, joint limits never split the
+# configurations into components, and no task needs an IK switch. +-pi (the joint-limited variant of
+# ur_description, as here and in ur5_joint_limited_robot.urdf) is what a UR5 is usually run with
+# when its cables are dressed along the arm.
+# The URDF has no link at the fingertip centre: tcp_offset adds one (tool0 -> TCP: the fingers close
+# along tool0 x, which is TCP y, the convention of the grasps; 40 mm out along the approach, where the
+# bar's axis sits between the fingers, 7.5 mm from the palm).
+#
+# Object: bar.urdf (0.60 x 0.04 x 0.04 m, 0.672 kg). Environment: table.urdf (top z = 0).
+# start_q is not given: the best-scoring collision-free IK combination at start_pose is used.
+name: ur5_bar
+description: >-
+  Two UR5 arms (joint limits +-pi) turn a 0.6 m bar held at both ends over by 180 degrees about its
+  long axis; the wrists run into their limits, so the task needs IK switches.
+
+arms:
+  - name: left
+    urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
+    base_link: base_link
+    tip_link: tool0
+    tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    base_pose: {rpy: [0, 0, 0], p: [0.0, -0.42, 0.0]}
+  - name: right
+    urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
+    base_link: base_link
+    tip_link: tool0
+    tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    base_pose: {rpy: [0, 0, 0], p: [0.0, 0.42, 0.0]}
+
+object:
+  urdf: models/bar.urdf
+
+environment:
+  - urdf: models/table.urdf
+
+supports:
+  - name: table
+    pose: {rpy: [0, 0, 0], p: [0.3, 0.0, 0.0]}
+    half_extents: [0.8, 1.0]
+    friction: 0.5
+
+# Object -> TCP. The bar's frame: x along the bar, z up at the start. Both hands from above
+# (TCP z = -bar z), fingers closing across the bar (TCP y = bar y), 0.2 m from the centre.
+grasps:
+  - {rpy: [0, 3.141592653589793, 0], p: [-0.2, 0.0, 0.0]}
+  - {rpy: [0, 3.141592653589793, 0], p: [0.2, 0.0, 0.0]}
+
+# The bar across the cell (bar x along world y), 0.30 m above the table, turned over about its axis
+# at the goal.
+start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30]}
+goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30]}
+
+sampling_box:
+  lower: [0.1, -0.4, 0.1]
+  upper: [0.8, 0.4, 0.8]
+
+max_regrasps: 2
+
+params:
+  range: 0.3
+  max_grip_force: 100.0

@@ -1,0 +1,65 @@
+# Three UR5 arms holding one bar, with IK switches (a reference cell of three arms).
+#
+# Robots: example-robot-data (PyPI package `example-robot-data`), robots/ur_description/urdf/
+# ur5_gripper.urdf, joint limits +-pi (why not the default ur5_robot.urdf: see ur5_bar.yaml), with the
+# same tcp_offset. Two arms stand side by side at y = -+0.55 facing +x, the third across the table
+# at x = 1.05 facing -x; it holds the bar in the middle, the others near its ends.
+#
+# Object: long_bar.urdf (0.90 x 0.04 x 0.04 m, 1.008 kg). Environment: table.urdf (top z = 0).
+# start_q is not given: the best-scoring collision-free IK combination at start_pose is used.
+name: ur5_trio
+description: >-
+  Three UR5 arms (joint limits +-pi) turn a 0.9 m bar over by 180 degrees about its long axis;
+  IK switches are needed, each with one arm releasing while the two others hold the bar on the table.
+
+arms:
+  - name: left
+    urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
+    base_link: base_link
+    tip_link: tool0
+    tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    base_pose: {rpy: [0, 0, 0], p: [0.0, -0.55, 0.0]}
+  - name: right
+    urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
+    base_link: base_link
+    tip_link: tool0
+    tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    base_pose: {rpy: [0, 0, 0], p: [0.0, 0.55, 0.0]}
+  - name: front
+    urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
+    base_link: base_link
+    tip_link: tool0
+    tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    base_pose: {rpy: [0, 0, 3.141592653589793], p: [1.05, 0.0, 0.0]}
+
+object:
+  urdf: models/long_bar.urdf
+
+environment:
+  - urdf: models/table.urdf
+
+supports:
+  - name: table
+    pose: {rpy: [0, 0, 0], p: [0.3, 0.0, 0.0]}
+    half_extents: [0.8, 1.0]
+    friction: 0.5
+
+# Object -> TCP: every hand from above (TCP z = -bar z), fingers across the bar; the front arm's
+# hand turned half a turn about the approach (it faces the other way).
+grasps:
+  - {rpy: [0, 3.141592653589793, 0], p: [-0.33, 0.0, 0.0]}
+  - {rpy: [0, 3.141592653589793, 0], p: [0.33, 0.0, 0.0]}
+  - {rpy: [3.141592653589793, 0, 0], p: [0.0, 0.0, 0.0]}
+
+start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
+goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
+
+sampling_box:
+  lower: [0.2, -0.3, 0.1]
+  upper: [0.8, 0.3, 0.8]
+
+max_regrasps: 3
+
+params:
+  range: 0.3
+  max_grip_force: 100.0
