@@ -8,6 +8,13 @@ neither the IK-switch planner nor the OMPL constrained baseline (ProjectedStateS
 RRTConnect, range 0.3) may find a path in ``--limit0`` seconds (``--seeds`` seeds
 each); (3) at the task's limit the IK-switch planner must solve it (``--runs`` seeds,
 every plan validated). Prints one line per check and a verdict; nothing is written.
+
+    python benchmarks/screen_cells.py ur5_bar --goal-combos [--limit0 8]
+
+screens every collision-free IK combination at the goal pose instead, as the designated goal
+configuration: both planners with regrasp limit 0 for ``--limit0`` s each, and the IK-switch
+planner at the task's limit; it prints the combinations that neither connects without a switch
+(the candidates for ``goal_q``), best score first. This is how the cells' goal_q were chosen.
 """
 
 from __future__ import annotations
@@ -56,6 +63,28 @@ def screen(name, limit0, seeds, runs, timeout) -> bool:
     return verdict
 
 
+def screen_goal_combinations(name, limit0, timeout) -> None:
+    from ikswitch import tasks
+    from ikswitch.planner import plan
+
+    task = tasks.load(name)
+    combos = task.ik_combinations()
+    print(f"{task.name}: {len(combos)} collision-free goal combinations", flush=True)
+    found = []
+    for i, (qs, score) in enumerate(combos):
+        t = task.replace(goal_q=[q.tolist() for q in qs])
+        r0 = plan(t, seed=0, timeout=limit0, max_regrasps=0)
+        b0 = plan(t, seed=0, timeout=limit0, max_regrasps=0, planner="ompl-projected", range=0.3)
+        r1 = plan(t, seed=0, timeout=timeout) if not (r0.success or b0.success) else None
+        ok = r1 is not None and r1.success
+        print(f"  combination {i:2d} (score {score:.2f}): limit 0 ikswitch {r0.success}, baseline {b0.success}"
+              + (f"; at limit {task.max_regrasps}: {r1.summary()}" if r1 is not None else ""), flush=True)
+        if ok:
+            found.append((i, qs))
+    for i, qs in found:
+        print(f"candidate {i}: goal_q: {[np.round(q, 12).tolist() for q in qs]}")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("tasks", nargs="+")
@@ -63,7 +92,12 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=2, help="limit-0 seeds per planner (default 2)")
     ap.add_argument("--runs", type=int, default=5, help="runs at the task's limit (default 5)")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds per run at the limit (default 30)")
+    ap.add_argument("--goal-combos", action="store_true", help="screen the goal pose's IK combinations as goal_q")
     args = ap.parse_args(argv)
+    if args.goal_combos:
+        for t in args.tasks:
+            screen_goal_combinations(t, args.limit0, args.timeout)
+        return 0
     results = [screen(t, args.limit0, args.seeds, args.runs, args.timeout) for t in args.tasks]
     return 0 if all(results) else 1
 

@@ -210,14 +210,17 @@ def connectivity(task, budget: float = 20.0, seed: int = 0) -> dict:
 def render_scene(task, qs, object_pose, path, size=(640, 480), camera=None) -> Path:
     """A PNG of the task's scene: the arms at ``qs``, the object at ``object_pose``,
     the environment (PyBullet DIRECT, TinyRenderer: no screen or GPU)."""
-    import pybullet
     from PIL import Image
-    from pybullet_utils import bullet_client
 
     from ..models import urdf_with_resolved_meshes
+    from ..sim.world import _quiet_native
     from .task import search_packages
 
-    c = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
+    with _quiet_native(("stdout", "stderr")):
+        import pybullet
+        from pybullet_utils import bullet_client
+
+        c = bullet_client.BulletClient(connection_mode=pybullet.DIRECT)
     try:
         tmp = Path(path).parent / ".render-urdf"
 
@@ -227,7 +230,8 @@ def render_scene(task, qs, object_pose, path, size=(640, 480), camera=None) -> P
             from ..sim.world import pq_from_pose
 
             pos, orn = pq_from_pose(T)
-            return c.loadURDF(u, pos, orn, useFixedBase=fixed)
+            with _quiet_native():      # a warning per link without <inertial>
+                return c.loadURDF(u, pos, orn, useFixedBase=fixed)
 
         for e in task.environment:
             load(e.urdf, e.packages, e.pose)
@@ -236,13 +240,12 @@ def render_scene(task, qs, object_pose, path, size=(640, 480), camera=None) -> P
             body = load(spec.model_urdf, spec.packages, np.eye(4))
             _set_arm(c, body, spec, q)
         w, h = size
-        lo, hi = np.asarray(task.sampling_box.lower), np.asarray(task.sampling_box.upper)
         bases = np.array([np.asarray(a.base_pose)[:3, 3] for a in task.arms])
         target = camera.get("target") if camera else 0.5 * (bases.mean(axis=0) + np.asarray(object_pose)[:3, 3])
         spread = float(np.linalg.norm(bases.max(axis=0) - bases.min(axis=0)))
-        dist = camera.get("distance") if camera else max(1.6, 1.6 * spread)
-        yaw = camera.get("yaw", 50.0) if camera else 50.0
-        pitch = camera.get("pitch", -30.0) if camera else -30.0
+        dist = camera.get("distance") if camera else max(1.4, 1.5 * spread)
+        yaw = camera.get("yaw", 35.0) if camera else 35.0
+        pitch = camera.get("pitch", -20.0) if camera else -20.0
         view = c.computeViewMatrixFromYawPitchRoll(list(map(float, target)), float(dist), yaw, pitch, 0.0, 2)
         proj = c.computeProjectionMatrixFOV(fov=50.0, aspect=w / h, nearVal=0.05, farVal=10.0)
         img = c.getCameraImage(w, h, viewMatrix=view, projectionMatrix=proj, renderer=pybullet.ER_TINY_RENDERER,
@@ -251,7 +254,6 @@ def render_scene(task, qs, object_pose, path, size=(640, 480), camera=None) -> P
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         Image.fromarray(rgba[:, :, :3]).save(path)
-        _ = (lo, hi)
         return path
     finally:
         c.disconnect()

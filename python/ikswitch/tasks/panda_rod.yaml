@@ -34,7 +34,7 @@ arms:
 
 object:
   urdf: models/hex_rod.urdf
-  density: 2700.0
+  density: 1400.0
 
 environment:
   - urdf: models/table.urdf

@@ -55,6 +55,13 @@ grasps:
 # at the goal.
 start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30]}
 goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30]}
+# The designated goal configuration (as the paper selects one per task): of the goal pose's 9
+# collision-free IK combinations, three are reached from the start without a switch (by one planner
+# or the other, `python benchmarks/screen_cells.py ur5_bar --goal-combos`); this is the best-scoring
+# of the six that neither planner connects without one (score 92.76; the best, 94.42, is connected).
+goal_q:
+  - [-2.467202812204, -1.93614235462, -2.110177172607, -0.666069448447, -1.570796325393, 0.896406485409]
+  - [-0.674389840914, -0.876800914629, 1.52927135616, 0.918325889974, -1.570796328197, -0.896406485881]
 
 sampling_box:
   lower: [0.1, -0.4, 0.1]

@@ -2,8 +2,8 @@
 #
 # Robots: example-robot-data (PyPI package `example-robot-data`), robots/ur_description/urdf/
 # ur5_gripper.urdf, joint limits +-pi (why not the default ur5_robot.urdf: see ur5_bar.yaml), with the
-# same tcp_offset. Two arms stand side by side at y = -+0.55 facing +x, the third across the table
-# at x = 1.05 facing -x; it holds the bar in the middle, the others near its ends.
+# same tcp_offset. The three stand in a row along y, 0.6 m apart, facing +x; the middle one holds
+# the bar at its centre, the others near its ends.
 #
 # Object: long_bar.urdf (0.90 x 0.04 x 0.04 m, 1.008 kg). Environment: table.urdf (top z = 0).
 # start_q is not given: the best-scoring collision-free IK combination at start_pose is used.
@@ -18,19 +18,19 @@ arms:
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
-    base_pose: {rpy: [0, 0, 0], p: [0.0, -0.55, 0.0]}
+    base_pose: {rpy: [0, 0, 0], p: [0.0, -0.6, 0.0]}
   - name: right
     urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
-    base_pose: {rpy: [0, 0, 0], p: [0.0, 0.55, 0.0]}
-  - name: front
+    base_pose: {rpy: [0, 0, 0], p: [0.0, 0.6, 0.0]}
+  - name: middle
     urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
-    base_pose: {rpy: [0, 0, 3.141592653589793], p: [1.05, 0.0, 0.0]}
+    base_pose: {rpy: [0, 0, 0], p: [0.0, 0.0, 0.0]}
 
 object:
   urdf: models/long_bar.urdf
@@ -44,15 +44,18 @@ supports:
     half_extents: [0.8, 1.0]
     friction: 0.5
 
-# Object -> TCP: every hand from above (TCP z = -bar z), fingers across the bar; the front arm's
-# hand turned half a turn about the approach (it faces the other way).
+# Object -> TCP: every hand from above (TCP z = -bar z), fingers across the bar.
 grasps:
   - {rpy: [0, 3.141592653589793, 0], p: [-0.33, 0.0, 0.0]}
   - {rpy: [0, 3.141592653589793, 0], p: [0.33, 0.0, 0.0]}
-  - {rpy: [3.141592653589793, 0, 0], p: [0.0, 0.0, 0.0]}
+  - {rpy: [0, 3.141592653589793, 0], p: [0.0, 0.0, 0.0]}
 
-start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
-goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
+start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.48, 0.0, 0.30]}
+goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.48, 0.0, 0.30]}
+# The designated goal configuration: the best-scoring collision-free IK combination at the goal pose
+# (of 18). Neither planner connects it to the start without a switch; some of the others the
+# IK-switch planner does (`python benchmarks/screen_cells.py ur5_trio --goal-combos`).
+goal_q: best
 
 sampling_box:
   lower: [0.2, -0.3, 0.1]
