@@ -20,6 +20,8 @@ import numpy as np
 
 
 def _demo(args) -> int:
+    if args.task is not None:
+        return _demo_task(args.task, args.seed, args.out)
     from .workcell import Workcell, translation
 
     cell = Workcell(object="lshape")
@@ -58,27 +60,36 @@ def _demo(args) -> int:
         status = "COLLISION " + ", ".join(f"{x}-{y}" for x, y, _ in hits[:3]) if hits else "free"
         print(f"  {name:45s} {status}; closest {a} - {b}: {d * 1000:.1f} mm")
 
+    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK-switch regrasps):")
+    return _demo_task("chair", args.seed, args.out, quiet_header=True)
+
+
+def _demo_task(name, seed, out_dir, quiet_header: bool = False) -> int:
+    """The demo's planning and execution part on any task: plan, validate, save the
+    plan, execute it in PyBullet (compliance and position control)."""
     from pathlib import Path
 
     from . import tasks
     from .planner import plan
     from .validate import validate
 
-    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK-switch regrasps):")
-    task = tasks.load("chair")
-    result = plan(task, seed=args.seed, timeout=30)
+    task = tasks.load(name)
+    if not quiet_header:
+        print(f"ikswitch demo: task {task.name!r}, {task.num_arms} arms ({', '.join(task.arm_names)}), "
+              f"at most {task.max_regrasps} IK switches")
+    result = plan(task, seed=seed, timeout=30)
     print("  " + result.summary())
     if not result.success:
         return 1
     report = validate(task, result)
     print(f"  independent validation: {'OK' if report.ok else 'FAILED'}")
     for k, seg in enumerate(result.plan.segments):
-        arm = "" if seg.arm is None else f" ({cell.arm_names[seg.arm]} arm)"
+        arm = "" if seg.arm is None else f" ({task.arm_names[seg.arm]} arm)"
         print(f"    {k:2d} {seg.kind:9s}{arm:12s} {len(seg.times):4d} waypoints {seg.duration:6.2f} s")
-    out = Path(args.out)
+    out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    result.plan.save(out / "chair_plan.json")
-    print(f"  plan written to {out / 'chair_plan.json'}")
+    result.plan.save(out / f"{task.name}_plan.json")
+    print(f"  plan written to {out / (task.name + '_plan.json')}")
     if not report.ok:
         return 1
     from .sim.commands import demo_execution
@@ -162,6 +173,8 @@ def main(argv=None) -> int:
                                        "and execute the chair flip in PyBullet (report, plot, animation in --out)")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--out", default="out", help="folder for the demo's files (default: out)")
+    demo.add_argument("--task", default=None, help="plan, validate and execute this task instead of the chair "
+                                                   "(a built-in name such as ur5_trio, or a YAML file)")
     demo.set_defaults(func=_demo)
     pa = sub.add_parser("parameters", help="every planner parameter: type, default, range, unit, meaning (the "
                                            "README's table, in Markdown)")

@@ -161,3 +161,35 @@ def test_goal_q_best_designates_the_best_goal_combination(lshape):
     d["goal_q"] = "first"
     with pytest.raises(ValueError, match="field 'goal_q' must be one joint vector per arm, 'best' or absent"):
         Task.from_dict(d)
+
+
+def test_check_cli_reports_a_file_that_does_not_load(lshape, tmp_path, capsys):
+    from ikswitch.cli import main
+
+    d = lshape.to_dict()
+    del d["start_q"]
+    d["start_pose"]["p"][2] = 0.017 - 0.005           # the object 5 mm into the board
+    path = tmp_path / "sunk.yaml"
+    path.write_text(yaml.safe_dump(d))
+    assert main(["check", str(path), "--out", str(tmp_path / "chk"), "--budget", "0", "--no-render"]) == 1
+    out = capsys.readouterr().out
+    assert "check FAILED" in out and "field 'start_pose' puts the object into the environment" in out
+    assert "penetration depth 5.0 mm" in (tmp_path / "chk" / "sunk_check.txt").read_text()
+
+
+def test_check_names_the_field_of_each_problem(lshape):
+    """No supports but a regrasp limit: the check says to add a support; the counts are
+    those of an independent enumeration."""
+    rep = lshape.replace(supports=[]).check(budget=0, render=False)
+    assert not rep.ok
+    assert [p.field for p in rep.problems if p.severity == "error"] == ["supports"]
+    arms = lshape.make_arms()
+    world = lshape.make_world(arms)
+    for where, T in (("start", lshape.start_pose), ("goal", lshape.goal_pose)):
+        sols = [arm.ik(T @ G) for arm, G in zip(arms, lshape.grasps)]
+        total = int(np.prod([len(s) for s in sols]))
+        free = sum(not world.in_collision(list(c), object_pose=T, holding=[True, True])
+                   for c in itertools.product(*sols))
+        assert rep.combinations[where] == {"total": total, "collision_free": free}
+    assert rep.object["mass"] == pytest.approx(0.571, abs=1e-3)
+    assert rep.connectivity == {} and rep.images == {}
