@@ -9,14 +9,14 @@
 # pads; the fingers close along its y axis, the approach is its z axis: the convention of the
 # grasps as it is).
 #
-# Object: hex_rod.urdf, a hexagonal aluminium rod as a triangle mesh (hex_rod.obj, 0.50 m long,
-# 40 mm across flats); no <inertial>: mass, centre of mass and inertia from the closed mesh at
-# density 2700 kg/m^3 (1.87 kg). Environment: table.urdf (top z = 0).
+# Object: hex_rod.urdf, a hexagonal rod as a triangle mesh (hex_rod.obj, 0.50 m long, 40 mm across
+# flats); no <inertial>: mass, centre of mass and inertia from the closed mesh at density 1400 kg/m^3
+# (chosen: PVC, 0.97 kg). Environment: table.urdf (top z = 0).
 # start_q is not given: the best-scoring collision-free IK combination at start_pose is used.
 name: panda_rod
 description: >-
-  Two Pandas turn a 0.5 m hexagonal rod (a mesh) held near both ends about its long axis; the
-  wrists' limits split the closed chain, so the task needs IK switches.
+  Two Pandas turn a 0.5 m hexagonal rod (a mesh) held near both ends a quarter turn about its long
+  axis; the wrists' limits split the closed chain, so the task needs IK switches.
 
 arms:
   - name: left
@@ -52,7 +52,10 @@ grasps:
   - {rpy: [0, 3.141592653589793, 0], p: [0.17, 0.0, 0.0]}
 
 start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
-goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
+# The goal: the rod turned a quarter turn about its axis (the hands then approach it from the side).
+# Turning it one way the left arm's wrist reaches a joint limit after 68 degrees, the other way after
+# 12: the straight tracking stops, and neither planner finds a path without a switch.
+goal_pose: {rpy: [-1.5707963267948966, 0, 1.5707963267948966], p: [0.50, 0.0, 0.30]}
 
 sampling_box:
   lower: [0.1, -0.4, 0.1]
