@@ -186,3 +186,34 @@ def test_check_report_of_a_cell(tmp_path):
         assert img.shape == (480, 640, 3) and img.std() > 10     # not blank
     d = json.loads((tmp_path / "ur5_bar_check.json").read_text())
     assert d["ok"] and d["task"] == "ur5_bar"
+
+
+def test_arms_of_different_models_in_one_cell():
+    """A UR5 and a Panda (its base turned and raised: any base pose) carry the bar of the
+    UR5 cell to a pose 15 cm higher and 20 degrees turned: start_q chosen for both models,
+    a plan, validated; each arm's joints are its own model's."""
+    from ikswitch.geometry import rot_z, translation
+
+    ur5 = tasks.load("ur5_bar")
+    d = ur5.to_dict(relative_to=tasks.builtin_path("ur5_bar").parent)
+    d["name"] = "ur5_panda_bar"
+    d["arms"][1] = {"name": "panda", "urdf": "package://pybullet_data/franka_panda/panda.urdf",
+                    "base_link": "panda_link0", "tip_link": "panda_grasptarget",
+                    "joint_positions": {"panda_finger_joint1": 0.04},
+                    "base_pose": (translation(0.0, 0.45, 0.05) @ rot_z(-0.3)).tolist()}
+    d.pop("goal_q", None)
+    S = np.asarray(ur5.start_pose)
+    d["goal_pose"] = (translation(0.0, 0.0, 0.15) @ S @ rot_z(0.35)).tolist()
+    d["max_regrasps"] = 1
+    import copy
+
+    t = tasks.Task.from_dict(copy.deepcopy(d), base_dir=tasks.builtin_path("ur5_bar").parent)
+    assert [a.dof for a in t.make_arms()] == [6, 7]
+    assert t.start_q_chosen and [len(q) for q in t.start_q] == [6, 7]
+    results = [plan(t, seed=s, timeout=30.0) for s in range(3)]
+    solved = [r for r in results if r.success]
+    assert solved, [r.status for r in results]
+    for r in solved:
+        assert validate(t, r).ok
+        for seg in r.plan.segments:
+            assert [q.shape[1] for q in seg.joints] == [6, 7]

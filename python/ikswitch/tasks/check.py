@@ -283,9 +283,20 @@ def _set_arm(c, body, spec, q):
     for name, v in zip(arm.joint_names, q):
         if name in by_name:
             c.resetJointState(body, by_name[name], float(v))
-    for name, v in (spec.joint_positions or {}).items():
+    given = dict(spec.joint_positions or {})
+    for name, v in given.items():
         if name in by_name:
             c.resetJointState(body, by_name[name], float(v))
+    # mimic joints (a Panda's second finger) follow their master, as the planner places them
+    import xml.etree.ElementTree as ET
+
+    for joint in ET.parse(spec.model_urdf).getroot().findall("joint"):
+        m = joint.find("mimic")
+        name = joint.get("name")
+        if m is None or name in given or name not in by_name or m.get("joint") not in given:
+            continue
+        v = float(m.get("multiplier", 1.0)) * given[m.get("joint")] + float(m.get("offset", 0.0))
+        c.resetJointState(body, by_name[name], v)
 
 
 # ---------------------------------------------------------------------------
