@@ -108,7 +108,11 @@ def test_tcp_offset_adds_the_tcp_link(tmp_path):
     plain = ArmSpec("a", "denso_vs060", tip_link="tcp")
     off = translation(0.01, -0.02, 0.05) @ rot_z(0.3)
     spec = ArmSpec("a", "denso_vs060", tip_link="tcp", tcp_offset=off)
-    assert spec.model_tip_link == "ikswitch_tcp" and spec.model_urdf != spec.urdf
+    assert spec.tip_link == "ikswitch_tcp" and spec.source_tip_link == "tcp" and spec.urdf != spec.source_urdf
+    assert spec.source_urdf == plain.urdf
+    import dataclasses
+
+    assert dataclasses.replace(spec, name="b").urdf == spec.urdf        # a copy does not add a second TCP
     a, b = plain.make_arm(), spec.make_arm()
     rng = np.random.default_rng(4)
     for _ in range(5):
@@ -121,7 +125,7 @@ def test_tcp_offset_adds_the_tcp_link(tmp_path):
     with pytest.raises(ValueError, match="field 'tcp_offset' is not a rigid 4x4 transform"):
         ArmSpec("a", "denso_vs060", tcp_offset=np.ones((4, 4)))
     with pytest.raises(ValueError, match="'nope' is not a link of denso_vs060.urdf"):
-        ArmSpec("a", "denso_vs060", tip_link="nope", tcp_offset=off).model_urdf
+        ArmSpec("a", "denso_vs060", tip_link="nope", tcp_offset=off)
 
 
 def test_robots_from_pypi_packages_resolve_by_package_name():

@@ -151,7 +151,11 @@ def _placements(task, object_pose, seed=0):
     from .. import _core
     from ..planner import system_of
 
+    from ..parameters import PARAMETERS
+
     system = system_of(task)
+    grip = float(task.params.get("max_grip_force", PARAMETERS["max_grip_force"].default))
+    mu = float(task.params.get("finger_friction", PARAMETERS["finger_friction"].default))
     cands = _core.placement_candidates(system, np.asarray(object_pose), seed=seed)
     by_type = {"face": 0, "edge": 0, "vertex": 0}
     equilibrium = {name: 0 for name in task.arm_names}
@@ -159,8 +163,7 @@ def _placements(task, object_pose, seed=0):
         by_type[c["type"]] += 1
         for i, name in enumerate(task.arm_names):
             if _core.placement_equilibrium(system, c["pose"], c["contacts"], released=i,
-                                           max_grip_force=float(task.params.get("max_grip_force", 100.0)),
-                                           finger_friction=float(task.params.get("finger_friction", 0.5))):
+                                           max_grip_force=grip, finger_friction=mu):
                 equilibrium[name] += 1
     return {"found": len(cands), "by_type": by_type, "equilibrium": equilibrium}
 
@@ -237,7 +240,7 @@ def render_scene(task, qs, object_pose, path, size=(640, 480), camera=None) -> P
             load(e.urdf, e.packages, e.pose)
         load(task.object.urdf, task.object.packages, object_pose)
         for spec, q in zip(task.arms, qs):
-            body = load(spec.model_urdf, spec.packages, np.eye(4))
+            body = load(spec.urdf, spec.packages, np.eye(4))
             _set_arm(c, body, spec, q)
         w, h = size
         bases = np.array([np.asarray(a.base_pose)[:3, 3] for a in task.arms])
@@ -290,7 +293,7 @@ def _set_arm(c, body, spec, q):
     # mimic joints (a Panda's second finger) follow their master, as the planner places them
     import xml.etree.ElementTree as ET
 
-    for joint in ET.parse(spec.model_urdf).getroot().findall("joint"):
+    for joint in ET.parse(spec.urdf).getroot().findall("joint"):
         m = joint.find("mimic")
         name = joint.get("name")
         if m is None or name in given or name not in by_name or m.get("joint") not in given:
@@ -311,7 +314,7 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
     world = task._get_world()
     poses = {"start": np.asarray(task.start_pose), "goal": np.asarray(task.goal_pose)}
     for i, (spec, arm) in enumerate(zip(task.arms, arms)):
-        rep.arms.append({"name": spec.name, "model": Path(spec.urdf).name, "dof": arm.dof,
+        rep.arms.append({"name": spec.name, "model": Path(spec.file_urdf).name, "dof": arm.dof,
                          "start_solutions": len(arm.ik(poses["start"] @ task.grasps[i])),
                          "goal_solutions": len(arm.ik(poses["goal"] @ task.grasps[i]))})
     from .task import ik_combinations
@@ -330,7 +333,11 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
         if len(free) == 1:
             rep.problems.append(Problem(f"{where}_pose", f"has a single collision-free IK combination: the {where} "
                                         "is tightly constrained", "warning"))
-    clearance = float(task.params.get("clearance", 0.003))
+    from ..parameters import PARAMETERS
+
+    # the collision clearance, where the planner declares one (else only contact counts)
+    clearance = float(task.params.get("clearance", PARAMETERS["clearance"].default)) if "clearance" in PARAMETERS \
+        else 0.0
     for where, qs in configs.items():
         pairs = _nearest_pairs(task, qs, poses[where])
         rep.nearest_pairs[where] = pairs[:NEAREST_PAIRS]

@@ -376,9 +376,11 @@ class ArmSpec:
 
     ``tcp_offset``: the TCP in the ``tip_link`` frame, for a URDF without a link at
     the TCP (the fingertip centre, fingers closing along TCP y, approach along TCP z,
-    the convention of the grasps and of the statics). The arm is then read from a
-    copy of the URDF with a link ``ikswitch_tcp`` fixed there (``model_urdf``,
-    ``model_tip_link``: what every consumer loads); the task file keeps the original.
+    the convention of the grasps and of the statics). The arm is then a copy of the
+    URDF with a link ``ikswitch_tcp`` fixed there and its mesh paths made absolute:
+    ``urdf`` and ``tip_link`` are that copy and that link (what the planner, the
+    validator and the simulation load), ``source_urdf`` and ``source_tip_link`` the
+    file's, which the task file keeps.
     """
 
     name: str
@@ -392,6 +394,8 @@ class ArmSpec:
     joint_positions: Any = None
     packages: Any = None
     tcp_offset: Any = None
+    source_urdf: Any = None
+    source_tip_link: Any = None
 
     def __post_init__(self):
         try:
@@ -408,32 +412,35 @@ class ArmSpec:
                 object.__setattr__(self, "dof", _parse_count(self.dof, "dof", positive=True))
             if self.redundancy is not None:
                 object.__setattr__(self, "redundancy", _parse_redundancy(self.redundancy, "redundancy"))
+            # the file's URDF and tip link (set once; a copy made by dataclasses.replace keeps them)
+            if self.source_urdf is not None:
+                object.__setattr__(self, "urdf", resolve_urdf(self.source_urdf, name="urdf", packages=self.packages))
+                object.__setattr__(self, "tip_link", _parse_name(self.source_tip_link, "tip_link"))
+            object.__setattr__(self, "source_urdf", None)
+            object.__setattr__(self, "source_tip_link", None)
             if self.tcp_offset is not None:
                 object.__setattr__(self, "tcp_offset", _parse_pose(self.tcp_offset, "tcp_offset"))
+                object.__setattr__(self, "source_urdf", self.urdf)
+                object.__setattr__(self, "source_tip_link", self.tip_link)
+                object.__setattr__(self, "urdf", _urdf_with_tcp(self.urdf, self.tip_link, self.tcp_offset,
+                                                                self.packages))
+                object.__setattr__(self, "tip_link", self.TCP_LINK)
         except FieldError as e:
             raise FieldError(e.field, e.problem, "ArmSpec") from None
 
     TCP_LINK = "ikswitch_tcp"
 
     @property
-    def model_tip_link(self) -> str:
-        """The chain's tip: ``tip_link``, or ``ikswitch_tcp`` with a ``tcp_offset``."""
-        return self.tip_link if self.tcp_offset is None else self.TCP_LINK
-
-    @property
-    def model_urdf(self) -> str:
-        """The URDF the arm is read from: ``urdf``, or with a ``tcp_offset`` a copy with
-        the TCP link added (mesh paths made absolute), written once per process."""
-        if self.tcp_offset is None:
-            return self.urdf
-        return _urdf_with_tcp(self.urdf, self.tip_link, self.tcp_offset, self.packages)
+    def file_urdf(self) -> str:
+        """The URDF as the task gives it (``source_urdf`` with a ``tcp_offset``)."""
+        return self.urdf if self.source_urdf is None else self.source_urdf
 
     @property
     def expected_dof(self):
         """``dof``, else the number of joints of the limits file beside the URDF, else None."""
         if self.dof is not None:
             return self.dof
-        limits = acceleration_limits(self.urdf)
+        limits = acceleration_limits(self.file_urdf)
         return len(limits) if limits else None
 
     def make_arm(self) -> Arm:
@@ -441,8 +448,8 @@ class ArmSpec:
         expected = self.expected_dof
         redundancy = None if self.redundancy is None else dict(self.redundancy)
         try:
-            return Arm(self.model_urdf, self.base_link, self.model_tip_link, base_pose=np.array(self.base_pose),
-                       acceleration_limits=acceleration_limits(self.urdf),
+            return Arm(self.urdf, self.base_link, self.tip_link, base_pose=np.array(self.base_pose),
+                       acceleration_limits=acceleration_limits(self.file_urdf),
                        expected_dof=expected, redundancy=redundancy, mesh_collision=self.mesh_collision,
                        packages=search_packages(self.packages),
                        joint_positions=None if self.joint_positions is None else dict(self.joint_positions))
@@ -450,14 +457,15 @@ class ArmSpec:
             if redundancy is not None and "IK options" in str(e):
                 raise FieldError("redundancy", f"does not apply: {e}", "ArmSpec") from None
             if expected is not None and self.dof is None and "expected_dof" in str(e):
-                limits = Path(self.urdf).stem + "_limits.json"
+                limits = Path(self.file_urdf).stem + "_limits.json"
                 raise type(e)(f"{e} (the joints listed in {limits}; give the arm a 'dof' to use another "
                               "chain)") from None
             raise
 
     def to_dict(self, relative_to=None) -> dict:
-        d = {"name": self.name, "urdf": _urdf_ref(self.urdf, relative_to), "base_link": self.base_link,
-             "tip_link": self.tip_link, "base_pose": _pose_dict(self.base_pose)}
+        d = {"name": self.name, "urdf": _urdf_ref(self.file_urdf, relative_to), "base_link": self.base_link,
+             "tip_link": self.tip_link if self.source_tip_link is None else self.source_tip_link,
+             "base_pose": _pose_dict(self.base_pose)}
         if self.dof is not None:
             d["dof"] = self.dof
         if self.redundancy is not None:

@@ -11,6 +11,8 @@
 # The URDF has no link at the fingertip centre: tcp_offset adds one (tool0 -> TCP: the fingers close
 # along tool0 x, which is TCP y, the convention of the grasps; 40 mm out along the approach, where the
 # bar's axis sits between the fingers, 7.5 mm from the palm).
+# mesh_collision: convex: the meshes as convex hulls, as the validator checks them (the UR5's meshes as
+# given pass closer, between its forearm and wrist, than the hulls allow).
 #
 # Object: bar.urdf (0.60 x 0.04 x 0.04 m, 0.672 kg). Environment: table.urdf (top z = 0).
 # start_q is not given: the best-scoring collision-free IK combination at start_pose is used.
@@ -25,12 +27,14 @@ arms:
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, -0.42, 0.0]}
   - name: right
     urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, 0.42, 0.0]}
 
 object:
@@ -55,13 +59,14 @@ grasps:
 # at the goal.
 start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30]}
 goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30]}
-# The designated goal configuration (as the paper selects one per task): of the goal pose's 9
-# collision-free IK combinations, three are reached from the start without a switch (by one planner
-# or the other, `python benchmarks/screen_cells.py ur5_bar --goal-combos`); this is the best-scoring
-# of the six that neither planner connects without one (score 92.76; the best, 94.42, is connected).
+# The designated goal configuration (as the paper selects one per task). With the arms' meshes as
+# convex hulls (mesh_collision: convex, as the validator sees them) the goal pose has 4 collision-free
+# IK combinations; the best-scoring one is reached from the start without a switch, the next three
+# are not, by either planner (`python benchmarks/screen_cells.py ur5_bar --goal-combos`): this is
+# the best-scoring of those (score 80.43).
 goal_q:
   - [-2.467202812204, -1.93614235462, -2.110177172607, -0.666069448447, -1.570796325393, 0.896406485409]
-  - [-0.674389840914, -0.876800914629, 1.52927135616, 0.918325889974, -1.570796328197, -0.896406485881]
+  - [-0.674389840914, -1.205450296063, 2.110177172843, -2.475523198864, 1.570796328197, 2.245186167708]
 
 sampling_box:
   lower: [0.1, -0.4, 0.1]

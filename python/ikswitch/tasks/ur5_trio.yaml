@@ -2,7 +2,7 @@
 #
 # Robots: example-robot-data (PyPI package `example-robot-data`), robots/ur_description/urdf/
 # ur5_gripper.urdf, joint limits +-pi (why not the default ur5_robot.urdf: see ur5_bar.yaml), with the
-# same tcp_offset. The three stand in a row along y, 0.6 m apart, facing +x; the middle one holds
+# same tcp_offset and mesh_collision (convex, see there). The three stand in a row along y, 0.6 m apart, facing +x; the middle one holds
 # the bar at its centre, the others near its ends.
 #
 # Object: long_bar.urdf (0.90 x 0.04 x 0.04 m, 1.008 kg). Environment: table.urdf (top z = 0).
@@ -18,18 +18,21 @@ arms:
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, -0.6, 0.0]}
   - name: right
     urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, 0.6, 0.0]}
   - name: middle
     urdf: package://example-robot-data/robots/ur_description/urdf/ur5_gripper.urdf
     base_link: base_link
     tip_link: tool0
     tcp_offset: {rpy: [0, 0, 1.5707963267948966], p: [0, 0, 0.04]}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, 0.0, 0.0]}
 
 object:
@@ -52,15 +55,15 @@ grasps:
 
 start_pose: {rpy: [0, 0, 1.5707963267948966], p: [0.48, 0.0, 0.30]}
 goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.48, 0.0, 0.30]}
-# The designated goal configuration (as the paper selects one per task): of the goal pose's 18
-# collision-free IK combinations, the best-scoring ones are reached from the start without a switch
-# (the best, score 137.17, by the IK-switch planner in 14 s; `python benchmarks/screen_cells.py
-# ur5_trio --goal-combos`); this is the best-scoring that neither planner connects without one, in
-# 20 s and again in 60 s (score 133.94).
+# The designated goal configuration (as the paper selects one per task). With the arms' meshes as
+# convex hulls (mesh_collision: convex) the goal pose has 8 collision-free IK combinations; the
+# best-scoring one is reached from the start without a switch; this one, the next (score
+# 122.67), is not, by either planner in 12 s (`python benchmarks/screen_cells.py ur5_trio
+# --goal-combos`), and with the meshes as given not in 60 s either.
 goal_q:
-  - [0.31287581706, -1.11944694926, 1.966398620842, -2.41774799534, 1.570796328503, 1.257920509735]
-  - [-0.711903103615, -0.777476447618, 1.341186527615, 1.00708625156, -1.570796328154, -0.85889322318]
-  - [-2.912190034029, -1.899674058125, -2.168709623689, -0.644005294573, -1.570796325047, 1.341393707234]
+  - [-2.429689549561, -2.022145700852, -1.966398620876, -0.723844653894, -1.570796325436, 0.858893222766]
+  - [-0.711903103615, -1.119446949821, 1.966398621176, -2.417747993387, 1.570796328154, 2.28269943041]
+  - [-0.229402618946, -1.241918592051, 2.16870962364, -2.497587354386, 1.570796328543, 1.800198945741]
 
 sampling_box:
   lower: [0.2, -0.3, 0.1]
