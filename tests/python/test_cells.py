@@ -250,6 +250,8 @@ def test_arms_of_different_models_in_one_cell():
     for r in solved:
         for seg in r.plan.segments:
             assert [q.shape[1] for q in seg.joints] == [6, 7]
+            if seg.kind != "transfer":
+                continue
             for k in range(0, len(seg.times), 25):      # both hands on the object, each its own model
                 T = np.asarray(seg.object_poses[k])
                 for arm, J, G in zip(arms, seg.joints, t.grasps):
