@@ -92,10 +92,11 @@ def test_cell_plans_with_switches(name):
 
 # Known limits of the validator on main, which the validator's own branch lifts: it checks every
 # mesh as PyBullet's convex hull inflated by PyBullet's collision margin (a UR5's forearm and
-# wrist hulls then overlap by 1-2 mm where the planner's hulls are clear), and it takes a mesh
-# object's support contacts and grasp widths from boxes only (the Panda cell's rod is a mesh).
-@pytest.mark.xfail(reason="the validator on main counts PyBullet's hull margin as penetration and has no statics "
-                          "for a mesh object", strict=False)
+# wrist hulls then overlap by 1-2 mm where the planner's hulls are clear), it places a Panda's
+# fingers closed instead of at the task's joint_positions, and it takes a mesh object's support
+# contacts and grasp widths from boxes only (the Panda cell's rod is a mesh).
+@pytest.mark.xfail(reason="the validator on main counts PyBullet's hull margin as penetration, closes the Panda's "
+                          "fingers and has no statics for a mesh object", strict=False)
 @pytest.mark.parametrize("name", CELLS)
 def test_cell_plans_validate(name):
     task, results = _plans(name)
