@@ -1,10 +1,11 @@
-"""Command line of ikswitch: ``ikswitch demo | plan | validate | export | bench | execute``.
+"""Command line of ikswitch: ``ikswitch demo | plan | check | validate | export | bench | execute``.
 
 * ``demo``: FK, IK and collision checks on the two-arm workcell, then the chair
   flip planned, validated and executed in PyBullet (compliance and pure position
   control, with a small model error), with the animation, the internal-force plot
   and ``report.json`` written to ``--out`` (default ``out/``);
 * ``plan``, ``validate``: plan a task, re-check a saved result;
+* ``check``: is a task file sound (:mod:`ikswitch.tasks.check`);
 * ``export``: a saved plan's trajectories for a controller (ROS JointTrajectory
   layout as YAML or JSON, or CSV at a chosen rate; :mod:`ikswitch.export`);
 * ``bench``: the planning benchmarks (:mod:`ikswitch.bench.cli`);
@@ -21,6 +22,8 @@ import numpy as np
 
 
 def _demo(args) -> int:
+    if args.task is not None:
+        return _demo_task(args.task, args.seed, args.out)
     from .workcell import Workcell, translation
 
     cell = Workcell(object="lshape")
@@ -59,15 +62,24 @@ def _demo(args) -> int:
         status = "COLLISION " + ", ".join(f"{x}-{y}" for x, y, _ in hits[:3]) if hits else "free"
         print(f"  {name:45s} {status}; closest {a} - {b}: {d * 1000:.1f} mm")
 
+    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK-switch regrasps):")
+    return _demo_task("chair", args.seed, args.out, quiet_header=True)
+
+
+def _demo_task(name, seed, out_dir, quiet_header: bool = False) -> int:
+    """The demo's planning and execution part on any task: plan, validate, save the
+    plan, execute it in PyBullet (compliance and position control)."""
     from pathlib import Path
 
     from . import tasks
     from .planner import plan
     from .validate import validate
 
-    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK-switch regrasps):")
-    task = tasks.load("chair")
-    result = plan(task, seed=args.seed, timeout=30)
+    task = tasks.load(name)
+    if not quiet_header:
+        print(f"ikswitch demo: task {task.name!r}, {task.num_arms} arms ({', '.join(task.arm_names)}), "
+              f"at most {task.max_regrasps} IK switches")
+    result = plan(task, seed=seed, timeout=30)
     print("  " + result.summary())
     if not result.success:
         return 1
@@ -79,18 +91,18 @@ def _demo(args) -> int:
           f"{timing['object_speed_limit']:g} m/s and {timing['object_angular_speed_limit']:g} rad/s; knots every "
           f"{timing['knot_period'] * 1000:g} ms or less; {result.plan.duration:.1f} s in all:")
     for k, seg in enumerate(result.plan.segments):
-        arm = "" if seg.arm is None else f" ({cell.arm_names[seg.arm]} arm)"
+        arm = "" if seg.arm is None else f" ({task.arm_names[seg.arm]} arm)"
         grip = "" if seg.gripper is None else (f"  gripper {seg.gripper['action']}s ({seg.gripper['force']:g} N, "
                                                f"{seg.gripper['duration']:g} s + {seg.gripper['settle']:g} s)")
         print(f"    {k:2d} {seg.kind:9s}{arm:12s} {len(seg.times):5d} knots {seg.duration:6.2f} s{grip}")
-    out = Path(args.out)
+    out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    result.plan.save(out / "chair_plan.json")
+    result.plan.save(out / f"{task.name}_plan.json")
     from .export import write_ros
 
-    write_ros(result.plan, out / "chair_trajectory.yaml")
-    print(f"  plan written to {out / 'chair_plan.json'}, its trajectories (ROS JointTrajectory layout) to "
-          f"{out / 'chair_trajectory.yaml'}")
+    write_ros(result.plan, out / f"{task.name}_trajectory.yaml")
+    print(f"  plan written to {out / (task.name + '_plan.json')}, its trajectories (ROS JointTrajectory layout) to "
+          f"{out / (task.name + '_trajectory.yaml')}")
     if not report.ok:
         return 1
     from .sim.commands import demo_execution
@@ -181,6 +193,27 @@ def _positive_rate(text):
     return v
 
 
+def _check(args) -> int:
+    from pathlib import Path
+
+    from . import tasks
+
+    out = Path(args.out)
+    try:
+        task = tasks.load(args.task)
+    except ValueError as e:
+        # the task does not even build: that is the report (the message names the field)
+        out.mkdir(parents=True, exist_ok=True)
+        text = f"task {args.task!r}: check FAILED: it does not load\n  error: {e}"
+        print(text)
+        (out / f"{Path(args.task).stem}_check.txt").write_text(text + "\n")
+        return 1
+    report = task.check(budget=args.budget, out_dir=out, seed=args.seed, render=not args.no_render)
+    print(report)
+    print(f"report: {out / (task.name + '_check.txt')} (and .json)")
+    return 0 if report.ok else 1
+
+
 def main(argv=None) -> int:
     from .parameters import cli_help
 
@@ -190,6 +223,8 @@ def main(argv=None) -> int:
                                        "and execute the chair flip in PyBullet (report, plot, animation in --out)")
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--out", default="out", help="folder for the demo's files (default: out)")
+    demo.add_argument("--task", default=None, help="plan, validate and execute this task instead of the chair "
+                                                   "(a built-in name such as ur5_trio, or a YAML file)")
     demo.set_defaults(func=_demo)
     pa = sub.add_parser("parameters", help="every planner parameter: type, default, range, unit, meaning (the "
                                            "README's table, in Markdown)")
@@ -204,6 +239,15 @@ def main(argv=None) -> int:
     p.add_argument("--param", action="append", metavar="KEY=VALUE", help=cli_help())
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)
+    c = sub.add_parser("check", help="is a task sound? reachability, IK combinations, nearest pairs, mass, "
+                                     "placements, connectivity, pictures of start and goal (into --out)")
+    c.add_argument("task", help="a built-in task name or a YAML task file")
+    c.add_argument("--budget", type=float, default=20.0,
+                   help="seconds for the connectivity screening (default 20; 0 skips it)")
+    c.add_argument("--out", default="out/check", help="folder for the report and the pictures (default out/check)")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--no-render", action="store_true", help="no pictures")
+    c.set_defaults(func=_check)
     v = sub.add_parser("validate", help="re-check a saved result, plan or path from scratch")
     v.add_argument("task")
     v.add_argument("path", help="JSON written by 'ikswitch plan --out', Plan.save or GlobalPath.save "

@@ -42,5 +42,6 @@ PYBIND11_MODULE(_core, m) {
   bindModel(m);
   bindCollision(m);
   bindPlanning(m);
+  bindStage2(m);
   bindTiming(m);
 }
