@@ -35,6 +35,7 @@ set(IKSWITCH_SOURCES
   src/stage1/search_trees.cpp
   src/stage1/ikswitch_planner.cpp
   src/stage2/switch_planner.cpp
+  src/stage2/switch_memory.cpp
   src/stage2/static_equilibrium.cpp
   src/stage2/placement.cpp
   src/timing/time_parameterization.cpp

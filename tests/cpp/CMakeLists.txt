@@ -12,6 +12,7 @@ add_executable(ikswitch_cpp_tests
   stage1/test_planner.cpp
   stage1/test_search_trees.cpp
   stage2/test_switch_planner.cpp
+  stage2/test_switch_memory.cpp
   stage2/test_static_equilibrium.cpp
   stage2/test_placement.cpp
   timing/test_time_parameterization.cpp
