@@ -260,11 +260,117 @@ std::optional<std::vector<Eigen::VectorXd>> SwitchPlanner::freeMotion(CollisionW
   return out;
 }
 
+std::optional<Eigen::VectorXd> SwitchPlanner::branchSolution(int arm_index, const Pose& object,
+                                                             const Eigen::VectorXd& from) const {
+  const Arm& arm = system_->arm(arm_index);
+  const Pose tcp = system_->tcpTarget(arm_index, object);
+  if (arm.hasAnalyticIk()) {
+    const auto sols = arm.ik(tcp);
+    const Eigen::VectorXd* best = nullptr;
+    double best_d = INFINITY;
+    for (const auto& q : sols) {
+      const double d = (q - from).cwiseAbs().maxCoeff();
+      if (d < best_d) {
+        best_d = d;
+        best = &q;
+      }
+    }
+    if (!best) return std::nullopt;
+    return *best;
+  }
+  // No analytic solver (redundant arms): the local solution reached from `from`
+  // (numeric multi-start IK would cost far more than the screening saves).
+  DiffIkOptions dik = tracker_->options().diff_ik;
+  dik.max_iterations = 100;
+  const auto r = arm.diffIk(tcp, from, dik);
+  if (r.status != DiffIkResult::Status::Converged) return std::nullopt;
+  return r.q;
+}
+
+PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const SwitchRequest& req,
+                                               const Placement& place) const {
+  PlacementScreen out;
+  out.equilibrium_margin = 1.0;
+  for (int j : req.arms) {
+    out.equilibrium.push_back(equilibrium(place.pose, place.contacts, j));
+    const EquilibriumResult& e = out.equilibrium.back();
+    if (!e.feasible) {
+      out.status = SwitchStatus::NoEquilibrium;
+      out.equilibrium_margin = 0;
+      return out;
+    }
+    for (double s : e.grip_forces) out.equilibrium_margin = std::min(out.equilibrium_margin, 1.0 - s / options_.max_grip_force);
+  }
+  out.equilibrium_margin = std::max(0.0, out.equilibrium_margin);
+  // Each arm's joints at the placement, in the branch it has before and (for the
+  // switching arms) after the switch: away from the limits by the tracker's margin.
+  out.reach_margin = 1.0;
+  const double limit_margin = tracker_->options().limit_margin;
+  CollisionQuery touching;
+  touching.object_environment = false;  // the object rests on the support
+  CompositeConfig at = req.before;
+  at.object = place.pose;
+  for (const CompositeConfig* side : {&req.before, &req.after}) {
+    for (int i = 0; i < system_->numArms(); ++i) {
+      if (side == &req.after && std::find(req.arms.begin(), req.arms.end(), i) == req.arms.end()) continue;
+      const Arm& arm = system_->arm(i);
+      const auto q = branchSolution(i, place.pose, side->q[i]);
+      if (q) at.q[i] = *q;
+      double m = -INFINITY;
+      if (q) {
+        m = INFINITY;
+        for (int k = 0; k < arm.dof(); ++k) {
+          const double lo = arm.lower()[k], hi = arm.upper()[k];
+          if (!std::isfinite(lo) || !std::isfinite(hi)) continue;  // a continuous joint
+          const double slack = std::min((*q)[k] - lo, hi - (*q)[k]);
+          if (slack < limit_margin) m = -INFINITY;
+          m = std::min(m, 2.0 * slack / (hi - lo));
+        }
+      }
+      if (!(m > 0)) {
+        out.status = SwitchStatus::Unreachable;
+        out.reach_margin = 0;
+        return out;
+      }
+      out.reach_margin = std::min(out.reach_margin, m);
+    }
+    if (!system_->isValid(ws.collision, at, touching)) {
+      out.status = SwitchStatus::Unreachable;
+      out.reach_margin = 0;
+      return out;
+    }
+    (side == &req.before ? out.before_at : out.after_at) = at;
+  }
+  out.reach_margin = std::min(1.0, out.reach_margin);
+  return out;
+}
+
+// Does the memory know that a placement fails for this request: a descent from
+// `before` or `after` to a placement like it, or a transit of a switching arm
+// between the branches there (the screening's configurations at the placement,
+// the arms switched in request order)?
+bool SwitchPlanner::knownFailure(const SwitchMemory& memory, const SwitchRequest& req, const Placement& place,
+                                 const PlacementScreen& screen) const {
+  if (memory.knownDescentFailure(place.pose, req.before) || memory.knownDescentFailure(place.pose, req.after))
+    return true;
+  CompositeConfig c = screen.before_at;
+  for (int j : req.arms) {
+    if (memory.knownTransitFailure(place.pose, c, j, screen.after_at.q[j])) return true;
+    c.q[j] = screen.after_at.q[j];
+  }
+  return false;
+}
+
 std::optional<std::vector<PlanSegment>> SwitchPlanner::plan(TrackerWorkspace& ws, const SwitchRequest& req,
                                                             std::mt19937_64& rng, const std::function<bool()>& stop,
-                                                            SwitchStats& stats, std::string& why) const {
+                                                            SwitchStats& stats, std::string& why,
+                                                            SwitchMemory* memory) const {
   const Pose T = req.before.object;
   std::normal_distribution<double> g(0.0, 1.0);
+  struct Ranked {
+    Placement place;
+    PlacementScreen screen;
+  };
   for (int attempt = 0; attempt < options_.placement_tries; ++attempt) {
     Pose Tt = T;
     if (attempt > 0) {  // the paper's small random perturbation of the request pose
@@ -272,14 +378,34 @@ std::optional<std::vector<PlanSegment>> SwitchPlanner::plan(TrackerWorkspace& ws
       Tt.translation() += options_.pose_perturbation / std::sqrt(3.0) * dp;
       Tt.linear() = expSO3(options_.rotation_perturbation / std::sqrt(3.0) * w) * Tt.linear();
     }
-    const auto candidates = orderedByRotation(placementCandidates(hull_, Tt, system_->supports(), rng, options_.placement));
+    // The try's placements screened before anything is tracked, then tried best first.
+    auto candidates = orderedByRotation(placementCandidates(hull_, Tt, system_->supports(), rng, options_.placement));
+    std::vector<Ranked> ranked;
     for (size_t k = 0; k < candidates.size() && static_cast<int>(k) < options_.candidates_per_try; ++k) {
+      ++stats.placements_tried;
+      PlacementScreen screen = screenPlacement(ws, req, candidates[k]);
+      if (screen.status == SwitchStatus::NoEquilibrium) {
+        ++stats.equilibrium_failures;
+      } else if (screen.status == SwitchStatus::Unreachable) {
+        ++stats.reach_failures;
+      } else if (memory && knownFailure(*memory, req, candidates[k], screen)) {
+        ++stats.known_failures;
+      } else {
+        ranked.push_back({std::move(candidates[k]), std::move(screen)});
+      }
+    }
+    // The larger the smaller margin (equilibrium or reach), the sooner; ties keep
+    // the order of placementCandidates (distinct features, least rotation, first).
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const Ranked& a, const Ranked& b) { return a.screen.score() > b.screen.score(); });
+    for (const Ranked& r : ranked) {
       if (stop && stop()) {
         why = "stopped";
         return std::nullopt;
       }
       std::vector<PlanSegment> segments;
-      const SwitchStatus status = planAtPlacement(ws, req, candidates[k], rng, stop, segments, stats);
+      const SwitchStatus status =
+          attemptPlacement(ws, req, r.place, r.screen.equilibrium, rng, stop, segments, stats, memory);
       if (status == SwitchStatus::Planned) return segments;
       if (status == SwitchStatus::Stopped) {
         why = "stopped";
@@ -289,7 +415,8 @@ std::optional<std::vector<PlanSegment>> SwitchPlanner::plan(TrackerWorkspace& ws
   }
   std::ostringstream s;
   s << "no IK switch found: " << stats.placements_tried << " placements tried (" << stats.equilibrium_failures
-    << " not in equilibrium, " << stats.path_failures << " without a closed-chain path, " << stats.transit_failures
+    << " not in equilibrium, " << stats.reach_failures << " out of reach, " << stats.known_failures
+    << " known to fail, " << stats.path_failures << " without a closed-chain path, " << stats.transit_failures
     << " without a transit)";
   why = s.str();
   return std::nullopt;
@@ -307,9 +434,18 @@ SwitchStatus SwitchPlanner::planAtPlacement(TrackerWorkspace& ws, const SwitchRe
       return SwitchStatus::NoEquilibrium;
     }
   }
+  return attemptPlacement(ws, req, place, eq, rng, stop, segments, stats, nullptr);
+}
+
+SwitchStatus SwitchPlanner::attemptPlacement(TrackerWorkspace& ws, const SwitchRequest& req, const Placement& place,
+                                             const std::vector<EquilibriumResult>& eq, std::mt19937_64& rng,
+                                             const std::function<bool()>& stop, std::vector<PlanSegment>& segments,
+                                             SwitchStats& stats, SwitchMemory* memory) const {
   std::vector<double> t_go, t_back;
   auto go = descend(ws, req.before, place, t_go);
+  if (!go && memory) memory->recordPlacement(place.pose, PlacementFailure::Descent, req.before);
   auto back = go ? descend(ws, req.after, place, t_back) : std::nullopt;
+  if (go && !back && memory) memory->recordPlacement(place.pose, PlacementFailure::Descent, req.after);
   if (!back) {
     ++stats.path_failures;
     return SwitchStatus::NoPath;
@@ -326,6 +462,7 @@ SwitchStatus SwitchPlanner::planAtPlacement(TrackerWorkspace& ws, const SwitchRe
     auto tr = transit(ws, c, j, back->back().q[j], rng(), stop);
     if (stop && stop()) return SwitchStatus::Stopped;
     if (!tr) {
+      if (memory) memory->recordPlacement(place.pose, PlacementFailure::Transit, c, j, back->back().q[j]);
       ++stats.transit_failures;
       return SwitchStatus::NoTransit;
     }

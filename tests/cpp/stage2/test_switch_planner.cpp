@@ -314,3 +314,108 @@ TEST(SwitchPlanner, AReversedSwitchRunsFromAfterToBefore) {
   EXPECT_EQ(rev.front().times.front(), 0.0);
   EXPECT_DOUBLE_EQ(rev.front().times.back(), segs.back().times.back());
 }
+
+// The screening before tracking, recomputed here: the equilibrium margin is the
+// grip force the holding arm has left, the reach margin the least normalised
+// distance from a joint limit of the IK solutions nearest to each arm's branch;
+// a placement out of reach is not worth tracking.
+TEST(SwitchPlanner, ScreeningRanksPlacementsWithoutTracking) {
+  Stage2 S;
+  const auto& sys = *S.L.system;
+  const SwitchPlanner sp(S.L.system, S.tracker);
+  const SwitchRequest req = S.request({1});
+  for (const auto& place : S.placements) {
+    const auto screen = sp.screenPlacement(S.ws, req, place);
+    ASSERT_EQ(screen.status, SwitchStatus::Planned);
+    ASSERT_EQ(screen.equilibrium.size(), 1u);
+    const auto eq = sp.equilibrium(place.pose, place.contacts, 1);
+    ASSERT_TRUE(eq.feasible);
+    EXPECT_NEAR(screen.equilibrium_margin, 1.0 - eq.grip_forces.at(0) / sp.options().max_grip_force, 1e-9);
+    double reach = 1.0;
+    for (const CompositeConfig* side : {&req.before, &req.after})
+      for (int i = 0; i < sys.numArms(); ++i) {
+        if (side == &req.after && i != 1) continue;
+        const auto& arm = sys.arm(i);
+        const auto sols = arm.ik(sys.tcpTarget(i, place.pose));
+        ASSERT_FALSE(sols.empty());
+        size_t best = 0;
+        for (size_t k = 1; k < sols.size(); ++k)
+          if ((sols[k] - side->q[i]).cwiseAbs().maxCoeff() < (sols[best] - side->q[i]).cwiseAbs().maxCoeff()) best = k;
+        for (int j = 0; j < arm.dof(); ++j) {
+          const double lo = arm.lower()[j], hi = arm.upper()[j];
+          reach = std::min(reach, 2.0 * std::min(sols[best][j] - lo, hi - sols[best][j]) / (hi - lo));
+        }
+      }
+    EXPECT_NEAR(screen.reach_margin, reach, 1e-9);
+    EXPECT_DOUBLE_EQ(screen.score(), std::min(screen.equilibrium_margin, screen.reach_margin));
+  }
+  // Out of reach: the arms have no IK solution there at all.
+  Placement far = S.placement(Placement::Contact::Face);
+  far.pose.translation().x() -= 1.5;
+  for (auto& c : far.contacts) c.point.x() -= 1.5;
+  EXPECT_TRUE(sys.arm(0).ik(sys.tcpTarget(0, far.pose)).empty());
+  EXPECT_EQ(sp.screenPlacement(S.ws, req, far).status, SwitchStatus::Unreachable);
+  // Not in equilibrium with a 1e-6 N grip on a vertex (FailuresSayWhy).
+  SwitchOptions weak;
+  weak.max_grip_force = 1e-6;
+  const SwitchPlanner sp_weak(S.L.system, S.tracker, weak);
+  EXPECT_EQ(sp_weak.screenPlacement(S.ws, req, S.placement(Placement::Contact::Vertex)).status,
+            SwitchStatus::NoEquilibrium);
+}
+
+// With a memory, plan() skips the placements it knows to fail and records the
+// descents and transits that do: the same failing request planned again tracks
+// less, and knowledge that covers every placement means nothing is tracked.
+TEST(SwitchPlanner, PlanLearnsFromFailedPlacements) {
+  Stage2 S;
+  const SwitchRequest req = S.request({1});
+  // This request can be planned (OneArmAtAGivenPlacement): without a memory, and
+  // with an empty one, plan() finds a switch.
+  const SwitchPlanner sp(S.L.system, S.tracker);
+  {
+    std::mt19937_64 rng(11);
+    SwitchStats stats;
+    std::string why;
+    ikswitch::SwitchMemory memory;
+    EXPECT_TRUE(sp.plan(S.ws, req, rng, {}, stats, why, &memory).has_value()) << why;
+    EXPECT_EQ(stats.known_failures, 0);
+  }
+  // A memory whose descent failure covers every placement (huge tolerances): no
+  // descent is tracked, every placement that passes the screening is a known failure.
+  {
+    ikswitch::SwitchMemoryOptions wide;
+    wide.placement_translation = 10.0;
+    wide.placement_rotation = M_PI;
+    wide.family_tolerance = 10.0;
+    ikswitch::SwitchMemory memory(wide);
+    memory.recordPlacement(req.before.object, ikswitch::PlacementFailure::Descent, req.before);
+    std::mt19937_64 rng(11);
+    SwitchStats stats;
+    std::string why;
+    EXPECT_FALSE(sp.plan(S.ws, req, rng, {}, stats, why, &memory).has_value());
+    EXPECT_GT(stats.known_failures, 0);
+    EXPECT_EQ(stats.path_failures + stats.transit_failures, 0);
+    EXPECT_EQ(stats.known_failures + stats.equilibrium_failures + stats.reach_failures, stats.placements_tried);
+    EXPECT_NE(why.find("known to fail"), std::string::npos) << why;
+  }
+  // Transits that cannot succeed (no time): plan() records each failed transit;
+  // planning the request again skips those placements.
+  {
+    SwitchOptions no_time;
+    no_time.transit_timeout = 1e-9;
+    no_time.placement_tries = 1;  // the unperturbed pose only: the same placements in both calls
+    const SwitchPlanner sp_fail(S.L.system, S.tracker, no_time);
+    ikswitch::SwitchMemory memory;
+    std::mt19937_64 rng(11);
+    SwitchStats first, second;
+    std::string why;
+    EXPECT_FALSE(sp_fail.plan(S.ws, req, rng, {}, first, why, &memory).has_value());
+    ASSERT_GT(first.transit_failures, 0);
+    EXPECT_EQ(memory.placements(), first.transit_failures + first.path_failures);
+    std::mt19937_64 rng2(11);  // the same placements again, nothing tracked
+    EXPECT_FALSE(sp_fail.plan(S.ws, req, rng2, {}, second, why, &memory).has_value());
+    EXPECT_EQ(second.transit_failures, 0);
+    EXPECT_EQ(second.path_failures, 0);
+    EXPECT_EQ(second.known_failures, first.transit_failures + first.path_failures + first.known_failures);
+  }
+}

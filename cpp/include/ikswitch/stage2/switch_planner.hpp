@@ -2,10 +2,18 @@
 // RA-L 2017): turns one IK-switch request of the global path into motions.
 //
 // For a request at object pose T (arms A switch from `before` to `after`):
-//   1. sample a placement near T: the object rests on a support surface through
-//      a vertex, an edge or a face of its convex hull (placementCandidates);
-//   2. check static equilibrium with each switching arm released in turn (the
-//      other arms hold: finger contacts with friction, bounded grip force);
+//   1. sample placements near T: the object rests on a support surface through
+//      a vertex, an edge or a face of its convex hull (placementCandidates), at
+//      T and at `placement_tries - 1` randomly perturbed poses (the paper's
+//      retries), `candidates_per_try` placements each;
+//   2. screen and rank each try's placements before anything is tracked
+//      (screenPlacement): static equilibrium with each switching arm released
+//      in turn (the other arms hold: finger contacts with friction, bounded
+//      grip force) and its margin (the grip force left); reachability: every
+//      arm has an IK solution at the placement in the branch it holds the
+//      object with before and after the switch, away from its joint limits;
+//      placements that failed before in the same way (SwitchMemory) are
+//      skipped. The rest are tried best first (steps 3-5);
 //   3. ComputePath2: the closed-chain path from `before` down to the placement
 //      and the one from `after` down to it (the new IK branches), tracked;
 //   4. for each switching arm, one at a time: release, transit (retreat along
@@ -13,9 +21,8 @@
 //      retreat configuration, approach), regrasp. The object and the holding
 //      arms are obstacles;
 //   5. the closed-chain path back up to T with the new branches.
-// Up to `placement_tries` perturbed poses are tried (the first unperturbed),
-// `candidates_per_try` placements each (plan); steps 2-5 at one given placement
-// are planAtPlacement.
+// Steps 2-5 at one given placement are planAtPlacement; a descent or a transit
+// that fails is remembered (SwitchMemory) when plan() is given a memory.
 #pragma once
 
 #include <functional>
@@ -29,6 +36,7 @@
 #include "ikswitch/stage2/placement.hpp"
 #include "ikswitch/plan.hpp"
 #include "ikswitch/stage2/static_equilibrium.hpp"
+#include "ikswitch/stage2/switch_memory.hpp"
 
 namespace ikswitch {
 
@@ -46,20 +54,41 @@ struct SwitchOptions {
   double max_grip_force = 100.0;         ///< N (reference: 100 N)
   double pad_half_length = 0.01;         ///< m, half length of a finger pad along TCP x
   EquilibriumOptions equilibrium;
-};
-
-struct SwitchStats {
-  int placements_tried = 0, equilibrium_failures = 0, path_failures = 0, transit_failures = 0;
+  /// What the planner remembers of failed switches and placements (IKSwitchPlanner).
+  SwitchMemoryOptions memory;
 };
 
 /// The result of an IK switch at one placement (SwitchPlanner::planAtPlacement).
 enum class SwitchStatus {
   Planned,        ///< the segments are planned
   NoEquilibrium,  ///< the object is not in static equilibrium with a switching arm released
+  Unreachable,    ///< an arm has no collision-free IK solution at the placement in its branch, away from its limits
   NoPath,         ///< no closed-chain path down to the placement from `before` or from `after`
   NoTransit,      ///< a switching arm found no collision-free transit
   Stopped,        ///< the caller's stop condition became true
 };
+
+/// Placements of the IK-switch requests: every one tried (screened) and why the
+/// ones that did not work failed: no static equilibrium and out of reach (found
+/// by the screening), known to fail (SwitchMemory), no closed-chain descent, no
+/// transit (found by tracking and transit planning).
+struct SwitchStats {
+  int placements_tried = 0, equilibrium_failures = 0, reach_failures = 0, known_failures = 0, path_failures = 0,
+      transit_failures = 0;
+};
+
+/// The screening of one placement for a request (SwitchPlanner::screenPlacement).
+struct PlacementScreen {
+  SwitchStatus status = SwitchStatus::Planned;  ///< Planned: worth tracking; else NoEquilibrium or Unreachable
+  std::vector<EquilibriumResult> equilibrium;   ///< one per switching arm released (request order)
+  double equilibrium_margin = 0;  ///< the smallest share of max_grip_force left over by the holding arms, in [0, 1]
+  double reach_margin = 0;        ///< the smallest normalised distance from a joint limit of the arms' IK solutions there, in [0, 1]
+  /// The configurations at the placement in the branches of `before` and of
+  /// `after` (where the descents would end), when reachable.
+  CompositeConfig before_at, after_at;
+  double score() const { return std::min(equilibrium_margin, reach_margin); }
+};
+
 
 class SwitchPlanner {
  public:
@@ -74,9 +103,22 @@ class SwitchPlanner {
   /// timing/post_processing.hpp times the whole plan).
   /// `stop` (may be empty) is polled between placements and inside every transit
   /// search; once it returns true, plan() returns nothing with `why` "stopped".
+  /// With a `memory`, placements it knows to fail are skipped and the descents and
+  /// transits that fail are recorded in it.
   std::optional<std::vector<PlanSegment>> plan(TrackerWorkspace& ws, const SwitchRequest& request,
                                                std::mt19937_64& rng, const std::function<bool()>& stop,
-                                               SwitchStats& stats, std::string& why) const;
+                                               SwitchStats& stats, std::string& why,
+                                               SwitchMemory* memory = nullptr) const;
+
+  /// Step 2 at one placement, nothing tracked: static equilibrium with each
+  /// switching arm released (and its margin), and reachability: each arm's IK
+  /// solution at the placement in the branch of `before` and of `after` (the
+  /// analytic solution nearest to it, or differential IK from it for arms without
+  /// an analytic solver), away from the joint limits (the margin), and the arms
+  /// there collision free (the object may touch the support). Most descents that
+  /// fail end in such a configuration; the screening finds them without tracking.
+  PlacementScreen screenPlacement(TrackerWorkspace& ws, const SwitchRequest& request,
+                                  const Placement& placement) const;
 
   /// Steps 2-5 at one given placement (object pose and support contacts, as from
   /// placementCandidates): static equilibrium with each switching arm released,
@@ -99,6 +141,16 @@ class SwitchPlanner {
                                 int released) const;
 
  private:
+  // Steps 3-5 at a screened placement.
+  SwitchStatus attemptPlacement(TrackerWorkspace& ws, const SwitchRequest& request, const Placement& placement,
+                                const std::vector<EquilibriumResult>& eq, std::mt19937_64& rng,
+                                const std::function<bool()>& stop, std::vector<PlanSegment>& segments,
+                                SwitchStats& stats, SwitchMemory* memory) const;
+  bool knownFailure(const SwitchMemory& memory, const SwitchRequest& request, const Placement& placement,
+                    const PlacementScreen& screen) const;
+  // The joint vector of `arm` at the placement pose in the branch of `from` (see
+  // screenPlacement), if any.
+  std::optional<Eigen::VectorXd> branchSolution(int arm, const Pose& object, const Eigen::VectorXd& from) const;
   std::optional<std::vector<CompositeConfig>> descend(TrackerWorkspace& ws, const CompositeConfig& from,
                                                       const Placement& place, std::vector<double>& times) const;
   std::optional<std::vector<CompositeConfig>> transit(TrackerWorkspace& ws, const CompositeConfig& c, int arm,
