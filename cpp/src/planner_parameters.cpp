@@ -51,6 +51,7 @@ TrackingOptions& tracking(PlannerParameters& p) { return p.tracking; }
 DiffIkOptions& diffIk(PlannerParameters& p) { return p.tracking.diff_ik; }
 SwitchOptions& stage2(PlannerParameters& p) { return p.switch_options; }
 PlacementOptions& placement(PlannerParameters& p) { return p.switch_options.placement; }
+SwitchMemoryOptions& memory(PlannerParameters& p) { return p.switch_options.memory; }
 
 using T = ParameterType;
 
@@ -77,6 +78,9 @@ std::vector<ParameterInfo> makeRegistry() {
       entry("blacklist_radius", T::Real, "search", 0, closed, kInf, "",
             "SE(3) radius blacklisted around an IK switch stage 2 could not plan; 0: range / 20", self,
             &PlannerParameters::blacklist_radius),
+      entry("stage1_share", T::Real, "search", 0, closed, kInf, "",
+            "after a failed IK switch, stage-1 iterations per placement it tracked before stage 2 plans a new "
+            "switch (0: none)", self, &PlannerParameters::stage1_share),
       entry("plan_regrasps", T::Boolean, "search", 0, closed, 1, "",
             "plan the IK switches (stage 2) and return a complete plan; false: the global path only", self,
             &PlannerParameters::plan_regrasps),
@@ -113,6 +117,12 @@ std::vector<ParameterInfo> makeRegistry() {
             "perturbed object poses tried per IK switch (paper: 5)", stage2, &SwitchOptions::placement_tries),
       entry("candidates_per_try", T::Integer, "stage 2", 1, closed, 1000, "",
             "placements (contact types, lateral shifts) tried per pose", stage2, &SwitchOptions::candidates_per_try),
+      entry("switch_family_failures", T::Integer, "stage 2", 0, closed, 1000, "",
+            "failed IK-switch requests after which their family (same arms, nearby joints) is refused; 0: never",
+            memory, &SwitchMemoryOptions::family_failures),
+      entry("switch_family_tolerance", T::Real, "stage 2", 0, closed, kInf, "rad",
+            "joint distance (max norm) within which IK-switch requests and placement starts are one family",
+            memory, &SwitchMemoryOptions::family_tolerance),
       entry("placement_perturbation", T::Real, "stage 2", 0, open, kInf, "m",
             "radius of the lateral perturbations of a placement", placement,
             &PlacementOptions::lateral_perturbation),

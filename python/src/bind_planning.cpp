@@ -13,6 +13,7 @@
 #include <ikswitch/stage2/static_equilibrium.hpp>
 
 #include <chrono>
+#include <cmath>
 
 #include "bindings.hpp"
 #include "convert.hpp"
@@ -261,6 +262,14 @@ py::dict statsDict(const PlannerStats& st) {
   stats["equilibrium_failures"] = st.equilibrium_failures;
   stats["path_failures"] = st.path_failures;
   stats["transit_failures"] = st.transit_failures;
+  stats["reach_failures"] = st.reach_failures;
+  stats["known_failures"] = st.known_failures;
+  stats["stage2_successes"] = st.stage2_successes;
+  const double per_success = st.stage2FailuresPerSuccess();
+  stats["stage2_failures_per_success"] = std::isnan(per_success) ? py::object(py::none()) : py::object(py::float_(per_success));
+  stats["refused_paths"] = st.refused_paths;
+  stats["deferred_paths"] = st.deferred_paths;
+  stats["reorganizations"] = st.reorganizations;
   return stats;
 }
 

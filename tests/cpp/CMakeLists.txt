@@ -11,6 +11,7 @@ add_executable(ikswitch_cpp_tests
   test_planner_parameters.cpp
   stage1/test_planner.cpp
   stage1/test_search_trees.cpp
+  stage1/test_planner_robustness.cpp
   stage2/test_switch_planner.cpp
   stage2/test_switch_memory.cpp
   stage2/test_static_equilibrium.cpp

@@ -100,11 +100,18 @@ def test_boolean_planner_parameters_accept_bools(lshape):
         ikswitch.planner.plan(lshape, timeout=0.3, planner="ompl-projected", partial_extension="no")
 
 
-@pytest.mark.parametrize("name", ["regrasp_backoff", "regrasp_penalty", "blacklist_radius", "rotation_weight"])
+@pytest.mark.parametrize("name", ["regrasp_backoff", "regrasp_penalty", "blacklist_radius", "rotation_weight",
+                                  "stage1_share", "switch_family_tolerance"])
 @pytest.mark.parametrize("value", [-1, -1e-9, float("nan"), float("inf"), "0.1", True])
 def test_nonnegative_planner_parameters(lshape, name, value):
     with pytest.raises(ikswitch.InvalidInputError, match=f"planner parameter '{name}' must be"):
         ikswitch.planner.plan(lshape, timeout=0.3, **{name: value})
+
+
+@pytest.mark.parametrize("value", [-1, 1.5, 1001, True])
+def test_switch_family_failures_is_a_count(lshape, value):
+    with pytest.raises(ikswitch.InvalidInputError, match="planner parameter 'switch_family_failures' must"):
+        ikswitch.planner.plan(lshape, timeout=0.3, switch_family_failures=value)
 
 
 def test_projected_delta_and_lambda(lshape):
@@ -119,7 +126,9 @@ def test_task_file_boolean_and_nonnegative_parameters(lshape):
     for name, value, problem in [("keep_partial", "yes", "must be true or false"),
                                  ("plan_regrasps", 1, "must be true or false"),
                                  ("regrasp_backoff", -1, r"must be in \[0, inf\), got -1"),
-                                 ("regrasp_penalty", -0.5, r"must be in \[0, inf\), got -0.5")]:
+                                 ("regrasp_penalty", -0.5, r"must be in \[0, inf\), got -0.5"),
+                                 ("stage1_share", -1, r"must be in \[0, inf\), got -1"),
+                                 ("switch_family_failures", 2.5, r"must be an integer")]:
         with pytest.raises(ValueError, match=rf"field 'params\.{name}' {problem}"):
             lshape.replace(params={**lshape.params, name: value})
     assert lshape.replace(params={**lshape.params, "keep_partial": False}).params["keep_partial"] is False

@@ -75,6 +75,12 @@ def test_summary_agrees_with_raw_runs(serial):
         assert s[f"mean_{name}_s"] == pytest.approx(sum(v) / len(v))
         assert s[f"median_{name}_s"] == pytest.approx(statistics.median(v))
     assert s["mean_stage2_failures"] == pytest.approx(sum(r["stage2_failures"] for r in ok) / len(ok))
+    # Per success: the failures of every run, failed ones included.
+    assert s["stage2_failures_per_success"] == pytest.approx(sum(r["stage2_failures"] for r in runs) / len(ok))
+    table = (serial / "table.md").read_text()
+    assert "| regrasps | stage-2 failures per success |" in table
+    mean_row = next(line for line in table.splitlines() if line.startswith("| lshape, ikswitch, mean"))
+    assert mean_row.rstrip(" |").split("|")[-1].strip() == f"{s['stage2_failures_per_success']:.2f}"
     for r in ok:  # every success was validated and has a timed plan
         assert r["validate_time"] is not None and r["plan_duration"] > 0 and r["plan_waypoints"] > 1
         assert r["regrasps"] <= 1

@@ -442,6 +442,7 @@ PLAN_PARAMS = {
     "blacklist_radius": "nonnegative",
     "nearest_k": "count", "goal_configs": "count", "placement_tries": "count", "shortcut_attempts": "natural",
     "keep_partial": "bool", "plan_regrasps": "bool",
+    "stage1_share": "nonnegative", "switch_family_tolerance": "nonnegative", "switch_family_failures": "natural",
 }
 plan_value = st.one_of(st.floats(-1.0, 2.0), st.integers(-2, 6), st.booleans(), st.sampled_from(
     [0.0, -0.0, math.nan, math.inf, -math.inf, "yes", "true", "1", None, [1], 1.5, np.float64(0.2), np.bool_(True)]))

@@ -31,6 +31,7 @@ struct PlannerParameters {
   int shortcut_attempts = 30;    ///< shortcuts tried per closed-chain transfer of the plan
   double regrasp_penalty = 0.5;  ///< nearest-neighbour bias: `range`s added per IK switch
   double blacklist_radius = 0.0; ///< SE(3) radius around a failed switch pose; 0: range / 20
+  double stage1_share = 1.0;     ///< stage-1 iterations per placement a failed IK switch tracked
   TrackingOptions tracking;      ///< stage 1
   SwitchOptions switch_options;  ///< stage 2
 };

@@ -11,6 +11,7 @@
 
 #include "ikswitch/core/error.hpp"
 #include "ikswitch/stage1/search_trees.hpp"
+#include "ikswitch/stage2/switch_memory.hpp"
 #include "ikswitch/timing/post_processing.hpp"
 
 namespace ikswitch {
@@ -70,6 +71,12 @@ struct IKSwitchPlanner::Impl {
     std::vector<PlanSegment> segments;
   };
   std::vector<SolvedSwitch> solved_switches;
+  // What stage 2 learned from its failures (families of requests, placements).
+  SwitchMemory memory;
+  std::vector<IKSwitchPlanner::SwitchAttempt> attempts;  // of the last solve()
+  // Stage 1's share: iterations stage 1 still owes before stage 2 may plan a new
+  // IK switch (after a failure; see setSwitchShare).
+  double stage1_debt = 0;
   bool trees_ready = false;
   Clock::time_point solve_start;
   // OMPL states of the vertices for PlannerData (which keeps pointers, not copies).
@@ -94,6 +101,8 @@ struct IKSwitchPlanner::Impl {
     trees.clear();
     blacklist.clear();
     solved_switches.clear();
+    memory.clear();
+    stage1_debt = 0;
     trees_ready = false;
   }
 
@@ -111,6 +120,11 @@ struct IKSwitchPlanner::Impl {
     for (const auto& b : blacklist)
       if (se3Distance(T, b, space->rotationWeight()) < radius) return true;
     return false;
+  }
+  // A switch request that stage 1 does not make (and stage 2 does not plan): in
+  // the blacklist (the paper's) or in a family that failed too often (SwitchMemory).
+  bool refused(const SwitchRequest& r, double radius) const {
+    return blacklisted(r.before.object, radius) || memory.refuses(r);
   }
 };
 
@@ -171,6 +185,7 @@ void IKSwitchPlanner::setParameters(const PlannerParameters& p) {
   setShortcutAttempts(p.shortcut_attempts);
   setRegraspPenalty(p.regrasp_penalty);
   setBlacklistRadius(p.blacklist_radius);
+  setStage1Share(p.stage1_share);
   setTrackingOptions(p.tracking);
   setSwitchOptions(p.switch_options);
 }
@@ -191,6 +206,10 @@ void IKSwitchPlanner::setRegraspPenalty(double p) {
   if (!(p >= 0) || !std::isfinite(p)) throw InvalidInput("regrasp_penalty must be >= 0");
   parameters_.regrasp_penalty = p;
 }
+void IKSwitchPlanner::setStage1Share(double s) {
+  if (!(s >= 0) || !std::isfinite(s)) throw InvalidInput("stage1_share must be finite and >= 0");
+  parameters_.stage1_share = s;
+}
 void IKSwitchPlanner::setShortcutAttempts(int n) {
   if (n < 0) throw InvalidInput("shortcut_attempts must be >= 0");
   parameters_.shortcut_attempts = n;
@@ -204,6 +223,7 @@ void IKSwitchPlanner::setup() {
   impl_->tracker = std::make_shared<ClosedChainTracker>(impl_->system, parameters_.tracking);
   impl_->switch_planner = std::make_unique<SwitchPlanner>(impl_->system, impl_->tracker, parameters_.switch_options);
   impl_->ws = std::make_unique<TrackerWorkspace>(*impl_->system);
+  impl_->memory = SwitchMemory(parameters_.switch_options.memory);
 }
 
 void IKSwitchPlanner::clear() {
@@ -224,6 +244,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   path_ = {};
   reason_.clear();
   stats_ = {};
+  I.attempts.clear();
   CompositeConfig start;
   if (const auto invalid = setUpQuery(start); invalid != ob::PlannerStatus::UNKNOWN) {
     stats_.total_time = stats_.global_time = secondsSince(I.solve_start);
@@ -235,6 +256,7 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   int tree = 0;  // the tree grown in this iteration (T_f); the other one is T_b
   while (!ptc && !solved) {
     ++stats_.iterations;
+    I.stage1_debt = std::max(0.0, I.stage1_debt - 1);
     int v_new = -1;
     Connection connection;
     if (growTree(tree, sampleObjectPose(), v_new) != GrowStatus::Trapped &&
@@ -244,10 +266,11 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
           from_start ? I.trees.pathThrough(connection.grown, connection.other, reversed(connection.other_to_grown))
                      : I.trees.pathThrough(connection.other, connection.grown, connection.other_to_grown);
       int failed_owner = -1;
-      if (planSwitches(path, ptc, segments, failed_owner) == SwitchesStatus::Planned) {
+      const SwitchesStatus status = planSwitches(path, ptc, segments, failed_owner);
+      if (status == SwitchesStatus::Planned) {
         path_ = assembleGlobalPath(path, start);
         solved = true;
-      } else if (!ptc) {
+      } else if (status == SwitchesStatus::Failed && !ptc) {
         reorganizeTrees(connection, failed_owner);
       }
     }
@@ -355,7 +378,7 @@ IKSwitchPlanner::GrowStatus IKSwitchPlanner::growTree(int tree, const Pose& targ
     if (r.status == TrackStatus::Reached) {
       end = r.waypoints.back();
       if (d <= parameters_.range) status = GrowStatus::Reached;
-    } else if (r.status == TrackStatus::NeedSwitch && !I.blacklisted(r.switch_request->before.object, blacklistRadius())) {
+    } else if (r.status == TrackStatus::NeedSwitch && !I.refused(*r.switch_request, blacklistRadius())) {
       end = r.switch_request->after;
     } else if (parameters_.keep_partial && !r.waypoints.empty() &&
                4 * se3Distance(V.c.object, r.waypoints.back().object, c) >= std::min(d, parameters_.range)) {
@@ -386,11 +409,11 @@ IKSwitchPlanner::ConnectStatus IKSwitchPlanner::connectTree(int tree, int vertex
     // The arms that stay on their branch snap onto the vertex (they differ by
     // tracking noise only); the others switch at the junction.
     const std::vector<int> switching = differingArms(e, Vn.c, 1e-3);
-    if (!switching.empty() &&
-        (Vn.switches + U.switches >= parameters_.max_regrasps || I.blacklisted(Vn.c.object, blacklistRadius())))
-      continue;
     CompositeConfig joint = Vn.c;
     for (int i : switching) joint.q[i] = e.q[i];
+    if (!switching.empty() &&
+        (Vn.switches + U.switches >= parameters_.max_regrasps || I.refused({switching, joint, Vn.c}, blacklistRadius())))
+      continue;
     r.waypoints.back() = joint;
     connection.grown = vertex;
     connection.other = u;
@@ -405,6 +428,27 @@ IKSwitchPlanner::SwitchesStatus IKSwitchPlanner::planSwitches(const std::vector<
                                                               const ob::PlannerTerminationCondition& ptc,
                                                               std::vector<PlanSegment>& segments, int& failed_owner) {
   if (!parameters_.plan_regrasps) return SwitchesStatus::Planned;
+  auto& I = *impl_;
+  // What is known first, nothing planned: a switch that stage 1 would not request
+  // now (its family failed too often since the edge was made) fails the path at
+  // once; a switch not planned before waits while stage 1 owes iterations.
+  bool unplanned = false;
+  for (const auto& m : path) {
+    if (!m.is_switch) continue;
+    const SwitchRequest req{m.arms, m.configs[0], m.configs[1]};
+    if (I.solvedSwitch(req.before, req.after)) continue;
+    if (I.refused(req, blacklistRadius())) {
+      failed_owner = m.owner;
+      ++stats_.refused_paths;
+      ++stats_.stage2_failures;  // a failure all the same, known without planning
+      return SwitchesStatus::Failed;
+    }
+    unplanned = true;
+  }
+  if (unplanned && I.stage1_debt > 0) {
+    ++stats_.deferred_paths;
+    return SwitchesStatus::Deferred;
+  }
   const auto t0 = Clock::now();
   const std::function<bool()> stop = [&ptc] { return static_cast<bool>(ptc); };
   SwitchesStatus status = SwitchesStatus::Planned;
@@ -429,7 +473,8 @@ IKSwitchPlanner::SwitchesStatus IKSwitchPlanner::planSwitches(const std::vector<
 
 // One IK switch of the global path: reused if an earlier global path planned it
 // (either way round), else planned by stage 2 (and remembered); on failure its
-// pose is blacklisted.
+// pose is blacklisted, its family and placements remembered (SwitchMemory), and
+// stage 1 owes stage1_share iterations per placement that was tracked.
 bool IKSwitchPlanner::planSwitch(const PathPiece& piece, const std::function<bool()>& stop,
                                  std::vector<PlanSegment>& segments) {
   auto& I = *impl_;
@@ -441,15 +486,23 @@ bool IKSwitchPlanner::planSwitch(const PathPiece& piece, const std::function<boo
     return true;
   }
   SwitchStats rs;
-  auto segs = I.switch_planner->plan(*I.ws, req, I.rng, stop, rs, reason_);
+  auto segs = I.switch_planner->plan(*I.ws, req, I.rng, stop, rs, reason_, &I.memory);
+  I.attempts.push_back({req, segs.has_value(), stats_.iterations, rs});
   stats_.placements_tried += rs.placements_tried;
   stats_.equilibrium_failures += rs.equilibrium_failures;
+  stats_.reach_failures += rs.reach_failures;
+  stats_.known_failures += rs.known_failures;
   stats_.path_failures += rs.path_failures;
   stats_.transit_failures += rs.transit_failures;
   if (!segs) {
     I.blacklist.push_back(req.before.object);
+    if (!(stop && stop())) {
+      I.memory.recordFailure(req);
+      I.stage1_debt += parameters_.stage1_share * (rs.path_failures + rs.transit_failures);
+    }
     return false;
   }
+  ++stats_.stage2_successes;
   segments.insert(segments.end(), segs->begin(), segs->end());
   I.solved_switches.push_back({req.before, req.after, std::move(*segs)});
   return true;
@@ -481,6 +534,7 @@ ob::PlannerStatus IKSwitchPlanner::finishSolve(bool solved, std::vector<PlanSegm
     s << "timeout: no path found in " << stats_.iterations << " iterations (trees of " << stats_.start_tree << " and "
       << stats_.goal_tree << " vertices, regrasp limit " << parameters_.max_regrasps << ", " << stats_.stage2_failures
       << " failed IK-switch plans";
+    if (stats_.refused_paths) s << ", " << stats_.refused_paths << " paths through refused switch families";
     if (stats_.stage2_failures) s << "; last: " << reason_;
     s << ")";
     reason_ = s.str();
@@ -509,6 +563,8 @@ ob::PlannerStatus IKSwitchPlanner::finishSolve(bool solved, std::vector<PlanSegm
 }
 
 const SearchTrees& IKSwitchPlanner::trees() const { return impl_->trees; }
+const std::vector<IKSwitchPlanner::SwitchAttempt>& IKSwitchPlanner::switchAttempts() const { return impl_->attempts; }
+const SwitchMemory& IKSwitchPlanner::switchMemory() const { return impl_->memory; }
 
 void IKSwitchPlanner::getPlannerData(ob::PlannerData& data) const {
   ob::Planner::getPlannerData(data);

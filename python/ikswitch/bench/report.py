@@ -5,7 +5,10 @@ the machine and build, and the Planner Arena log (:mod:`.planner_arena`).
 Statistics of times, stage-2 failures, regrasps and plan lengths are over the
 successful runs (planner success and a valid plan), as the paper's Table I
 (whose runs all succeeded); ``median_total_censored_s`` counts a failure at the
-timeout instead.
+timeout instead. ``stage2_failures_per_success`` counts the stage-2 failures of
+every run, failed runs included, per successful run: what a success costs in
+failed IK-switch plans, also when the planner collapses into failed switches
+and times out.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ PAPER = {
 }
 
 RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "success", "total_time", "global_time",
-              "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
+              "regrasp_time", "postprocess_time", "stage2_failures", "stage2_successes", "regrasps", "iterations", "plan_duration",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
               "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
               "setup_time", "planning_cpu_time"]
@@ -95,6 +98,7 @@ def summarize(result) -> dict:
             out[f"mean_{key}"] = _mean([r[key] for r in ok if r.get(key) is not None])
             out[f"median_{key}"] = _median([r[key] for r in ok if r.get(key) is not None])
     out["mean_stage2_failures_all_runs"] = _mean([r["stage2_failures"] for r in recs])
+    out["stage2_failures_per_success"] = (sum(r["stage2_failures"] for r in recs) / len(ok)) if ok else None
     out["mean_plan_duration_s"] = _mean(col("plan_duration"))
     out["median_plan_duration_s"] = _median(col("plan_duration"))
     out["wall_time_s"] = result.wall_time
@@ -124,8 +128,9 @@ def fmt(x, digits=3) -> str:
 
 
 TABLE_HEADER = ("| | regrasp limit | success | stage-2 failures | global planning (s) | regrasp planning (s) "
-                "| post-processing (s) | total (s) | plan duration (s) | plan waypoints | regrasps |\n"
-                "|---|---|---|---|---|---|---|---|---|---|---|")
+                "| post-processing (s) | total (s) | plan duration (s) | plan waypoints | regrasps "
+                "| stage-2 failures per success |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|---|")
 
 
 def table_rows(s: dict, label: str | None = None) -> list:
@@ -139,12 +144,13 @@ def table_rows(s: dict, label: str | None = None) -> list:
             f"| {label}, {stat} | {s['max_regrasps'] if stat == 'mean' else ''} | {rate if stat == 'mean' else ''} "
             f"| {fmt(s[f'{stat}_stage2_failures'], 2)} | {fmt(s[f'{stat}_global_s'])} | {fmt(s[f'{stat}_regrasp_s'])} "
             f"| {fmt(s[f'{stat}_postprocess_s'])} | {fmt(s[f'{stat}_total_s'])} | {fmt(dur, 2)} "
-            f"| {fmt(s[f'{stat}_plan_waypoints'], 0)} | {fmt(s[f'{stat}_regrasps'], 2)} |")
+            f"| {fmt(s[f'{stat}_plan_waypoints'], 0)} | {fmt(s[f'{stat}_regrasps'], 2)} "
+            f"| {fmt(s.get('stage2_failures_per_success'), 2) if stat == 'mean' else ''} |")
     p = paper_row(s)
     if p is not None:
         rows.append(f"| paper, {p['label']}, mean | {p['regrasp_limit']} | ({p['runs']} runs) "
                     f"| {p['stage2_failures']} | {p['global_time']} | {p['regrasp_time']} | - | {p['total_time']} "
-                    f"| - | - | - |")
+                    f"| - | - | - | {p['stage2_failures']} |")
     return rows
 
 
@@ -166,7 +172,8 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
              TABLE_HEADER, *table_rows(s), ""]
     notes = ["Statistics over the successful runs (planner success and a plan that passes `ikswitch.validate`). "
              "Our total includes post-processing (shortcuts and time parameterisation); the paper's total is "
-             "global + regrasp planning."]
+             "global + regrasp planning. Stage-2 failures per success: the failed IK-switch plans of all runs, "
+             "failed ones included, per successful run (the paper's runs all succeeded: its mean)."]
     if s["planner"] == "hpp":
         from ..peers.hpp.report import table_notes
 

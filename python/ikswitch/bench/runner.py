@@ -225,6 +225,7 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         "regrasp_time": None if s.get("regrasp_time") is None else float(s["regrasp_time"]),
         "postprocess_time": float(s.get("postprocess_time", 0.0)),
         "stage2_failures": int(s.get("stage2_failures", 0)),
+        "stage2_successes": int(s.get("stage2_successes", 0)),
         "regrasps": int(s.get("regrasps", 0)),
         "iterations": int(s.get("iterations", s.get("tree_states", 0))),
         "plan_duration": None,

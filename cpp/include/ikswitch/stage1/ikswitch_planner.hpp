@@ -16,13 +16,27 @@
 //                request. Trapped / Connected. A connection gives a global path:
 //                closed-chain transfers separated by IK-switch requests.
 //   planSwitches (PlanIKSwitch, Algorithm 3; stage 2) every IK switch of the
-//                global path, start to goal (SwitchPlanner). Planned / Failed.
+//                global path, start to goal (SwitchPlanner). Planned / Failed /
+//                Deferred (stage 1 has not had its share since the last failure).
 //   reorganizeTrees  after a failed switch (section IV-C): the failed vertex's
 //                subtree joins the other tree through the connection, and the
 //                switch's region is blacklisted. Moved / Unchanged.
 // Nearest neighbours are restricted by the IK-switch budget (max_regrasps).
 // With max_regrasps 0 this is a plain closed-chain BiRRT. After success, the
 // plan is post-processed (timing/post_processing.hpp).
+//
+// Failed IK switches are made cheap and learned from, so that on an object or a
+// cell nobody tuned the parameters for a higher switch limit does not drown the
+// search in failed stage-2 plans (beyond the paper, which blacklists a small
+// ball around each failure):
+//  - stage 2 screens and ranks placements (equilibrium margin, reach) before it
+//    tracks anything, and remembers failed descents and transits;
+//  - failed requests form families (SwitchMemory); a family that failed too
+//    often is refused: no new request in it, and a global path through an old
+//    one fails at once, before any stage-2 work;
+//  - after a failure stage 1 gets its share of iterations before stage 2 plans
+//    another new switch (setStage1Share), so the trees keep growing and a
+//    switch-free path can still be found.
 //
 // The pieces live in their own headers, all included here: the goal
 // (object_pose_goal.hpp), the validity checker (composite_validity_checker.hpp),
@@ -109,6 +123,14 @@ class IKSwitchPlanner : public ompl::base::Planner {
   /// an IK switch that stage 2 could not plan; 0 means range / 20 (the paper's).
   void setBlacklistRadius(double r);
   double getBlacklistRadius() const { return parameters_.blacklist_radius; }
+  /// Stage 1's share of the search while IK switches fail: after stage 2 failed to
+  /// plan a switch, stage 1 runs this many iterations per placement that stage 2
+  /// tracked (descents and transits) before stage 2 plans another switch it has not
+  /// planned before (global paths through such switches meanwhile are left for
+  /// later, SwitchesStatus::Deferred). Counted in iterations, not seconds, so that
+  /// one seed gives one result; 0: stage 2 runs on every global path.
+  void setStage1Share(double s);
+  double getStage1Share() const { return parameters_.stage1_share; }
   /// Shortcut attempts per closed-chain transfer of the final plan (re-tracked, grasps kept).
   void setShortcutAttempts(int n);
   int getShortcutAttempts() const { return parameters_.shortcut_attempts; }
@@ -126,6 +148,17 @@ class IKSwitchPlanner : public ompl::base::Planner {
   const std::string& failureReason() const { return reason_; }
   /// The search trees as the last solve() left them.
   const SearchTrees& trees() const;
+  /// Every IK switch stage 2 planned during the last solve() (cache hits not
+  /// included), in order: the request, whether it was planned, its placements.
+  struct SwitchAttempt {
+    SwitchRequest request;
+    bool planned = false;
+    std::uint64_t iteration = 0;  ///< the solve() iteration it belonged to (1 = first)
+    SwitchStats stats;
+  };
+  const std::vector<SwitchAttempt>& switchAttempts() const;
+  /// What stage 2 has learned in the current query (cleared with the trees).
+  const SwitchMemory& switchMemory() const;
 
   struct Impl;
 
@@ -144,8 +177,9 @@ class IKSwitchPlanner : public ompl::base::Planner {
   };
   /// The result of stage 2 on a candidate global path.
   enum class SwitchesStatus {
-    Planned,  ///< every IK switch of the path is planned (or stage 2 is off)
-    Failed,   ///< one could not be planned (or the planner must stop)
+    Planned,   ///< every IK switch of the path is planned (or stage 2 is off)
+    Failed,    ///< one could not be planned, or is refused (SwitchMemory), or the planner must stop
+    Deferred,  ///< not tried: stage 1 still has its share to run (setStage1Share)
   };
 
   /// A connection of the two trees found by connectTree.
