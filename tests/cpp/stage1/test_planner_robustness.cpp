@@ -151,7 +151,7 @@ TEST(PlannerRobustness, Stage1GetsItsShareAfterAFailedSwitch) {
     s.planner->setSwitchOptions(o);
     s.planner->setStage1Share(share);
     s.ss->setup();
-    s.planner->solve(ompl::base::timedPlannerTerminationCondition(4.0));
+    s.planner->solve(ompl::base::timedPlannerTerminationCondition(2.0));
     const auto& attempts = s.planner->switchAttempts();
     ASSERT_GE(attempts.size(), 2u);
     int tracked_total = 0;
