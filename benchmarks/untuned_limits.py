@@ -59,9 +59,10 @@ def main(argv=None) -> int:
             s = write_outputs(result, Path(args.out) / f"{case}-{limit}")
             recs = result.records
             ok = [r for r in recs if r["success"]]
+            per_success = sum(r["stage2_failures"] for r in recs) / len(ok) if ok else None
             share = [r["regrasp_time"] / r["total_time"] for r in recs if r["total_time"] and r["regrasp_time"] is not None]
             rows.append(f"| {case} | {limit} | {len(ok)}/{len(recs)} | {fmt(s['mean_total_censored_s'], 2)} "
-                        f"| {fmt(s['mean_total_s'], 2)} | {fmt(s['stage2_failures_per_success'], 1)} "
+                        f"| {fmt(s['mean_total_s'], 2)} | {fmt(per_success, 1)} "
                         f"| {fmt(statistics.fmean(share) if share else None, 2)} |")
             print(rows[-1], flush=True)
     print("\n| case | switch limit | success | mean time, all runs (s) | mean time, successes (s) "

@@ -90,12 +90,18 @@ def test_stage2_counters_and_reused_switches():
     earlier global path (possibly played backwards) validate from scratch."""
     task = tasks.load("chair")
     reused = []
-    for seed in range(12):
+    for seed in range(50):  # few chair plans fail a switch after planning another one: 2 of the first 50
         r = plan(task, seed=seed, timeout=20)
         assert r.success, r.status
         s = r.stats
         rejected = s["equilibrium_failures"] + s["path_failures"] + s["transit_failures"]
         assert rejected <= s["placements_tried"]
+        # The screening's rejections and the memory's skips are placements tried too.
+        assert rejected + s["reach_failures"] + s["known_failures"] <= s["placements_tried"]
+        # Stage 2 planned every switch it was asked for that was neither reused nor failed.
+        assert s["stage2_successes"] == s["switch_plans"] - s["switch_cache_hits"] - s["stage2_failures"]
+        assert s["refused_paths"] <= s["stage2_failures"]
+        assert s["stage2_failures_per_success"] == pytest.approx(s["stage2_failures"] / s["stage2_successes"])
         # Every failed global path failed one switch; every switch of the returned
         # global path was planned or reused.
         assert s["switch_plans"] >= s["stage2_failures"] + r.global_path.num_regrasps
@@ -104,7 +110,7 @@ def test_stage2_counters_and_reused_switches():
             reused.append(r)
         if len(reused) >= 2:
             break
-    assert reused, "no chair plan in 12 seeds reused a switch: the cache is never hit"
+    assert reused, "no chair plan in 50 seeds reused a switch: the cache is never hit"
     for r in reused:
         assert_valid(task, r)
 

@@ -254,26 +254,42 @@ ob::PlannerStatus IKSwitchPlanner::solve(const ob::PlannerTerminationCondition& 
   std::vector<PlanSegment> segments;  // the complete plan, once stage 2 succeeds
   bool solved = false;
   int tree = 0;  // the tree grown in this iteration (T_f); the other one is T_b
+  // A connection whose switches stage 2 deferred (stage 1 had its share to run):
+  // planned once the share is run, if the trees have not joined its ends since.
+  std::optional<Connection> deferred;
+  // Stage 2 on the global path through a connection, then a reorganisation on failure.
+  auto joinTrees = [&](const Connection& connection) {
+    const bool from_start = I.trees.vertex(connection.grown).tree == 0;  // the grown vertex is in the start tree
+    const std::vector<PathPiece> path =
+        from_start ? I.trees.pathThrough(connection.grown, connection.other, reversed(connection.other_to_grown))
+                   : I.trees.pathThrough(connection.other, connection.grown, connection.other_to_grown);
+    int failed_owner = -1;
+    const SwitchesStatus status = planSwitches(path, ptc, segments, failed_owner);
+    if (status == SwitchesStatus::Planned) {
+      path_ = assembleGlobalPath(path, start);
+      solved = true;
+    } else if (status == SwitchesStatus::Deferred) {
+      deferred = connection;
+    } else if (!ptc) {
+      reorganizeTrees(connection, failed_owner);
+    }
+  };
   while (!ptc && !solved) {
     ++stats_.iterations;
     I.stage1_debt = std::max(0.0, I.stage1_debt - 1);
+    if (deferred && I.stage1_debt <= 0) {
+      const Connection c = *deferred;
+      deferred.reset();
+      if (I.trees.vertex(c.grown).tree != I.trees.vertex(c.other).tree) {
+        joinTrees(c);
+        continue;
+      }
+    }
     int v_new = -1;
     Connection connection;
     if (growTree(tree, sampleObjectPose(), v_new) != GrowStatus::Trapped &&
-        connectTree(1 - tree, v_new, connection) == ConnectStatus::Connected) {
-      const bool from_start = tree == 0;  // the grown vertex is in the start tree
-      const std::vector<PathPiece> path =
-          from_start ? I.trees.pathThrough(connection.grown, connection.other, reversed(connection.other_to_grown))
-                     : I.trees.pathThrough(connection.other, connection.grown, connection.other_to_grown);
-      int failed_owner = -1;
-      const SwitchesStatus status = planSwitches(path, ptc, segments, failed_owner);
-      if (status == SwitchesStatus::Planned) {
-        path_ = assembleGlobalPath(path, start);
-        solved = true;
-      } else if (status == SwitchesStatus::Failed && !ptc) {
-        reorganizeTrees(connection, failed_owner);
-      }
-    }
+        connectTree(1 - tree, v_new, connection) == ConnectStatus::Connected)
+      joinTrees(connection);
     tree = 1 - tree;  // swap the trees
   }
   return finishSolve(solved, std::move(segments), ptc);
@@ -440,6 +456,7 @@ IKSwitchPlanner::SwitchesStatus IKSwitchPlanner::planSwitches(const std::vector<
     if (I.refused(req, blacklistRadius())) {
       failed_owner = m.owner;
       ++stats_.refused_paths;
+      ++stats_.switch_plans;     // asked for, and
       ++stats_.stage2_failures;  // a failure all the same, known without planning
       return SwitchesStatus::Failed;
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "ikswitch/core/error.hpp"
 
@@ -12,10 +13,10 @@ namespace {
 // Max-norm joint distance between two composite configurations, over all arms
 // (infinite when their shapes differ).
 double jointDistance(const CompositeConfig& a, const CompositeConfig& b) {
-  if (a.q.size() != b.q.size()) return INFINITY;
+  if (a.q.size() != b.q.size()) return std::numeric_limits<double>::infinity();
   double d = 0;
   for (size_t i = 0; i < a.q.size(); ++i) {
-    if (a.q[i].size() != b.q[i].size()) return INFINITY;
+    if (a.q[i].size() != b.q[i].size()) return std::numeric_limits<double>::infinity();
     if (a.q[i].size() > 0) d = std::max(d, (a.q[i] - b.q[i]).cwiseAbs().maxCoeff());
   }
   return d;

@@ -267,7 +267,7 @@ std::optional<Eigen::VectorXd> SwitchPlanner::branchSolution(int arm_index, cons
   if (arm.hasAnalyticIk()) {
     const auto sols = arm.ik(tcp);
     const Eigen::VectorXd* best = nullptr;
-    double best_d = INFINITY;
+    double best_d = std::numeric_limits<double>::infinity();
     for (const auto& q : sols) {
       const double d = (q - from).cwiseAbs().maxCoeff();
       if (d < best_d) {
@@ -316,14 +316,15 @@ PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const Switc
       const Arm& arm = system_->arm(i);
       const auto q = branchSolution(i, place.pose, side->q[i]);
       if (q) at.q[i] = *q;
-      double m = -INFINITY;
+      constexpr double inf = std::numeric_limits<double>::infinity();
+      double m = -inf;
       if (q) {
-        m = INFINITY;
+        m = inf;
         for (int k = 0; k < arm.dof(); ++k) {
           const double lo = arm.lower()[k], hi = arm.upper()[k];
           if (!std::isfinite(lo) || !std::isfinite(hi)) continue;  // a continuous joint
           const double slack = std::min((*q)[k] - lo, hi - (*q)[k]);
-          if (slack < limit_margin) m = -INFINITY;
+          if (slack < limit_margin) m = -inf;
           m = std::min(m, 2.0 * slack / (hi - lo));
         }
       }

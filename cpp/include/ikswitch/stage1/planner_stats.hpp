@@ -23,8 +23,8 @@ struct PlannerStats {
   int goal_configs = 0;      ///< goal composite configurations rooted in the goal tree
   std::uint64_t tracking_calls = 0;
   /// Stage 2 in detail: IK switches asked for (switch_cache_hits of them reused
-  /// from an earlier global path), placements tried and why they were rejected
-  /// (SwitchStats).
+  /// from an earlier global path, refused_paths of them refused at once),
+  /// placements tried and why they were rejected (SwitchStats).
   int switch_plans = 0, switch_cache_hits = 0;
   int placements_tried = 0, equilibrium_failures = 0, reach_failures = 0, known_failures = 0, path_failures = 0,
       transit_failures = 0;
