@@ -226,6 +226,7 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         "postprocess_time": float(s.get("postprocess_time", 0.0)),
         "timing_time": float(s.get("timing_time", 0.0)),
         "stage2_failures": int(s.get("stage2_failures", 0)),
+        "stage2_successes": int(s.get("stage2_successes", 0)),
         "regrasps": int(s.get("regrasps", 0)),
         "iterations": int(s.get("iterations", s.get("tree_states", 0))),
         "plan_duration": None,
