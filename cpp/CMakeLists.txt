@@ -40,6 +40,7 @@ set(IKSWITCH_SOURCES
   src/timing/time_parameterization.cpp
   src/timing/post_processing.cpp
   src/baseline/closed_chain_constraint.cpp
+  src/baseline/constrained_planner.cpp
   src/planning.cpp
   src/planner_parameters.cpp
 )

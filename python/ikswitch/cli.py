@@ -133,6 +133,7 @@ def _parameters(args) -> int:
 
 def main(argv=None) -> int:
     from .parameters import cli_help
+    from .planner import PLANNERS
 
     parser = argparse.ArgumentParser(prog="ikswitch", description="Closed-chain multi-arm manipulation planning")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -149,8 +150,9 @@ def main(argv=None) -> int:
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
     p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's regrasp limit")
-    p.add_argument("--planner", choices=["ikswitch", "ompl-projected", "hpp"], default="ikswitch",
-                   help="hpp: HPP's manipulation planner (needs 'pip install ikswitch[peers]')")
+    p.add_argument("--planner", choices=list(PLANNERS), default="ikswitch",
+                   help="ompl, ompl-projected: the OMPL peer (ikswitch.peers.ompl); hpp: HPP's manipulation "
+                        "planner (needs 'pip install ikswitch[peers]')")
     p.add_argument("--param", action="append", metavar="KEY=VALUE", help=cli_help())
     p.add_argument("--out", help="write the result (stats and path) as JSON")
     p.set_defaults(func=_plan)

@@ -20,8 +20,10 @@ from .paths import GlobalPath
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 
-# "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
-PLANNERS = ("ikswitch", "ompl-projected", "hpp")
+# The OMPL peer under two names (ikswitch.peers.ompl): any configuration (stock
+# OMPL by default), and the project's baseline; "hpp": HPP's manipulation planner,
+# an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
+PLANNERS = ("ikswitch", "ompl", "ompl-projected", "hpp")
 
 # Task parameters that describe the hardware, not the search: the grip-force bound
 # and the finger friction of the grasps in the static-equilibrium check. They are
@@ -161,9 +163,12 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                                   np.asarray(task.sampling_box.upper), timeout=float(timeout), seed=int(seed),
                                   max_regrasps=int(max_regrasps), **merged, **designated)
     else:
-        merged = dict(params)
-        # The baseline's goal is the goal pose: every collision-free IK combination
-        # there (OMPL GoalStates), or the first goal_configs of them.
+        from .peers.ompl import configuration_for
+
+        merged, label = configuration_for(planner, task, params)
+        # The OMPL peer's goal: the designated goal configuration, else every
+        # collision-free IK combination at the goal pose (OMPL GoalStates), or the
+        # first goal_configs of them.
         n_goals = merged.pop("goal_configs", None)
         if n_goals is not None and (isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer))
                                     or n_goals < 1):
@@ -174,8 +179,9 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                    "stats": {"total_time": 0.0, "global_time": 0.0, "regrasp_time": 0.0, "regrasps": 0,
                              "stage2_failures": 0}, "global_path": None}
         else:
-            raw = _core.plan_projected(system, start_q, start_pose, goals, goal_pose, timeout=float(timeout),
-                                       seed=int(seed), **merged)
+            raw = _core.plan_constrained(system, start_q, start_pose, goals, goal_pose, timeout=float(timeout),
+                                         seed=int(seed), **merged)
+            raw["stats"]["configuration"] = f"{label}: {raw['configuration']}"
         if n_goals is not None:
             merged["goal_configs"] = n_goals
     gp = GlobalPath.from_dict(raw["global_path"]) if raw["success"] else None

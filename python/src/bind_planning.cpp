@@ -4,7 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <ikswitch/baseline/closed_chain_constraint.hpp>
+#include <ikswitch/baseline/constrained_planner.hpp>
 #include <ikswitch/stage1/closed_chain_path.hpp>
 #include <ikswitch/model/closed_chain_system.hpp>
 #include <ikswitch/core/error.hpp>
@@ -450,49 +450,102 @@ void bindPlanIKSwitch(py::module_& m) {
         "unit, doc), each parameter declared once in C++ (planner_parameters.hpp).");
 }
 
-void bindPlanProjected(py::module_& m) {
-  m.def("plan_projected", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q,
-                             const py::object& start_pose, const py::object& goal_q, const py::object& goal_pose,
-                             double timeout, std::uint64_t seed, py::kwargs kw) {
-          ProjectedPlanOptions o;
+// The constrained planner's options from keyword parameters (names as the
+// ConstrainedPlanOptions fields; space and planner by name).
+ConstrainedPlanOptions constrainedOptions(const py::kwargs& kw) {
+  ConstrainedPlanOptions o;
+  auto text = [](const py::handle& v, const std::string& k) {
+    if (!py::isinstance<py::str>(v)) throw InvalidInput("planner parameter '" + k + "' must be a name (a string)");
+    return v.cast<std::string>();
+  };
+  for (auto item : kw) {
+    const std::string k = py::str(item.first);
+    const py::handle v = item.second;
+    if (k == "space") o.space = parseConstrainedSpace(text(v, k));
+    else if (k == "algorithm") o.planner = parseConstrainedPlanner(text(v, k));
+    else if (k == "range" || k == "step_size") o.range = positive(v, k);
+    else if (k == "delta") {
+      o.delta = positive(v, k);
+      if (!(o.delta < 1)) throw InvalidInput("planner parameter 'delta' must be below 1, got " + std::to_string(o.delta));
+    }
+    else if (k == "lambda") {
+      o.lambda = positive(v, k);
+      if (!(o.lambda > 1)) throw InvalidInput("planner parameter 'lambda' must be > 1, got " + std::to_string(o.lambda));
+    }
+    else if (k == "partial_extension") o.partial_extension = boolean(v, k);
+    else if (k == "epsilon") o.epsilon = positive(v, k);
+    else if (k == "rho") o.rho = positive(v, k);
+    else if (k == "alpha") o.alpha = positive(v, k);
+    else if (k == "exploration") o.exploration = nonnegative(v, k);
+    else if (k == "max_charts_per_extension") o.max_charts_per_extension = static_cast<unsigned int>(integer(v, k, 1));
+    else if (k == "separate") o.separate = boolean(v, k);
+    else if (k == "bias") o.bias = boolean(v, k);
+    else if (k == "projection_cell_size") o.projection_cell_size = positive(v, k);
+    else if (k == "simplify") o.simplify = boolean(v, k);
+    else if (k == "simplify_time") o.simplify_time = positive(v, k);
+    else if (k == "validity_resolution") o.validity_resolution = positive(v, k);
+    else if (k == "constraint_tolerance") o.constraint_tolerance = positive(v, k);
+    else if (k == "max_projection_iterations") o.max_projection_iterations = static_cast<unsigned int>(integer(v, k, 1));
+    else throw InvalidInput("unknown parameter of the OMPL constrained planner '" + k + "'");
+  }
+  return o;
+}
+
+py::dict constrainedStats(const ConstrainedPlanStats& st) {
+  py::dict d;
+  d["setup_time"] = st.setup_time;
+  d["solve_time"] = st.solve_time;
+  d["graph_states"] = st.graph_states;
+  d["extensions"] = st.extensions;
+  d["extensions_stuck"] = st.extensions_stuck;
+  d["extensions_partial"] = st.extensions_partial;
+  d["projections"] = st.projections;
+  d["projection_failures"] = st.projection_failures;
+  d["validity_checks"] = st.validity_checks;
+  d["invalid_off_manifold"] = st.invalid_off_manifold;
+  d["invalid_joint_limits"] = st.invalid_joint_limits;
+  d["invalid_collision"] = st.invalid_collision;
+  d["motion_checks"] = st.motion_checks;
+  d["motion_failures"] = st.motion_failures;
+  d["charts"] = st.charts;
+  d["raw_states"] = st.raw_states;
+  d["simplified_states"] = st.simplified_states;
+  d["simplified_path_rejected"] = st.simplified_path_rejected;
+  d["rejected_interpolated"] = st.rejected_interpolated;
+  return d;
+}
+
+void bindPlanConstrained(py::module_& m) {
+  m.def("plan_constrained", [](const std::shared_ptr<ClosedChainSystem>& s, const py::object& start_q,
+                               const py::object& start_pose, const py::object& goal_q, const py::object& goal_pose,
+                               double timeout, std::uint64_t seed, py::kwargs kw) {
           if (!(timeout > 0) || !std::isfinite(timeout)) throw InvalidInput("timeout must be a positive number of seconds");
+          ConstrainedPlanOptions o = constrainedOptions(kw);
           o.timeout = timeout;
           o.seed = seed;
-          for (auto item : kw) {
-            const std::string k = py::str(item.first);
-            if (k == "range" || k == "step_size") o.range = positive(item.second, k);
-            else if (k == "delta") {
-              o.delta = positive(item.second, k);
-              if (!(o.delta < 1)) throw InvalidInput("planner parameter 'delta' must be below 1, got " + std::to_string(o.delta));
-            }
-            else if (k == "lambda") {
-              o.lambda = positive(item.second, k);
-              if (!(o.lambda > 1)) throw InvalidInput("planner parameter 'lambda' must be > 1, got " + std::to_string(o.lambda));
-            }
-            else if (k == "partial_extension") o.partial_extension = boolean(item.second, k);
-            else if (k == "validity_resolution") o.validity_resolution = positive(item.second, k);
-            else throw InvalidInput("unknown parameter of the ompl-projected planner '" + k + "'");
-          }
           const CompositeConfig start = config(*s, start_q, start_pose, "start");
           const std::vector<CompositeConfig> goals = configList(*s, goal_q, goal_pose, "goal");
           InterruptCheck interrupt;
-          ProjectedPlanResult r;
+          ConstrainedPlanResult r;
           {
             py::gil_scoped_release release;
-            r = planProjected(s, start, goals, o, [&interrupt] { return interrupt(); });
+            r = planConstrained(s, start, goals, o, [&interrupt] { return interrupt(); });
           }
           if (interrupt.interrupted) throw py::error_already_set();
           py::dict out;
           out["success"] = r.success;
           out["status"] = r.status;
-          py::dict stats;
-          stats["total_time"] = r.time;
-          stats["global_time"] = r.time;
+          out["configuration"] = r.configuration;
+          py::dict stats = constrainedStats(r.stats);
+          // The keys every planner reports: stage 1 is the search, post-processing the
+          // path's simplification, interpolation and densification; the total includes set-up.
+          stats["global_time"] = r.stats.solve_time;
+          stats["postprocess_time"] = r.stats.postprocess_time;
+          stats["total_time"] = r.stats.setup_time + r.stats.solve_time + r.stats.postprocess_time;
           stats["regrasp_time"] = 0.0;
           stats["regrasps"] = 0;
           stats["stage2_failures"] = 0;
-          stats["tree_states"] = r.iterations_or_states;
-          stats["raw_states"] = r.raw_states;
+          stats["tree_states"] = r.stats.graph_states;
           out["stats"] = stats;
           if (r.success) {
             std::vector<double> times(r.path.size(), 0.0);  // geometric path: no time law
@@ -509,9 +562,12 @@ void bindPlanProjected(py::module_& m) {
         },
         py::arg("system"), py::arg("start_q"), py::arg("start_pose"), py::arg("goal_q"), py::arg("goal_pose"),
         py::arg("timeout") = 10.0, py::arg("seed") = 1,
-        "OMPL's ProjectedStateSpace + RRTConnect with the closed-chain constraint (the baseline). "
-        "goal_q is one goal combination (a joint vector per arm) or a list of them (OMPL GoalStates). "
-        "Parameters: range, delta, lambda, partial_extension, validity_resolution.");
+        "OMPL's constrained planning with the closed-chain constraint (the OMPL peer). goal_q is one goal "
+        "combination (a joint vector per arm) or a list of them (OMPL GoalStates). Parameters: space "
+        "(projected|atlas|tangent-bundle), algorithm (the OMPL planner: RRTConnect|KPIECE1|BiTRRT|PRM|LazyPRM), range, delta, lambda, "
+        "partial_extension, epsilon, rho, alpha, exploration, max_charts_per_extension, separate, bias, "
+        "projection_cell_size, simplify, simplify_time, validity_resolution, constraint_tolerance, "
+        "max_projection_iterations. Returns a dict (success, status, configuration, stats, global_path).");
 }
 
 void bindStaticEquilibrium(py::module_& m) {
@@ -550,6 +606,6 @@ void py_bind::bindPlanning(py::module_& m) {
   bindSystem(m);
   bindTrack(m);
   bindPlanIKSwitch(m);
-  bindPlanProjected(m);
+  bindPlanConstrained(m);
   bindStaticEquilibrium(m);
 }

@@ -15,7 +15,8 @@ add_executable(ikswitch_cpp_tests
   stage2/test_static_equilibrium.cpp
   stage2/test_placement.cpp
   timing/test_time_parameterization.cpp
-  baseline/test_closed_chain_constraint.cpp)
+  baseline/test_closed_chain_constraint.cpp
+  baseline/test_constrained_planner.cpp)
 target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 # Robot descriptions from PyPI (UR, Panda, iiwa, ...) for the tests of other arm families.

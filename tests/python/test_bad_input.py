@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import ikswitch
+import ikswitch.planner
 
 VS060 = ikswitch.urdf_path("denso_vs060")
 
@@ -285,3 +286,24 @@ def test_mesh_options(tmp_path, vs060):
     (tmp_path / "t.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 3 1 4\n")
     with pytest.raises(ValueError, match=r"field 'object.mass' is missing: the URDF gives the object no mass.*density"):
         tasks.Task.from_dict(d)
+
+
+@pytest.mark.parametrize("params, message", [
+    ({"rho": 0.3}, "'rho' applies to the atlas and tangent-bundle spaces only"),
+    ({"algorithm": "PRM", "range": 0.3}, "'range' does not apply to PRM"),
+    ({"algorithm": "KPIECE1", "partial_extension": True}, "'partial_extension' applies to RRTConnect and BiTRRT"),
+    ({"simplify_time": 1.0}, "'simplify_time' applies only with simplify"),
+    ({"space": "tangent-bundle", "separate": False}, "'separate' applies to the atlas space only"),
+    ({"space": "manifold"}, "unknown constrained state space 'manifold'"),
+    ({"algorithm": "RRT*"}, "unknown constrained planner 'RRT\\*'"),
+    ({"space": 3}, "'space' must be a name"),
+    ({"no_such": 1}, "unknown parameter of the OMPL constrained planner 'no_such'"),
+])
+def test_ompl_parameters_that_do_not_apply_are_errors(lshape, params, message):
+    with pytest.raises(ikswitch.InvalidInputError, match=message):
+        ikswitch.planner.plan(lshape, timeout=0.3, planner="ompl", **params)
+
+
+def test_the_baseline_is_projected_rrtconnect(lshape):
+    with pytest.raises(ValueError, match="ompl-projected is projected RRTConnect; use planner='ompl'"):
+        ikswitch.planner.plan(lshape, timeout=0.3, planner="ompl-projected", space="atlas")

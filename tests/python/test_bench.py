@@ -301,9 +301,13 @@ def test_config_checks():
         runner.BenchConfig("lshape", timeout=float("inf")).check()
     with pytest.raises(ValueError, match="unknown planner"):
         runner.BenchConfig("lshape", planner="prm").check()
-    assert runner.BenchConfig("lshape", planner="ompl-projected").planner_params() == {"range": 0.3}
+    assert runner.BenchConfig("lshape", planner="ompl-projected").planner_params() == {}
     assert runner.BenchConfig("lshape", planner="ompl-projected", params={"range": 0.5}).planner_params() == {
         "range": 0.5}
+    for planner in ("ompl", "ompl-projected"):
+        assert runner.BenchConfig("lshape", planner=planner).regrasp_limit(None) == 0
+        with pytest.raises(ValueError, match="plans without regrasps"):
+            runner.BenchConfig("lshape", planner=planner, max_regrasps=2).check()
 
 
 def test_suite_smoke(tmp_path, capsys):
@@ -323,5 +327,7 @@ def test_suite_smoke(tmp_path, capsys):
         for planner in ("ikswitch", "ompl-projected"):
             s = parts[f"limit0/{t}-{planner}"]
             assert s["successes"] == 0 and s["max_regrasps"] == 0 and s["timeout_s"] == 0.3
-    assert parts["queries/lshape-a-ompl-projected"]["params"] == {"range": 0.3}
+    assert parts["queries/lshape-a-ompl-projected"]["configurations"] == [
+        "ompl-projected: space=projected planner=RRTConnect range=0.3 delta=0.05 lambda=2 partial_extension=1 "
+        "simplify=0 constraint_tolerance=1e-05"]
     assert parts["reference/chair"]["max_regrasps"] == 3

@@ -1,7 +1,8 @@
 """``ikswitch bench``: the command line of the benchmarks (registered by
 :func:`add_parser` in :mod:`ikswitch.cli`).
 
-    ikswitch bench TASK [--runs 50] [--timeout 30] [--planner ikswitch|ompl-projected|hpp] [--max-regrasps R]
+    ikswitch bench TASK [--runs 50] [--timeout 30] [--planner ikswitch|ompl|ompl-projected|ompl-tuned|hpp]
+                        [--max-regrasps R]
                         [--param KEY=VALUE] [--jobs N | --ray [ADDRESS]] [--out DIR] [--seed-start S]
     ikswitch bench suite [--runs 50] [--timeout 30] [--runs-limit0 5] [--timeout-limit0 60]
                          [--query-runs 20] [--query-timeout 30] [--jobs N] [--out DIR] [--seed-start S]
@@ -20,6 +21,8 @@ import re
 import shlex
 import sys
 from pathlib import Path
+
+from ..planner import PLANNERS
 
 __all__ = ["add_parser", "run"]
 
@@ -92,13 +95,16 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--seed-start", type=_nonneg_int, default=0, help="first seed (default 0)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     t = p.add_argument_group("single benchmark")
-    t.add_argument("--planner", choices=["ikswitch", "ompl-projected", "hpp"], default=None,
-                   help="default ikswitch; hpp: HPP's manipulation planner (needs 'pip install ikswitch[peers]'), "
-                        "--param sets its parameters (ikswitch.peers.hpp.DEFAULT_PARAMS)")
+    t.add_argument("--planner", choices=list(PLANNERS), default=None,
+                   help="default ikswitch; ompl: OMPL's constrained planning configured by --param (stock OMPL "
+                        "without), ompl-projected: the project's OMPL baseline, ompl-tuned: the best OMPL "
+                        "configuration of the sweep for the query's class (ikswitch.peers.ompl); hpp: HPP's "
+                        "manipulation planner (needs 'pip install ikswitch[peers]'), --param sets its parameters "
+                        "(ikswitch.peers.hpp.DEFAULT_PARAMS)")
     t.add_argument("--max-regrasps", type=_nonneg_int, default=None,
-                   help="regrasp limit (default: the task's; the ompl-projected baseline: 0)")
+                   help="regrasp limit (default: the task's; the OMPL peer: 0)")
     t.add_argument("--param", type=_param, action="append", metavar="KEY=VALUE",
-                   help="planner parameter (repeatable); the baseline's range defaults to 0.3")
+                   help="planner parameter (repeatable); for the OMPL peer see ikswitch.peers.ompl.PARAMETERS")
     s = p.add_argument_group("suite")
     s.add_argument("--runs-limit0", type=_positive_int, default=None,
                    help=f"runs of the regrasp-limit-0 parts (default {SUITE_DEFAULTS['runs_limit0']})")

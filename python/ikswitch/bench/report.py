@@ -18,6 +18,8 @@ import statistics
 import sys
 from pathlib import Path
 
+from ..peers.ompl import OMPL_PLANNERS
+
 __all__ = ["PAPER", "summarize", "table_markdown", "machine_info", "write_outputs", "paper_row", "fmt"]
 
 # Xian et al., RA-L 2017, Table I: 50 runs per task. The paper's total is
@@ -33,7 +35,7 @@ RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "suc
               "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
               "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
-              "setup_time", "planning_cpu_time"]
+              "setup_time", "planning_cpu_time", "configuration"]
 
 
 def _mean(v):
@@ -94,6 +96,9 @@ def summarize(result) -> dict:
         if any(r.get(key) is not None for r in ok):
             out[f"mean_{key}"] = _mean([r[key] for r in ok if r.get(key) is not None])
             out[f"median_{key}"] = _median([r[key] for r in ok if r.get(key) is not None])
+    configs = sorted({r["configuration"] for r in recs if r.get("configuration")})
+    if configs:
+        out["configurations"] = configs
     out["mean_stage2_failures_all_runs"] = _mean([r["stage2_failures"] for r in recs])
     out["mean_plan_duration_s"] = _mean(col("plan_duration"))
     out["median_plan_duration_s"] = _median(col("plan_duration"))
@@ -171,9 +176,11 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
         from ..peers.hpp.report import table_notes
 
         notes += table_notes(s)
-    if s["planner"] == "ompl-projected":
-        notes.append("The OMPL baseline plans a geometric closed-chain path (no regrasps, no time law): "
+    if s["planner"] in OMPL_PLANNERS:
+        notes.append("The OMPL peer plans a geometric closed-chain path (no regrasps, no time law): "
                      "its plan duration is not defined.")
+    for c in s.get("configurations", []):
+        notes.append(f"Configuration: `{c}`.")
     notes.append("Statuses: " + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items())) + "; median "
                  f"total with failures counted at the timeout: {fmt(s['median_total_censored_s'])} s.")
     for inv in s["invalid"]:

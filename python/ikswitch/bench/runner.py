@@ -18,17 +18,12 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 
+from ..peers.ompl import OMPL_PLANNERS
 from ..planner import PLANNERS
 
-__all__ = ["BenchConfig", "BenchResult", "resolve_task", "run_benchmark", "run_one", "QUERY_PREFIX",
-           "DEFAULT_BASELINE_PARAMS"]
+__all__ = ["BenchConfig", "BenchResult", "resolve_task", "run_benchmark", "run_one", "QUERY_PREFIX"]
 
 QUERY_PREFIX = "query:"
-
-# The OMPL baseline's extension range: OMPL's own default (20% of the joint
-# space's extent) rarely extends on the constraint manifold; 0.3 rad works
-# (see ProjectedPlanOptions::range). Overridden by an explicit ``range``.
-DEFAULT_BASELINE_PARAMS = {"range": 0.3}
 
 # How many validation problems of an invalid plan a record keeps.
 MAX_PROBLEMS = 5
@@ -94,8 +89,8 @@ class BenchConfig:
             raise ValueError(f"timeout must be a positive number of seconds, got {self.timeout!r}")
         if self.max_regrasps is not None and (not _is_int(self.max_regrasps) or self.max_regrasps < 0):
             raise ValueError(f"max_regrasps must be a non-negative integer, got {self.max_regrasps!r}")
-        if self.planner == "ompl-projected" and self.max_regrasps not in (None, 0):
-            raise ValueError("the ompl-projected baseline plans without regrasps: max_regrasps must be 0 or "
+        if self.planner in OMPL_PLANNERS and self.max_regrasps not in (None, 0):
+            raise ValueError(f"the OMPL peer ({self.planner}) plans without regrasps: max_regrasps must be 0 or "
                              f"omitted, got {self.max_regrasps}")
         if not _is_int(self.seed_start) or self.seed_start < 0:
             raise ValueError(f"seed_start must be a non-negative integer, got {self.seed_start!r}")
@@ -119,9 +114,9 @@ class BenchConfig:
         return list(range(self.seed_start, self.seed_start + self.runs))
 
     def planner_params(self) -> dict:
-        """The parameters passed to plan(): the baseline's default range unless given."""
-        if self.planner == "ompl-projected":
-            return {**DEFAULT_BASELINE_PARAMS, **self.params}
+        """The parameters passed to plan() (an OMPL planner's configuration is
+        completed by :func:`ikswitch.peers.ompl.configuration_for`; each record's
+        ``configuration`` says what ran; HPP's whole configuration is given here)."""
         if self.planner == "hpp":   # the whole configuration, so that the outputs say what HPP ran with
             from ..peers.hpp import DEFAULT_PARAMS
 
@@ -129,7 +124,7 @@ class BenchConfig:
         return dict(self.params)
 
     def regrasp_limit(self, task) -> int:
-        if self.planner == "ompl-projected":
+        if self.planner in OMPL_PLANNERS:
             return 0
         return task.max_regrasps if self.max_regrasps is None else self.max_regrasps
 
@@ -235,6 +230,7 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         "wall_time": wall,
         "validate_time": None,
         "problems": [],
+        "configuration": s.get("configuration"),
     }
     if r.global_path is not None:
         rec["global_waypoints"] = int(sum(len(t) for t in r.global_path.transfers))

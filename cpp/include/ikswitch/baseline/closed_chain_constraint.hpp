@@ -1,5 +1,4 @@
-// The closed-chain grasp constraint as an OMPL constraint, and the projection
-// baseline planner built on it (OMPL ProjectedStateSpace + RRTConnect).
+// The closed-chain grasp constraint as an OMPL constraint.
 //
 // OMPL's constrained planning framework is described in
 //   Z. Kingston, M. Moll, L. E. Kavraki, "Exploring Implicit Spaces for
@@ -16,17 +15,14 @@
 // is 6 (k - 1), so the manifold has dimension totalDof - 6 (k - 1).
 //
 // ClosedChainConstraint is usable on its own with any OMPL constrained state
-// space (projected, atlas or tangent bundle) and planner; planProjected() is the
-// project's peer baseline against IKSwitchPlanner.
+// space (projected, atlas or tangent bundle) and planner; planConstrained()
+// (baseline/constrained_planner.hpp) is the project's OMPL peer against
+// IKSwitchPlanner.
 #pragma once
 
 #include <ompl/base/Constraint.h>
-#include <ompl/base/spaces/constraint/ConstrainedStateSpace.h>
 
-#include <cstdint>
-#include <functional>
 #include <memory>
-#include <string>
 #include <vector>
 
 #include "ikswitch/model/closed_chain_system.hpp"
@@ -91,97 +87,5 @@ class ClosedChainConstraint : public ompl::base::Constraint {
   std::vector<Pose> relation_;  ///< G_0^{-1} G_i per arm (index 0 unused)
   std::vector<int> offset_;     ///< first column of each arm in x
 };
-
-/// Options of planProjected().
-struct ProjectedPlanOptions {
-  double timeout = 10.0;  ///< s of planning (setup and path post-processing excluded)
-  /// RRTConnect's extension range in the ambient joint space (Euclidean, rad);
-  /// 0 lets OMPL choose (20% of the space's extent: ~4.2 rad for two 6-joint arms,
-  /// with which the stock space rarely extends; ~0.3 works, see partial_extension).
-  double range = 0.0;
-  /// Manifold traversal step of ProjectedStateSpace (ambient Euclidean distance):
-  /// edges are followed and checked for validity every `delta`. OMPL's default.
-  double delta = ompl::magic::CONSTRAINED_STATE_SPACE_DELTA;  // 0.05
-  /// Largest ratio of travelled to direct distance of a manifold traversal (> 1). OMPL's default.
-  double lambda = ompl::magic::CONSTRAINED_STATE_SPACE_LAMBDA;  // 2
-  /// false: OMPL's ProjectedStateSpace as shipped, whose interpolation walks the
-  /// manifold all the way to the sample and returns the start of the walk when it
-  /// does not arrive (an RRTConnect extension then fails). true: interpolation walks
-  /// only the extension distance and keeps the farthest state reached (CBiRRT-style
-  /// constrained extension). Everything else is unchanged.
-  bool partial_extension = false;
-  /// Seed of this query's ambient-space sampler, the only random source of RRTConnect
-  /// on this space: one seed gives one path (unless the timeout ends the search).
-  std::uint64_t seed = 1;
-  /// Largest joint step (rad, max over all joints) between consecutive states of the
-  /// returned path. Every state added by this densification is projected onto the
-  /// manifold and checked (limits, collision). (During the search OMPL checks edges
-  /// every `delta` instead: a constrained space overrides SpaceInformation's
-  /// state-validity-checking resolution with delta.)
-  double validity_resolution = 0.01;
-  /// A start or goal whose grasp residual (ClosedChainSystem::graspResidual, m and
-  /// rad) is within this is accepted and projected onto the manifold (to the
-  /// constraint tolerance) before planning; beyond it the query is rejected with
-  /// InvalidInput. (ClosedChainTracker leaves up to ~3e-5 m.)
-  double input_tolerance = 1e-3;
-  /// The constraint's projection tolerance on |F| and Newton iterations.
-  double constraint_tolerance = ClosedChainConstraint::kDefaultTolerance;
-  unsigned int max_projection_iterations = ClosedChainConstraint::kDefaultMaxIterations;
-};
-
-struct ProjectedPlanResult {
-  bool success = false;
-  /// "solved", "timeout", "stopped", "approximate solution only", or another OMPL status.
-  std::string status;
-  double time = 0.0;  ///< s spent in RRTConnect::solve
-  /// The raw RRTConnect path (no simplification), interpolated along OMPL's manifold
-  /// geodesics (PathGeometric::interpolate) and densified to `validity_resolution`,
-  /// each state with its implied object pose. Starts at the (projected) start and
-  /// ends at the (projected) goal. Empty unless `success`.
-  std::vector<CompositeConfig> path;
-  std::size_t raw_states = 0;            ///< states of the raw RRTConnect path
-  std::size_t iterations_or_states = 0;  ///< vertices of both RRTConnect trees
-  /// States of the interpolated or densified path that failed projection or the final
-  /// validity check and were left out (the status then says so): the OMPL path is
-  /// validated every `delta` only. Zero in the tests.
-  std::size_t rejected_interpolated = 0;
-};
-
-/// Plans a closed-chain motion from `start` to `goal` with OMPL's projection-based
-/// constrained planning: RealVectorStateSpace(totalDof) bounded by the joint limits,
-/// ProjectedStateSpace with a ClosedChainConstraint, ConstrainedSpaceInformation,
-/// RRTConnect. A state is valid when it satisfies the constraint, is within the joint
-/// limits and is collision free with the implied object pose (all arms holding it).
-/// Edges are checked by OMPL's ConstrainedMotionValidator (every state of the manifold
-/// walk) and, in addition, at their end state, which OMPL 1.5 leaves unchecked.
-///
-/// Throws InvalidInput for a malformed query: a null system, bad options, start or
-/// goal of the wrong shape, whose grasp residual exceeds `input_tolerance` (the arms do
-/// not hold its object pose with the system's grasps), or that is out of limits or in
-/// collision after projection.
-///
-/// Stops after `options.timeout` seconds or when `should_stop()` returns true; it is
-/// polled from the calling thread, at most every 5 ms, between RRTConnect iterations.
-///
-/// Randomness: the ambient sampler (the only random source of RRTConnect on this
-/// space) is seeded with `options.seed`, so a query that ends by finding a path is
-/// reproducible whatever else uses OMPL's global generator, in any thread. OMPL's
-/// global seed (ompl::RNG::setSeed) is not touched.
-///
-/// Each call builds its own OMPL objects and collision workspace, so calls may run in
-/// parallel threads. OMPL's console output below warnings is silenced during the call
-/// (OMPL's log level is process-global; the level found on entry is restored on return,
-/// so overlapping calls from several threads can leave it at LOG_WARN).
-ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
-                                  const CompositeConfig& goal, const ProjectedPlanOptions& options = {},
-                                  const std::function<bool()>& should_stop = {});
-
-/// The same with several goal configurations (for instance every IK combination of
-/// a goal object pose, ClosedChainSystem::ikCombinations): RRTConnect roots its goal
-/// tree in each of them (ompl::base::GoalStates) and the path ends at the one it
-/// reaches. Every goal is checked and projected as above; `goals` must not be empty.
-ProjectedPlanResult planProjected(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
-                                  const std::vector<CompositeConfig>& goals, const ProjectedPlanOptions& options = {},
-                                  const std::function<bool()>& should_stop = {});
 
 }  // namespace ikswitch
