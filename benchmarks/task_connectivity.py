@@ -4,7 +4,8 @@
 
 For every collision-free IK combination at the task's start pose (one IK
 solution per arm, the arms holding the object), runs the OMPL constrained
-baseline (ProjectedStateSpace + RRTConnect, range 0.3) from it towards the
+baseline (`ompl-projected`: ProjectedStateSpace + RRTConnect, range 0.3, partial
+extension) from it towards the
 task's goal with regrasp limit 0, for ``--timeout`` seconds and ``--seeds``
 seeds. The goal is the task's designated goal configuration (``goal_q``) when
 it has one, else every collision-free IK combination at the goal pose (OMPL

@@ -9,6 +9,7 @@ script:
   workcell.urdf            static environment (pedestals, support surface, floor)
   lshape.urdf              L-shape object of Task 1
   chair.urdf               chair side frame of Task 2
+  post.urdf, shelf.urdf    obstacles added to the cell by the harder queries
 
 All numbers come from the project reference data (robot DH table, joint
 origins and limits, link masses; tool offsets; workcell layout; object boxes).
@@ -595,12 +596,56 @@ sum of box volumes; COM and inertia computed by generate_models.py."""
     write_object("chair", "chair.urdf", shapes, mass, header, (0.65, 0.45, 0.25, 1.0))  # chosen colour
 
 
+# ---------------------------------------------------------------------------
+# Models 5 and 6: obstacles that queries add to the workcell (static).
+# ---------------------------------------------------------------------------
+
+POST_SIZE = (0.06, 0.06, 0.40)       # chosen: a 6 cm square post, 40 cm high
+SHELF_BOARD = (0.40, 0.30, 0.02)     # chosen: shelf board, x y z
+SHELF_HEIGHT = 0.30                  # chosen: top of the board above the frame
+SHELF_LEG = (0.03, 0.03)             # chosen: leg cross-section
+
+
+def obstacle(name, shapes, header):
+    robot = new_robot(name, {"obstacle_grey": (0.55, 0.55, 0.6, 1.0)})   # chosen colour
+    add_link(robot, "world")
+    for part, s in shapes.items():
+        add_joint(robot, part + "_joint", "fixed", "world", part, (0, 0, 0))
+        add_link(robot, part, [s], "obstacle_grey")
+    path = write_urdf(robot, name + ".urdf", header)
+    for part, s in shapes.items():
+        print("  %-10s bounds %s .. %s" % ((part,) + bounds_str(shape_aabb(s))))
+    print("  wrote", os.path.basename(path))
+
+
+def post():
+    """A square post standing on its frame (frame at the centre of its foot)."""
+    obstacle("post", {"post": box(POST_SIZE, (0, 0, POST_SIZE[2] / 2))},
+             """A post (static obstacle): %g x %g m, %g m high, standing on its frame
+(the frame at the centre of its foot; place it on the board top, z = 0).""" % POST_SIZE)
+
+
+def shelf():
+    """A shelf board on four legs, standing on its frame (frame at the centre of its foot print)."""
+    bx, by, bz = SHELF_BOARD
+    lx, ly = SHELF_LEG
+    h = SHELF_HEIGHT - bz
+    shapes = {"board": box(SHELF_BOARD, (0, 0, SHELF_HEIGHT - bz / 2))}
+    for i, (sx, sy) in enumerate([(-1, -1), (-1, 1), (1, -1), (1, 1)]):
+        shapes["leg%d" % i] = box((lx, ly, h), (sx * (bx - lx) / 2, sy * (by - ly) / 2, h / 2))
+    obstacle("shelf", shapes, """A shelf (static obstacle): a %g x %g x %g m board, its top %g m above the
+frame, on four %g x %g m legs at its corners (the frame at the centre of the foot
+print; place it on the board top, z = 0).""" % (bx, by, bz, SHELF_HEIGHT, lx, ly))
+
+
 def main():
     check_rpy_round_trip()
     denso_vs060()
     workcell()
     lshape()
     chair()
+    post()
+    shelf()
 
 
 if __name__ == "__main__":

@@ -26,7 +26,28 @@ import numpy as np
 
 from ._arrays import as_array as _array, waypoint_arrays
 
-__all__ = ["GlobalPath", "Regrasp", "Transfer"]
+__all__ = ["GlobalPath", "Regrasp", "Transfer", "path_lengths"]
+
+
+def path_lengths(pieces) -> dict:
+    """Lengths of a path given as pieces with ``joints`` (one (m, n_i) array per arm)
+    and ``object_poses`` (m, 4, 4): global-path transfers or plan segments (a transit
+    adds its arm's motion, a release or grasp nothing). ``path_length_joint`` (rad,
+    every arm's joints stacked: the sum of the Euclidean norms of the steps between
+    waypoints), ``path_length_object`` (m, the object frame's travel) and
+    ``path_length_object_rotation`` (rad, the sum of the angles between consecutive
+    orientations)."""
+    joint = trans = rot = 0.0
+    for t in pieces:
+        P = np.asarray(t.object_poses, dtype=float)
+        if len(P) < 2:
+            continue
+        Q = np.hstack([np.asarray(q, dtype=float) for q in t.joints])
+        joint += float(np.linalg.norm(np.diff(Q, axis=0), axis=1).sum())
+        trans += float(np.linalg.norm(np.diff(P[:, :3, 3], axis=0), axis=1).sum())
+        cos = (np.einsum("kij,kij->k", P[:-1, :3, :3], P[1:, :3, :3]) - 1.0) / 2.0   # (trace(R0^T R1) - 1) / 2
+        rot += float(np.arccos(np.clip(cos, -1.0, 1.0)).sum())
+    return {"path_length_joint": joint, "path_length_object": trans, "path_length_object_rotation": rot}
 
 
 def _poses(x, what, many):
@@ -134,6 +155,10 @@ class GlobalPath:
     @property
     def final_pose(self) -> np.ndarray:
         return self.transfers[-1].object_poses[-1]
+
+    def path_lengths(self) -> dict:
+        """:func:`path_lengths` of the transfers (a global path holds no transits)."""
+        return path_lengths(self.transfers)
 
     def to_dict(self) -> dict:
         return {"transfers": [t.to_dict() for t in self.transfers],

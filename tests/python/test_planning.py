@@ -40,6 +40,10 @@ def test_same_component_queries_are_solved_by_both_planners(queries, name):
     b = plan(q, seed=3, timeout=30, planner="ompl-projected", range=0.3)
     assert_valid(q, b)
     assert b.global_path.num_regrasps == 0
+    # Both end at the designated goal configuration (validate checks it too).
+    for res in (r, b):
+        end = res.global_path.transfers[-1].configuration(-1)
+        assert all(np.allclose(a, g, atol=1e-3) for a, g in zip(end, q.goal_q))
 
 
 def test_baseline_goal_is_the_goal_pose(queries):
@@ -48,7 +52,7 @@ def test_baseline_goal_is_the_goal_pose(queries):
     goal_configurations (the arms' FK at its end holds the goal pose)."""
     from ikswitch.planner import goal_configurations
 
-    q = queries["chair-a"]
+    q = queries["chair-a"].replace(goal_q=None)   # the goal pose, not the designated configuration
     goals = goal_configurations(q)
     assert len(goals) > 3
     for k in (1, 3, None):
