@@ -20,10 +20,11 @@ from .paths import GlobalPath
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 
-# The OMPL peer under two names (ikswitch.peers.ompl): any configuration (stock
-# OMPL by default), and the project's baseline; "hpp": HPP's manipulation planner,
-# an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
-PLANNERS = ("ikswitch", "ompl", "ompl-projected", "hpp")
+# The OMPL peer under three names (ikswitch.peers.ompl): any configuration (stock
+# OMPL by default), the project's baseline, and the sweep's best per query class;
+# "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip
+# install 'ikswitch[peers]').
+PLANNERS = ("ikswitch", "ompl", "ompl-projected", "ompl-tuned", "hpp")
 
 # Task parameters that describe the hardware, not the search: the grip-force bound
 # and the finger friction of the grasps in the static-equilibrium check. They are

@@ -313,21 +313,35 @@ def test_config_checks():
 def test_suite_smoke(tmp_path, capsys):
     out = tmp_path / "suite"
     code = cli.main(["bench", "suite", "--runs", "1", "--timeout", "5", "--runs-limit0", "1", "--timeout-limit0",
-                     "0.3", "--query-runs", "1", "--query-timeout", "5", "--quiet", "--out", str(out)])
+                     "0.3", "--query-runs", "1", "--query-timeout", "5", "--queries", "lshape-a", "three-arm-1",
+                     "--quiet", "--out", str(out)])
     assert code == 0
     page = (out / "RESULTS.md").read_text()
     assert "--timeout-limit0 0.3" in page and "## Same-component queries" in page and "paper, Task 2 (chair)" in page
+    assert "--queries lshape-a three-arm-1" in page
     suite = json.loads((out / "suite.json").read_text())
     parts = suite["parts"]
-    assert len(parts) == 2 + 4 + 8
+    assert len(parts) == 2 + 4 + 2 * 4
     for folder, s in parts.items():
         for name in FILES:
             assert (out / folder / name).is_file(), (folder, name)
     for t in ("lshape", "chair"):
-        for planner in ("ikswitch", "ompl-projected"):
+        for planner in ("ikswitch", "ompl-tuned"):
             s = parts[f"limit0/{t}-{planner}"]
-            assert s["successes"] == 0 and s["max_regrasps"] == 0 and s["timeout_s"] == 0.3
-    assert parts["queries/lshape-a-ompl-projected"]["configurations"] == [
-        "ompl-projected: space=projected planner=RRTConnect range=0.3 delta=0.05 lambda=2 partial_extension=1 "
-        "simplify=0 constraint_tolerance=1e-05"]
+            assert s["runs"] == 1 and s["max_regrasps"] == 0 and s["timeout_s"] == 0.3
+        # (The tuned OMPL peer can connect the L-shape's start to an IK combination of its
+        # goal pose without a regrasp in a tenth of a second: RESULTS.md.)
+        assert parts[f"limit0/{t}-ikswitch"]["successes"] == 0
+    # Raw against raw, post-processed against post-processed, the configuration that ran named.
+    assert parts["queries/lshape-a-ikswitch-raw"]["params"] == {"shortcut_attempts": 0}
+    assert parts["queries/lshape-a-ompl-tuned-simplified"]["params"] == {"simplify": True}
+    for q in ("lshape-a", "three-arm-1"):
+        for v in ("ikswitch-raw", "ompl-tuned", "ikswitch", "ompl-tuned-simplified"):
+            assert parts[f"queries/{q}-{v}"]["successes"] == 1, (q, v)
+    [c] = parts["queries/lshape-a-ompl-tuned"]["configurations"]
+    assert c.startswith("ompl-tuned (tracked): space=") and "simplify=0" in c
+    [c] = parts["queries/three-arm-1-ompl-tuned-simplified"]["configurations"]
+    assert c.startswith("ompl-tuned (three-arm): space=") and "simplify=1" in c
+    assert "| lshape-a | tracked | raw | ikswitch | 1/1 |" in page
+    assert "| three-arm | post-processed | 1/1 | 1/1 |" in page
     assert parts["reference/chair"]["max_regrasps"] == 3

@@ -6,6 +6,8 @@
                         [--param KEY=VALUE] [--jobs N | --ray [ADDRESS]] [--out DIR] [--seed-start S]
     ikswitch bench suite [--runs 50] [--timeout 30] [--runs-limit0 5] [--timeout-limit0 60]
                          [--query-runs 20] [--query-timeout 30] [--jobs N] [--out DIR] [--seed-start S]
+    ikswitch bench ompl-sweep [--sweep-seeds 3] [--timeout 5] [--max-failures 2] [--refine 3]
+                              [--queries NAME ...] [--out DIR] [--seed-start S] [--write-tuned]
 
 Exit status: 0 when the benchmark ran and every planner success passed
 validation, 1 when some plan failed validation (counted as a failure and
@@ -81,9 +83,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
         epilog="TASK: a built-in task (lshape, chair), a YAML task file, or query:NAME for a same-component query "
                "(query:lshape-a, query:lshape-b, query:chair-a, query:chair-b). Exit status 1 when a plan failed "
                "validation, 2 for bad arguments.")
-    p.add_argument("task", metavar="TASK|suite")
+    p.add_argument("task", metavar="TASK|suite|ompl-sweep")
     p.add_argument("--runs", type=_positive_int, default=50, help="seeds per benchmark (default 50)")
-    p.add_argument("--timeout", type=_positive_seconds, default=30.0, help="seconds per run (default 30)")
+    p.add_argument("--timeout", type=_positive_seconds, default=None,
+                   help="seconds per run (default 30; ompl-sweep: 5)")
     p.add_argument("--jobs", type=_positive_int, default=1, help="worker processes (default 1)")
     p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                    help="run the seeds as Ray tasks (needs 'pip install ikswitch[ray]'): on a local Ray instance "
@@ -114,6 +117,19 @@ def add_parser(sub) -> argparse.ArgumentParser:
                    help=f"runs per same-component query and planner (default {SUITE_DEFAULTS['query_runs']})")
     s.add_argument("--query-timeout", type=_positive_seconds, default=None,
                    help="timeout of the same-component queries (default: --timeout)")
+    w = p.add_argument_group("ompl-sweep (the strongest OMPL configuration per query class, "
+                             "ikswitch.bench.ompl_sweep)")
+    w.add_argument("--sweep-seeds", type=_positive_int, default=None, help="seeds per query and configuration "
+                   "(default 3)")
+    w.add_argument("--max-failures", type=_positive_int, default=None,
+                   help="failed runs after which a configuration stops on a class (default 2)")
+    w.add_argument("--refine", type=_nonneg_int, default=None,
+                   help="best configurations per class refined over delta and lambda (default 3)")
+    w.add_argument("--queries", nargs="+", default=None, metavar="NAME",
+                   help="same-component queries to sweep or, for 'suite', to benchmark (default all)")
+    w.add_argument("--write-tuned", action="store_true",
+                   help="write the best configuration per class to ikswitch/peers/ompl_tuned.json "
+                        "(what --planner ompl-tuned reads)")
     p.set_defaults(func=run)
     return p
 
@@ -130,9 +146,13 @@ def _fail(msg: str) -> int:
 def run(args) -> int:
     from ..peers.hpp import MissingExtraError
 
+    if args.timeout is None and args.task != "ompl-sweep":
+        args.timeout = 30.0
     try:
         if args.task == "suite":
             return _run_suite(args)
+        if args.task == "ompl-sweep":
+            return _run_sweep(args)
         return _run_task(args)
     except KeyboardInterrupt:
         print("\nikswitch bench: interrupted", file=sys.stderr)
@@ -141,14 +161,65 @@ def run(args) -> int:
         return _fail(str(e))
 
 
+SWEEP_OPTIONS = ("sweep_seeds", "max_failures", "refine", "queries")
+
+
+def _sweep_only(args) -> list:
+    return [f"--{k.replace('_', '-')}" for k in SWEEP_OPTIONS if getattr(args, k) is not None] + (
+        ["--write-tuned"] if args.write_tuned else [])
+
+
+def _run_sweep(args) -> int:
+    from .ompl_sweep import SweepConfig, run_sweep, sweep_markdown, tuned_table
+
+    other = [flag for flag, v in (("--planner", args.planner), ("--max-regrasps", args.max_regrasps),
+                                  ("--param", args.param), ("--ray", args.ray), ("--ray-retries", args.ray_retries))
+             if v is not None] + [f"--{k.replace('_', '-')}" for k in ("runs_limit0", "timeout_limit0",
+                                                                          "query_runs", "query_timeout")
+                                  if getattr(args, k) is not None]
+    if other or args.jobs != 1 or args.runs != 50:
+        flags = other + (["--jobs"] if args.jobs != 1 else []) + (["--runs"] if args.runs != 50 else [])
+        return _fail(f"{', '.join(flags)}: not for 'ikswitch bench ompl-sweep' (it runs the OMPL peer serially; "
+                     "--sweep-seeds sets the seeds per query)")
+    from ..tasks.queries import query_names
+
+    if args.queries is not None:
+        unknown = [q for q in args.queries if q not in query_names()]
+        if unknown:
+            return _fail(f"no same-component query {unknown[0]!r}; queries: {', '.join(query_names())}")
+    timeout = 5.0 if args.timeout is None else args.timeout
+    cfg = SweepConfig(seeds=args.sweep_seeds or 3, timeout=timeout, max_failures=args.max_failures or 2,
+                      refine=3 if args.refine is None else args.refine, seed_start=args.seed_start,
+                      queries=None if args.queries is None else tuple(args.queries))
+    out = Path(args.out or "out/bench/ompl-sweep")
+    cmd = ["ikswitch", "bench", "ompl-sweep", "--sweep-seeds", str(cfg.seeds), "--timeout", f"{cfg.timeout:g}",
+           "--max-failures", str(cfg.max_failures), "--refine", str(cfg.refine), "--seed-start", str(cfg.seed_start)]
+    if cfg.queries is not None:
+        cmd += ["--queries", *cfg.queries]
+    cmd += ["--out", str(out)] + (["--write-tuned"] if args.write_tuned else [])
+    command = shlex.join(cmd)
+    log = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
+    sweep = run_sweep(cfg, out, log=log)
+    page = sweep_markdown(sweep, command)
+    (out / "sweep.md").write_text(page)
+    print(page)
+    if args.write_tuned:
+        from ..peers.ompl import TUNED_FILE
+
+        TUNED_FILE.write_text(json.dumps(tuned_table(sweep, command), indent=1) + "\n")
+        print(f"wrote {TUNED_FILE}")
+    print(f"written to {out}/: sweep.md sweep.json")
+    return 0
+
+
 def _run_task(args) -> int:
     from .report import write_outputs
     from .runner import BenchConfig, run_benchmark
 
     suite_only = [f"--{k.replace('_', '-')}" for k in ("runs_limit0", "timeout_limit0", "query_runs", "query_timeout")
-                  if getattr(args, k) is not None]
+                  if getattr(args, k) is not None] + _sweep_only(args)
     if suite_only:
-        return _fail(f"{', '.join(suite_only)}: only for 'ikswitch bench suite'")
+        return _fail(f"{', '.join(suite_only)}: only for 'ikswitch bench suite' or 'ompl-sweep'")
     planner = args.planner or "ikswitch"
     params = dict(args.param or [])
     if args.ray_retries is not None and args.ray is None:
@@ -187,6 +258,7 @@ def _run_suite(args) -> int:
     single = [flag for flag, v in (("--planner", args.planner), ("--max-regrasps", args.max_regrasps),
                                    ("--param", args.param), ("--ray", args.ray), ("--ray-retries", args.ray_retries))
               if v is not None]
+    single += [f for f in _sweep_only(args) if f != "--queries"]
     if single:
         return _fail(f"{', '.join(single)}: not for 'ikswitch bench suite' (it runs both planners at the "
                      "regrasp limits it lists)")
@@ -194,12 +266,19 @@ def _run_suite(args) -> int:
     cfg = SuiteConfig(runs=args.runs, timeout=args.timeout, runs_limit0=get("runs_limit0"),
                       timeout_limit0=get("timeout_limit0"), query_runs=get("query_runs"),
                       query_timeout=args.query_timeout if args.query_timeout is not None else args.timeout,
-                      jobs=args.jobs, seed_start=args.seed_start)
+                      jobs=args.jobs, seed_start=args.seed_start,
+                      queries=None if args.queries is None else tuple(args.queries))
+    from ..tasks.queries import query_names
+
+    unknown = [q for q in (args.queries or []) if q not in query_names()]
+    if unknown:
+        return _fail(f"no same-component query {unknown[0]!r}; queries: {', '.join(query_names())}")
     out = Path(args.out or "out/bench/suite")
     command = shlex.join(["ikswitch", "bench", "suite", "--runs", str(cfg.runs), "--timeout", f"{cfg.timeout:g}",
                           "--runs-limit0", str(cfg.runs_limit0), "--timeout-limit0", f"{cfg.timeout_limit0:g}",
                           "--query-runs", str(cfg.query_runs), "--query-timeout", f"{cfg.query_timeout:g}",
-                          "--seed-start", str(cfg.seed_start), "--jobs", str(cfg.jobs), "--out", str(out)])
+                          "--seed-start", str(cfg.seed_start), "--jobs", str(cfg.jobs), "--out", str(out)]
+                         + ([] if cfg.queries is None else ["--queries", *cfg.queries]))
     summaries = run_suite(cfg, out, command, progress=not args.quiet,
                           log=lambda m: print(m, file=sys.stderr, flush=True))
     print((out / "RESULTS.md").read_text())

@@ -35,7 +35,7 @@ RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "suc
               "regrasp_time", "postprocess_time", "stage2_failures", "regrasps", "iterations", "plan_duration",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
               "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
-              "setup_time", "planning_cpu_time", "configuration"]
+              "setup_time", "planning_cpu_time", "configuration", "cpu_time"]
 
 
 def _mean(v):
@@ -52,7 +52,7 @@ def summarize(result) -> dict:
     ok = [r for r in recs if r["success"]]
 
     def col(key):
-        return [r[key] for r in ok if r[key] is not None]
+        return [r.get(key) for r in ok if r.get(key) is not None]
 
     invalid = [r for r in recs if r["planner_success"] and not r["valid"]]
     statuses = {}
@@ -86,9 +86,13 @@ def summarize(result) -> dict:
                       ("postprocess_time", "postprocess")]:
         out[f"mean_{name}_s"] = _mean(col(key))
         out[f"median_{name}_s"] = _median(col(key))
+    out["median_cpu_s"] = _median(col("cpu_time"))
+    out["median_cpu_censored_s"] = _median([r.get("cpu_time") if r["success"] else cfg.timeout for r in recs
+                                            if r.get("cpu_time") is not None or not r["success"]])
     out["median_total_censored_s"] = _median(censored)
     out["mean_total_censored_s"] = _mean(censored)
-    for key in ("stage2_failures", "regrasps", "plan_waypoints"):
+    for key in ("stage2_failures", "regrasps", "plan_waypoints", "path_length_joint", "path_length_object",
+                "path_length_object_rotation"):
         out[f"mean_{key}"] = _mean(col(key))
         out[f"median_{key}"] = _median(col(key))
     for key in ("path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",

@@ -31,19 +31,19 @@ MAX_PROBLEMS = 5
 
 def resolve_task(ref: str):
     """The task a benchmark names: a built-in task (``lshape``, ``chair``), a
-    YAML task file, or ``query:NAME`` for a same-component query
+    YAML task file, or ``query:NAME`` for a same-component query of any class
     (:mod:`ikswitch.tasks.queries`)."""
     from .. import tasks
 
     ref = str(ref)
     if ref.startswith(QUERY_PREFIX):
-        from ..tasks.queries import SAME_COMPONENT_MOVES, same_component_queries
+        from ..tasks.queries import queries, query_names
 
         name = ref[len(QUERY_PREFIX):]
-        if name not in SAME_COMPONENT_MOVES:
+        if name not in query_names():
             raise ValueError(f"no same-component query {name!r}; queries: "
-                             + ", ".join(QUERY_PREFIX + n for n in SAME_COMPONENT_MOVES))
-        return same_component_queries([name])[name]
+                             + ", ".join(QUERY_PREFIX + n for n in query_names()))
+        return queries([name])[name]
     return tasks.load(ref)
 
 
@@ -185,7 +185,7 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
     from ..planner import plan
 
     limit = cfg.regrasp_limit(task)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         r = plan(task, seed=seed, timeout=cfg.timeout, max_regrasps=limit, planner=cfg.planner,
                  **cfg.planner_params())
@@ -193,7 +193,11 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
         raise
     except Exception as e:  # the planner failed on this seed: a failed run, as OMPL's "Crash"
         r = failed_result(task.name, cfg, seed, f"error: {type(e).__name__}: {e}", time.perf_counter() - t0)
-    return record_of(task, r, seed, time.perf_counter() - t0)
+    cpu = time.process_time() - c0
+    rec = record_of(task, r, seed, time.perf_counter() - t0)
+    # A peer planning in a worker process (HPP) reports that process's CPU time.
+    rec["cpu_time"] = rec["planning_cpu_time"] if rec.get("planning_cpu_time") is not None else cpu
+    return rec
 
 
 def failed_result(task_name: str, cfg: BenchConfig, seed: int, status: str, total_time: float):
@@ -231,6 +235,10 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         "validate_time": None,
         "problems": [],
         "configuration": s.get("configuration"),
+        "path_length_joint": None,
+        "path_length_object": None,
+        "path_length_object_rotation": None,
+        "cpu_time": None,
     }
     if r.global_path is not None:
         rec["global_waypoints"] = int(sum(len(t) for t in r.global_path.transfers))
@@ -238,6 +246,8 @@ def record_of(task, r, seed: int, wall: float) -> dict:
     for key in ("grasp_changes", "setup_time", "planning_cpu_time"):   # a peer's extra figures (ikswitch.peers.hpp)
         if s.get(key) is not None:
             rec[key] = s[key]
+    if r.plan is None and r.global_path is not None:   # a geometric path (the OMPL peer): its lengths
+        rec.update(r.global_path.path_lengths())
     if r.plan is not None:
         from .metrics import plan_path_lengths
 

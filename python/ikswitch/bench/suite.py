@@ -7,12 +7,18 @@ Parts:
 1. ``reference/<task>``: the reference tasks (lshape, chair) with the
    IK-switch planner at their regrasp limits (Table I of Xian et al. 2017);
 2. ``limit0/<task>-<planner>``: both tasks with regrasp limit 0, the IK-switch
-   planner and the OMPL baseline (ProjectedStateSpace + RRTConnect): neither
-   should succeed, since the tasks need regrasps;
-3. ``queries/<query>-<planner>``: the same-component queries
-   (:mod:`ikswitch.tasks.queries`), both planners measured in this run, and
-   the speed-up (ratio of the baseline's to the IK-switch planner's median
-   total time, a failure counted at the timeout).
+   planner and the tuned OMPL peer (``ompl-tuned``, its two-arm configuration):
+   neither should succeed, since the tasks need regrasps;
+3. ``queries/<query>-<variant>``: every same-component query
+   (:mod:`ikswitch.tasks.queries`, every class) with four variants measured in
+   this run: the IK-switch planner with and without its path post-processing
+   (``ikswitch``: shortcuts; ``ikswitch-raw``: ``shortcut_attempts=0``) and the
+   tuned OMPL peer without and with OMPL's PathSimplifier (``ompl-tuned``,
+   ``ompl-tuned-simplified``). The comparison is like with like: the raw
+   variants against each other and the post-processed ones against each other,
+   stage-1 (search) and total times, path lengths and plan durations; the
+   speed-up is the ratio of the OMPL median to the IK-switch median (a failure
+   counted at the timeout).
 """
 
 from __future__ import annotations
@@ -29,6 +35,16 @@ __all__ = ["SuiteConfig", "run_suite", "REFERENCE_TASKS"]
 
 REFERENCE_TASKS = ("lshape", "chair")
 
+#: The variants of a same-component query: (folder suffix, planner, parameters,
+#: post-processing). Raw against raw, post-processed against post-processed.
+QUERY_VARIANTS = (
+    ("ikswitch-raw", "ikswitch", {"shortcut_attempts": 0}, "none"),
+    ("ompl-tuned", "ompl-tuned", {}, "none"),
+    ("ikswitch", "ikswitch", {}, "own"),
+    ("ompl-tuned-simplified", "ompl-tuned", {"simplify": True}, "own"),
+)
+LIMIT0_PLANNERS = ("ikswitch", "ompl-tuned")
+
 
 @dataclass(frozen=True)
 class SuiteConfig:
@@ -40,24 +56,26 @@ class SuiteConfig:
     query_timeout: float = 30.0
     jobs: int = 1
     seed_start: int = 0
+    #: Same-component queries to run (None: every query of every class).
+    queries: tuple | None = None
 
     def parts(self) -> list:
         """(folder, BenchConfig) of every part, in the order they run."""
-        from ..tasks.queries import SAME_COMPONENT_MOVES
+        from ..tasks.queries import query_names
 
         common = {"jobs": self.jobs, "seed_start": self.seed_start}
         out = [(f"reference/{t}", BenchConfig(t, runs=self.runs, timeout=self.timeout, **common))
                for t in REFERENCE_TASKS]
         for t in REFERENCE_TASKS:
-            for planner in ("ikswitch", "ompl-projected"):
+            for planner in LIMIT0_PLANNERS:
                 out.append((f"limit0/{t}-{planner}", BenchConfig(t, planner=planner, runs=self.runs_limit0,
                                                                  timeout=self.timeout_limit0, max_regrasps=0,
                                                                  **common)))
-        for q in SAME_COMPONENT_MOVES:
-            for planner in ("ikswitch", "ompl-projected"):
-                out.append((f"queries/{q}-{planner}", BenchConfig(f"query:{q}", planner=planner, runs=self.query_runs,
-                                                                  timeout=self.query_timeout, max_regrasps=0,
-                                                                  **common)))
+        for q in (query_names() if self.queries is None else self.queries):
+            for suffix, planner, params, _ in QUERY_VARIANTS:
+                out.append((f"queries/{q}-{suffix}", BenchConfig(f"query:{q}", planner=planner, runs=self.query_runs,
+                                                                 timeout=self.query_timeout, max_regrasps=0,
+                                                                 params=dict(params), **common)))
         return out
 
     def check(self) -> None:
@@ -99,32 +117,18 @@ def results_markdown(cfg: SuiteConfig, summaries: dict, machine: dict, command: 
     for t in REFERENCE_TASKS:
         L += table_rows(summaries[f"reference/{t}"], label=t)
     L += ["", f"## Regrasp limit 0: {cfg.runs_limit0} runs, timeout {cfg.timeout_limit0:g} s", "",
-          "Both tasks need regrasps: with none allowed, neither planner should connect start and goal.", "",
+          "Each planner from the task's start to its goal without a regrasp: the L-shape's goal is its goal pose "
+          "(any collision-free IK combination there), the chair's its designated goal configuration. A success "
+          "is a path that needs no regrasp, validated.", "",
           "| task | planner | solved | invalid | statuses | mean time (s) |", "|---|---|---|---|---|---|"]
     for t in REFERENCE_TASKS:
-        for planner in ("ikswitch", "ompl-projected"):
+        for planner in LIMIT0_PLANNERS:
             s = summaries[f"limit0/{t}-{planner}"]
             st = ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items()))
             L.append(f"| {t} | {planner} | {s['successes']}/{s['runs']} | {s['invalid_plans']} | {st} "
                      f"| {fmt(s['mean_total_censored_s'], 2)} |")
     L += ["", f"## Same-component queries: {cfg.query_runs} runs, timeout {cfg.query_timeout:g} s, regrasp limit 0",
-          "",
-          "IK-switch planner (the complete plan: stage 1, no regrasp, post-processing) against the OMPL baseline "
-          "(ProjectedStateSpace + RRTConnect, range 0.3; a geometric path without time law), both measured in "
-          "this run. Speed-up: baseline median / IK-switch median of the total time, failures counted at the "
-          "timeout.", "",
-          "| query | ikswitch solved | ikswitch median / mean (s) | baseline solved | baseline median / mean (s) "
-          "| speed-up (medians) | speed-up (means) |", "|---|---|---|---|---|---|---|"]
-    from ..tasks.queries import SAME_COMPONENT_MOVES
-
-    for q in SAME_COMPONENT_MOVES:
-        a, o = summaries[f"queries/{q}-ikswitch"], summaries[f"queries/{q}-ompl-projected"]
-        rm = _ratio(o["median_total_censored_s"], a["median_total_censored_s"])
-        ra = _ratio(o["mean_total_censored_s"], a["mean_total_censored_s"])
-        L.append(f"| {q} | {a['successes']}/{a['runs']} | {fmt(a['median_total_censored_s'], 4)} / "
-                 f"{fmt(a['mean_total_censored_s'], 4)} | {o['successes']}/{o['runs']} | "
-                 f"{fmt(o['median_total_censored_s'], 3)} / {fmt(o['mean_total_censored_s'], 3)} | "
-                 f"{fmt(rm, 0)}x | {fmt(ra, 0)}x |")
+          ""] + query_tables(summaries)
     invalid = [(k, inv) for k, s in summaries.items() for inv in s["invalid"]]
     L += ["", "## Invalid plans", ""]
     if invalid:
@@ -133,6 +137,87 @@ def results_markdown(cfg: SuiteConfig, summaries: dict, machine: dict, command: 
         L.append(f"None: every one of the {sum(s['planner_successes'] for s in summaries.values())} planner "
                  "successes passed validation.")
     return "\n".join(L) + "\n"
+
+
+def _speedup(x) -> str:
+    """A ratio as a speed-up: 12x, 1.5x, 0.31x (the OMPL peer faster)."""
+    if x is None:
+        return "-"
+    return f"{x:.0f}x" if x >= 10 else f"{x:.2g}x"
+
+
+def _med(s, key):
+    return s.get(f"median_{key}")
+
+
+def query_tables(summaries: dict) -> list:
+    """The same-component query tables (Markdown lines): per query and post-processing,
+    the IK-switch planner beside the tuned OMPL peer, and per class the medians."""
+    from ..tasks.queries import query_class, query_names
+
+    L = ["Every query designates its goal configuration; both planners plan from the same start to it. "
+         "Stage 1: the search (the IK-switch planner's stage 1; OMPL's solve()); total: the whole plan() call "
+         "(set-up, search, the path's post-processing: the IK-switch planner's shortcuts and time "
+         "parameterisation, OMPL's simplification and the densified, re-checked path). Raw: no path "
+         "shortening on either side (`ikswitch-raw`: `shortcut_attempts=0`; OMPL without PathSimplifier); "
+         "post-processed: each planner's own shortening (the IK-switch planner's re-tracked shortcuts; OMPL's "
+         "PathSimplifier). Medians over the successful runs; CPU: the process's CPU time of the plan() call "
+         "(less sensitive than the wall-clock times to other work on the machine); speed-up: OMPL median / "
+         "IK-switch median of the total and of the CPU time, failures counted at the timeout. Path lengths: "
+         "joint space (all arms' joints stacked, rad), "
+         "the object's travel (m) and rotation (deg). Plan duration: the IK-switch planner's timed plan; the "
+         "OMPL peer returns a geometric path.", "",
+         "| query | class | post-processing | planner | solved | stage 1 (s) | total (s) | CPU (s) "
+         "| speed-up (total / CPU) | joint path (rad) | object path (m / deg) | plan duration (s) |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    per_class: dict = {}
+    for q in query_names():
+        cls = query_class(q)
+        for post, (a_key, o_key) in (("none", ("ikswitch-raw", "ompl-tuned")),
+                                     ("own", ("ikswitch", "ompl-tuned-simplified"))):
+            a, o = summaries.get(f"queries/{q}-{a_key}"), summaries.get(f"queries/{q}-{o_key}")
+            if a is None or o is None:
+                continue
+            ratio = _ratio(o["median_total_censored_s"], a["median_total_censored_s"])
+            cpu_ratio = _ratio(o.get("median_cpu_censored_s"), a.get("median_cpu_censored_s"))
+            per_class.setdefault((cls, post), []).append((a, o, ratio, cpu_ratio))
+            for label, s in (("ikswitch", a), ("ompl-tuned", o)):
+                rot = _med(s, "path_length_object_rotation")
+                L.append(f"| {q} | {cls} | {'raw' if post == 'none' else 'post-processed'} | {label} "
+                         f"| {s['successes']}/{s['runs']} | {fmt(_med(s, 'global_s'), 4)} | {fmt(_med(s, 'total_s'), 4)} "
+                         f"| {fmt(_med(s, 'cpu_s'), 4)} "
+                         f"| {_speedup(ratio) + ' / ' + _speedup(cpu_ratio) if label == 'ikswitch' else ''} "
+                         f"| {fmt(_med(s, 'path_length_joint'), 2)} | {fmt(_med(s, 'path_length_object'), 3)} / "
+                         f"{fmt(None if rot is None else rot * 57.29577951308232, 1)} "
+                         f"| {fmt(s.get('median_plan_duration_s'), 2)} |")
+    L += ["", "Per class (medians over the queries of the class of each query's median; solved: runs over all "
+          "queries):", "",
+          "| class | post-processing | ikswitch solved | OMPL tuned solved | ikswitch stage 1 / total / CPU (s) "
+          "| OMPL tuned stage 1 / total / CPU (s) | speed-up (total / CPU, median of the queries) |",
+          "|---|---|---|---|---|---|---|"]
+    import statistics
+
+    def mid(v):
+        v = [x for x in v if x is not None]
+        return statistics.median(v) if v else None
+
+    for (cls, post), rows in per_class.items():
+        a_ok = sum(r[0]["successes"] for r in rows)
+        o_ok = sum(r[1]["successes"] for r in rows)
+        n = sum(r[0]["runs"] for r in rows)
+
+        def three(i):
+            return " / ".join(fmt(mid([_med(r[i], k) for r in rows]), 4) for k in ("global_s", "total_s", "cpu_s"))
+
+        L.append(f"| {cls} | {'raw' if post == 'none' else 'post-processed'} | {a_ok}/{n} | {o_ok}/{n} "
+                 f"| {three(0)} | {three(1)} "
+                 f"| {_speedup(mid([r[2] for r in rows]))} / {_speedup(mid([r[3] for r in rows]))} |")
+    configs = sorted({c for k, s in summaries.items() if k.startswith("queries/") and "ompl" in k
+                      for c in s.get("configurations", [])})
+    if configs:
+        L += ["", "OMPL configurations run (`ompl-tuned`, from `ikswitch/peers/ompl_tuned.json`):", ""]
+        L += [f"- `{c}`" for c in configs]
+    return L
 
 
 def run_suite(cfg: SuiteConfig, out, command: str, progress: bool = True, log=print) -> dict:

@@ -1,6 +1,6 @@
 """The OMPL peer: closed-chain planning with OMPL's constrained planning framework
 (C++ ``planConstrained``, ``cpp/include/ikswitch/baseline/constrained_planner.hpp``),
-under two planner names of :func:`ikswitch.planner.plan`:
+under three planner names of :func:`ikswitch.planner.plan`:
 
 ``ompl``
     Any configuration: ``space`` (``projected``, ``atlas``, ``tangent-bundle``),
@@ -20,10 +20,14 @@ under two planner names of :func:`ikswitch.planner.plan`:
 
 from __future__ import annotations
 
-__all__ = ["PARAMETERS", "STOCK", "BASELINE", "OMPL_PLANNERS", "configuration_for"]
+import json
+from pathlib import Path
+
+__all__ = ["PARAMETERS", "STOCK", "BASELINE", "OMPL_PLANNERS", "TUNED_FILE", "configuration_for", "tuned_table",
+           "tuned_configuration", "query_class_of", "geometric_plan"]
 
 #: The planner names served by this module.
-OMPL_PLANNERS = ("ompl", "ompl-projected")
+OMPL_PLANNERS = ("ompl", "ompl-projected", "ompl-tuned")
 
 #: Every parameter of the OMPL peer (ConstrainedPlanOptions), with what it is.
 PARAMETERS = {
@@ -55,6 +59,43 @@ STOCK: dict = {}
 BASELINE = {"space": "projected", "algorithm": "RRTConnect", "range": 0.3, "partial_extension": True}
 
 
+TUNED_FILE = Path(__file__).with_name("ompl_tuned.json")
+
+
+def tuned_table() -> dict:
+    """The contents of ``ompl_tuned.json``: ``classes`` ({class: {"params": ..., ...}}),
+    ``command`` (the sweep that wrote it) and its figures."""
+    try:
+        return json.loads(TUNED_FILE.read_text())
+    except FileNotFoundError:
+        raise ValueError(f"no tuned OMPL configurations: {TUNED_FILE.name} is missing (run 'ikswitch bench "
+                         "ompl-sweep --write-tuned')") from None
+
+
+def query_class_of(task) -> str:
+    """The query class ``ompl-tuned`` uses for a task: a same-component query's own
+    class, ``three-arm`` for three or more arms, else ``two-arm``."""
+    from ..tasks.queries import class_of
+
+    cls = class_of(task.name)
+    if cls is not None:
+        return cls
+    return "three-arm" if task.num_arms >= 3 else "two-arm"
+
+
+def tuned_configuration(task, query_class: str | None = None) -> tuple:
+    """``(class, params)``: the tuned configuration of the task's query class (or of
+    ``query_class``)."""
+    table = tuned_table()["classes"]
+    if query_class is not None and query_class not in table:
+        raise ValueError(f"planner parameter 'query_class': no tuned configuration for {query_class!r}; "
+                         f"classes: {', '.join(sorted(table))}")
+    cls = query_class if query_class is not None else query_class_of(task)
+    if cls not in table:   # a class the sweep did not see
+        cls = "three-arm" if task.num_arms >= 3 and "three-arm" in table else "two-arm"
+    return cls, dict(table[cls]["params"])
+
+
 def configuration_for(planner: str, task, params: dict) -> tuple:
     """``(configuration, label)``: the parameters the C++ planner runs with for one of
     :data:`OMPL_PLANNERS` and the user's ``params``, and a label for tables."""
@@ -67,4 +108,19 @@ def configuration_for(planner: str, task, params: dict) -> tuple:
                 raise ValueError(f"planner parameter {key!r}: ompl-projected is {BASELINE['space']} "
                                  f"{BASELINE['algorithm']}; use planner='ompl' for another {key}")
         return {**BASELINE, **params}, "ompl-projected"
+    if planner == "ompl-tuned":
+        cls, tuned = tuned_configuration(task, params.pop("query_class", None))
+        return {**tuned, **params}, f"ompl-tuned ({cls})"
     raise ValueError(f"not an OMPL planner: {planner!r}")
+
+
+def geometric_plan(global_path: dict) -> dict:
+    """The OMPL peer's path as a geometric plan (one closed-chain transfer, waypoints
+    only), the form the IK-switch planner hands to the timing stage: so both planners'
+    paths are timed by the same code."""
+    transfers = global_path["transfers"]
+    if len(transfers) != 1 or global_path.get("regrasps"):
+        raise ValueError("the OMPL peer's path is one closed-chain transfer")
+    t = transfers[0]
+    return {"segments": [{"kind": "transfer", "arm": None, "object_poses": t["object_poses"],
+                          "joints": t["joints"], "contacts": [], "equilibrium": {}}]}
