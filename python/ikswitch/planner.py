@@ -167,6 +167,8 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
         from .peers.ompl import configuration_for
 
         merged, label = configuration_for(planner, task, params)
+        # The path timed by the IK-switch planner's time law, so that plan durations compare.
+        merged.setdefault("time_parameterize", True)
         # The OMPL peer's goal: the designated goal configuration, else every
         # collision-free IK combination at the goal pose (OMPL GoalStates), or the
         # first goal_configs of them.

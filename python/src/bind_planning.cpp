@@ -483,6 +483,7 @@ ConstrainedPlanOptions constrainedOptions(const py::kwargs& kw) {
     else if (k == "projection_cell_size") o.projection_cell_size = positive(v, k);
     else if (k == "simplify") o.simplify = boolean(v, k);
     else if (k == "simplify_time") o.simplify_time = positive(v, k);
+    else if (k == "time_parameterize") o.time_parameterize = boolean(v, k);
     else if (k == "validity_resolution") o.validity_resolution = positive(v, k);
     else if (k == "constraint_tolerance") o.constraint_tolerance = positive(v, k);
     else if (k == "max_projection_iterations") o.max_projection_iterations = static_cast<unsigned int>(integer(v, k, 1));
@@ -538,7 +539,8 @@ void bindPlanConstrained(py::module_& m) {
           out["configuration"] = r.configuration;
           py::dict stats = constrainedStats(r.stats);
           // The keys every planner reports: stage 1 is the search, post-processing the
-          // path's simplification, interpolation and densification; the total includes set-up.
+          // path's simplification, interpolation, densification and timing; the total
+          // includes set-up.
           stats["global_time"] = r.stats.solve_time;
           stats["postprocess_time"] = r.stats.postprocess_time;
           stats["total_time"] = r.stats.setup_time + r.stats.solve_time + r.stats.postprocess_time;
@@ -555,8 +557,10 @@ void bindPlanConstrained(py::module_& m) {
             gp["transfers"] = transfers;
             gp["regrasps"] = py::list();
             out["global_path"] = gp;
+            out["plan"] = r.plan.segments.empty() ? py::object(py::none()) : py::object(planDict(*s, r.plan));
           } else {
             out["global_path"] = py::none();
+            out["plan"] = py::none();
           }
           return out;
         },
@@ -566,8 +570,9 @@ void bindPlanConstrained(py::module_& m) {
         "combination (a joint vector per arm) or a list of them (OMPL GoalStates). Parameters: space "
         "(projected|atlas|tangent-bundle), algorithm (the OMPL planner: RRTConnect|KPIECE1|BiTRRT|PRM|LazyPRM), range, delta, lambda, "
         "partial_extension, epsilon, rho, alpha, exploration, max_charts_per_extension, separate, bias, "
-        "projection_cell_size, simplify, simplify_time, validity_resolution, constraint_tolerance, "
-        "max_projection_iterations. Returns a dict (success, status, configuration, stats, global_path).");
+        "projection_cell_size, simplify, simplify_time, time_parameterize, validity_resolution, "
+        "constraint_tolerance, max_projection_iterations. Returns a dict (success, status, configuration, stats, "
+        "global_path, plan: the timed path with time_parameterize, else None).");
 }
 
 void bindStaticEquilibrium(py::module_& m) {

@@ -34,6 +34,7 @@
 #include "core/ompl_log.hpp"
 #include "core/seeded_ompl.hpp"
 #include "ikswitch/core/error.hpp"
+#include "ikswitch/timing/post_processing.hpp"
 
 namespace ikswitch {
 
@@ -680,6 +681,7 @@ std::string configurationString(const ConstrainedPlanOptions& o, double range, d
   if (o.planner == ConstrainedPlanner::KPIECE1) os << " projection_cell_size=" << num(o.projection_cell_size.value_or(0.05), 4);
   os << " simplify=" << (o.simplify ? 1 : 0);
   if (o.simplify) os << " simplify_time=" << num(o.simplify_time.value_or(1.0), 4);
+  if (o.time_parameterize) os << " time_parameterize=1";
   os << " constraint_tolerance=" << num(o.constraint_tolerance, 3);
   return os.str();
 }
@@ -976,6 +978,28 @@ ConstrainedPlanResult planConstrained(std::shared_ptr<const ClosedChainSystem> s
   res.stats.rejected_interpolated = rejected;
   res.path.reserve(dense.size());
   for (const auto& x : dense) res.path.push_back(constraint->toConfig(x));
+  if (options.time_parameterize && res.path.size() >= 2) {
+    const auto t_timing = Clock::now();
+    PlanSegment seg;
+    seg.kind = PlanSegment::Kind::Transfer;
+    seg.configs = res.path;
+    res.plan.segments.push_back(std::move(seg));
+    std::string timing_error;
+    try {
+      timeSegments(res.plan.segments, *system);
+    } catch (const std::runtime_error& e) {
+      timing_error = e.what();
+    }
+    res.stats.timing_time = since(t_timing);
+    if (!timing_error.empty()) {
+      res.plan.segments.clear();
+      res.stats.postprocess_time = since(t_post);
+      copyCounters(counters, res.stats);
+      res.path.clear();
+      res.status = "failed: the time parameterisation of the path failed (" + timing_error + ")";
+      return res;
+    }
+  }
   res.stats.postprocess_time = since(t_post);
   copyCounters(counters, res.stats);
   res.success = !res.path.empty();

@@ -181,8 +181,8 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
 
         notes += table_notes(s)
     if s["planner"] in OMPL_PLANNERS:
-        notes.append("The OMPL peer plans a geometric closed-chain path (no regrasps, no time law): "
-                     "its plan duration is not defined.")
+        notes.append("The OMPL peer plans one closed-chain path (no regrasps), timed by the IK-switch "
+                     "planner's time parameterisation (time_parameterize).")
     for c in s.get("configurations", []):
         notes.append(f"Configuration: `{c}`.")
     notes.append("Statuses: " + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items())) + "; median "

@@ -165,8 +165,9 @@ def query_tables(summaries: dict) -> list:
          "(less sensitive than the wall-clock times to other work on the machine); speed-up: OMPL median / "
          "IK-switch median of the total and of the CPU time, failures counted at the timeout. Path lengths: "
          "joint space (all arms' joints stacked, rad), "
-         "the object's travel (m) and rotation (deg). Plan duration: the IK-switch planner's timed plan; the "
-         "OMPL peer returns a geometric path.", "",
+         "the object's travel (m) and rotation (deg). Plan duration: both planners' paths timed by the "
+         "same time parameterisation (the IK-switch planner's, rest to rest within the joint velocity and "
+         "acceleration limits; part of the total).", "",
          "| query | class | post-processing | planner | solved | stage 1 (s) | total (s) | CPU (s) "
          "| speed-up (total / CPU) | joint path (rad) | object path (m / deg) | plan duration (s) |",
          "|---|---|---|---|---|---|---|---|---|---|---|---|"]

@@ -47,6 +47,7 @@ PARAMETERS = {
     "projection_cell_size": "KPIECE1: grid cell (m) of the held object's position",
     "simplify": "OMPL's PathSimplifier on the solution",
     "simplify_time": "time budget of the simplification (s)",
+    "time_parameterize": "time the path as the IK-switch planner times its plans (default True in plan())",
     "validity_resolution": "joint step (rad) of the returned path, every state checked",
     "constraint_tolerance": "projection tolerance on the constraint's residual",
     "max_projection_iterations": "Newton iterations of a projection",

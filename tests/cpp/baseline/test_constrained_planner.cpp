@@ -382,3 +382,39 @@ TEST(ConstrainedPlanner, RejectsInvalidQueries) {
     EXPECT_NE(std::string(e.what()).find("grasp"), std::string::npos) << e.what();
   }
 }
+
+// time_parameterize: the path timed as the IK-switch planner times its plans, within
+// every joint's velocity limit (checked here by finite differences of the waypoints).
+TEST(ConstrainedPlanner, TimesThePathWithThePlannersTimeLaw) {
+  const auto& w = workcell();
+  ConstrainedPlanOptions o;
+  o.range = 0.3;
+  o.partial_extension = true;
+  o.timeout = 20 * kSlowdown;
+  const auto untimed = ikswitch::planConstrained(w.system, w.start, trackedGoal(), o);
+  ASSERT_TRUE(untimed.success) << untimed.status;
+  EXPECT_TRUE(untimed.plan.segments.empty());
+  o.time_parameterize = true;
+  const auto res = ikswitch::planConstrained(w.system, w.start, trackedGoal(), o);
+  ASSERT_TRUE(res.success) << res.status;
+  ASSERT_EQ(res.plan.segments.size(), 1u);
+  const auto& seg = res.plan.segments[0];
+  EXPECT_EQ(seg.kind, ikswitch::PlanSegment::Kind::Transfer);
+  ASSERT_EQ(seg.configs.size(), res.path.size());
+  ASSERT_EQ(seg.times.size(), res.path.size());
+  EXPECT_EQ(seg.times.front(), 0.0);
+  EXPECT_GT(res.plan.duration(), 0.0);
+  EXPECT_GT(res.stats.timing_time, 0.0);
+  EXPECT_LE(res.stats.timing_time, res.stats.postprocess_time);
+  for (std::size_t k = 1; k < seg.times.size(); ++k) {
+    const double dt = seg.times[k] - seg.times[k - 1];
+    ASSERT_GT(dt, 0.0) << "waypoint " << k;
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::VectorXd v = (seg.configs[k].q[i] - seg.configs[k - 1].q[i]) / dt;
+      // The mean speed over an interval stays within the limit (with 1% for the spline's
+      // rounding between waypoints).
+      ASSERT_LE((v.cwiseAbs() - w.system->arm(i).velocityLimits() * 1.01).maxCoeff(), 1e-9) << "waypoint " << k;
+    }
+  }
+  EXPECT_NE(res.configuration.find("time_parameterize=1"), std::string::npos);
+}

@@ -46,6 +46,7 @@
 
 #include "ikswitch/baseline/closed_chain_constraint.hpp"
 #include "ikswitch/model/closed_chain_system.hpp"
+#include "ikswitch/plan.hpp"
 
 namespace ikswitch {
 
@@ -96,6 +97,11 @@ struct ConstrainedPlanOptions {
   /// OMPL's PathSimplifier on the solution, for at most simplify_time s (default 1 s).
   bool simplify = false;
   std::optional<double> simplify_time;
+  /// Time the returned path as the IK-switch planner times its plans (timeSegments,
+  /// timing/post_processing.hpp: rest to rest within every joint's velocity and
+  /// acceleration limits), into the result's `plan` (one Transfer): both planners'
+  /// plan durations then come from the same time law. Part of postprocess_time.
+  bool time_parameterize = false;
 
   /// Seed of every random source of the search (samplers, planner, simplifier): with
   /// every planner but PRM (which checks for a solution in a second thread) one seed
@@ -116,7 +122,8 @@ struct ConstrainedPlanOptions {
 struct ConstrainedPlanStats {
   double setup_time = 0;        ///< s: OMPL objects, start and goals checked and projected, charts anchored
   double solve_time = 0;        ///< s in the planner's solve()
-  double postprocess_time = 0;  ///< s: simplification, interpolation and densification of the path
+  double postprocess_time = 0;  ///< s: simplification, interpolation, densification (and timing) of the path
+  double timing_time = 0;       ///< s of postprocess_time spent timing the path (time_parameterize)
   std::size_t graph_states = 0;  ///< vertices of the planner's trees or roadmap
   /// Extensions by interpolation (RRTConnect, BiTRRT, and the path simplifier):
   std::size_t extensions = 0;
@@ -146,6 +153,8 @@ struct ConstrainedPlanResult {
   /// geodesics and densified to validity_resolution), each state with its implied object
   /// pose, from the (projected) start to the (projected) goal it reached. Empty unless success.
   std::vector<CompositeConfig> path;
+  /// With time_parameterize: the path as one timed Transfer segment (else empty).
+  Plan plan;
   ConstrainedPlanStats stats;
   /// The configuration actually run, every default filled in ("space=atlas planner=RRTConnect range=0.28 ...").
   std::string configuration;
