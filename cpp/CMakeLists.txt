@@ -47,6 +47,7 @@ set(IKSWITCH_SOURCES
   src/timing/time_law.cpp
   src/timing/segment_timing.cpp
   src/baseline/closed_chain_constraint.cpp
+  src/baseline/constrained_planner.cpp
   src/planning.cpp
   src/planner_parameters.cpp
 )

@@ -25,8 +25,11 @@ from .timing.parameters import TIMING_PARAMETERS
 
 __all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
 
-# "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip install 'ikswitch[peers]').
-PLANNERS = ("ikswitch", "ompl-projected", "hpp")
+# The OMPL peer under three names (ikswitch.peers.ompl): any configuration (stock
+# OMPL by default), the project's baseline, and the sweep's best per query class;
+# "hpp": HPP's manipulation planner, an optional peer (ikswitch.peers.hpp; pip
+# install 'ikswitch[peers]').
+PLANNERS = ("ikswitch", "ompl", "ompl-projected", "ompl-tuned", "hpp")
 
 #: s: the IK-switch planner's search stops this much (at most a quarter of the
 #: timeout) before the timeout, so that the timing of a plan found at the last
@@ -150,8 +153,8 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     parameters (``velocity_scaling``, ``acceleration_scaling``,
     ``object_speed_limit``, ...: the stage "timing" of the registry); an unknown
     one raises ValueError naming it.
-    A timing parameter where nothing is timed is an error too (the
-    ``ompl-projected`` baseline and ``plan_regrasps=False`` return global paths only).
+    A timing parameter where nothing is timed is an error too (``plan_regrasps=False``
+    returns a global path only; so does an OMPL peer with ``time_parameterize=False``).
     """
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
@@ -171,10 +174,10 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
     if timing_overrides:
         # A timing parameter of a call that times nothing would do nothing: an error.
         name = next(iter(timing_overrides))
-        if planner == "ompl-projected":
+        if planner.startswith("ompl") and params.get("time_parameterize", True) is False:
             raise _core.InvalidInputError(
-                f"planner parameter {name!r} times a complete plan, and the {planner} planner returns a global "
-                f"path only (no plan to time)")
+                f"planner parameter {name!r} times a complete plan, and with time_parameterize=False the {planner} "
+                f"planner returns a global path only (no plan to time)")
         plans = params.get("plan_regrasps", (task.params or {}).get("plan_regrasps", True))
         if not plans:
             raise _core.InvalidInputError(
@@ -208,9 +211,14 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                                   np.asarray(task.sampling_box.upper), timeout=search, seed=int(seed),
                                   max_regrasps=int(max_regrasps), **merged, **designated)
     else:
-        merged = dict(params)
-        # The baseline's goal is the goal pose: every collision-free IK combination
-        # there (OMPL GoalStates), or the first goal_configs of them.
+        from .peers.ompl import configuration_for
+
+        merged, label = configuration_for(planner, task, params)
+        # The path timed by the timing stage, as the IK-switch planner's plans, so that plan durations compare.
+        merged.setdefault("time_parameterize", True)
+        # The OMPL peer's goal: the designated goal configuration, else every
+        # collision-free IK combination at the goal pose (OMPL GoalStates), or the
+        # first goal_configs of them.
         n_goals = merged.pop("goal_configs", None)
         if n_goals is not None and (isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer))
                                     or n_goals < 1):
@@ -221,8 +229,9 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                    "stats": {"total_time": 0.0, "global_time": 0.0, "regrasp_time": 0.0, "regrasps": 0,
                              "stage2_failures": 0}, "global_path": None}
         else:
-            raw = _core.plan_projected(system, start_q, start_pose, goals, goal_pose, timeout=float(timeout),
-                                       seed=int(seed), **merged)
+            raw = _core.plan_constrained(system, start_q, start_pose, goals, goal_pose, timeout=float(timeout),
+                                         seed=int(seed), **merged)
+            raw["stats"]["configuration"] = f"{label}: {raw['configuration']}"
         if n_goals is not None:
             merged["goal_configs"] = n_goals
     success, status, stats = bool(raw["success"]), raw["status"], dict(raw["stats"])

@@ -21,6 +21,8 @@ import statistics
 import sys
 from pathlib import Path
 
+from ..peers.ompl import OMPL_PLANNERS
+
 __all__ = ["PAPER", "summarize", "table_markdown", "machine_info", "write_outputs", "paper_row", "fmt"]
 
 # Xian et al., RA-L 2017, Table I: 50 runs per task. The paper's total is
@@ -37,7 +39,7 @@ RUN_FIELDS = ["seed", "status", "status_class", "planner_success", "valid", "suc
               "iterations", "plan_duration", "plan_scaling",
               "plan_waypoints", "plan_segments", "global_waypoints", "global_path_digest", "wall_time", "validate_time", "problems",
               "lost_workers", "path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
-              "setup_time", "planning_cpu_time"]
+              "setup_time", "planning_cpu_time", "configuration", "cpu_time"]
 
 
 def _mean(v):
@@ -54,7 +56,7 @@ def summarize(result) -> dict:
     ok = [r for r in recs if r["success"]]
 
     def col(key):
-        return [r[key] for r in ok if r[key] is not None]
+        return [r.get(key) for r in ok if r.get(key) is not None]
 
     invalid = [r for r in recs if r["planner_success"] and not r["valid"]]
     statuses = {}
@@ -88,9 +90,13 @@ def summarize(result) -> dict:
                       ("postprocess_time", "postprocess"), ("timing_time", "timing")]:
         out[f"mean_{name}_s"] = _mean(col(key))
         out[f"median_{name}_s"] = _median(col(key))
+    out["median_cpu_s"] = _median(col("cpu_time"))
+    out["median_cpu_censored_s"] = _median([r.get("cpu_time") if r["success"] else cfg.timeout for r in recs
+                                            if r.get("cpu_time") is not None or not r["success"]])
     out["median_total_censored_s"] = _median(censored)
     out["mean_total_censored_s"] = _mean(censored)
-    for key in ("stage2_failures", "regrasps", "plan_waypoints"):
+    for key in ("stage2_failures", "regrasps", "plan_waypoints", "path_length_joint", "path_length_object",
+                "path_length_object_rotation"):
         out[f"mean_{key}"] = _mean(col(key))
         out[f"median_{key}"] = _median(col(key))
     for key in ("path_length_joint", "path_length_object", "path_length_object_rotation", "grasp_changes",
@@ -98,6 +104,9 @@ def summarize(result) -> dict:
         if any(r.get(key) is not None for r in ok):
             out[f"mean_{key}"] = _mean([r[key] for r in ok if r.get(key) is not None])
             out[f"median_{key}"] = _median([r[key] for r in ok if r.get(key) is not None])
+    configs = sorted({r["configuration"] for r in recs if r.get("configuration")})
+    if configs:
+        out["configurations"] = configs
     out["mean_stage2_failures_all_runs"] = _mean([r["stage2_failures"] for r in recs])
     out["stage2_failures_per_success"] = (sum(r["stage2_failures"] for r in recs) / len(ok)) if ok else None
     out["mean_plan_duration_s"] = _mean(col("plan_duration"))
@@ -187,9 +196,11 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
         from ..peers.hpp.report import table_notes
 
         notes += table_notes(s)
-    if s["planner"] == "ompl-projected":
-        notes.append("The OMPL baseline plans a geometric closed-chain path (no regrasps, no time law): "
-                     "its plan duration is not defined.")
+    if s["planner"] in OMPL_PLANNERS:
+        notes.append("The OMPL peer plans one closed-chain path (no regrasps), timed by the timing stage "
+                     "(ikswitch.timing) as the IK-switch planner's plans are (time_parameterize).")
+    for c in s.get("configurations", []):
+        notes.append(f"Configuration: `{c}`.")
     notes.append("Statuses: " + ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items())) + "; median "
                  f"total with failures counted at the timeout: {fmt(s['median_total_censored_s'])} s.")
     for inv in s["invalid"]:

@@ -18,17 +18,12 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 
+from ..peers.ompl import OMPL_PLANNERS
 from ..planner import PLANNERS
 
-__all__ = ["BenchConfig", "BenchResult", "resolve_task", "run_benchmark", "run_one", "QUERY_PREFIX",
-           "DEFAULT_BASELINE_PARAMS"]
+__all__ = ["BenchConfig", "BenchResult", "resolve_task", "run_benchmark", "run_one", "QUERY_PREFIX"]
 
 QUERY_PREFIX = "query:"
-
-# The OMPL baseline's extension range: OMPL's own default (20% of the joint
-# space's extent) rarely extends on the constraint manifold; 0.3 rad works
-# (see ProjectedPlanOptions::range). Overridden by an explicit ``range``.
-DEFAULT_BASELINE_PARAMS = {"range": 0.3}
 
 # How many validation problems of an invalid plan a record keeps.
 MAX_PROBLEMS = 5
@@ -36,19 +31,19 @@ MAX_PROBLEMS = 5
 
 def resolve_task(ref: str):
     """The task a benchmark names: a built-in task (``lshape``, ``chair``), a
-    YAML task file, or ``query:NAME`` for a same-component query
+    YAML task file, or ``query:NAME`` for a same-component query of any class
     (:mod:`ikswitch.tasks.queries`)."""
     from .. import tasks
 
     ref = str(ref)
     if ref.startswith(QUERY_PREFIX):
-        from ..tasks.queries import SAME_COMPONENT_MOVES, same_component_queries
+        from ..tasks.queries import queries, query_names
 
         name = ref[len(QUERY_PREFIX):]
-        if name not in SAME_COMPONENT_MOVES:
+        if name not in query_names():
             raise ValueError(f"no same-component query {name!r}; queries: "
-                             + ", ".join(QUERY_PREFIX + n for n in SAME_COMPONENT_MOVES))
-        return same_component_queries([name])[name]
+                             + ", ".join(QUERY_PREFIX + n for n in query_names()))
+        return queries([name])[name]
     return tasks.load(ref)
 
 
@@ -94,8 +89,8 @@ class BenchConfig:
             raise ValueError(f"timeout must be a positive number of seconds, got {self.timeout!r}")
         if self.max_regrasps is not None and (not _is_int(self.max_regrasps) or self.max_regrasps < 0):
             raise ValueError(f"max_regrasps must be a non-negative integer, got {self.max_regrasps!r}")
-        if self.planner == "ompl-projected" and self.max_regrasps not in (None, 0):
-            raise ValueError("the ompl-projected baseline plans without regrasps: max_regrasps must be 0 or "
+        if self.planner in OMPL_PLANNERS and self.max_regrasps not in (None, 0):
+            raise ValueError(f"the OMPL peer ({self.planner}) plans without regrasps: max_regrasps must be 0 or "
                              f"omitted, got {self.max_regrasps}")
         if not _is_int(self.seed_start) or self.seed_start < 0:
             raise ValueError(f"seed_start must be a non-negative integer, got {self.seed_start!r}")
@@ -119,9 +114,9 @@ class BenchConfig:
         return list(range(self.seed_start, self.seed_start + self.runs))
 
     def planner_params(self) -> dict:
-        """The parameters passed to plan(): the baseline's default range unless given."""
-        if self.planner == "ompl-projected":
-            return {**DEFAULT_BASELINE_PARAMS, **self.params}
+        """The parameters passed to plan() (an OMPL planner's configuration is
+        completed by :func:`ikswitch.peers.ompl.configuration_for`; each record's
+        ``configuration`` says what ran; HPP's whole configuration is given here)."""
         if self.planner == "hpp":   # the whole configuration, so that the outputs say what HPP ran with
             from ..peers.hpp import DEFAULT_PARAMS
 
@@ -129,7 +124,7 @@ class BenchConfig:
         return dict(self.params)
 
     def regrasp_limit(self, task) -> int:
-        if self.planner == "ompl-projected":
+        if self.planner in OMPL_PLANNERS:
             return 0
         return task.max_regrasps if self.max_regrasps is None else self.max_regrasps
 
@@ -190,7 +185,7 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
     from ..planner import plan
 
     limit = cfg.regrasp_limit(task)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     try:
         r = plan(task, seed=seed, timeout=cfg.timeout, max_regrasps=limit, planner=cfg.planner,
                  **cfg.planner_params())
@@ -198,7 +193,11 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
         raise
     except Exception as e:  # the planner failed on this seed: a failed run, as OMPL's "Crash"
         r = failed_result(task.name, cfg, seed, f"error: {type(e).__name__}: {e}", time.perf_counter() - t0)
-    return record_of(task, r, seed, time.perf_counter() - t0)
+    cpu = time.process_time() - c0
+    rec = record_of(task, r, seed, time.perf_counter() - t0)
+    # A peer planning in a worker process (HPP) reports that process's CPU time.
+    rec["cpu_time"] = rec["planning_cpu_time"] if rec.get("planning_cpu_time") is not None else cpu
+    return rec
 
 
 def failed_result(task_name: str, cfg: BenchConfig, seed: int, status: str, total_time: float):
@@ -238,6 +237,11 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         "wall_time": wall,
         "validate_time": None,
         "problems": [],
+        "configuration": s.get("configuration"),
+        "path_length_joint": None,
+        "path_length_object": None,
+        "path_length_object_rotation": None,
+        "cpu_time": None,
     }
     if r.global_path is not None:
         rec["global_waypoints"] = int(sum(len(t) for t in r.global_path.transfers))
@@ -245,6 +249,8 @@ def record_of(task, r, seed: int, wall: float) -> dict:
     for key in ("grasp_changes", "setup_time", "planning_cpu_time"):   # a peer's extra figures (ikswitch.peers.hpp)
         if s.get(key) is not None:
             rec[key] = s[key]
+    if r.plan is None and r.global_path is not None:   # a geometric path (the OMPL peer): its lengths
+        rec.update(r.global_path.path_lengths())
     if r.plan is not None:
         from .metrics import plan_path_lengths
 
