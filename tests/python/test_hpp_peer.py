@@ -11,6 +11,7 @@ from ikswitch import Plan, cli, tasks, validate
 from ikswitch.bench.metrics import plan_path_lengths
 from ikswitch.peers import hpp
 from ikswitch.peers.hpp import convert, hpp_model
+from ikswitch.peers.hpp import report as report_module
 from ikswitch.planner import plan
 
 STATES = {"both": "left grasps h_left : right grasps h_right", "left": "left grasps h_left",
@@ -166,6 +167,22 @@ def test_unknown_or_bad_hpp_parameters_are_errors():
     assert hpp_model.check_params({"max_iterations": 10})["max_iterations"] == 10
 
 
+def test_hpp_parameters_that_would_do_nothing_are_errors(lshape, monkeypatch):
+    monkeypatch.setattr(hpp, "hpp_library_dir", lambda: None)    # the checks come before HPP is needed
+    with pytest.raises(ValueError, match="'validation_tolerance' acts only with path_validation='progressive'"):
+        plan(lshape, planner="hpp", seed=0, timeout=5, validation_tolerance=0.002)
+    with pytest.raises(ValueError, match="'spf_inner_timeout' acts only with the StatesPathFinder"):
+        plan(lshape, planner="hpp", seed=0, timeout=5, spf_inner_timeout=5.0)    # auto runs M-RRT here
+    with pytest.raises(ValueError, match="'extend_step' acts only with the ManipulationPlanner"):
+        plan(tasks.load("chair"), planner="hpp", seed=0, timeout=5, extend_step=0.3)   # auto: the StatesPathFinder
+    with pytest.raises(ValueError, match="'optimizer_iterations' acts only with optimizer='random_shortcut'"):
+        plan(lshape, planner="hpp", seed=0, timeout=5, optimizer_iterations=10)
+    text = report_module.configuration_text(hpp.DEFAULT_PARAMS, 4)
+    assert "extend_step" in text and "spf_inner_timeout" not in text and "validation_tolerance" not in text
+    text = report_module.configuration_text({**hpp.DEFAULT_PARAMS, "path_validation": "progressive"}, 1)
+    assert "StatesPathFinder" in text and "spf_inner_timeout" in text and "extend_step" not in text
+
+
 def test_missing_extra_is_an_error_naming_it(lshape, monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(hpp, "_find_pyhpp", lambda: None)
     assert not hpp.available()
@@ -273,3 +290,61 @@ def test_hpp_connects_the_chair_to_its_designated_goal_without_a_regrasp():
     assert [s.kind for s in r.plan.segments] == ["transfer"]
     final = r.plan.segments[-1]
     assert all(np.allclose(q[-1], g, atol=1e-9) for q, g in zip(final.joints, chair.goal_q))
+
+
+MODEL_PROBE = r"""
+import json, sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+import hpp_model
+spec = json.load(open(sys.argv[2]))
+m = hpp_model.build(spec, sys.argv[3])
+names = list(m.robot.model().names)
+ix = {n: k for k, n in enumerate(names)}
+out = {"margins": {}, "lower": list(m.robot.model().lowerPositionLimit), "upper": list(m.robot.model().upperPositionLimit),
+       "states": m.state_names}
+for e in m.graph.getTransitionNames():
+    t = m.graph.getTransition(e)
+    M = np.array(m.graph.getSecurityMarginMatrixForTransition(t))
+    out["margins"][e] = {"state": m.graph.getContainingNode(t),
+                         "arm-arm": M[ix["left/joint3"], ix["right/joint3"]],
+                         "left hand-object": M[ix["left/joint6"], ix["object/root_joint"]],
+                         "left arm-object": M[ix["left/joint3"], ix["object/root_joint"]],
+                         "object-environment": M[ix["object/root_joint"], ix["universe"]],
+                         "arm-environment": M[ix["right/joint4"], ix["universe"]],
+                         "self": M[ix["left/joint2"], ix["left/joint4"]]}
+json.dump(out, open(sys.argv[4], "w"))
+"""
+
+
+@needs_hpp
+@pytest.mark.parametrize("clearance", [0.003, 0.0])
+def test_hpp_model_keeps_the_tasks_clearance_and_joint_margin(lshape, tmp_path, clearance):
+    import subprocess
+    import sys
+
+    assert hpp.clearance_of(lshape) == 0.0     # the task sets none: contact-free, as the validator holds v1 plans
+    spec = hpp.problem_spec(lshape, {})
+    spec.update(max_regrasps=1, clearance=clearance)
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
+    (tmp_path / "probe.py").write_text(MODEL_PROBE)
+    proc = subprocess.run([sys.executable, str(tmp_path / "probe.py"), str(hpp.WORKER.parent), str(tmp_path / "spec.json"),
+                           str(tmp_path / "model"), str(tmp_path / "out.json")], env=hpp.worker_environment(),
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads((tmp_path / "out.json").read_text())
+    both, left_holds, right_holds = (out["states"][k] for k in ("both", "left", "right"))
+    loops = {m["state"]: m for e, m in out["margins"].items() if e.startswith("Loop | ")}
+    c = clearance
+    # both arms hold the object in the air: the clearance everywhere but the hands on the object and self pairs
+    assert loops[both] == {"state": both, "arm-arm": c, "left hand-object": 0.0, "left arm-object": c,
+                           "object-environment": c, "arm-environment": c, "self": 0.0}
+    # one arm holds the placed object: object and support may touch, the free left hand keeps its distance
+    assert loops[right_holds]["object-environment"] == 0.0 and loops[right_holds]["left hand-object"] == c
+    assert loops[left_holds]["object-environment"] == 0.0 and loops[left_holds]["left hand-object"] == 0.0
+    assert all(m["arm-arm"] == c and m["arm-environment"] == c for m in out["margins"].values())
+    # joint bounds 1e-3 rad inside the URDF's (the IK-switch planner's limit margin)
+    arm = lshape.make_arms()[0]
+    margin = hpp.DEFAULT_PARAMS["joint_bound_margin"]
+    assert np.allclose(out["lower"][:6], np.asarray(arm.lower) + margin, atol=1e-12)
+    assert np.allclose(out["upper"][:6], np.asarray(arm.upper) - margin, atol=1e-12)

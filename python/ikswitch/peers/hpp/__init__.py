@@ -5,7 +5,9 @@
 (:mod:`.hpp_model`: the same arms, grippers at the TCPs, handles at the
 task's grasps, the object's convex-hull faces as contact surfaces on the
 task's supports, the same start and goal) and plan it with HPP's
-ManipulationPlanner (M-RRT) or StatesPathFinder. What HPP returns is converted
+ManipulationPlanner (M-RRT) or StatesPathFinder, with the task's collision
+clearance as HPP's security margins (which only the StatesPathFinder can use
+in pyhpp 9.0.2, see :mod:`.hpp_model`). What HPP returns is converted
 into an ikswitch :class:`~ikswitch.plan.Plan` (:mod:`.convert`), which the
 caller validates like any other plan.
 
@@ -36,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .hpp_model import DEFAULT_PARAMS, check_params, resolve_algorithm
+from .hpp_model import DEFAULT_PARAMS, check_effective, check_params, resolve_algorithm
 
 __all__ = ["EXTRA", "MissingExtraError", "DEFAULT_PARAMS", "IKSWITCH_GOAL_CONFIGS", "available", "check_params",
            "hpp_library_dir", "plan_hpp", "problem_spec", "worker_environment"]
@@ -110,6 +112,15 @@ def worker_environment(base=None) -> dict:
     # randomised, the constraints of a state would be added in another order each run.
     env["PYTHONHASHSEED"] = "0"
     return env
+
+
+def clearance_of(task) -> float:
+    """The clearance (m) HPP keeps: the task's ``params["clearance"]``, else 0, as the
+    validator holds the IK-switch planner's plans (format v1, made without one) to."""
+    value = (task.params or {}).get("clearance", 0.0)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value < 0.1:
+        raise ValueError(f"task parameter 'clearance' must be a number of metres in [0, 0.1), got {value!r}")
+    return float(value)
 
 
 def _goal_list(task, n: int) -> list:
@@ -223,6 +234,11 @@ def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | Non
     limit = task.max_regrasps if max_regrasps is None else int(max_regrasps)
     spec = problem_spec(task, params)
     spec["max_regrasps"] = limit
+    spec["clearance"] = clearance_of(task)
+    # a parameter set away from its default that would do nothing here is an error (the benchmarks pass
+    # the whole configuration, defaults included, so that their outputs say what HPP ran with)
+    changed = {k: v for k, v in merged.items() if v != DEFAULT_PARAMS[k] and k in params}
+    check_effective(changed, merged, resolve_algorithm(merged["algorithm"], len(spec["goals"])))
     if resolve_algorithm(merged["algorithm"], len(spec["goals"])) == "states" and len(spec["goals"]) != 1:
         raise ValueError(f"HPP's StatesPathFinder takes one goal configuration; task {task.name!r} has "
                          f"{len(spec['goals'])} at its goal pose: give the HPP parameter goal_configs=1 (the one "
@@ -236,7 +252,7 @@ def plan_hpp(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | Non
     st["state_names_short"] = {v: ("both arms" if k == "both" else f"{k} arm only") for k, v in names.items()}
     planning = float(st.get("planning_time", wall))
     st["hpp_algorithm"] = resolve_algorithm(merged["algorithm"], len(spec["goals"]))
-    stats = {"total_time": planning, "global_time": None, "regrasp_time": None, "postprocess_time": 0.0,
+    stats = {"clearance": spec["clearance"], "total_time": planning, "global_time": None, "regrasp_time": None, "postprocess_time": 0.0,
              "regrasps": 0, "grasp_changes": 0, "stage2_failures": 0, "tree_states": int(st.get("nodes", 0)),
              "worker_wall_time": wall, **st}
     status = answer.get("status", "error: no answer")

@@ -21,9 +21,25 @@ HPP user builds for a two-arm regrasp problem:
   environment (normal up); the placement keeps the object
   ``placement_margin`` above the support (HPP's normal margin);
 * collision and joint-bound configuration validation, added explicitly (a new
-  Problem has none), progressive path validation whose tolerance is the
-  penetration it lets through, and a progressive path projector, all set with
-  the setter calls;
+  Problem has none), and a progressive path projector, set with the setter
+  calls; the problem's path validation (``path_validation``: the discretized
+  one a new Problem has, or a progressive one whose tolerance is the
+  penetration it lets through); the arms' joint bounds ``joint_bound_margin``
+  inside the URDF's (the IK-switch planner's limit margin);
+* the task's collision clearance (``params["clearance"]``, what the planner
+  keeps and the validator checks) as HPP's security margins along every edge
+  of the graph (HPP's own ``pyhpp.manipulation.security_margins``): between the
+  arms, the arms and the object, and arms or object and the environment; not
+  between links of one arm, a gripper and the object it grasps, or the object
+  and the support while it is placed. Each edge builds its own path
+  validation, with its margins and collision pairs, when the graph is
+  initialised (from the problem's factory: discretized, step 0.05, which
+  pyhpp 9.0.2 cannot change); the StatesPathFinder validates with those. The
+  ManipulationPlanner (M-RRT) validates its extensions and connections with
+  the problem's path validation instead, and that takes no security margins
+  in pyhpp 9.0.2 (no binding sets them): M-RRT keeps no clearance, only
+  contact-free paths, and the validator judges its plans by the task's
+  clearance all the same;
 * a constraint graph from ``constraint_graph_factory`` in which the object is
   in the air only when every arm holds it: a state where one arm holds it also
   requires the placement (the factory's own graph would let one arm hold it in
@@ -58,10 +74,18 @@ DEFAULT_PARAMS = {
                                       #  at 1e-6 HPP's path projection fails on every extension)
     "projection_iterations": 40,      # constraint projection: Newton iterations
     "projector_step": 0.05,           # progressive path projector step (configuration-space distance)
+    "path_validation": "discretized",  # the problem's path validation, which validates M-RRT's extensions and
+                                      #  connections: "discretized" (the one a new Problem has: collision checks at
+                                      #  steps of 0.05 along the path) or "progressive" (continuous, with
+                                      #  validation_tolerance); neither takes security margins in pyhpp 9.0.2
     "validation_tolerance": 0.001,    # progressive path validation: the penetration it lets through (m)
     "placement_margin": 5e-5,         # m the placed object rests above the support (validator: within 1e-4)
+    "margin_extra": 0.0,              # m added to the task's clearance in HPP's security margins (the edges'
+                                      #  discretized validations can miss a shortfall between their samples)
+    "joint_bound_margin": 1e-3,       # rad the arms' joint bounds are narrowed by (the IK-switch planner's
+                                      #  limit_margin: the timing's splines through a path at a bound overshoot it)
     "preplacement_distance": 0.05,    # m above the support before a placement
-    "extend_step": 1.0,               # ManipulationPlanner/extendStep
+    "extend_step": 0.5,               # ManipulationPlanner/extendStep
     "two_arm_loop_weight": 0,         # M-RRT's weight of the two-arm state's loop edge (0: the factory's, not
                                       #  chosen; closed-chain motions then come from the edges towards a
                                       #  placement); with regrasp limit 0 it is the only edge and gets 1
@@ -69,12 +93,16 @@ DEFAULT_PARAMS = {
     "optimizer": "none",              # post-processing of HPP's path: "none" or "random_shortcut"
                                       #  (hpp-manipulation's RandomShortcut, edge by edge)
     "optimizer_iterations": 100,      # its iterations
-    "spf_inner_timeout": 2.0,         # StatesPathFinder/innerPlannerTimeOut (s)
+    "spf_inner_timeout": 10.0,        # StatesPathFinder/innerPlannerTimeOut (s, wall clock: HPP's default 2 s
+                                      #  ends the inner searches early on a loaded machine)
     "spf_inner_iterations": 1000,     # StatesPathFinder/innerPlannerMaxIterations
     "spf_tries_until_backtrack": 3,   # StatesPathFinder/nTriesUntilBacktrack
 }
 ALGORITHMS = ("auto", "manipulation", "states")
 OPTIMIZERS = ("none", "random_shortcut")
+PATH_VALIDATIONS = ("discretized", "progressive")
+CHOICES = {"algorithm": ALGORITHMS, "optimizer": OPTIMIZERS, "path_validation": PATH_VALIDATIONS}
+NON_NEGATIVE = ("margin_extra",)
 
 
 def resolve_algorithm(algorithm: str, n_goals: int) -> str:
@@ -93,7 +121,7 @@ def check_params(params: dict) -> dict:
             raise ValueError(f"unknown HPP parameter {k!r}; known: {', '.join(DEFAULT_PARAMS)}")
         default = DEFAULT_PARAMS[k]
         if isinstance(default, str):
-            choices = ALGORITHMS if k == "algorithm" else OPTIMIZERS
+            choices = CHOICES[k]
             if v not in choices:
                 raise ValueError(f"HPP parameter {k!r} must be one of {', '.join(choices)}, got {v!r}")
         elif isinstance(default, int) and not isinstance(default, bool):
@@ -103,11 +131,44 @@ def check_params(params: dict) -> dict:
                                  f"got {v!r}")
             v = int(v)
         else:
-            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not math.isfinite(v) or v <= 0:
-                raise ValueError(f"HPP parameter {k!r} must be a positive number, got {v!r}")
+            least = "non-negative" if k in NON_NEGATIVE else "positive"
+            if (isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not math.isfinite(v)
+                    or v < 0 or (v == 0 and k not in NON_NEGATIVE)):
+                raise ValueError(f"HPP parameter {k!r} must be a {least} number, got {v!r}")
             v = float(v)
         out[k] = v
     return out
+
+
+#: The parameters that act only with a given algorithm (after "auto" is resolved) or
+#: with another parameter's value: given otherwise, they would do nothing.
+ONLY_WITH = {
+    "validation_tolerance": ("path_validation", "progressive"),
+    "optimizer_iterations": ("optimizer", "random_shortcut"),
+    "extend_step": ("algorithm", "manipulation"),
+    "two_arm_loop_weight": ("algorithm", "manipulation"),
+    "path_validation": ("algorithm", "manipulation"),
+    "margin_extra": ("algorithm", "states"),
+    "spf_inner_timeout": ("algorithm", "states"),
+    "spf_inner_iterations": ("algorithm", "states"),
+    "spf_tries_until_backtrack": ("algorithm", "states"),
+}
+
+
+def check_effective(given: dict, merged: dict, algorithm: str) -> None:
+    """Raises ValueError naming a parameter of ``given`` that does nothing with
+    the configuration ``merged`` and the resolved ``algorithm``."""
+    for k in given:
+        if k not in ONLY_WITH:
+            continue
+        key, value = ONLY_WITH[k]
+        actual = algorithm if key == "algorithm" else merged[key]
+        if actual != value:
+            what = {"manipulation": "the ManipulationPlanner (M-RRT)", "states": "the StatesPathFinder"}.get(value)
+            need = f"{what} (algorithm {value!r}" + (", or 'auto' where it picks it)" if key == "algorithm" else ")") \
+                if what else f"{key}={value!r}"
+            raise ValueError(f"HPP parameter {k!r} acts only with {need}; this run has "
+                             f"{'algorithm' if key == 'algorithm' else key} {actual!r}: leave it out")
 
 
 # ---------------------------------------------------------------------------
@@ -401,9 +462,14 @@ def build(spec: dict, workdir: str) -> HppModel:
 
     model = robot.model()
     arm_slices = []
+    margin = params["joint_bound_margin"]
     for a in spec["arms"]:
         first = model.joints[model.getJointId(f"{a['name']}/{a['joint_names'][0]}")].idx_q
         arm_slices.append(slice(first, first + len(a["joint_names"])))
+        for k, j in enumerate(a["joint_names"]):
+            lo, hi = float(model.lowerPositionLimit[first + k]), float(model.upperPositionLimit[first + k])
+            if hi - lo > 2 * margin:
+                robot.setJointBounds(f"{a['name']}/{j}", [lo + margin, hi - margin])
     oj = model.joints[model.getJointId(f"{OBJECT}/root_joint")]
     object_slice = slice(oj.idx_q, oj.idx_q + 7)
     if object_slice.stop != robot.configSize():
@@ -445,6 +511,8 @@ def build(spec: dict, workdir: str) -> HppModel:
     factory.generate()
     both = " : ".join(f"{g} grasps {h}" for g, h in zip(grippers, handles))
     _hold_still(robot, graph, spec["arms"], grippers, handles)
+    task_clearance = float(spec.get("clearance") or 0.0)
+    _security_margins(problem, factory, robot, arm_names, task_clearance + params["margin_extra"])
     weight = params["two_arm_loop_weight"] or (1 if spec.get("max_regrasps") == 0 else 0)
     if weight:
         for name in graph.getTransitionNames():
@@ -454,7 +522,8 @@ def build(spec: dict, workdir: str) -> HppModel:
     graph.initialize()
 
     problem.constraintGraph(graph)
-    problem.pathValidation(hcore.Progressive(robot, params["validation_tolerance"]))
+    if params["path_validation"] == "progressive":   # else the discretized validation the problem has
+        problem.pathValidation(hcore.Progressive(robot, params["validation_tolerance"]))
     problem.pathProjector(hcore.ProgressiveProjector(problem.distance(), problem.steeringMethod(),
                                                      params["projector_step"]))
     problem.setParameter("ManipulationPlanner/extendStep", float(params["extend_step"]))
@@ -512,6 +581,26 @@ def _hold_still(robot, graph, arms, grippers, handles) -> None:
         state = graph.getContainingNode(t)
         if state in locks:
             graph.addNumericalConstraintsToTransition(t, locks[state])
+
+
+def _security_margins(problem, factory, robot, arm_names, clearance: float) -> None:
+    """The task's clearance as HPP's security margins along every edge (HPP's
+    own tool, ``pyhpp.manipulation.security_margins``): between the two arms,
+    each arm and the object, and the arms and the object against the
+    environment; none between links of one arm (as the planner: contact only),
+    between a gripper and the object it grasps along that grasp's edges, or
+    between the object and the environment along the edges in which it is
+    placed (it rests on the support there)."""
+    if clearance <= 0:
+        return
+    from pyhpp.manipulation.security_margins import SecurityMargins
+
+    bodies = list(arm_names) + [OBJECT]
+    margins = SecurityMargins(problem, factory, bodies, robot)
+    for i, a in enumerate(bodies):
+        for b in bodies[i + 1:] + ["universe"]:
+            margins.setSecurityMarginBetween(a, b, clearance)
+    margins.apply()
 
 
 def object_box_corners(urdf: str) -> np.ndarray:

@@ -15,19 +15,26 @@ NAMES = {"manipulation": "ManipulationPlanner (M-RRT)", "states": "StatesPathFin
 
 def configuration_text(params: dict, n_goals: int | None = None) -> str:
     """HPP's configuration in one line (``n_goals``: the problem's goal
-    configurations, which decide what algorithm "auto" runs)."""
-    from .hpp_model import resolve_algorithm
+    configurations, which decide what algorithm "auto" runs): the parameters
+    that act in it (:data:`~.hpp_model.ONLY_WITH`)."""
+    from .hpp_model import ONLY_WITH, resolve_algorithm
 
     algo = params.get("algorithm")
+    resolved = resolve_algorithm(algo, n_goals) if (algo != "auto" or n_goals) else None
     if algo == "auto":
-        algo = (f"auto: {NAMES[resolve_algorithm('auto', n_goals)]} ({n_goals} goal configuration"
-                f"{'' if n_goals == 1 else 's'})" if n_goals
+        algo = (f"auto: {NAMES[resolved]} ({n_goals} goal configuration{'' if n_goals == 1 else 's'})" if n_goals
                 else "auto (StatesPathFinder for one goal configuration, else M-RRT)")
     else:
         algo = NAMES.get(algo, algo)
-    shown = {k: v for k, v in params.items()
-             if k != "algorithm" and (params.get("algorithm") == "states" or not k.startswith("spf_"))
-             and (params.get("optimizer") != "none" or k != "optimizer_iterations")}
+
+    def acts(k):
+        if k not in ONLY_WITH:
+            return True
+        key, value = ONLY_WITH[k]
+        actual = resolved if key == "algorithm" else params.get(key)
+        return actual is None or actual == value
+
+    shown = {k: v for k, v in params.items() if k != "algorithm" and acts(k)}
     rest = ", ".join(f"{k} {v:g}" if isinstance(v, float) else f"{k} {v}" for k, v in sorted(shown.items()))
     if params.get("goal_configs") == 0:
         rest = rest.replace("goal_configs 0", "goal_configs 0 (the IK-switch planner's: the designated goal_q, else "
