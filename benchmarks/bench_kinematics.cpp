@@ -17,7 +17,7 @@
 //                         visited (the worst case, and the common one for a planner's edges).
 //   BM_ValidityCheckColliding  the same on colliding samples only (exit at the first hit).
 //
-// Other arm families, read from their own URDFs without meshes (tests/cpp/robot_models.hpp;
+// Other arm families, read from their own URDFs (tests/cpp/robot_models.hpp;
 // skipped when example-robot-data or pybullet_data were not found at configure time):
 //   BM_IkFamily/<arm>     Arm::ik(pose, out) of poses reached by fk, `out` kept between
 //                         calls (its joint vectors reused): closed form for UR3/UR5/UR10
@@ -30,9 +30,9 @@
 //                         value) on 50 poses; counter `found_fraction`: the share of the
 //                         closed-form solutions (2*pi copies included) that it finds.
 //   BM_IkCombinations/<arm>  ClosedChainSystem::ikCombinations for two such arms holding a
-//                         bar (the models carry no collision geometry here, so this is the
-//                         IK and enumeration part; counter `combinations`: how many
-//                         collision checks a full model would add).
+//                         bar: the IK of both arms and one validity check (meshes as given)
+//                         per combination of their solutions; counters `candidates`: the
+//                         combinations checked, `combinations`: the collision-free ones returned.
 //
 // Each benchmark cycles through a pool of 1000 inputs drawn once, uniformly within the
 // joint limits, from std::mt19937 with a fixed seed, so runs are reproducible.
@@ -347,7 +347,15 @@ void BM_IkCombinations(benchmark::State& state, const std::string& name) {
   g1.linear() = g0.linear();
   g0.translation() << 0, -0.2, 0;
   g1.translation() << 0, 0.2, 0;
-  const ikswitch::ClosedChainSystem sys(arms, bar, {g0, g1}, {});
+  ikswitch::CollisionWorldOptions copt;
+  copt.arm_names = {"left", "right"};
+  if (name == "panda")  // the links that touch the bar where they hold it
+    copt.grasp_links = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
+  else if (name == "iiwa")
+    copt.grasp_links = {"lbr_iiwa_link_7"};
+  else
+    copt.grasp_links = {"wrist_3_link", "ee_link"};
+  const ikswitch::ClosedChainSystem sys(arms, bar, {g0, g1}, {}, {}, copt);
   CollisionWorkspace ws(sys.world());
   std::vector<Pose> poses;  // bar poses in front of both arms, random heights and yaw
   std::mt19937 rng(kSeed + 3);
@@ -359,6 +367,17 @@ void BM_IkCombinations(benchmark::State& state, const std::string& name) {
     poses.push_back(T);
   }
   const std::vector<Eigen::VectorXd> ref(2, Eigen::VectorXd::Zero(arm.dof()));
+  double candidates = 0;  // per pose: the product of the arms' solutions within the margin
+  for (const auto& T : poses) {
+    double n = 1;
+    for (int a = 0; a < 2; ++a) {
+      double within = 0;
+      for (const auto& s : sys.arm(a).ik(sys.tcpTarget(a, T)))
+        within += ((s - sys.arm(a).lower()).array() > 1e-3).all() && ((sys.arm(a).upper() - s).array() > 1e-3).all();
+      n *= within;
+    }
+    candidates += n;
+  }
   size_t i = 0;
   double combos = 0;
   for (auto _ : state) {
@@ -369,6 +388,7 @@ void BM_IkCombinations(benchmark::State& state, const std::string& name) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["combinations"] = benchmark::Counter(combos, benchmark::Counter::kAvgIterations);
+  state.counters["candidates"] = candidates / static_cast<double>(poses.size());
 }
 
 }  // namespace

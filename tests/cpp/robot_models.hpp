@@ -3,17 +3,14 @@
 // Kinova Jaco (example-robot-data), Franka Panda, KUKA iiwa and UFactory xArm6
 // (pybullet_data).
 //
-// Their collision and visual geometry are meshes; kinematics needs none of it,
-// so the models are read with every <collision> and <visual> element removed.
+// Read from their own files, meshes (package:// and relative URIs) included.
 #pragma once
 
 #include <ikswitch/model/arm.hpp>
 
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <random>
-#include <sstream>
 #include <string>
 
 #ifndef IKSWITCH_EXAMPLE_ROBOT_DATA_DIR
@@ -29,32 +26,9 @@ inline bool available() {
   return std::string(IKSWITCH_EXAMPLE_ROBOT_DATA_DIR) != "" && std::string(IKSWITCH_PYBULLET_DATA_DIR) != "";
 }
 
-/// The URDF text without <collision> and <visual> elements.
-inline std::string withoutGeometry(std::string xml) {
-  for (const std::string tag : {"collision", "visual"}) {
-    for (size_t a; (a = xml.find("<" + tag)) != std::string::npos;) {
-      const size_t self = xml.find("/>", a), open_end = xml.find('>', a);
-      size_t b;
-      if (self != std::string::npos && self < open_end)  // <visual .../>
-        b = self + 2;
-      else
-        b = xml.find("</" + tag + ">", a) + tag.size() + 3;
-      xml.erase(a, b - a);
-    }
-  }
-  return xml;
-}
-
-inline std::string read(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 inline ikswitch::Arm load(const std::string& path, const std::string& base, const std::string& tip,
                           const ikswitch::Pose& base_pose = ikswitch::Pose::Identity()) {
-  return ikswitch::Arm::fromUrdfString(withoutGeometry(read(path)), base, tip, base_pose);
+  return ikswitch::Arm(path, base, tip, base_pose);
 }
 
 inline std::string erd(const std::string& rel) { return std::string(IKSWITCH_EXAMPLE_ROBOT_DATA_DIR) + "/" + rel; }

@@ -2,15 +2,13 @@
 FK of the original files, all-solutions IK re-checked by FK, the 7-DOF
 redundancy parameter (Python and task files) and its bad input.
 
-The arms are read from their URDFs with <collision> and <visual> removed
-(their meshes are not needed for kinematics); PyBullet loads the original
-files itself.
+The arms are read from their own URDF files, meshes and all, as PyBullet
+loads them.
 """
 
 from __future__ import annotations
 
 import os
-import re
 import sysconfig
 
 import numpy as np
@@ -35,30 +33,16 @@ MODELS = {
 }
 
 
-def without_geometry(xml: str) -> str:
-    """The URDF text without <collision> and <visual> elements."""
-    for tag in ("collision", "visual"):
-        xml = re.sub(rf"<{tag}\b[^>]*/>", "", xml)
-        xml = re.sub(rf"<{tag}\b.*?</{tag}>", "", xml, flags=re.S)
-    return xml
-
-
 @pytest.fixture(scope="module")
-def stripped(tmp_path_factory):
-    if not os.path.isdir(ERD):
-        pytest.skip("example-robot-data is not installed")
-    folder = tmp_path_factory.mktemp("robots")
-    out = {}
-    for name, (path, base, tip) in MODELS.items():
-        p = folder / f"{name}.urdf"
-        with open(path) as f:
-            p.write_text(without_geometry(f.read()))
-        out[name] = (str(p), base, tip)
-    return out
+def models():
+    for name, (path, _, _) in MODELS.items():
+        if not os.path.isfile(path):
+            pytest.skip(f"{name}: its description package is not installed ({path})")
+    return MODELS
 
 
-def make_arm(stripped, name, **kw):
-    path, base, tip = stripped[name]
+def make_arm(models, name, **kw):
+    path, base, tip = models[name]
     return ikswitch.Arm(path, base, tip, **kw)
 
 
@@ -93,9 +77,9 @@ def _pose(pos, orn):
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "iiwa"])
-def test_fk_matches_pybullet(stripped, name, rng):
+def test_fk_matches_pybullet(models, name, rng):
     path, base, tip = MODELS[name]
-    arm = make_arm(stripped, name)
+    arm = make_arm(models, name)
     client = pybullet.connect(pybullet.DIRECT)
     try:
         body = pybullet.loadURDF(path, useFixedBase=True, physicsClientId=client)
@@ -132,8 +116,8 @@ def test_fk_matches_pybullet(stripped, name, rng):
 # ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("name", ["ur5", "ur10"])
-def test_ur_ik_is_analytic_and_complete(stripped, name, rng):
-    arm = make_arm(stripped, name)
+def test_ur_ik_is_analytic_and_complete(models, name, rng):
+    arm = make_arm(models, name)
     assert arm.has_analytic_ik, arm.analytic_ik_reason
     assert "three parallel axes" in arm.ik_method
     for _ in range(200):
@@ -144,8 +128,8 @@ def test_ur_ik_is_analytic_and_complete(stripped, name, rng):
         assert np.abs(sols - q).max(axis=1).min() < 1e-7
 
 
-def test_ur_analytic_agrees_with_numeric(stripped, rng):
-    arm = make_arm(stripped, "ur5")
+def test_ur_analytic_agrees_with_numeric(models, rng):
+    arm = make_arm(models, "ur5")
     for k in range(4):
         q = random_q(arm, rng, 0.05)
         T = arm.fk(q)
@@ -158,8 +142,8 @@ def test_ur_analytic_agrees_with_numeric(stripped, rng):
 
 
 @pytest.mark.parametrize("name, joint", [("panda", "panda_joint7"), ("iiwa", "lbr_iiwa_joint_3")])
-def test_seven_dof_default_redundancy(stripped, name, joint, rng):
-    arm = make_arm(stripped, name)
+def test_seven_dof_default_redundancy(models, name, joint, rng):
+    arm = make_arm(models, name)
     assert arm.dof == 7 and arm.has_analytic_ik, arm.analytic_ik_reason
     r = arm.redundancy
     assert r["joint"] == joint and r["samples"] == 8 and len(r["values"]) == 8
@@ -183,8 +167,8 @@ def test_seven_dof_default_redundancy(stripped, name, joint, rng):
         assert (at[:, j] == q[j]).all()
 
 
-def test_redundancy_is_a_keyword_option(stripped):
-    path, base, tip = stripped["panda"]
+def test_redundancy_is_a_keyword_option(models):
+    path, base, tip = models["panda"]
     arm = ikswitch.Arm(path, base, tip, redundancy={"joint": "panda_joint7", "samples": 3})
     assert arm.redundancy["samples"] == 3 and len(arm.redundancy["values"]) == 3
     arm2 = ikswitch.Arm(path, base, tip, redundancy={"values": [-1.0, 0.5]})
@@ -193,7 +177,7 @@ def test_redundancy_is_a_keyword_option(stripped):
     with pytest.raises(TypeError):
         ikswitch.Arm(path, base, tip, None, None, None, {"samples": 3})  # keyword only
     # 6-joint arms have no redundancy
-    assert make_arm(stripped, "ur5").redundancy is None
+    assert make_arm(models, "ur5").redundancy is None
 
 
 @pytest.mark.parametrize("redundancy, message", [
@@ -207,18 +191,18 @@ def test_redundancy_is_a_keyword_option(stripped):
     ({"grid": 4}, "unknown key 'grid'"),
     ("panda_joint7", "must be a dict"),
 ])
-def test_bad_redundancy(stripped, redundancy, message):
+def test_bad_redundancy(models, redundancy, message):
     with pytest.raises(ikswitch.InvalidInputError, match=message):
-        make_arm(stripped, "panda", redundancy=redundancy)
+        make_arm(models, "panda", redundancy=redundancy)
 
 
-def test_redundancy_of_a_six_joint_arm_is_an_error(stripped):
+def test_redundancy_of_a_six_joint_arm_is_an_error(models):
     with pytest.raises(ikswitch.InvalidInputError, match="7 joints"):
-        make_arm(stripped, "ur5", redundancy={"samples": 4})
+        make_arm(models, "ur5", redundancy={"samples": 4})
 
 
-def test_bad_ik_input(stripped):
-    panda = make_arm(stripped, "panda")
+def test_bad_ik_input(models):
+    panda = make_arm(models, "panda")
     T = np.eye(4)
     T[0, 3] = np.nan
     with pytest.raises(ikswitch.InvalidInputError):
@@ -226,11 +210,11 @@ def test_bad_ik_input(stripped):
     with pytest.raises(ikswitch.InvalidInputError, match="outside the limits"):
         panda.ik_at(np.eye(4), 7.0)
     with pytest.raises(ikswitch.InvalidInputError, match="7"):
-        make_arm(stripped, "ur5").ik_at(np.eye(4), 0.0)
+        make_arm(models, "ur5").ik_at(np.eye(4), 0.0)
 
 
-def test_task_file_arm_entry_sets_the_redundancy(stripped):
-    path, base, tip = stripped["iiwa"]
+def test_task_file_arm_entry_sets_the_redundancy(models):
+    path, base, tip = models["iiwa"]
     spec = ArmSpec.from_dict({"name": "a", "urdf": path, "base_link": base, "tip_link": tip,
                               "redundancy": {"joint": "lbr_iiwa_joint_3", "samples": 5}})
     arm = spec.make_arm()

@@ -404,6 +404,7 @@ TEST(IkFamilies, SevenDofIkSwitchPicksAnotherSolution) {
   g1.translation() << 0, 0.2, 0;
   ikswitch::CollisionWorldOptions copt;
   copt.arm_names = {"left", "right"};
+  copt.grasp_links = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};  // they hold the bar
   auto sys = std::make_shared<ikswitch::ClosedChainSystem>(arms, object, std::vector<Pose>{g0, g1},
                                                           std::vector<std::pair<ikswitch::RigidBody, Pose>>{},
                                                           std::vector<ikswitch::SupportSurface>{}, copt);
