@@ -2,13 +2,15 @@
 // mesh files (OBJ, STL, DAE) with scale, package:// resolution, links on
 // movable joints off the chain, continuous joints, bases below the URDF root,
 // mass properties from a density, collision of meshes as given and as hulls
-// against the same solids as primitives, and the convex hull of mesh objects.
+// against the same solids as primitives, and the convex hull and the stage-2
+// placements of mesh objects.
 #include <gtest/gtest.h>
 
 #include <ikswitch/collision/collision_world.hpp>
 #include <ikswitch/core/error.hpp>
 #include <ikswitch/model/convex_hull.hpp>
 #include <ikswitch/model/resource_resolver.hpp>
+#include <ikswitch/stage2/placement.hpp>
 
 #include <cmath>
 #include <cstdlib>
@@ -364,4 +366,54 @@ TEST(Meshes, ConvexHullOfAMeshObjectHoldsAllItsVertices) {
   for (const auto& f : h.faces)
     for (const auto& v : b.shapes[0].shape.mesh->vertices)
       EXPECT_LE(f.normal.dot(b.shapes[0].local * v - h.vertices[f.vertices[0]]), 1e-7);
+}
+
+// Stage 2 places a mesh object by the convex hull of its collision geometry: an
+// L-shape as one OBJ of two boxes rests where the same L-shape of two URDF boxes does.
+TEST(Meshes, PlacementsOfAMeshObjectAreThoseOfTheSameSolidAsPrimitives) {
+  const fs::path d = scratch("placements");
+  const Eigen::Vector3d size_a(0.36, 0.04, 0.034), size_b(0.04, 0.24, 0.034), centre_b(-0.16, 0.10, 0);
+  write(d / "lshape.obj", boxesObj({{size_a, Eigen::Vector3d::Zero()}, {size_b, centre_b}}));
+  ModelOptions o;
+  o.base_directory = d.string();
+  const RigidBody mesh = RigidBody::fromUrdfString(body("<mesh filename='lshape.obj'/>"), "mesh L", o);
+  const RigidBody boxes = RigidBody::fromUrdfString(
+      "<robot name='l'><link name='root'><collision><geometry><box size='0.36 0.04 0.034'/></geometry></collision>"
+      "<collision><origin xyz='-0.16 0.10 0'/><geometry><box size='0.04 0.24 0.034'/></geometry></collision>"
+      "</link></robot>",
+      "box L");
+  const ikswitch::ConvexHull hm = ikswitch::computeConvexHull(mesh), hb = ikswitch::computeConvexHull(boxes);
+  ASSERT_EQ(hm.vertices.size(), hb.vertices.size());
+  ASSERT_EQ(hm.faces.size(), hb.faces.size());
+  for (const auto& v : hb.vertices) {
+    double nearest = 1e9;
+    for (const auto& w : hm.vertices) nearest = std::min(nearest, (v - w).norm());
+    EXPECT_LT(nearest, 1e-6) << v.transpose();
+  }
+  ikswitch::SupportSurface table;
+  table.name = "table";
+  ikswitch::PlacementOptions po;
+  po.lateral_samples = 1;  // no random perturbation: the same placements whatever the hulls' vertex order
+  std::mt19937 rng(5);
+  size_t compared = 0;
+  for (int k = 0; k < 8; ++k) {  // objects held in 8 random orientations
+    Pose object = Pose::Identity();
+    object.translation() << 0.4, 0, 0.3;
+    std::normal_distribution<double> n01;
+    const Eigen::Quaterniond r(n01(rng), n01(rng), n01(rng), n01(rng));  // uniform once normalised
+    object.linear() = r.normalized().toRotationMatrix();
+    std::mt19937_64 rm(1), rb(1);
+    const auto pm = ikswitch::placementCandidates(hm, object, {table}, rm, po);
+    const auto pb = ikswitch::placementCandidates(hb, object, {table}, rb, po);
+    ASSERT_EQ(pm.size(), pb.size());
+    compared += pb.size();
+    for (const auto& p : pb) {
+      bool found = false;
+      for (const auto& q : pm)
+        found = found || (q.type == p.type && q.contacts.size() == p.contacts.size() &&
+                          (q.pose.matrix() - p.pose.matrix()).cwiseAbs().maxCoeff() < 1e-6);
+      EXPECT_TRUE(found) << "a placement of the box L-shape has no match among the mesh's:\n" << p.pose.matrix();
+    }
+  }
+  EXPECT_GT(compared, 20u);
 }
