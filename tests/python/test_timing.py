@@ -344,17 +344,18 @@ def test_parameters_are_checked_and_declared_once(lshape):
         TimingParameters(grip_force=0.0)
 
 
-def test_the_validator_judges_with_the_declared_defaults():
-    """The validator shares no code with the planner and keeps its own copy of the
-    defaults it judges a task without these parameters by: they are the registry's."""
-    from ikswitch.validate import collision, plan as vplan, statics
+def test_the_validator_judges_with_the_declared_defaults(lshape):
+    """The validator judges a task without these parameters by the registry's declared
+    defaults, and a task that sets one by the task's value (not by the plan's)."""
+    from ikswitch.validate import params as vparams
 
-    assert vplan.DEFAULT_VELOCITY_SCALING == PARAMETERS["velocity_scaling"].default
-    assert vplan.DEFAULT_ACCELERATION_SCALING == PARAMETERS["acceleration_scaling"].default
-    assert vplan.DEFAULT_OBJECT_SPEED_LIMIT == PARAMETERS["object_speed_limit"].default
-    assert vplan.DEFAULT_OBJECT_ANGULAR_SPEED_LIMIT == PARAMETERS["object_angular_speed_limit"].default
-    assert collision.DEFAULT_CLEARANCE == PARAMETERS["clearance"].default
-    assert statics.DEFAULT_MAX_GRIP_FORCE == PARAMETERS["max_grip_force"].default
+    names = ["velocity_scaling", "acceleration_scaling", "object_speed_limit", "object_angular_speed_limit",
+             "clearance", "max_grip_force", "finger_friction"]
+    bare = lshape.replace(params={k: v for k, v in lshape.params.items() if k not in names})
+    for name in names:
+        assert vparams.value(bare, name) == PARAMETERS[name].default, name
+        other = PARAMETERS[name].default * 0.5
+        assert vparams.value(bare.replace(params=dict(bare.params, **{name: other})), name) == other, name
 
 
 def test_a_descent_where_two_links_reach_the_clearance_in_one_sample_validates(chair):
