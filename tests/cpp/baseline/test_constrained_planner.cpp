@@ -7,6 +7,7 @@
 #include <ikswitch/baseline/constrained_planner.hpp>
 #include <ikswitch/core/error.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 #include <string>
@@ -238,7 +239,10 @@ TEST(ConstrainedPlanner, ThreeArms) {
       w.system, w.start, test::translation(0.05, 0, 0.05) * startObject() * test::rotZ(0.3));
 
   ConstrainedPlanOptions stock;
-  stock.timeout = 1.0;
+  // Each stock extension walks up to OMPL's default range (about 5 here) in thousands of
+  // projections; the status explains a timeout from at least 5 extensions, which take
+  // 1-2 s on a loaded machine.
+  stock.timeout = 3.0 * std::max(1.0, kSlowdown / 3);
   const auto s = ikswitch::planConstrained(w.system, w.start, lift, stock);
   report("three arms, stock", s);
   EXPECT_FALSE(s.success);
