@@ -26,6 +26,13 @@ Eigen::VectorXd solve(const Jacobian& J, const Vector6d& b) {
   return J.transpose() * A.ldlt().solve(b);
 }
 
+// (I - J^+ J) x: the part of x that moves no hand (zero for an arm of 6 joints
+// away from singularities).
+Eigen::VectorXd nullSpaceMotion(const Jacobian& J, const Eigen::VectorXd& x) {
+  if (J.cols() <= 6) return Eigen::VectorXd::Zero(x.size());
+  return x - solve(J, J * x);
+}
+
 // dJ/dt qd, for the arm at q moving with qd.
 Vector6d jacobianRate(const Arm& arm, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   const double speed = qd.norm();
@@ -37,7 +44,8 @@ Vector6d jacobianRate(const Arm& arm, const Eigen::VectorXd& q, const Eigen::Vec
 }  // namespace
 
 ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::vector<Eigen::MatrixXd>& q,
-                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader) {
+                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader,
+                         const std::vector<Eigen::MatrixXd>* qd_path, const std::vector<Eigen::MatrixXd>* qdd_path) {
   const int n = sys.numArms();
   if (leader < 0 || leader >= n) throw InvalidInput("followLeader: no arm " + std::to_string(leader));
   if (static_cast<int>(q.size()) != n) throw InvalidInput("followLeader: expected joint samples of every arm");
@@ -53,6 +61,14 @@ ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::ve
     throw InvalidInput("followLeader: the leader's velocities and accelerations must be finite");
   for (const auto& m : q)
     if (!m.allFinite()) throw InvalidInput("followLeader: the joint samples must be finite");
+  for (const auto* ref : {qd_path, qdd_path}) {
+    if (!ref) continue;
+    if (static_cast<int>(ref->size()) != n) throw InvalidInput("followLeader: the path's derivatives need every arm");
+    for (int i = 0; i < n; ++i)
+      if ((*ref)[i].rows() != k || (*ref)[i].cols() != sys.arm(i).dof() || !(*ref)[i].allFinite())
+        throw InvalidInput("followLeader: the path's derivatives of arm '" + sys.armNames()[i] +
+                           "' must be finite and shaped as its positions");
+  }
 
   ChainMotion out;
   out.q = q;
@@ -97,9 +113,14 @@ ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::ve
       const Eigen::Vector3d r = Tf.translation() - TL.translation();
       Vector6d vf, af;
       vf << VL.head<3>() + w.cross(r), w;
-      const Eigen::VectorXd qdf = solve(Jf, vf);
+      // A redundant follower's self-motion: the path's, projected on J_f's null space
+      // (the positions follow the path's guesses there; without it qd and qdd would
+      // be the minimum-norm ones and disagree with the positions).
+      Eigen::VectorXd qdf = solve(Jf, vf);
+      if (qd_path) qdf += nullSpaceMotion(Jf, (*qd_path)[f].row(j).transpose());
       af << AL.head<3>() + dw.cross(r) + w.cross(w.cross(r)), dw;
-      const Eigen::VectorXd qddf = solve(Jf, af - jacobianRate(F, qf, qdf));
+      Eigen::VectorXd qddf = solve(Jf, af - jacobianRate(F, qf, qdf));
+      if (qdd_path) qddf += nullSpaceMotion(Jf, (*qdd_path)[f].row(j).transpose());
       out.q[f].row(j) = qf.transpose();
       out.qd[f].row(j) = qdf.transpose();
       out.qdd[f].row(j) = qddf.transpose();

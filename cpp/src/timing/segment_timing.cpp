@@ -115,8 +115,8 @@ class SegmentTimer {
     for (int r = 0; r < k; ++r) path_.evaluate(s[r], pieces[r], q0.row(r).data(), d1.row(r).data(), d2.row(r).data());
     if (!req_.closed_chain) return;
     const int L = o_.leader;
-    const ChainMotion cm = followLeader(sys_, L, split(q0), d1.middleCols(cols_[L], cols_[L + 1] - cols_[L]),
-                                        d2.middleCols(cols_[L], cols_[L + 1] - cols_[L]));
+    const std::vector<Eigen::MatrixXd> dq = split(d1), ddq = split(d2);
+    const ChainMotion cm = followLeader(sys_, L, split(q0), dq[L], ddq[L], &dq, &ddq);
     for (int i = 0; i < sys_.numArms(); ++i) {
       d1.middleCols(cols_[i], cols_[i + 1] - cols_[i]) = cm.qd[i];
       d2.middleCols(cols_[i], cols_[i + 1] - cols_[i]) = cm.qdd[i];
@@ -337,7 +337,7 @@ class SegmentTimer {
       Eigen::MatrixXd object_velocity;
       if (req_.closed_chain) {
         const int L = o_.leader;
-        ChainMotion cm = followLeader(sys_, L, out.q, out.qd[L], out.qdd[L]);
+        ChainMotion cm = followLeader(sys_, L, out.q, out.qd[L], out.qdd[L], &out.qd, &out.qdd);
         out.q = std::move(cm.q);
         out.qd = std::move(cm.qd);
         out.qdd = std::move(cm.qdd);

@@ -8,7 +8,9 @@
 #include <ikswitch/model/chain_motion.hpp>
 
 #include <cmath>
+#include <iostream>
 
+#include "../robot_models.hpp"
 #include "../test_common.hpp"
 
 using ikswitch::Pose;
@@ -103,6 +105,64 @@ TEST(ChainMotion, FollowersHoldTheObjectWithConsistentDerivatives) {
   EXPECT_LT(worst_obj, 1e-5);
   // The follower moves: this is not a trivial chain.
   EXPECT_GT((m.q[1].row(3) - m.q[1].row(0)).cwiseAbs().maxCoeff(), 0.005);
+}
+
+// A Panda (7 joints) follows a VS060. The follower's guesses lie on the chain and
+// drift along the Panda's self-motion (as a planner's path of a redundant arm does:
+// here the chain's own solution moved along the null space of its Jacobian, from an
+// SVD pseudo-inverse computed here); given the guesses' velocity (finite
+// differences), the returned velocities agree with finite differences of the
+// returned positions, which follow the guesses in the null space.
+TEST(ChainMotion, ARedundantFollowerKeepsThePathsSelfMotion) {
+  if (!robots::available()) GTEST_SKIP() << "the PyPI robot descriptions were not found";
+  const ikswitch::Arm leader = test::vs060(test::translation(0, -0.6, 0));
+  const ikswitch::Arm follower = robots::panda(test::translation(0.1, 0.45, 0) * rz(-M_PI / 2));
+  const Eigen::VectorXd qF0 = (Eigen::VectorXd(7) << 0.1, 0.3, -0.1, -1.9, 0.1, 2.1, 0.7).finished();
+  const Eigen::VectorXd qL0 = (Eigen::VectorXd(6) << 0.2, 0.4, 1.4, 0.1, 0.9, 0.3).finished();
+  // The grasps make both hands hold the object at these configurations.
+  const Pose object = follower.fk(qF0);
+  const std::vector<Pose> grasps{object.inverse() * leader.fk(qL0), Pose::Identity()};
+  const ikswitch::ClosedChainSystem sys({leader, follower}, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")),
+                                        grasps, {});
+  const double h = 1e-5;
+  std::vector<double> t;
+  for (int j = 0; j < 10; ++j) {
+    const double tj = 0.1 * j;
+    t.insert(t.end(), {tj - h, tj, tj + h});
+  }
+  Eigen::MatrixXd qL, qdL, qddL;
+  leaderMotion(qL0, t, qL, qdL, qddL);
+  const Eigen::Index k = static_cast<Eigen::Index>(t.size());
+  const Eigen::MatrixXd still = qF0.transpose().replicate(k, 1);
+  const auto on_chain = ikswitch::followLeader(sys, 0, {qL, still}, qdL, qddL);
+  const Eigen::VectorXd drift = (Eigen::VectorXd(7) << 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05).finished();  // rad/s
+  Eigen::MatrixXd guess(k, 7), guess_d = Eigen::MatrixXd::Zero(k, 7);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::VectorXd q = on_chain.q[1].row(j).transpose();
+    const Eigen::MatrixXd J = follower.jacobian(q);
+    const Eigen::MatrixXd N = Eigen::MatrixXd::Identity(7, 7) - J.completeOrthogonalDecomposition().pseudoInverse() * J;
+    guess.row(j) = (q + N * drift * t[j]).transpose();
+  }
+  for (Eigen::Index j = 1; j + 1 < k; j += 3) guess_d.row(j) = (guess.row(j + 1) - guess.row(j - 1)) / (2 * h);
+  const std::vector<Eigen::MatrixXd> path_d{qdL, guess_d}, path_dd{qddL, Eigen::MatrixXd::Zero(k, 7)};
+  const auto m = ikswitch::followLeader(sys, 0, {qL, guess}, qdL, qddL, &path_d, &path_dd);
+  const auto plain = ikswitch::followLeader(sys, 0, {qL, guess}, qdL, qddL);
+  EXPECT_LT(m.residual, 1e-10);
+  double worst = 0, worst_plain = 0;
+  for (Eigen::Index j = 1; j + 1 < k; j += 3) {
+    const Eigen::VectorXd v_fd = (m.q[1].row(j + 1) - m.q[1].row(j - 1)).transpose() / (2 * h);
+    worst = std::max(worst, (v_fd - m.qd[1].row(j).transpose()).cwiseAbs().maxCoeff());
+    worst_plain = std::max(worst_plain, (v_fd - plain.qd[1].row(j).transpose()).cwiseAbs().maxCoeff());
+    // Both hold the object where the leader's hand puts it.
+    EXPECT_LT((sys.arm(1).fk(m.q[1].row(j).transpose()).matrix() - (m.object[j] * sys.grasp(1)).matrix())
+                  .cwiseAbs().maxCoeff(), 1e-10);
+  }
+  std::cout << "self-motion kept: velocity error " << worst << " rad/s (minimum-norm velocities: " << worst_plain
+            << ")\n";
+  EXPECT_LT(worst, 1e-5);
+  // Without the path's self-motion the velocities are the minimum-norm ones, which
+  // disagree with the positions by a good part of the drift.
+  EXPECT_GT(worst_plain, 0.01);
 }
 
 TEST(ChainMotion, BadInputThrows) {

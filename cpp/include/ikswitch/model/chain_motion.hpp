@@ -13,7 +13,10 @@
 // with (v_L; w_L) = J_L qd_L, (a_L; dw_L) = J_L qdd_L + dJ_L qd_L, and dJ qd the
 // derivative of the Jacobian along qd (a central difference over 1e-6 rad).
 // J^-1 is a damped least-squares inverse (damping 1e-9: exact away from
-// singularities, bounded at them).
+// singularities, bounded at them). A follower of more than 6 joints also moves in
+// J_f's null space as the path does: qd_f += (I - J_f^+ J_f) qd_path_f, and the
+// same for qdd_f, so that its velocities agree with its positions (which follow
+// the path's guesses in the null space).
 #pragma once
 
 #include <Eigen/Core>
@@ -31,9 +34,13 @@ struct ChainMotion {
 };
 
 /// `q`: per arm (k, n_i) joint positions (the followers' are the Newton steps'
-/// starting guesses); `qd_leader`, `qdd_leader`: (k, n_leader). Throws
+/// starting guesses); `qd_leader`, `qdd_leader`: (k, n_leader); `qd_path`,
+/// `qdd_path` (optional, per arm (k, n_i)): the derivatives of the path the
+/// guesses lie on, whose null-space part a redundant follower keeps. Throws
 /// InvalidInput on mismatched sizes or a bad leader index.
 ChainMotion followLeader(const ClosedChainSystem& system, int leader, const std::vector<Eigen::MatrixXd>& q,
-                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader);
+                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader,
+                         const std::vector<Eigen::MatrixXd>* qd_path = nullptr,
+                         const std::vector<Eigen::MatrixXd>* qdd_path = nullptr);
 
 }  // namespace ikswitch
