@@ -40,27 +40,32 @@ The grasps hold what the planner's grasp model holds (:mod:`ikswitch.sim.world`)
 a plan whose statics are wrong, or a grip force too small for the object,
 slips or drops it.
 
-Compliance runs whenever both arms hold the object (transfers and the
-closing of a grasp); while the leader is away the follower keeps its
-margin ``q_c`` fixed (it holds the object alone on the support, an open
-chain); while the follower is away its margin decays to zero over
-``margin_decay_time`` s so that it approaches the plan's own grasp.
+Any number of arms k >= 2: one leader (``ExecutionConfig.leader``) under
+position control, the k - 1 others compliant followers, each with its own
+controller. A follower complies whenever it and at least one other arm hold
+the object (transfers, the closing of a grasp, and for k >= 3 the IK switches
+of another arm, where the others hold the object on the support); holding it
+alone (with k = 2, while the leader is away) it keeps its margin ``q_c``
+fixed; while it is away its margin decays to zero over ``margin_decay_time``
+s so that it approaches the plan's own grasp.
 
-The ideal wrench of the follower (``f_i``) is an equal share of what the two
-hands together apply on the object, ``f_i = (w_L + w_F) / 2`` from the two
-sensors (moments about the same point): when the follower achieves it, the
-internal wrench between the arms is zero, whatever part of the load the
-support carries (a placement) or the motion needs (inertia). A fixed ideal
-(half the object's weight) is wrong as soon as the object touches the
-support: the follower then pushes against the leader's load and its margin
-winds up. So ``f_e = f_i - w_F = (w_L - w_F) / 2``.
+The ideal wrench of a follower (``f_i``) is an equal share of what the
+holding hands together apply on the object, ``f_i = (sum_h w_h) / n_h`` over
+the n_h holding arms' sensors (moments about the same point): when every
+follower achieves it, the internal wrenches between the arms are zero,
+whatever part of the load the support carries (a placement) or the motion
+needs (inertia). A fixed ideal (a share of the object's weight) is wrong as
+soon as the object touches the support: the followers then push against the
+leader's load and their margins wind up. With two arms,
+``f_e = f_i - w_F = (w_L - w_F) / 2``.
 
-Internal wrench (from the two sensors, both as the wrench each hand applies
-on the object, world axes, moments about the object's COM ``c``):
-``w_int = (w_0 - w_1) / 2``; the run reports ``|f_int|`` (N) and
-``|tau_int|`` (N m) while both arms hold the object. Their sum
-``w_0 + w_1`` is what holds the object up (its weight, plus the support's
-reaction when it rests there).
+Internal wrench (from the sensors, each as the wrench its hand applies on the
+object, world axes, moments about the object's COM ``c``): per holding arm
+``w_h - mean(w)``, the mean over the holding arms; the run reports the
+largest ``|f_int|`` (N) and ``|tau_int|`` (N m) over the holding arms while
+at least two hold the object (with two arms, ``(w_0 - w_1) / 2``). The sum of
+the holding wrenches is what holds the object up (its weight, plus the
+support's reaction when it rests there).
 """
 
 from __future__ import annotations
@@ -160,7 +165,7 @@ class ExecutionConfig:
     """Settings of :func:`execute` (times in s, distances in m)."""
 
     compliance: bool = True
-    leader: int = 0                 # arm index; the other arm is the follower
+    leader: int = 0                 # arm index; every other arm is a compliant follower
     gains: ComplianceGains = field(default_factory=ComplianceGains)
     settle_time: float = 0.5        # the follower's hand closes at the start
     sensor_warmup: float = 0.1      # no compliance before the sensor filters have settled
@@ -189,8 +194,9 @@ class ExecutionResult:
     """What :func:`execute` returns: ``metrics`` (a flat dict, see
     :meth:`metrics_dict`) and the time series, one entry per control cycle:
     ``times`` (s of simulation), ``plan_times`` (s of the plan),
-    ``segments`` (segment index, -1 for the start), ``closed`` (both arms
-    hold), ``internal_force`` (N) and ``internal_torque`` (N m; NaN when not
+    ``segments`` (segment index, -1 for the start), ``closed`` (at least two
+    arms hold), ``holding`` (n, arms: which arms hold), ``internal_force`` (N)
+    and ``internal_torque`` (N m; the largest over the holding arms, NaN when not
     closed), ``object_error`` (m) and ``object_rotation_error`` (rad) against
     the plan, ``joint_error`` (n, arms): per arm the largest |planned -
     measured| joint (rad), ``wrenches`` (n, arms, 6) the hands apply on the
@@ -206,6 +212,7 @@ class ExecutionResult:
     plan_times: np.ndarray
     segments: np.ndarray
     closed: np.ndarray
+    holding: np.ndarray
     internal_force: np.ndarray
     internal_torque: np.ndarray
     object_error: np.ndarray
@@ -343,12 +350,14 @@ class _Run:
     def __init__(self, task, plan, config, model_error, gui, recorder, progress):
         self.task, self.plan, self.cfg, self.err = task, plan, config, model_error
         n = task.num_arms
-        if n != 2:
-            raise ValueError(f"execution is leader-follower for two arms; task {task.name!r} has {n}")
+        if n < 2:
+            raise ValueError(f"execution is leader-follower for two or more arms; task {task.name!r} has {n}")
         if config.leader >= n:
             raise ValueError(f"ExecutionConfig.leader is {config.leader}; the task has {n} arms")
+        self.n = n
         self.leader = config.leader
-        self.follower = 1 - self.leader
+        self.followers = [i for i in range(n) if i != self.leader]
+        self.follower = self.followers[0]      # the arm a model error applies to by default
         err_arm = self.follower if model_error.arm is None else model_error.arm
         if err_arm >= n:
             raise ValueError(f"ModelError.arm is {err_arm}; the task has {n} arms")
@@ -361,7 +370,7 @@ class _Run:
         self.gui = gui
         self.dt = self.world.time_step
         self.models = task.make_arms()
-        self.controller = ComplianceController(self.models[self.follower], self.dt, config.gains)
+        self.controllers = {f: ComplianceController(self.models[f], self.dt, config.gains) for f in self.followers}
         self.recorder = recorder
         self.progress = progress
         # What is executed: the export of the plan, as a controller gets it.
@@ -380,41 +389,42 @@ class _Run:
 
     # -- one control cycle --------------------------------------------------
 
-    def ideal_wrench(self, T_obj, point) -> np.ndarray:
-        """A holding hand's share of the object's weight: half of it, applied at
-        the object's COM, as the wrench on the object about ``point`` (world)."""
+    def ideal_wrench(self, T_obj, point, holders: int) -> np.ndarray:
+        """A holding hand's share of the object's weight (1 / ``holders`` of it),
+        applied at the object's COM, as the wrench on the object about ``point`` (world)."""
         c = (T_obj @ np.append(self.com, 1.0))[:3]
-        return shift_wrench(np.array([0.0, 0.0, self.mass * _G / 2.0, 0.0, 0.0, 0.0]), c, point)
+        return shift_wrench(np.array([0.0, 0.0, self.mass * _G / holders, 0.0, 0.0, 0.0]), c, point)
 
     def cycle(self, qs, vs, accs, plan_time, k, planned_object, planned_end):
         """One control period from the reference (qs, vs, accs); ``planned_end``: every
         arm's planned joints at the period's end, against which the state is recorded."""
         w = self.world
-        both = all(w.holding(i) for i in range(2))
-        f = self.follower
-        # The loop starts once the sensor filters have settled after the start (warm-up).
-        if self.cfg.compliance and both and w.time >= self.cfg.sensor_warmup:
-            tcp = w.tcp_pose(f)[:3, 3]
-            measured = self.sensors[f].wrench_world(point=tcp)
-            ideal = (measured + self.sensors[self.leader].wrench_world(point=tcp)) / 2.0
-            self.controller.update(w.joint_positions(f), ideal - measured)
-        elif not w.holding(f):
-            self.controller.decay(self.dt / self.cfg.margin_decay_time)
-        else:
-            self.controller.hold()
-        for i in range(2):
-            q = qs[i] + (self.controller.q_c if i == f else 0.0)
+        holding = [w.holding(i) for i in range(self.n)]
+        holders = [i for i in range(self.n) if holding[i]]
+        for f, ctrl in self.controllers.items():
+            # The loop starts once the sensor filters have settled after the start (warm-up).
+            if self.cfg.compliance and holding[f] and len(holders) >= 2 and w.time >= self.cfg.sensor_warmup:
+                tcp = w.tcp_pose(f)[:3, 3]
+                measured = self.sensors[f].wrench_world(point=tcp)
+                ideal = sum(self.sensors[h].wrench_world(point=tcp) for h in holders) / len(holders)
+                ctrl.update(w.joint_positions(f), ideal - measured)
+            elif not holding[f]:
+                ctrl.decay(self.dt / self.cfg.margin_decay_time)
+            else:
+                ctrl.hold()
+        for i in range(self.n):
+            q = qs[i] + (self.controllers[i].q_c if i in self.controllers else 0.0)
             # Feed-forward of the servo: the arm's own inverse dynamics along the plan, and the
             # expected payload (its share of the object's weight) through the Jacobian transpose.
             tau = w.inverse_dynamics(i, q, vs[i], accs[i])
-            if w.holding(i):
+            if holding[i]:
                 tcp = self.models[i].fk(q)[:3, 3]
-                tau = tau + self.models[i].jacobian(q).T @ self.ideal_wrench(planned_object, tcp)
+                tau = tau + self.models[i].jacobian(q).T @ self.ideal_wrench(planned_object, tcp, len(holders))
             w.command(i, q, vs[i], accs[i], tau)
         w.step()
         for s in self.sensors:
             s.update()
-        errors = [float(np.abs(np.asarray(planned_end[i]) - w.joint_positions(i)).max()) for i in range(2)]
+        errors = [float(np.abs(np.asarray(planned_end[i]) - w.joint_positions(i)).max()) for i in range(self.n)]
         self.record(plan_time, k, planned_object, errors)
         if self.recorder is not None:
             self.recorder.maybe_capture(w, len(self.rows) - 1)
@@ -426,10 +436,12 @@ class _Run:
         T = w.object_pose()
         c = (T @ np.append(self.com, 1.0))[:3]
         wrenches = np.array([s.wrench_world(point=c) for s in self.sensors])
-        closed = all(w.holding(i) for i in range(2))
+        holding = np.array([w.holding(i) for i in range(self.n)])
+        closed = int(holding.sum()) >= 2
         if closed:
-            d = (wrenches[0] - wrenches[1]) / 2.0
-            fi, ti = float(np.linalg.norm(d[:3])), float(np.linalg.norm(d[3:]))
+            d = wrenches[holding] - wrenches[holding].mean(axis=0)     # each holding hand's internal wrench
+            fi = float(np.linalg.norm(d[:, :3], axis=1).max())
+            ti = float(np.linalg.norm(d[:, 3:], axis=1).max())
         else:
             fi = ti = math.nan
         dp, dr = pose_residual(T, planned_object)
@@ -437,8 +449,8 @@ class _Run:
         for b in w.environment:
             for cp in w.client.getContactPoints(w.object, b):
                 support += cp[9]
-        self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support, joint_errors))
-        for i in range(2):
+        self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support, joint_errors, holding))
+        for i in range(self.n):
             self.max_slip = max(self.max_slip, w.grasp_slip(i)[0])
         if self._release is not None:
             arm, T0, m = self._release
@@ -491,13 +503,14 @@ class _Run:
     def run(self):
         w, cfg, plan = self.world, self.cfg, self.plan
         start = plan.start
-        for i in range(2):
+        for i in range(self.n):
             w.set_joint_positions(i, start.joints[i])
-        # The object in the leader's hand (where the leader really holds it), then the follower closes.
+        # The object in the leader's hand (where the leader really holds it), then the followers close.
         w.set_object_pose(w.tcp_pose(self.leader) @ inverse(self.grasps[self.leader]))
         w.grasp(self.leader, self.grasps[self.leader])
-        self.sensors = [FTSensor(w, i, self.dt) for i in range(2)]
-        w.grasp(self.follower, self.grasps[self.follower], closing_time=0.75 * cfg.settle_time)
+        self.sensors = [FTSensor(w, i, self.dt) for i in range(self.n)]
+        for f in self.followers:
+            w.grasp(f, self.grasps[f], closing_time=0.75 * cfg.settle_time)
         self.hold(cfg.settle_time, 0.0, -1, start)
         events = list(self.trajectory.events)
         T = plan.duration
@@ -543,9 +556,10 @@ class _Run:
         return ExecutionResult(
             task=self.task.name, compliance=self.cfg.compliance, model_error=self.err, success=success,
             reason=reason or "reached the goal", times=col(0), plan_times=col(1), segments=col(2, int),
-            closed=col(3, bool), internal_force=col(4), internal_torque=col(5), object_error=col(6),
-            object_rotation_error=col(7), wrenches=np.array([r[8] for r in rows]).reshape(len(rows), 2, 6),
-            support_force=col(9), joint_error=np.array([r[10] for r in rows]).reshape(len(rows), 2),
+            closed=col(3, bool), holding=np.array([r[11] for r in rows], dtype=bool).reshape(len(rows), self.n),
+            internal_force=col(4), internal_torque=col(5), object_error=col(6),
+            object_rotation_error=col(7), wrenches=np.array([r[8] for r in rows]).reshape(len(rows), self.n, 6),
+            support_force=col(9), joint_error=np.array([r[10] for r in rows]).reshape(len(rows), self.n),
             final_object_error=dp, final_object_rotation_error=dr, dropped=self.dropped,
             slid=slid, max_release_motion=max_release, max_grasp_slip=self.max_slip,
             release_motions=list(self.release_motions), wall_time=wall_time,

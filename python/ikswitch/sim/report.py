@@ -24,7 +24,8 @@ def _label(result) -> str:
 
 def plot_internal_force(results, path, title: str = "") -> Path:
     """Internal force (N, top) and torque (N m, bottom) over simulated time, one
-    line per run; the spans where an arm is released are shaded."""
+    line per run (for k arms the largest over the holding arms); the spans where
+    an arm is released are shaded."""
     import matplotlib
 
     matplotlib.use("Agg")            # files only, no display
@@ -37,7 +38,8 @@ def plot_internal_force(results, path, title: str = "") -> Path:
         ax_f.plot(r.times, r.internal_force, lw=1.2, label=f"{_label(r)}: peak {r.peak_internal_force:.1f} N, "
                                                            f"RMS {r.rms_internal_force:.1f} N")
         ax_t.plot(r.times, r.internal_torque, lw=1.2, label=_label(r))
-    open_chain = ~results[0].closed
+    holding = getattr(results[0], "holding", None)      # (n, arms); an arm released: shaded
+    open_chain = ~holding.all(axis=1) if holding is not None and holding.size else ~results[0].closed
     t = results[0].times
     if len(t):
         edges = np.flatnonzero(np.diff(np.concatenate([[0], open_chain.astype(int), [0]])))
@@ -46,7 +48,7 @@ def plot_internal_force(results, path, title: str = "") -> Path:
                 ax.axvspan(t[a], t[min(b, len(t) - 1)], color="0.9", lw=0)
     ax_f.set_ylabel("internal force (N)")
     ax_t.set_ylabel("internal torque (N m)")
-    ax_t.set_xlabel("simulated time (s); shaded: one arm released (open chain)")
+    ax_t.set_xlabel("simulated time (s); shaded: an arm released")
     ax_f.legend(loc="upper right", fontsize=8)
     ax_f.set_ylim(bottom=0)
     ax_t.set_ylim(bottom=0)

@@ -70,6 +70,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import tempfile
 
 import numpy as np
 
@@ -120,6 +121,42 @@ _FALLBACK_HALF_WIDTH = 0.02
 
 _HAND_LINK = "gripper_base"
 _SENSOR_JOINT = "ft_sensor_joint"
+
+
+def joint_stiffness(n: int) -> np.ndarray:
+    """The servo stiffness of an arm of ``n`` joints (N m/rad): :data:`JOINT_STIFFNESS`
+    for six; for another count the three proximal joints keep the shoulder and elbow
+    values, the last keeps the wrist roll's and the others the wrist's 2e3 (a 7-joint
+    arm: 2e4, 2e4, 1e4, 2e3, 2e3, 2e3, 1e3)."""
+    if n == len(JOINT_STIFFNESS):
+        return np.array(JOINT_STIFFNESS, dtype=float)
+    if n <= 3:
+        return np.array(JOINT_STIFFNESS[:n], dtype=float)
+    return np.array(list(JOINT_STIFFNESS[:3]) + [2.0e3] * (n - 4) + [JOINT_STIFFNESS[-1]], dtype=float)
+
+
+def _sensor_and_hand(client, body, spec, tcp_link, names, links):
+    """The wrist F/T sensor joint and the hand link behind it: the URDF's
+    ``ft_sensor_joint`` and ``gripper_base`` when it has them (the bundled VS060);
+    otherwise, on the path from the TCP up to the last movable joint, the fixed
+    joint right after that movable joint (a UR's flange - tool0 joint, the Panda's
+    link7 - link8 joint) and its child link: the whole tool is behind the sensor."""
+    if _SENSOR_JOINT in names and _HAND_LINK in links:
+        return names[_SENSOR_JOINT], links[_HAND_LINK]
+    j = links[tcp_link]
+    path = []
+    while j != -1:
+        info = client.getJointInfo(body, j)
+        if info[2] != client.JOINT_FIXED:
+            break
+        path.append(j)
+        j = info[16]                              # the parent link's index = its joint's index
+    if not path:
+        raise ValueError(f"arm {spec.name!r}: the TCP link {tcp_link!r} of {os.path.basename(spec.urdf)} is moved by a "
+                         "joint; the simulation's wrist sensor needs a fixed joint between the last moving joint "
+                         "and the TCP (give a tcp_offset)")
+    sensor = path[-1]
+    return sensor, sensor                          # a joint's child link has the joint's index
 
 
 @contextlib.contextmanager
@@ -234,15 +271,13 @@ class _ArmBody:
         if missing:
             raise ValueError(f"arm {spec.name!r}: joint {missing[0]!r} of the planning model is not in "
                              f"{os.path.basename(spec.urdf)} as PyBullet reads it")
-        for what, table, key in (("hand link", links, _HAND_LINK), ("sensor joint", names, _SENSOR_JOINT),
-                                 ("TCP link", links, spec.tip_link)):
-            if key not in table:
-                raise ValueError(f"arm {spec.name!r}: the simulation needs a {what} {key!r} in "
-                                 f"{os.path.basename(spec.urdf)}")
+        tcp_link = getattr(spec, "model_tip_link", spec.tip_link)
+        if tcp_link not in links:
+            raise ValueError(f"arm {spec.name!r}: the simulation needs the TCP link {tcp_link!r} in "
+                             f"{os.path.basename(spec.urdf)}")
         self.joints = [names[n] for n in joint_names]
-        self.hand = links[_HAND_LINK]
-        self.sensor_joint = names[_SENSOR_JOINT]
-        self.tcp = links[spec.tip_link]
+        self.sensor_joint, self.hand = _sensor_and_hand(client, body, spec, tcp_link, names, links)
+        self.tcp = links[tcp_link]
         # The hand's subtree (gripper body, fingers, TCP): the tool behind the sensor.
         parent = {j: client.getJointInfo(body, j)[16] for j in range(client.getNumJoints(body))}
         self.tool_links = [j for j in parent if self._below(j, self.hand, parent)]
@@ -290,10 +325,12 @@ class SimWorld:
             c.configureDebugVisualizer(c.COV_ENABLE_GUI, 0)
 
         flags = p.URDF_USE_INERTIA_FROM_FILE       # fixed joints stay links (no URDF_MERGE_FIXED_LINKS)
+        self._tmp = tempfile.TemporaryDirectory(prefix="ikswitch-sim-")
         self.environment = []
-        for env in task.environment:
+        for k, env in enumerate(task.environment):
             pos, orn = pq_from_pose(env.pose)
-            self.environment.append(c.loadURDF(env.urdf, pos, orn, useFixedBase=True, flags=flags))
+            self.environment.append(c.loadURDF(self._loadable(env.urdf, env.packages, f"env{k}"), pos, orn,
+                                               useFixedBase=True, flags=flags))
         # Support friction: every environment link gets the (largest) support coefficient.
         mu = max((s.friction for s in task.supports), default=0.5)
         for b in self.environment:
@@ -303,14 +340,22 @@ class SimWorld:
         offsets = [np.zeros(3)] * task.num_arms if base_offsets is None else [np.asarray(o, float) for o in base_offsets]
         self.base_poses = []
         self.arms = []
-        for spec, model, off in zip(task.arms, task.make_arms(), offsets):
+        for k, (spec, model, off) in enumerate(zip(task.arms, task.make_arms(), offsets)):
             B = np.array(spec.base_pose, dtype=float)
             B[:3, 3] += off
             self.base_poses.append(B)
-            pos, orn = pq_from_pose(B)
-            body = c.loadURDF(spec.urdf, pos, orn, useFixedBase=True, flags=flags)
+            urdf = self._loadable(getattr(spec, "model_urdf", spec.urdf), spec.packages, f"arm{k}")
+            body = c.loadURDF(urdf, [0, 0, 0], [0, 0, 0, 1], useFixedBase=True, flags=flags)
+            # The task places the base link; the URDF's root may be above it (a UR's world link).
+            pos, orn = pq_from_pose(B @ inverse(self._root_to(c, body, spec.base_link)))
+            c.resetBasePositionAndOrientation(body, pos, orn)
             self.arms.append(_ArmBody(c, body, spec, list(model.joint_names)))
-        self.stiffness = np.array(JOINT_STIFFNESS[:len(self.arms[0].joints)], dtype=float)
+            for name, v in (spec.joint_positions or {}).items():   # fingers off the chain, as the planner has them
+                j = next((j for j in range(c.getNumJoints(body)) if c.getJointInfo(body, j)[1].decode() == name), None)
+                if j is not None:
+                    c.resetJointState(body, j, float(v))
+                    c.setJointMotorControl2(body, j, p.POSITION_CONTROL, targetPosition=float(v), force=200.0)
+        self.stiffnesses = [joint_stiffness(len(a.joints)) for a in self.arms]
         for arm in self.arms:        # the sensor reports the wrench in the fixed joint
             c.enableJointForceTorqueSensor(arm.body, arm.sensor_joint, True)
             # A resting body falls asleep in Bullet and its sensor then reads zero.
@@ -322,7 +367,7 @@ class SimWorld:
         self._targets = [None] * len(self.arms)
 
         pos, orn = pq_from_pose(task.start_pose)
-        self.object = c.loadURDF(task.object.urdf, pos, orn, flags=flags)
+        self.object = c.loadURDF(self._object_urdf(task), pos, orn, flags=flags)
         c.changeDynamics(self.object, -1, lateralFriction=OBJECT_FRICTION,
                          activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
         info = c.getDynamicsInfo(self.object, -1)
@@ -393,28 +438,118 @@ class SimWorld:
         tau = self.inverse_dynamics(i, q, qd, qdd) if tau_ff is None else np.asarray(tau_ff, dtype=float)
         # The implicit servo's matrices, at the arm's present configuration (they change slowly).
         q_now = self.joint_positions(i)
-        M = np.array(self.client.calculateMassMatrix(self.arms[i].body, [float(v) for v in q_now]))
-        K = self.stiffness
+        M = self._arm_mass_matrix(i, q_now)
+        K = self.stiffnesses[i]
         D = 2.0 * JOINT_DAMPING_RATIO * np.sqrt(K * np.diag(M))
         h = self.physics_step
         A_inv = np.linalg.inv(M + h * np.diag(D) + h * h * np.diag(K))
         self._targets[i] = [q, qd, qdd, tau, M, D, A_inv, 0]
+
+    def _movable(self, i):
+        """Indices (into PyBullet's list of movable joints) of arm i's planning joints, and
+        the positions of the others (fingers), which PyBullet's dynamics calls need too."""
+        cache = self.__dict__.setdefault("_movable_cache", {})
+        if i not in cache:
+            c, arm = self.client, self.arms[i]
+            movable = [j for j in range(c.getNumJoints(arm.body)) if c.getJointInfo(arm.body, j)[2] != c.JOINT_FIXED]
+            cache[i] = (movable, [movable.index(j) for j in arm.joints])
+        return cache[i]
+
+    def _full(self, i, q):
+        """Arm i's planning joints ``q`` in PyBullet's full list of movable joints."""
+        movable, idx = self._movable(i)
+        if len(movable) == len(idx):
+            return [float(v) for v in q]
+        full = [s[0] for s in self.client.getJointStates(self.arms[i].body, movable)]
+        for k, v in zip(idx, q):
+            full[k] = float(v)
+        return full
+
+    def _arm_mass_matrix(self, i, q):
+        M = np.array(self.client.calculateMassMatrix(self.arms[i].body, self._full(i, q)))
+        idx = self._movable(i)[1]
+        return M[np.ix_(idx, idx)]
 
     def inverse_dynamics(self, i: int, q, qd=None, qdd=None) -> np.ndarray:
         """Joint torques (N m) that move arm i (tool included, no object) along q, qd, qdd."""
         n = len(q)
         qd = [0.0] * n if qd is None else [float(v) for v in qd]
         qdd = [0.0] * n if qdd is None else [float(v) for v in qdd]
-        return np.array(self.client.calculateInverseDynamics(self.arms[i].body, [float(v) for v in q], qd, qdd))
+        movable, idx = self._movable(i)
+        if len(movable) == len(idx):
+            return np.array(self.client.calculateInverseDynamics(self.arms[i].body, [float(v) for v in q], qd, qdd))
+        zeros = [0.0] * len(movable)
+        qd_full, qdd_full = list(zeros), list(zeros)
+        for k, a, b in zip(idx, qd, qdd):
+            qd_full[k], qdd_full[k] = a, b
+        tau = self.client.calculateInverseDynamics(self.arms[i].body, self._full(i, q), qd_full, qdd_full)
+        return np.array([tau[k] for k in idx])
+
+    @staticmethod
+    def _root_to(c, body, link_name) -> np.ndarray:
+        """The pose of ``link_name`` in the frame of the body's root link (identity for the root)."""
+        if c.getBodyInfo(body)[0].decode() == link_name:
+            return np.eye(4)
+        for j in range(c.getNumJoints(body)):
+            if c.getJointInfo(body, j)[12].decode() == link_name:
+                pos, orn = c.getBasePositionAndOrientation(body)
+                s = c.getLinkState(body, j, computeForwardKinematics=True)
+                return inverse(pose_from_pq(pos, orn)) @ pose_from_pq(s[4], s[5])
+        raise ValueError(f"no link {link_name!r} in the arm's URDF as PyBullet reads it")
+
+    def _loadable(self, urdf, packages, key) -> str:
+        """A URDF PyBullet can read: mesh URIs made absolute (PyBullet resolves no
+        ``package://`` as ikswitch does), links without ``<inertial>`` given a tiny one
+        (PyBullet would give them 1 kg: the frames a task adds, such as a TCP)."""
+        from ..models import urdf_with_resolved_meshes
+        from ..tasks.task import search_packages
+
+        out = urdf_with_resolved_meshes(urdf, out_dir=os.path.join(self._tmp.name, key),
+                                        packages=search_packages(packages))
+        import xml.etree.ElementTree as ET
+
+        tree = ET.parse(out)
+        changed = False
+        for link in tree.getroot().findall("link"):
+            if link.find("inertial") is None and link.find("collision") is None and link.find("visual") is None:
+                inertial = ET.SubElement(link, "inertial")
+                ET.SubElement(inertial, "mass", value="1e-4")
+                ET.SubElement(inertial, "inertia", ixx="1e-9", iyy="1e-9", izz="1e-9", ixy="0", ixz="0", iyz="0")
+                changed = True
+        if changed:
+            tree.write(out)
+        return out
+
+    def _object_urdf(self, task) -> str:
+        """The object's URDF with the task's mass, centre of mass and inertia (the
+        planner's; computed from a density when the file has no <inertial>)."""
+        import xml.etree.ElementTree as ET
+
+        out = self._loadable(task.object.urdf, task.object.packages, "object")
+        tree = ET.parse(out)
+        links = tree.getroot().findall("link")
+        if len(links) == 1:                       # one rigid link: its inertial is the object's
+            link = links[0]
+            for e in link.findall("inertial"):
+                link.remove(e)
+            inertial = ET.SubElement(link, "inertial")
+            com = np.asarray(task.object.com, dtype=float)
+            ET.SubElement(inertial, "origin", xyz=" ".join(f"{v:.17g}" for v in com), rpy="0 0 0")
+            ET.SubElement(inertial, "mass", value=f"{float(task.object.mass):.17g}")
+            I = np.asarray(task.object.inertia, dtype=float)
+            ET.SubElement(inertial, "inertia", ixx=f"{I[0, 0]:.17g}", iyy=f"{I[1, 1]:.17g}", izz=f"{I[2, 2]:.17g}",
+                          ixy=f"{I[0, 1]:.17g}", ixz=f"{I[0, 2]:.17g}", iyz=f"{I[1, 2]:.17g}")
+            tree.write(out)
+        return out
 
     def _servo(self):
         """The joint servos, once per physics step (see the module docstring:
         the PD law at the end of the step, backward Euler)."""
         h = self.physics_step
-        K = self.stiffness
         for i, target in enumerate(self._targets):
             if target is None:
                 continue
+            K = self.stiffnesses[i]
             q_ref, qd_ref, qdd_ref, tau_ff, M, D, A_inv, n = target
             target[-1] = n + 1
             t1 = (n + 1) * h                               # the end of this physics step, in the period
