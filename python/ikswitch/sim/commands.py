@@ -4,7 +4,7 @@
 by default, ``--no-compliance`` for pure position control, ``--compare`` for
 both on the same plan and model error) and prints the metrics;
 :func:`demo_execution` is the execution part of ``ikswitch demo``: both modes
-on the planned chair flip with a small model error (:data:`DEMO_BASE_ERROR_MM`,
+on the planned task (any number of arms: one leader, the others compliant followers) with a small model error (:data:`DEMO_BASE_ERROR_MM`,
 :data:`DEMO_GRASP_ERROR_DEG`), writing the animation of the compliant run, the
 force plot of both and ``report.json``.
 """
@@ -119,11 +119,13 @@ def run_execute(args) -> int:
     modes = [True, False] if args.compare else [not args.no_compliance]
     results = []
     for k, compliance in enumerate(modes):
-        recorder = Recorder() if args.record and k == 0 else None
+        recorder = Recorder.for_task(task) if args.record and k == 0 else None
         name = "compliance" if compliance else "position control"
         r = execute(task, plan, compliance=compliance, model_error=error, config=config, gui=args.gui,
                     recorder=recorder, progress=None if args.gui else _progress(f"executing ({name})"))
         print(r.summary())
+        for line in r.arms_summary():
+            print("  " + line)
         results.append(r)
         if recorder is not None:
             save_gif(recorder.frames, args.record, fps=recorder.fps)
@@ -134,10 +136,20 @@ def run_execute(args) -> int:
         pc = next((r for r in results if not r.compliance), None) if main.compliance else None
         report = make_report(main, pc, planning=plan.stats, extra={"task": task.name})
         write_report(report, out / "report.json")
-        plot_internal_force(results, out / "internal_force.png", title=f"{task.name}: internal force between the "
-                            f"arms, base error {error.base_error_mm:g} mm, grasp error {error.grasp_error_deg:g} deg")
+        plot_internal_force(results, out / "internal_force.png", title=_plot_title(task, results[0], error))
         print(f"  report and plot written to {out / 'report.json'}, {out / 'internal_force.png'}")
     return 0 if all(r.success for r in results) else 1
+
+
+def _plot_title(task, run, error) -> str:
+    """The force plot's title: the task, its arms (leader and followers) and the model error."""
+    followers = [task.arm_names[i] for i in range(task.num_arms) if i != run.leader]
+    # The model error's arm: its own, or the first follower (as execute() applies it).
+    err_arm = task.arm_names[error.arm if error.arm is not None else
+                             next(i for i in range(task.num_arms) if i != run.leader)]
+    return (f"{task.name}: internal force of {task.num_arms} arms (leader {task.arm_names[run.leader]}, followers "
+            f"{', '.join(followers)}); model error: {err_arm}'s base {error.base_error_mm:g} mm off, grasp "
+            f"{error.grasp_error_deg:g} deg")
 
 
 def demo_execution(task, result, out, base_error_mm: float = DEMO_BASE_ERROR_MM,
@@ -152,21 +164,24 @@ def demo_execution(task, result, out, base_error_mm: float = DEMO_BASE_ERROR_MM,
 
     out = Path(out)
     error = ModelError.from_magnitudes(base_error_mm, grasp_error_deg)
-    print(f"\nexecuting the plan in PyBullet (headless), with a model error: the follower's base "
-          f"{error.base_error_mm:g} mm off, the object {error.grasp_error_deg:g} deg off in its hand")
+    names = task.arm_names
+    print(f"\nexecuting the plan in PyBullet (headless), {task.num_arms} arms: leader {names[0]}, compliant "
+          f"followers {', '.join(names[1:])}; model error: {names[1]}'s base {error.base_error_mm:g} mm off, "
+          f"the object {error.grasp_error_deg:g} deg off in its hand")
     t0 = time.perf_counter()
-    recorder = Recorder()
-    comp = execute(task, result.plan, compliance=True, model_error=error, recorder=recorder,
-                   progress=_progress("compliance (leader-follower)"))
-    print("  " + comp.summary())
-    pos = execute(task, result.plan, compliance=False, model_error=error,
-                  progress=_progress("pure position control"))
-    print("  " + pos.summary())
+    recorder = Recorder.for_task(task)
+    runs = []
+    for compliance, label in ((True, "compliance (leader-follower)"), (False, "pure position control")):
+        r = execute(task, result.plan, compliance=compliance, model_error=error,
+                    recorder=recorder if compliance else None, progress=_progress(label))
+        print("  " + r.summary())
+        for line in r.arms_summary():
+            print("    " + line)
+        runs.append(r)
+    comp, pos = runs
     gif = save_gif(recorder.frames, out / f"{task.name}_flip.gif" if task.name == "chair" else
                    out / f"{task.name}.gif", fps=recorder.fps)
-    png = plot_internal_force([comp, pos], out / "internal_force.png",
-                              title=f"{task.name}: internal force between the arms (base error "
-                                    f"{error.base_error_mm:g} mm, grasp error {error.grasp_error_deg:g} deg)")
+    png = plot_internal_force([comp, pos], out / "internal_force.png", title=_plot_title(task, comp, error))
     planning = dict(result.stats)
     planning.update({"seed": result.seed, "planner": result.planner, "segments": len(result.plan.segments),
                      "plan_duration_s": result.plan.duration, "regrasps": result.plan.num_regrasps})

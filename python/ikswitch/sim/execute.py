@@ -49,23 +49,28 @@ alone (with k = 2, while the leader is away) it keeps its margin ``q_c``
 fixed; while it is away its margin decays to zero over ``margin_decay_time``
 s so that it approaches the plan's own grasp.
 
-The ideal wrench of a follower (``f_i``) is an equal share of what the
-holding hands together apply on the object, ``f_i = (sum_h w_h) / n_h`` over
-the n_h holding arms' sensors (moments about the same point): when every
-follower achieves it, the internal wrenches between the arms are zero,
-whatever part of the load the support carries (a placement) or the motion
-needs (inertia). A fixed ideal (a share of the object's weight) is wrong as
-soon as the object touches the support: the followers then push against the
-leader's load and their margins wind up. With two arms,
-``f_e = f_i - w_F = (w_L - w_F) / 2``.
+The ideal wrench of a follower (``f_i``) is its share of what the holding
+hands together apply on the object (their sensors' sum), in the load
+distribution of :func:`load_shares` (the grasp matrix's pseudo-inverse, moments
+weighted by the finger pads' lever): when every follower achieves it, the
+internal wrenches between the arms are zero, whatever part of the load the
+support carries (a placement) or the motion needs (inertia). A fixed ideal (a
+share of the object's weight) is wrong as soon as the object touches the
+support: the followers then push against the leader's load and their margins
+wind up. An equal share of the sum (the mean of the hands' wrenches about one
+point, the two-arm ``f_e = (w_L - w_F) / 2``) is right for hands placed
+symmetrically about the centre of mass, but with a hand at the centre of a bar
+and another at its end (three arms, one away) it asks the end hand for a moment
+its pinch grasp cannot hold, and the bar turns in it.
 
 Internal wrench (from the sensors, each as the wrench its hand applies on the
-object, world axes, moments about the object's COM ``c``): per holding arm
-``w_h - mean(w)``, the mean over the holding arms; the run reports the
-largest ``|f_int|`` (N) and ``|tau_int|`` (N m) over the holding arms while
-at least two hold the object (with two arms, ``(w_0 - w_1) / 2``). The sum of
-the holding wrenches is what holds the object up (its weight, plus the
-support's reaction when it rests there).
+object, world axes, moment about its TCP): per holding arm what it applies
+beyond its share (:func:`internal_wrenches`); the run reports the largest
+``|f_int|`` (N) and ``|tau_int|`` (N m) over the holding arms while at least
+two hold the object, and each arm's own (``internal_force_per_arm``). The sum
+of the holding wrenches is what holds the object up (its weight, plus the
+support's reaction when it rests there). The servos' payload feed-forward is
+each holding arm's share of the object's weight in the same distribution.
 """
 
 from __future__ import annotations
@@ -85,7 +90,8 @@ from .compliance import ComplianceController, ComplianceGains
 from .ft_sensor import FTSensor, shift_wrench
 from .world import SimWorld
 
-__all__ = ["DEFAULT_ERROR_DIRECTION", "ExecutionConfig", "ExecutionResult", "ModelError", "execute", "load_plan"]
+__all__ = ["DEFAULT_ERROR_DIRECTION", "ExecutionConfig", "ExecutionResult", "ModelError", "execute", "internal_wrenches",
+           "load_plan", "load_shares"]
 
 #: A regrasping hand farther than this (m) from the planned grasp misses the object.
 MISS_DISTANCE = 0.02
@@ -201,7 +207,10 @@ class ExecutionResult:
     the plan, ``joint_error`` (n, arms): per arm the largest |planned -
     measured| joint (rad), ``wrenches`` (n, arms, 6) the hands apply on the
     object (world, moments about its COM), ``support_force`` (N, normal force of
-    the environment on the object)."""
+    the environment on the object), ``object_poses`` (n, 4, 4) the object's
+    simulated pose (its URDF frame, world), ``joint_positions`` (per arm an (n,
+    dof) array: its measured joints). ``arm_names`` and ``leader`` name the arms
+    (every arm but the leader is a compliant follower)."""
 
     task: str
     compliance: bool
@@ -228,7 +237,31 @@ class ExecutionResult:
     max_grasp_slip: float
     release_motions: list
     wall_time: float
+    arm_names: tuple = ()
+    leader: int = 0
+    object_poses: np.ndarray = field(default=None, repr=False)
+    joint_positions: list = field(default_factory=list, repr=False)
+    max_grasp_slip_per_arm: tuple = ()
+    internal_force_arms: np.ndarray = field(default=None, repr=False)
     frames: list = field(default_factory=list, repr=False)
+
+    def role(self, i: int) -> str:
+        """``"leader"`` or ``"follower"`` (``"position controlled"`` without compliance)."""
+        if i == self.leader:
+            return "leader"
+        return "follower" if self.compliance else "position controlled"
+
+    def arm_label(self, i: int) -> str:
+        """The arm's name and role, e.g. ``"right (follower)"``."""
+        name = self.arm_names[i] if i < len(self.arm_names) else f"arm {i}"
+        return f"{name} ({self.role(i)})"
+
+    @property
+    def internal_force_per_arm(self) -> np.ndarray:
+        """(n, arms) N: each holding arm's internal force (beyond its share of the load,
+        :func:`internal_wrenches`) while at least two hold the object, NaN otherwise; the
+        largest over the arms is ``internal_force``."""
+        return self.internal_force_arms
 
     def _closed_values(self, x):
         v = x[self.closed]
@@ -293,11 +326,36 @@ class ExecutionResult:
             "simulated_time_s": float(self.times[-1]) if len(self.times) else 0.0,
             "wall_time_s": float(self.wall_time),
             "model_error": self.model_error.to_dict(),
+            "leader": self.arm_names[self.leader] if self.arm_names else self.leader,
+            "arms": self.arms_dict(),
         }
+
+    def arms_dict(self) -> list:
+        """Per arm: its name, role and own figures (peak internal force while it holds
+        in a closed chain, joint tracking error, grasp slip)."""
+        per_arm = self.internal_force_per_arm
+        on_plan = self.segments >= 0
+        out = []
+        for i in range(self.holding.shape[1]):
+            f = per_arm[:, i]
+            f = f[np.isfinite(f)]
+            e = self.joint_error[on_plan, i]
+            out.append({"name": self.arm_names[i] if i < len(self.arm_names) else str(i), "role": self.role(i),
+                        "peak_internal_force_n": float(f.max()) if f.size else 0.0,
+                        "rms_internal_force_n": float(np.sqrt(np.mean(f ** 2))) if f.size else 0.0,
+                        "max_joint_tracking_error_rad": float(e.max()) if e.size else 0.0,
+                        "max_grasp_slip_m": float(self.max_grasp_slip_per_arm[i])
+                        if i < len(self.max_grasp_slip_per_arm) else 0.0,
+                        "held_fraction": float(self.holding[:, i].mean()) if len(self.holding) else 0.0})
+        return out
 
     def summary(self) -> str:
         m = self.metrics_dict()
-        mode = "compliance" if self.compliance else "position control"
+        names = list(self.arm_names) or [str(i) for i in range(self.holding.shape[1])]
+        others = ", ".join(n for i, n in enumerate(names) if i != self.leader)
+        mode = (f"compliance: leader {names[self.leader]}, followers {others}" if self.compliance
+                else f"position control of {', '.join(names)}")
+        held = "the grasps held (no drop, no slip)" if not (m["dropped"] or m["slid"]) else "the grasp failed"
         line = (f"{self.task} ({mode}): {'SUCCESS' if self.success else 'FAILURE'}"
                 + ("" if self.success else f" ({self.reason})")
                 + f"; internal force peak {m['peak_internal_force_n']:.1f} N, RMS {m['rms_internal_force_n']:.1f} N"
@@ -305,8 +363,18 @@ class ExecutionResult:
                 f"; object error max {m['max_object_error_m'] * 1000:.1f} mm, at the goal "
                 f"{m['final_object_error_m'] * 1000:.1f} mm"
                 f"; joint tracking error max {math.degrees(m['max_joint_tracking_error_rad']):.2f} deg"
-                f"; dropped {m['dropped']}, slid {m['slid']}")
+                f"; {held}: dropped {m['dropped']}, slid {m['slid']} (grasp slip max "
+                f"{m['max_grasp_slip_m'] * 1000:.2f} mm, object motion while released max "
+                f"{m['max_release_motion_m'] * 1000:.2f} mm)")
         return line
+
+    def arms_summary(self) -> list:
+        """One line per arm: its role and figures."""
+        return [f"{d['name']} ({d['role']}): internal force peak {d['peak_internal_force_n']:.1f} N, RMS "
+                f"{d['rms_internal_force_n']:.1f} N; joint tracking error max "
+                f"{math.degrees(d['max_joint_tracking_error_rad']):.2f} deg; grasp slip max "
+                f"{d['max_grasp_slip_m'] * 1000:.2f} mm; holding {d['held_fraction'] * 100:.0f} % of the run"
+                for d in self.arms_dict()]
 
 
 def load_plan(task, plan) -> Plan:
@@ -342,6 +410,44 @@ def load_plan(task, plan) -> Plan:
         if seg.arm is not None and seg.arm >= task.num_arms:
             raise ValueError(f"plan segment {k} ({seg.kind}) names arm {seg.arm}; the task has {task.num_arms}")
     return plan
+
+
+def load_shares(points, c, W) -> list:
+    """The internal-force-free load distribution of k hands: each holding hand's share
+    of the object wrench ``W`` (force; moment about the point ``c``, world) as the wrench
+    it applies on the object (force; moment about its own TCP ``points[h]``, world).
+
+    The grasp matrix's weighted pseudo-inverse: the shares w_h = L A_h^T (sum_j A_j L
+    A_j^T)^-1 W add up to W (A_h moves a wrench from hand h's TCP to ``c``) with the
+    least sum of |f_h|^2 + |tau_h|^2 / l^2, l = the finger pads' half length: a moment
+    costs the pad forces it needs, so the load is carried by forces where the hands'
+    spread allows, not by moments a pinch grasp holds poorly. What a hand applies beyond
+    its share is its internal wrench (the shares' deviations add up to zero). Why not
+    the equal share W / k about ``c`` (the mean): with hands on either side of the
+    centre of mass it asks each for a moment, opposite couples that only bend the
+    object, and past the grip's torque turn it in the hands; one hand at the centre of
+    mass of a bar and another at its end must not share its weight equally."""
+    from .world import PAD_HALF_LENGTH
+
+    L = np.diag([1.0] * 3 + [PAD_HALF_LENGTH ** 2] * 3)
+    A = []
+    for p in points:
+        a = np.eye(6)
+        r = np.asarray(p, dtype=float) - np.asarray(c, dtype=float)
+        a[3:, :3] = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]]   # tau_c = tau + r x f
+        A.append(a)
+    y = np.linalg.solve(sum(a @ L @ a.T for a in A), np.asarray(W, dtype=float))
+    return [L @ a.T @ y for a in A]
+
+
+def internal_wrenches(points, wrenches) -> list:
+    """Each holding hand's internal wrench: what it applies on the object (``wrenches``,
+    force and moment about its own TCP ``points[h]``, world) beyond its share of their
+    sum in :func:`load_shares` (the shares do not depend on the point the sum is taken
+    about)."""
+    c = np.zeros(3)
+    W = sum(shift_wrench(w, p, c) for w, p in zip(wrenches, points))
+    return [np.asarray(w, dtype=float) - s for w, s in zip(wrenches, load_shares(points, c, W))]
 
 
 class _Run:
@@ -382,18 +488,13 @@ class _Run:
         self.dropped = False
         self.failure = ""
         self.max_slip = 0.0
+        self.max_slip_arm = [0.0] * n
         self.release_motions = []
         self._release = None          # (arm, object pose at release, max motion so far)
         self._last_progress = -1.0
         self.frames = []
 
     # -- one control cycle --------------------------------------------------
-
-    def ideal_wrench(self, T_obj, point, holders: int) -> np.ndarray:
-        """A holding hand's share of the object's weight (1 / ``holders`` of it),
-        applied at the object's COM, as the wrench on the object about ``point`` (world)."""
-        c = (T_obj @ np.append(self.com, 1.0))[:3]
-        return shift_wrench(np.array([0.0, 0.0, self.mass * _G / holders, 0.0, 0.0, 0.0]), c, point)
 
     def cycle(self, qs, vs, accs, plan_time, k, planned_object, planned_end):
         """One control period from the reference (qs, vs, accs); ``planned_end``: every
@@ -404,22 +505,27 @@ class _Run:
         for f, ctrl in self.controllers.items():
             # The loop starts once the sensor filters have settled after the start (warm-up).
             if self.cfg.compliance and holding[f] and len(holders) >= 2 and w.time >= self.cfg.sensor_warmup:
-                tcp = w.tcp_pose(f)[:3, 3]
-                measured = self.sensors[f].wrench_world(point=tcp)
-                ideal = sum(self.sensors[h].wrench_world(point=tcp) for h in holders) / len(holders)
-                ctrl.update(w.joint_positions(f), ideal - measured)
+                # The ideal wrench: the follower's share of what the holding hands apply together.
+                tcps = [w.tcp_pose(h)[:3, 3] for h in holders]
+                d = internal_wrenches(tcps, [self.sensors[h].wrench_world(point=p) for h, p in zip(holders, tcps)])
+                ctrl.update(w.joint_positions(f), -d[holders.index(f)])
             elif not holding[f]:
                 ctrl.decay(self.dt / self.cfg.margin_decay_time)
             else:
                 ctrl.hold()
+        q_cmd = [qs[i] + (self.controllers[i].q_c if i in self.controllers else 0.0) for i in range(self.n)]
+        # The payload's expected shares: the object's weight at its planned COM.
+        c = (planned_object @ np.append(self.com, 1.0))[:3]
+        weight = np.array([0.0, 0.0, self.mass * _G, 0.0, 0.0, 0.0])
+        shares = dict(zip(holders, load_shares([self.models[h].fk(q_cmd[h])[:3, 3] for h in holders], c,
+                                               weight))) if holders else {}
         for i in range(self.n):
-            q = qs[i] + (self.controllers[i].q_c if i in self.controllers else 0.0)
+            q = q_cmd[i]
             # Feed-forward of the servo: the arm's own inverse dynamics along the plan, and the
             # expected payload (its share of the object's weight) through the Jacobian transpose.
             tau = w.inverse_dynamics(i, q, vs[i], accs[i])
             if holding[i]:
-                tcp = self.models[i].fk(q)[:3, 3]
-                tau = tau + self.models[i].jacobian(q).T @ self.ideal_wrench(planned_object, tcp, len(holders))
+                tau = tau + self.models[i].jacobian(q).T @ shares[i]
             w.command(i, q, vs[i], accs[i], tau)
         w.step()
         for s in self.sensors:
@@ -438,20 +544,26 @@ class _Run:
         wrenches = np.array([s.wrench_world(point=c) for s in self.sensors])
         holding = np.array([w.holding(i) for i in range(self.n)])
         closed = int(holding.sum()) >= 2
+        f_arm = np.full(self.n, math.nan)
+        fi = ti = math.nan
         if closed:
-            d = wrenches[holding] - wrenches[holding].mean(axis=0)     # each holding hand's internal wrench
-            fi = float(np.linalg.norm(d[:, :3], axis=1).max())
+            h = np.flatnonzero(holding)
+            tcps = [w.tcp_pose(i)[:3, 3] for i in h]
+            d = np.array(internal_wrenches(tcps, [shift_wrench(wrenches[i], c, p) for i, p in zip(h, tcps)]))
+            f_arm[h] = np.linalg.norm(d[:, :3], axis=1)
+            fi = float(f_arm[h].max())
             ti = float(np.linalg.norm(d[:, 3:], axis=1).max())
-        else:
-            fi = ti = math.nan
         dp, dr = pose_residual(T, planned_object)
         support = 0.0
         for b in w.environment:
             for cp in w.client.getContactPoints(w.object, b):
                 support += cp[9]
-        self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support, joint_errors, holding))
+        qs = [w.joint_positions(i) for i in range(self.n)]
+        self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support, joint_errors, holding,
+                          T, qs, f_arm))
         for i in range(self.n):
-            self.max_slip = max(self.max_slip, w.grasp_slip(i)[0])
+            self.max_slip_arm[i] = max(self.max_slip_arm[i], w.grasp_slip(i)[0])
+        self.max_slip = max(self.max_slip_arm)
         if self._release is not None:
             arm, T0, m = self._release
             self._release = (arm, T0, max(m, pose_residual(T, T0)[0]))
@@ -563,6 +675,12 @@ class _Run:
             final_object_error=dp, final_object_rotation_error=dr, dropped=self.dropped,
             slid=slid, max_release_motion=max_release, max_grasp_slip=self.max_slip,
             release_motions=list(self.release_motions), wall_time=wall_time,
+            arm_names=tuple(self.task.arm_names), leader=self.leader,
+            object_poses=np.array([r[12] for r in rows]).reshape(len(rows), 4, 4),
+            joint_positions=[np.array([r[13][i] for r in rows]).reshape(len(rows), self.models[i].dof)
+                             for i in range(self.n)],
+            max_grasp_slip_per_arm=tuple(self.max_slip_arm),
+            internal_force_arms=np.array([r[14] for r in rows]).reshape(len(rows), self.n),
             frames=self.recorder.frames if self.recorder is not None else [])
 
 

@@ -39,6 +39,21 @@ class Recorder:
         self.frames = []
         self._matrices = None
 
+    @classmethod
+    def for_task(cls, task, **kwargs) -> "Recorder":
+        """A recorder whose camera frames the task's cell: it looks at the middle of the
+        arms' bases and the object's start and goal positions (0.25 m up) from far
+        enough to see every base (at least 2 m)."""
+        bases = np.array([np.asarray(a.base_pose, dtype=float)[:3, 3] for a in task.arms])
+        obj = np.array([np.asarray(task.start_pose, dtype=float)[:3, 3], np.asarray(task.goal_pose, dtype=float)[:3, 3]])
+        pts = np.vstack([bases.mean(axis=0, keepdims=True), obj])
+        centre = pts.mean(axis=0)
+        everything = np.vstack([bases, obj])[:, :2]
+        spread = max(float(np.linalg.norm(a - b)) for a in everything for b in everything)
+        kwargs.setdefault("target", (float(centre[0]), float(centre[1]), 0.25))
+        kwargs.setdefault("distance", max(2.0, 1.7 * spread))
+        return cls(**kwargs)
+
     @property
     def fps(self) -> float:
         """Frames per simulated second, for real-time playback (240 Hz control)."""
