@@ -53,9 +53,11 @@ def trio_handmade(trio):
 
 @pytest.fixture(scope="module")
 def trio_runs(trio_handmade):
+    """Compliance led by the middle arm (any arm may lead; left and right follow, left's
+    base 3 mm off) and position control of all three, on the same plan and error."""
     task, p = trio_handmade
-    return (execute(task, p, compliance=True, model_error=BASE_ERROR),
-            execute(task, p, compliance=False, model_error=BASE_ERROR))
+    return (execute(task, p, compliance=True, model_error=BASE_ERROR, config=ExecutionConfig(leader=2)),
+            execute(task, p, compliance=False, model_error=BASE_ERROR, config=ExecutionConfig(leader=2)))
 
 
 def _planned_object(p, t):
@@ -78,10 +80,11 @@ def _planned_object(p, t):
     return T
 
 
-def test_three_arm_compliance_bounds_the_internal_wrench(trio_runs):
+def test_three_arm_compliance_bounds_the_internal_wrench(trio_runs, trio_handmade):
     """A follower's base 3 mm off squeezes the three-arm chain under position control;
     the two compliant followers take the error out (the two-arm controller's bound,
     half the position-controlled peak, and the residual at the end of the run)."""
+    task, _ = trio_handmade
     comp, pos = trio_runs
     assert comp.success, comp.reason
     assert not comp.dropped and not comp.slid
@@ -94,11 +97,26 @@ def test_three_arm_compliance_bounds_the_internal_wrench(trio_runs):
     tail = comp.times > comp.times[-1] - 0.2
     assert comp.closed[tail].all()
     assert comp.internal_force[tail].max() < 0.25 * pos.internal_force[tail].max()
-    # The internal force is each holding hand's deviation from the holding hands' mean.
+    # The internal force is each holding hand's force beyond its share of the load: the
+    # least-norm split (moments over the pads' 1 cm lever) of the hands' summed wrench,
+    # here by numpy's SVD pseudo-inverse of the scaled grasp matrix.
+    com = np.asarray(task.object.com, dtype=float)
     for j in np.flatnonzero(comp.closed)[::40]:
-        h = comp.holding[j]
-        d = comp.wrenches[j, h, :3] - comp.wrenches[j, h, :3].mean(axis=0)
-        assert np.linalg.norm(d, axis=1).max() == pytest.approx(comp.internal_force[j], rel=1e-9, abs=1e-12)
+        h = np.flatnonzero(comp.holding[j])
+        c = (comp.object_poses[j] @ np.append(com, 1.0))[:3]
+        blocks = []
+        for i in h:
+            r = comp.tcp_positions[j, i] - c
+            B = np.eye(6)
+            B[3:, :3] = [[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]]    # moment of f about c
+            B[:, 3:] *= 0.01                                                       # unknowns tau / 1 cm
+            blocks.append(B)
+        W = comp.wrenches[j, h].sum(axis=0)                    # recorded about the COM
+        u = np.linalg.pinv(np.hstack(blocks)) @ W
+        shares = u.reshape(len(h), 6)[:, :3]
+        expected = np.linalg.norm(comp.wrenches[j, h, :3] - shares, axis=1)
+        assert expected.max() == pytest.approx(comp.internal_force[j], rel=1e-6, abs=1e-9)
+        assert np.allclose(expected, comp.internal_force_per_arm[j, h], rtol=1e-6, atol=1e-9)
 
 
 def test_three_arm_object_follows_the_plan(trio_handmade, trio_runs):
@@ -143,36 +161,29 @@ def test_one_arm_released_while_the_two_others_hold(trio_runs, trio_handmade):
 def test_report_and_plot_name_the_arms(trio_runs, trio):
     comp, pos = trio_runs
     report = make_report(comp, pos)
-    assert report["leader"] == "left"
+    assert report["leader"] == "middle"
     assert [a["name"] for a in report["arms"]] == trio.arm_names
-    assert [a["role"] for a in report["arms"]] == ["leader", "follower", "follower"]
-    assert [a["role"] for a in report["position_control"]["arms"]][1:] == ["position controlled"] * 2
+    assert [a["role"] for a in report["arms"]] == ["follower", "follower", "leader"]
+    assert [a["role"] for a in report["position_control"]["arms"]] == ["position controlled"] * 2 + ["leader"]
     # Per arm: the largest internal force while it holds is the run's peak for one of them.
     assert max(a["peak_internal_force_n"] for a in report["arms"]) == pytest.approx(comp.peak_internal_force)
     assert report["arms"][1]["held_fraction"] < 1.0 == report["arms"][0]["held_fraction"]
-    assert "leader left, followers right, middle" in comp.summary()
+    assert "leader middle, followers left, right" in comp.summary()
+    assert comp.arms_summary()[2].startswith("middle (leader)")
     from ikswitch.sim.report import internal_force_figure
 
     fig = internal_force_figure([comp, pos], "t")
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
-    for name, role in (("left", "leader"), ("right", "follower"), ("middle", "follower")):
+    for name, role in (("left", "follower"), ("right", "follower"), ("middle", "leader")):
         assert any(lab.startswith(f"{name} ({role})") for lab in labels), labels
     assert any("right" == t.get_text() for t in fig.axes[0].texts)     # the released arm's span
 
 
-def test_any_arm_may_lead(trio_handmade):
-    task, p = trio_handmade
-    r = execute(task, p, compliance=True, config=ExecutionConfig(leader=2))
-    assert r.success, r.reason
-    assert r.leader == 2 and r.role(0) == "follower"
-
-
 def _first_switch(p):
-    """The plan up to its first IK switch's grasp and the transfer after it."""
-    kinds = [s.kind for s in p.segments]
-    k = kinds.index("grasp")
-    end = k + 1 if k + 1 < len(kinds) and kinds[k + 1] == "transfer" else k
-    return dataclasses.replace(p, segments=p.segments[:end + 1])
+    """The plan up to its first IK switch's regrasp (the first transfer, a release, the
+    transit and the grasp): a short run that has every kind of segment."""
+    k = [s.kind for s in p.segments].index("grasp")
+    return dataclasses.replace(p, segments=p.segments[:k + 1])
 
 
 def _solved(task, seeds=range(4)):
@@ -186,11 +197,12 @@ def _solved(task, seeds=range(4)):
 @pytest.mark.parametrize("name", ["ur5_trio", "ur5_bar"])
 def test_a_planned_cell_executes_without_drop_or_slip(name):
     """A planned plan of the three-UR5 cell and of the two-UR5 cell (example-robot-data),
-    up to its first IK switch and the transfer after it, under compliance with a model
-    error: the object reaches that point of the plan, no drop, no slip."""
+    up to its first IK switch's regrasp, under compliance with a model error: the object
+    reaches that point of the plan, no drop, no slip; while the released arm is away the
+    others hold the object (on the support)."""
     task = tasks.load(name)
     p = _first_switch(_solved(task))
-    run = execute(task.replace(goal_pose=p.final.object_pose), p, compliance=True, model_error=BASE_ERROR)
+    run = execute(task, p, compliance=True, model_error=BASE_ERROR)      # judged at the plan's end
     assert run.success, run.reason
     assert not run.dropped and not run.slid
     assert run.max_grasp_slip < 1e-3

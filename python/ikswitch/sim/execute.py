@@ -209,7 +209,8 @@ class ExecutionResult:
     object (world, moments about its COM), ``support_force`` (N, normal force of
     the environment on the object), ``object_poses`` (n, 4, 4) the object's
     simulated pose (its URDF frame, world), ``joint_positions`` (per arm an (n,
-    dof) array: its measured joints). ``arm_names`` and ``leader`` name the arms
+    dof) array: its measured joints), ``tcp_positions`` (n, arms, 3: world).
+    ``arm_names`` and ``leader`` name the arms
     (every arm but the leader is a compliant follower)."""
 
     task: str
@@ -243,6 +244,7 @@ class ExecutionResult:
     joint_positions: list = field(default_factory=list, repr=False)
     max_grasp_slip_per_arm: tuple = ()
     internal_force_arms: np.ndarray = field(default=None, repr=False)
+    tcp_positions: np.ndarray = field(default=None, repr=False)
     frames: list = field(default_factory=list, repr=False)
 
     def role(self, i: int) -> str:
@@ -545,10 +547,11 @@ class _Run:
         holding = np.array([w.holding(i) for i in range(self.n)])
         closed = int(holding.sum()) >= 2
         f_arm = np.full(self.n, math.nan)
+        tcp_positions = np.array([w.tcp_pose(i)[:3, 3] for i in range(self.n)])
         fi = ti = math.nan
         if closed:
             h = np.flatnonzero(holding)
-            tcps = [w.tcp_pose(i)[:3, 3] for i in h]
+            tcps = [tcp_positions[i] for i in h]
             d = np.array(internal_wrenches(tcps, [shift_wrench(wrenches[i], c, p) for i, p in zip(h, tcps)]))
             f_arm[h] = np.linalg.norm(d[:, :3], axis=1)
             fi = float(f_arm[h].max())
@@ -560,7 +563,7 @@ class _Run:
                 support += cp[9]
         qs = [w.joint_positions(i) for i in range(self.n)]
         self.rows.append((w.time, plan_time, k, closed, fi, ti, dp, dr, wrenches, support, joint_errors, holding,
-                          T, qs, f_arm))
+                          T, qs, f_arm, tcp_positions))
         for i in range(self.n):
             self.max_slip_arm[i] = max(self.max_slip_arm[i], w.grasp_slip(i)[0])
         self.max_slip = max(self.max_slip_arm)
@@ -681,6 +684,7 @@ class _Run:
                              for i in range(self.n)],
             max_grasp_slip_per_arm=tuple(self.max_slip_arm),
             internal_force_arms=np.array([r[14] for r in rows]).reshape(len(rows), self.n),
+            tcp_positions=np.array([r[15] for r in rows]).reshape(len(rows), self.n, 3),
             frames=self.recorder.frames if self.recorder is not None else [])
 
 
