@@ -85,9 +85,25 @@ def test_sensors_carry_the_object_weight(exact_run, lshape):
     for j in (start[-1], goal[-1]):
         t = r.wrenches[j, 0, :3] + r.wrenches[j, 1, :3]
         assert np.abs(t - [0, 0, weight]).max() < 0.03 * weight, (r.times[j], t, weight)
-    # The internal force is the half difference of the two recorded wrenches.
-    d = (r.wrenches[r.closed, 0, :3] - r.wrenches[r.closed, 1, :3]) / 2
-    assert np.allclose(np.linalg.norm(d, axis=1), r.internal_force[r.closed])
+    # The internal force is what a hand applies beyond its share of the two hands' sum, the
+    # least-norm split (moments over the pads' 1 cm lever; numpy's SVD pseudo-inverse of the
+    # scaled grasp matrix here). The two hands' excesses are opposite: half their difference
+    # minus half the difference of their shares, which is zero when the hands stand
+    # symmetrically about the centre of mass.
+    com = np.asarray(lshape.object.com, dtype=float)
+    for j in np.flatnonzero(r.closed)[::25]:
+        c = (r.object_poses[j] @ np.append(com, 1.0))[:3]
+        blocks = []
+        for i in range(2):
+            x = r.tcp_positions[j, i] - c
+            B = np.eye(6)
+            B[3:, :3] = [[0, -x[2], x[1]], [x[2], 0, -x[0]], [-x[1], x[0], 0]]     # moment of f about c
+            B[:, 3:] *= 0.01                                                       # unknowns tau / 1 cm
+            blocks.append(B)
+        shares = (np.linalg.pinv(np.hstack(blocks)) @ r.wrenches[j].sum(axis=0)).reshape(2, 6)[:, :3]
+        d = (r.wrenches[j, 0, :3] - r.wrenches[j, 1, :3]) / 2 - (shares[0] - shares[1]) / 2
+        assert np.linalg.norm(d) == pytest.approx(r.internal_force[j], rel=1e-6, abs=1e-9)
+        assert np.allclose(r.internal_force_per_arm[j], np.linalg.norm(d), rtol=1e-6, atol=1e-9)
 
 
 def lshape_plan_weight(r):

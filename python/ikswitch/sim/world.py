@@ -347,7 +347,9 @@ class SimWorld:
             urdf = self._loadable(getattr(spec, "model_urdf", spec.urdf), spec.packages, f"arm{k}")
             body = c.loadURDF(urdf, [0, 0, 0], [0, 0, 0, 1], useFixedBase=True, flags=flags)
             # The task places the base link; the URDF's root may be above it (a UR's world link).
-            pos, orn = pq_from_pose(B @ inverse(self._root_to(c, body, spec.base_link)))
+            # PyBullet's base pose is the root link's inertial frame, not its URDF frame.
+            info = c.getDynamicsInfo(body, -1)
+            pos, orn = pq_from_pose(B @ inverse(self._root_to(c, body, spec.base_link)) @ pose_from_pq(info[3], info[4]))
             c.resetBasePositionAndOrientation(body, pos, orn)
             self.arms.append(_ArmBody(c, body, spec, list(model.joint_names)))
             for name, v in (spec.joint_positions or {}).items():   # fingers off the chain, as the planner has them
@@ -487,14 +489,16 @@ class SimWorld:
 
     @staticmethod
     def _root_to(c, body, link_name) -> np.ndarray:
-        """The pose of ``link_name`` in the frame of the body's root link (identity for the root)."""
+        """The pose of ``link_name`` in the URDF frame of the body's root link (identity for the root)."""
         if c.getBodyInfo(body)[0].decode() == link_name:
             return np.eye(4)
         for j in range(c.getNumJoints(body)):
             if c.getJointInfo(body, j)[12].decode() == link_name:
-                pos, orn = c.getBasePositionAndOrientation(body)
+                pos, orn = c.getBasePositionAndOrientation(body)          # the root's inertial frame
+                info = c.getDynamicsInfo(body, -1)
+                root = pose_from_pq(pos, orn) @ inverse(pose_from_pq(info[3], info[4]))
                 s = c.getLinkState(body, j, computeForwardKinematics=True)
-                return inverse(pose_from_pq(pos, orn)) @ pose_from_pq(s[4], s[5])
+                return inverse(root) @ pose_from_pq(s[4], s[5])
         raise ValueError(f"no link {link_name!r} in the arm's URDF as PyBullet reads it")
 
     def _loadable(self, urdf, packages, key) -> str:
