@@ -341,22 +341,7 @@ class SimWorld:
         self.base_poses = []
         self.arms = []
         for k, (spec, model, off) in enumerate(zip(task.arms, task.make_arms(), offsets)):
-            B = np.array(spec.base_pose, dtype=float)
-            B[:3, 3] += off
-            self.base_poses.append(B)
-            urdf = self._loadable(getattr(spec, "model_urdf", spec.urdf), spec.packages, f"arm{k}")
-            body = c.loadURDF(urdf, [0, 0, 0], [0, 0, 0, 1], useFixedBase=True, flags=flags)
-            # The task places the base link; the URDF's root may be above it (a UR's world link).
-            # PyBullet's base pose is the root link's inertial frame, not its URDF frame.
-            info = c.getDynamicsInfo(body, -1)
-            pos, orn = pq_from_pose(B @ inverse(self._root_to(c, body, spec.base_link)) @ pose_from_pq(info[3], info[4]))
-            c.resetBasePositionAndOrientation(body, pos, orn)
-            self.arms.append(_ArmBody(c, body, spec, list(model.joint_names)))
-            for name, v in (spec.joint_positions or {}).items():   # fingers off the chain, as the planner has them
-                j = next((j for j in range(c.getNumJoints(body)) if c.getJointInfo(body, j)[1].decode() == name), None)
-                if j is not None:
-                    c.resetJointState(body, j, float(v))
-                    c.setJointMotorControl2(body, j, p.POSITION_CONTROL, targetPosition=float(v), force=200.0)
+            self._load_arm(k, spec, model, off, flags)
         self.stiffnesses = [joint_stiffness(len(a.joints)) for a in self.arms]
         for arm in self.arms:        # the sensor reports the wrench in the fixed joint
             c.enableJointForceTorqueSensor(arm.body, arm.sensor_joint, True)
@@ -391,6 +376,26 @@ class SimWorld:
         self.friction = float(params.get("finger_friction", DEFAULT_FINGER_FRICTION))
         self._contacts = [_finger_contacts(task.object.urdf, G) for G in task.grasps]
         self.time = 0.0
+
+    def _load_arm(self, k, spec, model, offset, flags) -> None:
+        """Arm k at its base pose (moved by ``offset``, m), its fingers at the task's joint_positions."""
+        c, p = self.client, self.p
+        B = np.array(spec.base_pose, dtype=float)
+        B[:3, 3] += offset
+        self.base_poses.append(B)
+        urdf = self._loadable(getattr(spec, "model_urdf", spec.urdf), spec.packages, f"arm{k}")
+        body = c.loadURDF(urdf, [0, 0, 0], [0, 0, 0, 1], useFixedBase=True, flags=flags)
+        # The task places the base link; the URDF's root may be above it (a UR's world link).
+        # PyBullet's base pose is the root link's inertial frame, not its URDF frame.
+        info = c.getDynamicsInfo(body, -1)
+        pos, orn = pq_from_pose(B @ inverse(self._root_to(c, body, spec.base_link)) @ pose_from_pq(info[3], info[4]))
+        c.resetBasePositionAndOrientation(body, pos, orn)
+        self.arms.append(_ArmBody(c, body, spec, list(model.joint_names)))
+        for name, v in (spec.joint_positions or {}).items():   # fingers off the chain, as the planner has them
+            j = next((j for j in range(c.getNumJoints(body)) if c.getJointInfo(body, j)[1].decode() == name), None)
+            if j is not None:
+                c.resetJointState(body, j, float(v))
+                c.setJointMotorControl2(body, j, p.POSITION_CONTROL, targetPosition=float(v), force=200.0)
 
     # -- state -------------------------------------------------------------
 
