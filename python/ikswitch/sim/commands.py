@@ -4,7 +4,8 @@
 by default, ``--no-compliance`` for pure position control, ``--compare`` for
 both on the same plan and model error) and prints the metrics;
 :func:`demo_execution` is the execution part of ``ikswitch demo``: both modes
-on the planned task (any number of arms: one leader, the others compliant followers) with a small model error (:data:`DEMO_BASE_ERROR_MM`,
+on the planned task (any number of arms: one leader, the others compliant
+followers) with a small model error (:data:`DEMO_BASE_ERROR_MM`,
 :data:`DEMO_GRASP_ERROR_DEG`), writing the animation of the compliant run, the
 force plot of both and ``report.json``.
 """
@@ -73,15 +74,15 @@ def add_execute_parser(sub) -> None:
                                        "internal forces and tracking")
     e.add_argument("task", help="the task the plan is for (chair, lshape or a YAML file)")
     e.add_argument("plan", help="plan JSON (ikswitch plan --out, Plan.save)")
-    e.add_argument("--no-compliance", action="store_true", help="pure position control of both arms")
+    e.add_argument("--no-compliance", action="store_true", help="pure position control of every arm")
     e.add_argument("--compare", action="store_true",
                    help="run both modes on the same plan and model error and compare them")
     e.add_argument("--base-error-mm", type=_nonnegative, default=0.0,
-                   help="offset of the follower's base in the simulation, mm (default 0)")
+                   help="offset of the first follower's base in the simulation, mm (default 0)")
     e.add_argument("--base-error-dir", type=_direction, default=DEFAULT_ERROR_DIRECTION, metavar="X,Y,Z",
                    help="direction of that offset (default 1,1,1)")
     e.add_argument("--grasp-error-deg", type=_nonnegative, default=0.0,
-                   help="rotation of the object in the follower's hand, degrees (default 0)")
+                   help="rotation of the object in the first follower's hand, degrees (default 0)")
     e.add_argument("--leader", default=None, help="the position-controlled arm (name or index; default the first)")
     e.add_argument("--gui", action="store_true", help="show PyBullet's window (needs a display), in real time")
     e.add_argument("--record", metavar="FILE", help="write an animation of the run (GIF)")
