@@ -49,10 +49,10 @@ def transfer(task, arms, q0, T0, d, duration, knot_dt=0.02) -> tuple:
         for i, (arm, G) in enumerate(zip(arms, task.grasps)):
             q[i] = _track(arm, T @ G, q[i])
             jac = arm.jacobian(q[i])
-            v = np.linalg.solve(jac, np.concatenate([d * sd[k], np.zeros(3)]))
+            v = np.linalg.lstsq(jac, np.concatenate([d * sd[k], np.zeros(3)]), rcond=None)[0]   # least norm (7 joints)
             eps = 1e-6
             jdot = (arm.jacobian(q[i] + eps * v) - arm.jacobian(q[i] - eps * v)) / (2 * eps)
-            a = np.linalg.solve(jac, np.concatenate([d * sdd[k], np.zeros(3)]) - jdot @ v)
+            a = np.linalg.lstsq(jac, np.concatenate([d * sdd[k], np.zeros(3)]) - jdot @ v, rcond=None)[0]
             J[i].append(q[i].copy())
             V[i].append(v)
             A[i].append(a)

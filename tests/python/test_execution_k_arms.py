@@ -229,3 +229,35 @@ def test_bad_input(trio, trio_handmade, tmp_path, capsys):
     assert "the plan is for task 'ur5_trio'" in capsys.readouterr().err
     assert main(["execute", "ur5_trio", str(path), "--leader", "4"]) == 2
     assert "out of range" in capsys.readouterr().err
+
+
+def test_arms_of_different_models_execute():
+    """A UR5 (example-robot-data, 6 joints) and a Panda (pybullet_data, 7 joints, its base
+    turned and raised) carry the ur5_bar cell's bar 4 cm up and out and back under
+    compliance, the Panda following with its base 3 mm off: each arm's joints its own
+    model's, the wrist sensors found on robots without an ft_sensor_joint, no drop, no slip."""
+    import copy
+
+    from ikswitch.geometry import rot_z, translation
+
+    ur5 = tasks.load("ur5_bar")
+    d = ur5.to_dict(relative_to=tasks.builtin_path("ur5_bar").parent)
+    d["name"] = "ur5_panda_bar"
+    d["arms"][1] = {"name": "panda", "urdf": "package://pybullet_data/franka_panda/panda.urdf",
+                    "base_link": "panda_link0", "tip_link": "panda_grasptarget",
+                    "joint_positions": {"panda_finger_joint1": 0.04},
+                    "base_pose": (translation(0.0, 0.45, 0.05) @ rot_z(-0.3)).tolist()}
+    d.pop("goal_q", None)
+    task = tasks.Task.from_dict(copy.deepcopy(d), base_dir=tasks.builtin_path("ur5_bar").parent)
+    arms = task.make_arms()
+    T = np.asarray(task.start_pose, dtype=float)
+    qs = [np.asarray(q, dtype=float) for q in task.start_q]
+    out, qs, T = transfer(task, arms, qs, T, [0.04, 0.0, 0.04], 1.2)
+    back, qs, T = transfer(task, arms, qs, T, [-0.04, 0.0, -0.04], 1.2)
+    p = Plan.from_dict(plan_dict(task, arms, [out, back]))
+    run = execute(task, p, compliance=True, model_error=BASE_ERROR)
+    assert run.success, run.reason
+    assert not run.dropped and not run.slid
+    assert [q.shape[1] for q in run.joint_positions] == [6, 7]
+    assert run.max_object_error < 3e-3
+    assert [a["role"] for a in run.arms_dict()] == ["leader", "follower"]
