@@ -688,6 +688,394 @@ std::string configurationString(const ConstrainedPlanOptions& o, double range, d
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+// ----------------------------------------------------------------------------
+// Set-up: the query's endpoints, OMPL's spaces, the problem and the planner, in the
+// order of OMPL's demos (ConstrainedPlanningCommon.h's ConstrainedProblem).
+
+/// The query on the manifold: the start and every goal, checked and projected.
+struct Endpoints {
+  Eigen::VectorXd start;
+  std::vector<Eigen::VectorXd> goals;
+};
+
+Endpoints prepareEndpoints(const ClosedChainConstraint& constraint, const CompositeConfig& start,
+                           const std::vector<CompositeConfig>& goals, double input_tolerance) {
+  CollisionWorkspace ws(constraint.system().world());
+  Endpoints e;
+  e.start = prepareEndpoint(constraint, start, "constrained planning start", input_tolerance, ws);
+  e.goals.reserve(goals.size());
+  for (std::size_t i = 0; i < goals.size(); ++i)
+    e.goals.push_back(prepareEndpoint(constraint, goals[i],
+                                      goals.size() == 1 ? std::string("constrained planning goal")
+                                                        : "constrained planning goal " + std::to_string(i),
+                                      input_tolerance, ws));
+  return e;
+}
+
+/// What OMPL searches: the constraint, the constrained space (and its atlas on the
+/// atlas spaces), its space information with our checkers, the problem and the planner.
+/// Declared in the order of construction (and destroyed in reverse).
+struct Search {
+  std::shared_ptr<SearchConstraint> constraint;
+  std::shared_ptr<ob::ConstrainedStateSpace> space;
+  ob::AtlasStateSpace* atlas = nullptr;  ///< the space as an atlas (atlas, tangent bundle), else null
+  std::shared_ptr<ob::ConstrainedSpaceInformation> si;
+  std::shared_ptr<ClosedChainValidityChecker> checker;
+  ob::ProblemDefinitionPtr pdef;
+  ob::PlannerPtr planner;
+  std::uint_fast32_t planner_seed = 0;  ///< also seeds the simplifier
+  double range = 0.0;                   ///< the planner's range after its setup() (OMPL's default if unset)
+};
+
+/// The ambient space: all joints, bounded by the joint limits, with seeded samplers.
+std::shared_ptr<ob::RealVectorStateSpace> ambientSpace(const ClosedChainSystem& system, std::uint_fast32_t seed) {
+  const int n = system.totalDof();
+  auto ambient = std::make_shared<ob::RealVectorStateSpace>(n);
+  ob::RealVectorBounds bounds(n);
+  int k = 0;
+  for (const auto& arm : system.arms())
+    for (int i = 0; i < arm.dof(); ++i, ++k) {
+      bounds.low[k] = std::isfinite(arm.lower()[i]) ? arm.lower()[i] : -M_PI;
+      bounds.high[k] = std::isfinite(arm.upper()[i]) ? arm.upper()[i] : M_PI;
+    }
+  ambient->setBounds(bounds);
+  ambient->setStateSamplerAllocator(seededAmbientSamplers(seed));
+  return ambient;
+}
+
+/// The constrained space of `options.space` over the ambient space.
+void createSpace(Search& s, const ConstrainedPlanOptions& options, Counters& counters, std::uint_fast32_t seed,
+                 const std::shared_ptr<ob::RealVectorStateSpace>& ambient) {
+  const bool partial = options.partial_extension.value_or(false);
+  switch (options.space) {
+    case ConstrainedSpace::Projected:
+      s.space = std::make_shared<SearchSpace<ob::ProjectedStateSpace>>(&counters, partial, seed, ambient,
+                                                                       s.constraint);
+      break;
+    case ConstrainedSpace::Atlas: {
+      auto a = std::make_shared<SearchSpace<ob::AtlasStateSpace>>(&counters, partial, seed ^ 0x2545f491u, ambient,
+                                                                  s.constraint, options.separate.value_or(true));
+      s.atlas = a.get();
+      s.space = a;
+      break;
+    }
+    case ConstrainedSpace::TangentBundle: {
+      auto a = std::make_shared<SearchSpace<ob::TangentBundleStateSpace>>(&counters, partial, seed ^ 0x2545f491u,
+                                                                          ambient, s.constraint);
+      s.atlas = a.get();
+      s.space = a;
+      break;
+    }
+  }
+}
+
+/// The atlas's parameters, OMPL's defaults for those not given, as OMPL's demos set them
+/// (ConstrainedProblem::setAtlasOptions); frontier-biased chart sampling with `bias`.
+void setAtlasOptions(ob::AtlasStateSpace* atlas, const ConstrainedPlanOptions& options) {
+  atlas->setExploration(options.exploration.value_or(ompl::magic::ATLAS_STATE_SPACE_EXPLORATION));
+  atlas->setEpsilon(options.epsilon.value_or(ompl::magic::ATLAS_STATE_SPACE_EPSILON));
+  atlas->setRho(options.rho.value_or(options.delta * ompl::magic::ATLAS_STATE_SPACE_RHO_MULTIPLIER));
+  atlas->setAlpha(options.alpha.value_or(ompl::magic::ATLAS_STATE_SPACE_ALPHA));
+  atlas->setMaxChartsPerExtension(
+      options.max_charts_per_extension.value_or(ompl::magic::ATLAS_STATE_SPACE_MAX_CHARTS_PER_EXTENSION));
+  if (options.bias.value_or(false))
+    atlas->setBiasFunction([atlas](ob::AtlasChart* c) -> double {
+      return static_cast<double>(atlas->getChartCount() - c->getNeighborCount()) + 1;
+    });
+}
+
+/// The space information with the validity checker and the motion validator; every
+/// parameter of the space set, then setup().
+void createSpaceInformation(Search& s, const ConstrainedPlanOptions& options, Counters& counters) {
+  if (options.space == ConstrainedSpace::TangentBundle)
+    s.si = std::make_shared<ob::TangentBundleSpaceInformation>(s.space);
+  else
+    s.si = std::make_shared<ob::ConstrainedSpaceInformation>(s.space);
+  s.space->setDelta(options.delta);
+  s.space->setLambda(options.lambda);
+  if (s.atlas != nullptr) setAtlasOptions(s.atlas, options);
+  const bool require_constraint = options.space != ConstrainedSpace::TangentBundle;
+  s.checker = std::make_shared<ClosedChainValidityChecker>(s.si.get(), s.constraint, require_constraint, &counters);
+  s.si->setStateValidityChecker(s.checker);
+  s.si->setMotionValidator(std::make_shared<EndStateMotionValidator>(s.si.get(), &counters));
+  s.si->setup();
+  if (s.atlas != nullptr) s.atlas->setup();
+}
+
+/// The problem: the start and the goal states (OMPL GoalStates), each anchoring a chart
+/// on the atlas spaces.
+void createProblem(Search& s, const Endpoints& ends) {
+  const auto set = [&s](ob::ScopedState<>& state, const Eigen::VectorXd& x) {
+    state->as<ob::ConstrainedStateSpace::StateType>()->copy(x);
+    if (s.atlas != nullptr) s.atlas->anchorChart(state.get());
+  };
+  s.pdef = std::make_shared<ob::ProblemDefinition>(s.si);
+  ob::ScopedState<> start(s.space);
+  set(start, ends.start);
+  s.pdef->addStartState(start);
+  auto goal_states = std::make_shared<ob::GoalStates>(s.si);
+  for (const Eigen::VectorXd& xg : ends.goals) {
+    ob::ScopedState<> g(s.space);
+    set(g, xg);
+    goal_states->addState(g);
+  }
+  s.pdef->setGoal(goal_states);
+}
+
+/// The planner of `options.planner`, seeded where OMPL lets it be; its range as OMPL's
+/// demos set it (createPlannerRange: rho_s on the atlas spaces unless given).
+void createPlanner(Search& s, const ConstrainedPlanOptions& options, std::uint_fast32_t seed) {
+  s.planner_seed = seed ^ 0x5bd1e995u;
+  const double range = options.range ? *options.range : (s.atlas != nullptr ? s.atlas->getRho_s() : 0.0);
+  switch (options.planner) {
+    case ConstrainedPlanner::RRTConnect: {
+      auto p = std::make_shared<SeededRRTConnect>(s.si, s.planner_seed);
+      if (range > 0) p->setRange(range);
+      s.planner = p;
+      break;
+    }
+    case ConstrainedPlanner::KPIECE1: {
+      auto p = std::make_shared<SeededKPIECE1>(s.si, s.planner_seed);
+      if (range > 0) p->setRange(range);
+      p->setProjectionEvaluator(std::make_shared<ObjectPositionProjection>(
+          s.space.get(), s.constraint, options.projection_cell_size.value_or(0.05)));
+      s.planner = p;
+      break;
+    }
+    case ConstrainedPlanner::BiTRRT: {
+      auto p = std::make_shared<og::BiTRRT>(s.si);
+      if (range > 0) p->setRange(range);
+      s.planner = p;
+      break;
+    }
+    case ConstrainedPlanner::PRM:
+      s.planner = std::make_shared<SeededPRM>(s.si, s.planner_seed);
+      break;
+    case ConstrainedPlanner::LazyPRM: {
+      auto p = std::make_shared<og::LazyPRM>(s.si);
+      if (range > 0) p->setRange(range);
+      s.planner = p;
+      break;
+    }
+  }
+  s.planner->setProblemDefinition(s.pdef);
+  s.planner->setup();
+  s.range = range;
+  if (usesRange(options.planner) && s.planner->params().hasParam("range"))
+    s.range = std::stod(s.planner->params()["range"].getValue());
+}
+
+/// The whole set-up of a query; the endpoints' projections are not counted as the search's.
+Search setUpSearch(const std::shared_ptr<const ClosedChainSystem>& system, const CompositeConfig& start,
+                   const std::vector<CompositeConfig>& goals, const ConstrainedPlanOptions& options,
+                   Counters& counters) {
+  Search s;
+  s.constraint = std::make_shared<SearchConstraint>(system, options.constraint_tolerance,
+                                                    options.max_projection_iterations, &counters);
+  const Endpoints ends = prepareEndpoints(*s.constraint, start, goals, options.input_tolerance);
+  counters.projections = 0;
+  counters.projection_failures = 0;
+  const auto seed = ompl32(options.seed);
+  createSpace(s, options, counters, seed, ambientSpace(*system, seed));
+  createSpaceInformation(s, options, counters);
+  createProblem(s, ends);
+  createPlanner(s, options, seed);
+  return s;
+}
+
+/// The configuration that runs, every default filled in.
+std::string configurationOf(const Search& s, const ConstrainedPlanOptions& options) {
+  const ob::AtlasStateSpace* a = s.atlas;
+  return configurationString(options, s.range, a ? a->getRho() : 0.0, a ? a->getEpsilon() : 0.0,
+                             a ? a->getAlpha() : 0.0, a ? a->getExploration() : 0.0,
+                             a ? a->getMaxChartsPerExtension() : 0u);
+}
+
+// ----------------------------------------------------------------------------
+// Solve
+
+/// The caller's should_stop() as a termination condition: polled on the calling
+/// thread only (PRM evaluates the termination condition in a second thread too), at
+/// most every 5 ms; once true it stays true.
+class CallerStop {
+ public:
+  explicit CallerStop(const std::function<bool()>& should_stop)
+      : should_stop_(should_stop), caller_(std::this_thread::get_id()) {}
+  bool operator()() {
+    if (stopped_.load()) return true;
+    if (!should_stop_ || std::this_thread::get_id() != caller_) return false;
+    const auto now = Clock::now();
+    if (now - last_poll_ < std::chrono::milliseconds(5)) return false;
+    last_poll_ = now;
+    if (should_stop_()) stopped_.store(true);
+    return stopped_.load();
+  }
+  bool stopped() const { return stopped_.load(); }
+
+ private:
+  const std::function<bool()>& should_stop_;
+  const std::thread::id caller_;
+  Clock::time_point last_poll_ = Clock::now() - std::chrono::hours(1);
+  std::atomic<bool> stopped_{false};
+};
+
+/// The timeout (none if infinite) or the caller's stop, whichever comes first.
+ob::PlannerTerminationCondition terminationCondition(double timeout, CallerStop& stop) {
+  return ob::plannerOrTerminationCondition(
+      std::isfinite(timeout) ? ob::timedPlannerTerminationCondition(timeout)
+                             : ob::PlannerTerminationCondition([] { return false; }),
+      ob::PlannerTerminationCondition([&stop] { return stop(); }));
+}
+
+/// The planner's solve(), the checker and the constraint ending their work once `ptc`
+/// holds; the search's time, graph size and charts into `stats`.
+ob::PlannerStatus runSearch(Search& s, const ob::PlannerTerminationCondition& ptc, ConstrainedPlanStats& stats) {
+  const auto t_solve = Clock::now();
+  s.checker->setTermination(&ptc);
+  s.constraint->setTermination(&ptc);
+  const ob::PlannerStatus status = s.planner->solve(ptc);
+  s.checker->setTermination(nullptr);
+  s.constraint->setTermination(nullptr);
+  stats.solve_time = since(t_solve);
+  ob::PlannerData data(s.si);
+  s.planner->getPlannerData(data);
+  stats.graph_states = data.numVertices();
+  if (s.atlas != nullptr) stats.charts = s.atlas->getChartCount();
+  return status;
+}
+
+/// The status of a search that found no exact solution.
+std::string failureStatus(const ob::PlannerStatus& status, bool stopped, const ConstrainedPlanStats& stats,
+                          const ConstrainedPlanOptions& options) {
+  if (stopped) return "stopped";
+  if (status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
+    return "timeout: " + diagnosis(stats, options, status == ob::PlannerStatus::APPROXIMATE_SOLUTION);
+  if (status == ob::PlannerStatus::INVALID_START) return "invalid start: " + status.asString();
+  if (status == ob::PlannerStatus::INVALID_GOAL) return "invalid goal: " + status.asString();
+  return "failed: " + status.asString() + "; " + diagnosis(stats, options, false);
+}
+
+// ----------------------------------------------------------------------------
+// Post-processing: simplification (optional), geodesic interpolation, densification.
+
+/// A path of OMPL's made the returned one: interpolated along its geodesics, every
+/// state projected onto the constraint and checked in full, then projected linear
+/// steps of at most h (max over joints) between them, each checked. A state that
+/// fails counts as rejected and is left out.
+class Densifier {
+ public:
+  Densifier(const SearchConstraint& constraint, const ClosedChainValidityChecker& checker, double h)
+      : constraint_(constraint), checker_(checker), h_(h) {}
+
+  std::vector<Eigen::VectorXd> operator()(og::PathGeometric path, std::size_t& rejected) const {
+    std::vector<Eigen::VectorXd> dense;
+    for (Eigen::VectorXd& x : geodesicStates(path)) {
+      // The tangent bundle's path states may sit on its charts: project them (ends included).
+      if ((!constraint_.isSatisfied(x) && !constraint_.project(x)) || !checker_.valid(x)) {
+        ++rejected;
+        continue;
+      }
+      if (!dense.empty()) {
+        const Eigen::VectorXd last = dense.back();  // fill() appends to `dense`
+        fill(last, x, 0, dense, rejected);
+      }
+      dense.push_back(std::move(x));
+    }
+    return dense;
+  }
+
+ private:
+  /// The states of the path interpolated along OMPL's geodesics, without repeats.
+  static std::vector<Eigen::VectorXd> geodesicStates(og::PathGeometric& path) {
+    path.interpolate();
+    std::vector<Eigen::VectorXd> states;
+    states.reserve(path.getStateCount());
+    for (const ob::State* st : path.getStates()) {
+      Eigen::VectorXd x = *st->as<ob::ConstrainedStateSpace::StateType>();
+      // interpolate() repeats the first state of every edge (OMPL's geodesics start with it).
+      if (!states.empty() && (x - states.back()).cwiseAbs().maxCoeff() < 1e-12) continue;
+      states.push_back(std::move(x));
+    }
+    return states;
+  }
+
+  /// Appends the checked states strictly between a and b. Projection moves a point
+  /// slightly, so a gap still above h is split again (at most 4 times).
+  void fill(const Eigen::VectorXd& a, const Eigen::VectorXd& b, int depth, std::vector<Eigen::VectorXd>& dense,
+            std::size_t& rejected) const {
+    const double d = (b - a).cwiseAbs().maxCoeff();
+    if (d <= h_) return;
+    if (depth > 4) {
+      ++rejected;  // cannot close the gap: leave it
+      return;
+    }
+    const int m = static_cast<int>(std::ceil(d / (0.9 * h_)));
+    Eigen::VectorXd prev = a;
+    for (int l = 1; l <= m; ++l) {
+      Eigen::VectorXd y = b;
+      if (l < m) {
+        const Eigen::VectorXd lerp = a + (b - a) * (static_cast<double>(l) / m);
+        y = lerp;
+        if (!constraint_.project(y) || (y - lerp).cwiseAbs().maxCoeff() > h_ || !checker_.valid(y)) {
+          ++rejected;
+          continue;
+        }
+      }
+      fill(prev, y, depth + 1, dense, rejected);
+      if (l < m) dense.push_back(y);
+      prev = y;
+    }
+  }
+
+  const SearchConstraint& constraint_;
+  const ClosedChainValidityChecker& checker_;
+  double h_;
+};
+
+/// The returned path from the solution: simplified (if asked, and kept only if all of
+/// it passes the final check) and densified; the path, its plan and the figures into
+/// `res`. Returns how many of its states failed the final check.
+std::size_t postProcess(const Search& s, const ConstrainedPlanOptions& options, ConstrainedPlanResult& res) {
+  const og::PathGeometric raw(*s.pdef->getSolutionPath()->as<og::PathGeometric>());
+  res.stats.raw_states = raw.getStateCount();
+  const Densifier densified(*s.constraint, *s.checker, options.validity_resolution);
+  std::vector<Eigen::VectorXd> dense;
+  std::size_t rejected = 0;
+  if (options.simplify) {
+    og::PathGeometric simplified(raw);
+    SeededSimplifier simplifier(s.si, s.planner_seed ^ 0x1b873593u);
+    simplifier.simplify(simplified, ob::timedPlannerTerminationCondition(options.simplify_time.value_or(1.0)));
+    res.stats.simplified_states = simplified.getStateCount();
+    dense = densified(simplified, rejected);
+    if (rejected > 0) {
+      res.stats.simplified_path_rejected = true;
+      rejected = 0;
+      dense = densified(raw, rejected);
+    }
+  } else {
+    dense = densified(raw, rejected);
+  }
+  res.stats.rejected_interpolated = rejected;
+  res.path.reserve(dense.size());
+  for (const auto& x : dense) res.path.push_back(s.constraint->toConfig(x));
+  if (options.time_parameterize && res.path.size() >= 2) {  // for the timing stage (ikswitch.timing)
+    PlanSegment seg;
+    seg.kind = PlanSegment::Kind::Transfer;
+    seg.configs = res.path;
+    res.plan.segments.push_back(std::move(seg));
+  }
+  return rejected;
+}
+
+/// The status of a search that found a path, after post-processing.
+std::string solvedStatus(const ConstrainedPlanResult& res, std::size_t rejected) {
+  if (!res.success) return "failed: every state of the path failed the final check";
+  std::string status = "solved";
+  if (rejected > 0) status += " (" + std::to_string(rejected) + " interpolated states failed the final check)";
+  if (res.stats.simplified_path_rejected) status += " (the simplified path failed the final check: raw path kept)";
+  return status;
+}
+
 }  // namespace
 
 ConstrainedPlanResult planConstrained(std::shared_ptr<const ClosedChainSystem> system, const CompositeConfig& start,
@@ -704,292 +1092,29 @@ ConstrainedPlanResult planConstrained(std::shared_ptr<const ClosedChainSystem> s
   if (goals.empty()) throw InvalidInput("constrained planning: no goal configuration");
   checkOptions(options);
   QuietOmplLogs quiet;
-  const auto t_setup = Clock::now();
-
-  Counters counters;
-  auto constraint = std::make_shared<SearchConstraint>(system, options.constraint_tolerance,
-                                                       options.max_projection_iterations, &counters);
-  CollisionWorkspace ws(system->world());
-  const Eigen::VectorXd xs = prepareEndpoint(*constraint, start, "constrained planning start", options.input_tolerance, ws);
-  std::vector<Eigen::VectorXd> xgs;
-  xgs.reserve(goals.size());
-  for (std::size_t i = 0; i < goals.size(); ++i)
-    xgs.push_back(prepareEndpoint(*constraint, goals[i],
-                                  goals.size() == 1 ? std::string("constrained planning goal")
-                                                    : "constrained planning goal " + std::to_string(i),
-                                  options.input_tolerance, ws));
-  counters.projections = 0;  // the endpoints' projections are not the search's
-  counters.projection_failures = 0;
-
-  // Ambient space: all joints, bounded by the joint limits.
-  const int n = system->totalDof();
-  auto ambient = std::make_shared<ob::RealVectorStateSpace>(n);
-  ob::RealVectorBounds bounds(n);
-  int k = 0;
-  for (const auto& arm : system->arms())
-    for (int i = 0; i < arm.dof(); ++i, ++k) {
-      bounds.low[k] = std::isfinite(arm.lower()[i]) ? arm.lower()[i] : -M_PI;
-      bounds.high[k] = std::isfinite(arm.upper()[i]) ? arm.upper()[i] : M_PI;
-    }
-  ambient->setBounds(bounds);
-  const auto seed = ompl32(options.seed);
-  ambient->setStateSamplerAllocator(seededAmbientSamplers(seed));
-
-  const bool partial = options.partial_extension.value_or(false);
-  std::shared_ptr<ob::ConstrainedStateSpace> space;
-  ob::AtlasStateSpace* atlas = nullptr;
-  switch (options.space) {
-    case ConstrainedSpace::Projected:
-      space = std::make_shared<SearchSpace<ob::ProjectedStateSpace>>(&counters, partial, seed, ambient, constraint);
-      break;
-    case ConstrainedSpace::Atlas: {
-      auto a = std::make_shared<SearchSpace<ob::AtlasStateSpace>>(&counters, partial, seed ^ 0x2545f491u, ambient,
-                                                                  constraint, options.separate.value_or(true));
-      atlas = a.get();
-      space = a;
-      break;
-    }
-    case ConstrainedSpace::TangentBundle: {
-      auto a = std::make_shared<SearchSpace<ob::TangentBundleStateSpace>>(&counters, partial, seed ^ 0x2545f491u,
-                                                                          ambient, constraint);
-      atlas = a.get();
-      space = a;
-      break;
-    }
-  }
-  std::shared_ptr<ob::ConstrainedSpaceInformation> si;
-  if (options.space == ConstrainedSpace::TangentBundle)
-    si = std::make_shared<ob::TangentBundleSpaceInformation>(space);
-  else
-    si = std::make_shared<ob::ConstrainedSpaceInformation>(space);
-  space->setDelta(options.delta);
-  space->setLambda(options.lambda);
-  if (atlas != nullptr) {
-    // As OMPL's demos (ConstrainedProblem::setAtlasOptions): every parameter set, then setup().
-    atlas->setExploration(options.exploration.value_or(ompl::magic::ATLAS_STATE_SPACE_EXPLORATION));
-    atlas->setEpsilon(options.epsilon.value_or(ompl::magic::ATLAS_STATE_SPACE_EPSILON));
-    atlas->setRho(options.rho.value_or(options.delta * ompl::magic::ATLAS_STATE_SPACE_RHO_MULTIPLIER));
-    atlas->setAlpha(options.alpha.value_or(ompl::magic::ATLAS_STATE_SPACE_ALPHA));
-    atlas->setMaxChartsPerExtension(
-        options.max_charts_per_extension.value_or(ompl::magic::ATLAS_STATE_SPACE_MAX_CHARTS_PER_EXTENSION));
-    if (options.bias.value_or(false))
-      atlas->setBiasFunction([atlas](ob::AtlasChart* c) -> double {
-        return static_cast<double>(atlas->getChartCount() - c->getNeighborCount()) + 1;
-      });
-  }
-  const bool require_constraint = options.space != ConstrainedSpace::TangentBundle;
-  auto checker = std::make_shared<ClosedChainValidityChecker>(si.get(), constraint, require_constraint, &counters);
-  si->setStateValidityChecker(checker);
-  si->setMotionValidator(std::make_shared<EndStateMotionValidator>(si.get(), &counters));
-  si->setup();
-  if (atlas != nullptr) atlas->setup();
-
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  ob::ScopedState<> s(space);
-  s->as<ob::ConstrainedStateSpace::StateType>()->copy(xs);
-  if (atlas != nullptr) atlas->anchorChart(s.get());
-  pdef->addStartState(s);
-  auto goal_states = std::make_shared<ob::GoalStates>(si);
-  for (const Eigen::VectorXd& xg : xgs) {
-    ob::ScopedState<> g(space);
-    g->as<ob::ConstrainedStateSpace::StateType>()->copy(xg);
-    if (atlas != nullptr) atlas->anchorChart(g.get());
-    goal_states->addState(g);
-  }
-  pdef->setGoal(goal_states);
-
-  // The planner; its range as OMPL's demos set it (createPlannerRange).
-  const std::uint_fast32_t planner_seed = seed ^ 0x5bd1e995u;
-  const double range = options.range ? *options.range : (atlas != nullptr ? atlas->getRho_s() : 0.0);
-  ob::PlannerPtr planner;
-  switch (options.planner) {
-    case ConstrainedPlanner::RRTConnect: {
-      auto p = std::make_shared<SeededRRTConnect>(si, planner_seed);
-      if (range > 0) p->setRange(range);
-      planner = p;
-      break;
-    }
-    case ConstrainedPlanner::KPIECE1: {
-      auto p = std::make_shared<SeededKPIECE1>(si, planner_seed);
-      if (range > 0) p->setRange(range);
-      p->setProjectionEvaluator(std::make_shared<ObjectPositionProjection>(
-          space.get(), constraint, options.projection_cell_size.value_or(0.05)));
-      planner = p;
-      break;
-    }
-    case ConstrainedPlanner::BiTRRT: {
-      auto p = std::make_shared<og::BiTRRT>(si);
-      if (range > 0) p->setRange(range);
-      planner = p;
-      break;
-    }
-    case ConstrainedPlanner::PRM:
-      planner = std::make_shared<SeededPRM>(si, planner_seed);
-      break;
-    case ConstrainedPlanner::LazyPRM: {
-      auto p = std::make_shared<og::LazyPRM>(si);
-      if (range > 0) p->setRange(range);
-      planner = p;
-      break;
-    }
-  }
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  double effective_range = range;
-  if (usesRange(options.planner) && planner->params().hasParam("range"))
-    effective_range = std::stod(planner->params()["range"].getValue());
-
-  // should_stop() is polled on the calling thread only (PRM evaluates the termination
-  // condition in a second thread too), at most every 5 ms; once true it stays true.
-  std::atomic<bool> stopped{false};
-  const std::thread::id caller = std::this_thread::get_id();
-  auto last_poll = Clock::now() - std::chrono::hours(1);
-  ob::PlannerTerminationCondition user([&]() {
-    if (stopped.load()) return true;
-    if (!should_stop || std::this_thread::get_id() != caller) return false;
-    const auto now = Clock::now();
-    if (now - last_poll < std::chrono::milliseconds(5)) return false;
-    last_poll = now;
-    if (should_stop()) stopped.store(true);
-    return stopped.load();
-  });
-  const auto ptc = ob::plannerOrTerminationCondition(
-      std::isfinite(options.timeout) ? ob::timedPlannerTerminationCondition(options.timeout)
-                                     : ob::PlannerTerminationCondition([] { return false; }),
-      user);
-
   ConstrainedPlanResult res;
-  res.configuration = configurationString(
-      options, effective_range, atlas ? atlas->getRho() : 0.0, atlas ? atlas->getEpsilon() : 0.0,
-      atlas ? atlas->getAlpha() : 0.0, atlas ? atlas->getExploration() : 0.0,
-      atlas ? atlas->getMaxChartsPerExtension() : 0u);
+  Counters counters;
+
+  const auto t_setup = Clock::now();
+  Search search = setUpSearch(system, start, goals, options, counters);
+  res.configuration = configurationOf(search, options);
   res.stats.setup_time = since(t_setup);
 
-  const auto t_solve = Clock::now();
-  checker->setTermination(&ptc);
-  constraint->setTermination(&ptc);
-  const ob::PlannerStatus status = planner->solve(ptc);
-  checker->setTermination(nullptr);
-  constraint->setTermination(nullptr);
-  res.stats.solve_time = since(t_solve);
-  {
-    ob::PlannerData data(si);
-    planner->getPlannerData(data);
-    res.stats.graph_states = data.numVertices();
-  }
-  if (atlas != nullptr) res.stats.charts = atlas->getChartCount();
-  const bool exact = status == ob::PlannerStatus::EXACT_SOLUTION;
-  if (!exact) {
+  CallerStop stop(should_stop);
+  const ob::PlannerTerminationCondition ptc = terminationCondition(options.timeout, stop);
+  const ob::PlannerStatus status = runSearch(search, ptc, res.stats);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
     copyCounters(counters, res.stats);
-    if (stopped.load())
-      res.status = "stopped";
-    else if (status == ob::PlannerStatus::TIMEOUT || status == ob::PlannerStatus::APPROXIMATE_SOLUTION)
-      res.status = "timeout: " + diagnosis(res.stats, options, status == ob::PlannerStatus::APPROXIMATE_SOLUTION);
-    else if (status == ob::PlannerStatus::INVALID_START)
-      res.status = "invalid start: " + status.asString();
-    else if (status == ob::PlannerStatus::INVALID_GOAL)
-      res.status = "invalid goal: " + status.asString();
-    else
-      res.status = "failed: " + status.asString() + "; " + diagnosis(res.stats, options, false);
+    res.status = failureStatus(status, stop.stopped(), res.stats, options);
     return res;
   }
 
-  // Post-processing: simplification (optional), geodesic interpolation, densification.
   const auto t_post = Clock::now();
-  const og::PathGeometric raw(*pdef->getSolutionPath()->as<og::PathGeometric>());
-  res.stats.raw_states = raw.getStateCount();
-
-  const double h = options.validity_resolution;
-  auto densified = [&](og::PathGeometric path, std::size_t& rejected) {
-    path.interpolate();
-    std::vector<Eigen::VectorXd> states;
-    states.reserve(path.getStateCount());
-    for (const ob::State* st : path.getStates()) {
-      Eigen::VectorXd x = *st->as<ob::ConstrainedStateSpace::StateType>();
-      // interpolate() repeats the first state of every edge (OMPL's geodesics start with it).
-      if (!states.empty() && (x - states.back()).cwiseAbs().maxCoeff() < 1e-12) continue;
-      states.push_back(std::move(x));
-    }
-    // Projected linear steps of at most h (max over joints), each checked. Projection
-    // moves a point slightly, so a gap still above h is split again.
-    std::vector<Eigen::VectorXd> dense;
-    std::function<void(const Eigen::VectorXd&, const Eigen::VectorXd&, int)> fill =
-        [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, int depth) {
-          const double d = (b - a).cwiseAbs().maxCoeff();
-          if (d <= h) return;
-          if (depth > 4) {
-            ++rejected;  // cannot close the gap: leave it
-            return;
-          }
-          const int m = static_cast<int>(std::ceil(d / (0.9 * h)));
-          Eigen::VectorXd prev = a;
-          for (int l = 1; l <= m; ++l) {
-            Eigen::VectorXd y = b;
-            if (l < m) {
-              const Eigen::VectorXd lerp = a + (b - a) * (static_cast<double>(l) / m);
-              y = lerp;
-              if (!constraint->project(y) || (y - lerp).cwiseAbs().maxCoeff() > h || !checker->valid(y)) {
-                ++rejected;
-                continue;
-              }
-            }
-            fill(prev, y, depth + 1);
-            if (l < m) dense.push_back(y);
-            prev = y;
-          }
-        };
-    for (std::size_t j = 0; j < states.size(); ++j) {
-      Eigen::VectorXd x = states[j];
-      // The tangent bundle's path states may sit on its charts: project them (ends included).
-      if (!constraint->isSatisfied(x) && !constraint->project(x)) {
-        ++rejected;
-        continue;
-      }
-      if (!checker->valid(x)) {
-        ++rejected;
-        continue;
-      }
-      if (!dense.empty()) {
-        const Eigen::VectorXd last = dense.back();  // fill() appends to `dense`
-        fill(last, x, 0);
-      }
-      dense.push_back(std::move(x));
-    }
-    return dense;
-  };
-
-  std::vector<Eigen::VectorXd> dense;
-  std::size_t rejected = 0;
-  if (options.simplify) {
-    og::PathGeometric simplified(raw);
-    SeededSimplifier simplifier(si, planner_seed ^ 0x1b873593u);
-    simplifier.simplify(simplified, ob::timedPlannerTerminationCondition(options.simplify_time.value_or(1.0)));
-    res.stats.simplified_states = simplified.getStateCount();
-    dense = densified(simplified, rejected);
-    if (rejected > 0) {
-      res.stats.simplified_path_rejected = true;
-      rejected = 0;
-      dense = densified(raw, rejected);
-    }
-  } else {
-    dense = densified(raw, rejected);
-  }
-  res.stats.rejected_interpolated = rejected;
-  res.path.reserve(dense.size());
-  for (const auto& x : dense) res.path.push_back(constraint->toConfig(x));
-  if (options.time_parameterize && res.path.size() >= 2) {  // for the timing stage (ikswitch.timing)
-    PlanSegment seg;
-    seg.kind = PlanSegment::Kind::Transfer;
-    seg.configs = res.path;
-    res.plan.segments.push_back(std::move(seg));
-  }
+  const std::size_t rejected = postProcess(search, options, res);
   res.stats.postprocess_time = since(t_post);
   copyCounters(counters, res.stats);
   res.success = !res.path.empty();
-  res.status = res.success ? "solved" : "failed: every state of the path failed the final check";
-  if (res.success && rejected > 0)
-    res.status += " (" + std::to_string(rejected) + " interpolated states failed the final check)";
-  if (res.stats.simplified_path_rejected) res.status += " (the simplified path failed the final check: raw path kept)";
+  res.status = solvedStatus(res, rejected);
   return res;
 }
 
