@@ -55,10 +55,13 @@ SwitchMemoryOptions& memory(PlannerParameters& p) { return p.switch_options.memo
 
 using T = ParameterType;
 
-std::vector<ParameterInfo> makeRegistry() {
-  const bool open = true, closed = false;
+constexpr bool open = true, closed = false;
+
+// The registry's declarations, one table per stage in the order of the pipeline.
+
+/// The search (section IV-A).
+std::vector<ParameterInfo> searchParameters() {
   return {
-      // The search (section IV-A).
       entry("max_regrasps", T::Integer, "search", 0, closed, 100, "",
             "largest number of IK switches on a path (the paper's R_max; a task's own field, not one of its params)", self, &PlannerParameters::max_regrasps),
       entry("range", T::Real, "search", 0, open, kInf, "",
@@ -84,7 +87,12 @@ std::vector<ParameterInfo> makeRegistry() {
       entry("plan_regrasps", T::Boolean, "search", 0, closed, 1, "",
             "plan the IK switches (stage 2) and return a complete plan; false: the global path only", self,
             &PlannerParameters::plan_regrasps),
-      // Stage 1: closed-chain tracking (section IV-B).
+  };
+}
+
+/// Stage 1: closed-chain tracking (section IV-B).
+std::vector<ParameterInfo> stage1Parameters() {
+  return {
       entry("rotation_weight", T::Real, "stage 1", 0, closed, kInf, "m/rad",
             "c of the SE(3) distance sqrt(c theta^2 + |dp|^2)", tracking, &TrackingOptions::rotation_weight),
       entry("velocity_scale", T::Real, "stage 1", 0, open, kInf, "",
@@ -112,7 +120,12 @@ std::vector<ParameterInfo> makeRegistry() {
       entry("regrasp_backoff", T::Real, "stage 1", 0, closed, kInf, "",
             "SE(3) distance back along the path from a joint limit to the IK-switch request", tracking,
             &TrackingOptions::regrasp_backoff),
-      // Stage 2: the IK switches (section IV-C, Algorithm 3).
+  };
+}
+
+/// Stage 2: the IK switches (section IV-C, Algorithm 3).
+std::vector<ParameterInfo> stage2Parameters() {
+  return {
       entry("placement_tries", T::Integer, "stage 2", 1, closed, 1000, "",
             "perturbed object poses tried per IK switch (paper: 5)", stage2, &SwitchOptions::placement_tries),
       entry("candidates_per_try", T::Integer, "stage 2", 1, closed, 1000, "",
@@ -136,11 +149,24 @@ std::vector<ParameterInfo> makeRegistry() {
       entry("finger_friction", T::Real, "stage 2", 0, open, kInf, "",
             "Coulomb coefficient of finger pad and object in the static-equilibrium check (hardware)", stage2,
             &SwitchOptions::finger_friction),
-      // Post-processing.
+  };
+}
+
+/// Post-processing.
+std::vector<ParameterInfo> postProcessingParameters() {
+  return {
       entry("shortcut_attempts", T::Integer, "post-processing", 0, closed, 100000, "",
             "shortcuts tried per closed-chain transfer of the plan (re-tracked, grasps kept)", self,
             &PlannerParameters::shortcut_attempts),
   };
+}
+
+/// Every parameter, stage by stage.
+std::vector<ParameterInfo> makeRegistry() {
+  std::vector<ParameterInfo> all;
+  for (auto stage : {searchParameters, stage1Parameters, stage2Parameters, postProcessingParameters})
+    for (ParameterInfo& p : stage()) all.push_back(std::move(p));
+  return all;
 }
 
 }  // namespace
