@@ -113,21 +113,30 @@ struct JointPath::Fit {
 JointPath::JointPath(const Eigen::MatrixXd& W, const JointPathOptions& options) : options_(options) {
   if (W.rows() < 1 || W.cols() < 1) throw InvalidInput("joint path: expected at least one waypoint of one joint");
   if (!W.allFinite()) throw InvalidInput("joint path: the waypoints hold NaN or infinite values");
-  const int n = static_cast<int>(W.cols());
   start_ = W.row(0).transpose();
+  stops_ = {0.0};
+  mergeWaypoints(W);
+  if (P_.rows() < 2) return;
+  measureTurns();
+  storePieces(fitPieces(cornerStops()));
+}
+
+void JointPath::mergeWaypoints(const Eigen::MatrixXd& W) {
   std::vector<int> keep{0};
   for (int r = 1; r < W.rows(); ++r)
     if ((W.row(r) - W.row(r - 1)).norm() > 1e-12) keep.push_back(r);
-  stops_ = {0.0};
   if (keep.size() < 2) return;
   const int m = static_cast<int>(keep.size());
-  P_.resize(m, n);
+  P_.resize(m, W.cols());
   for (int k = 0; k < m; ++k) P_.row(k) = W.row(keep[k]);
   c_.assign(m, 0.0);
   for (int k = 1; k < m; ++k) c_[k] = c_[k - 1] + (P_.row(k) - P_.row(k - 1)).norm();
+}
 
+void JointPath::measureTurns() {
   // The turn at each waypoint between the chord from the last waypoint at least a
   // window before it and the chord to the first one at least a window after it.
+  const int m = static_cast<int>(P_.rows());
   const double window = options_.corner_window;
   ang_.assign(m, 0.0);
   for (int k = 0; k < m; ++k) {
@@ -138,7 +147,11 @@ JointPath::JointPath(const Eigen::MatrixXd& W, const JointPathOptions& options) 
     const double norms = a.norm() * b.norm();
     if (norms > 0) ang_[k] = std::acos(std::clamp(a.dot(b) / norms, -1.0, 1.0));
   }
+}
+
+std::vector<int> JointPath::cornerStops() const {
   // Corners: the sharpest turns first, each at least a window from the ones taken.
+  const int m = static_cast<int>(P_.rows());
   std::vector<int> order(m);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ang_[a] > ang_[b]; });
@@ -146,17 +159,20 @@ JointPath::JointPath(const Eigen::MatrixXd& W, const JointPathOptions& options) 
   for (int j : order) {
     if (ang_[j] <= options_.corner_angle) break;
     bool apart = true;
-    for (int i : corners) apart = apart && std::abs(c_[j] - c_[i]) >= window;
+    for (int i : corners) apart = apart && std::abs(c_[j] - c_[i]) >= options_.corner_window;
     if (apart) corners.push_back(j);
   }
   std::vector<int> stops{0, m - 1};
   stops.insert(stops.end(), corners.begin(), corners.end());
   std::sort(stops.begin(), stops.end());
   stops.erase(std::unique(stops.begin(), stops.end()), stops.end());
+  return stops;
+}
 
+JointPath::Fits JointPath::fitPieces(const std::vector<int>& stops) const {
   // A spline per piece; a piece that strays gets a stop at its sharpest waypoint,
   // and only its two halves are fitted again.
-  std::map<int, std::pair<int, Fit>> fitted;  // by first waypoint: (last waypoint, fit)
+  Fits fitted;
   std::vector<std::pair<int, int>> todo;
   for (size_t k = 0; k + 1 < stops.size(); ++k) todo.emplace_back(stops[k], stops[k + 1]);
   while (!todo.empty()) {
@@ -171,6 +187,11 @@ JointPath::JointPath(const Eigen::MatrixXd& W, const JointPathOptions& options) 
       todo.emplace_back(split, b);
     }
   }
+  return fitted;
+}
+
+void JointPath::storePieces(const Fits& fitted) {
+  const int m = static_cast<int>(P_.rows()), n = static_cast<int>(P_.cols());
   int M = 0;
   for (const auto& [a, f] : fitted) M += static_cast<int>(f.second.x.size()) - 1;
   c3_.resize(M, n);

@@ -27,6 +27,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace ikswitch {
@@ -68,6 +70,17 @@ class JointPath {
 
  private:
   struct Fit;
+  using Fits = std::map<int, std::pair<int, Fit>>;  // by first waypoint: (last waypoint, fit)
+  /// P_ and c_: the waypoints without repeats and their arc lengths (none if no motion).
+  void mergeWaypoints(const Eigen::MatrixXd& waypoints);
+  /// ang_: the turn of the path at each waypoint.
+  void measureTurns();
+  /// The pieces' ends: the first and last waypoints and the corners between.
+  std::vector<int> cornerStops() const;
+  /// A spline per piece between stops, pieces that stray split again.
+  Fits fitPieces(const std::vector<int>& stops) const;
+  /// The fitted pieces, in order, as the path's intervals, stops and length.
+  void storePieces(const Fits& fits);
   Fit fitPiece(int a, int b, int* split) const;
 
   Eigen::VectorXd start_;
