@@ -93,40 +93,24 @@ QueryArgs queryArgs(const CollisionWorld& w, const py::handle& qs, const py::obj
 
 py::tuple pairTuple(const CollisionPairInfo& p) { return py::make_tuple(p.a, p.b, kindName(p.kind)); }
 
-}  // namespace
+/// CollisionWorld's constructor from Python's arguments (see its docstring).
+std::unique_ptr<CollisionWorld> makeWorld(std::vector<Arm> arms, const py::object& object_urdf,
+                                          const py::object& environment, const py::object& arm_names,
+                                          const py::object& grasp_links, const py::object& allowed, double clearance) {
+  std::optional<RigidBody> obj;
+  if (!object_urdf.is_none()) obj = toRigidBody(object_urdf, "object_urdf");
+  auto env = toEnvironment(environment);
+  CollisionWorldOptions o;
+  if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
+  if (!grasp_links.is_none()) o.grasp_links = grasp_links.cast<std::vector<std::string>>();
+  o.allowed_pairs = allowed.cast<std::vector<std::pair<std::string, std::string>>>();
+  o.clearance = clearance;
+  return std::make_unique<CollisionWorld>(std::move(arms), std::move(obj), std::move(env), o);
+}
 
-void bindCollision(py::module_& m) {
-  py::class_<CollisionWorld>(m, "CollisionWorld", R"doc(Collision checking (FCL) of arms, one grasped object and a static environment.
-
-CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=(),
-               clearance=0.0)
-  object_urdf: a URDF path or a RigidBody (RigidBody.from_urdf, to choose how it is read).
-  environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
-  grasp_links: links allowed to touch the object while their arm holds it
-               (default: left_finger, right_finger).
-  allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
-                 or an owner ("left", "object", "env").
-  clearance: bodies of different groups (arms, object, environment) closer than this (m)
-             collide; links of one arm only in contact. A query may give its own.
-Queries take holding (one flag per arm), object_environment, clearance (m; None: the world's)
-and resting_on (environment body names the object may touch).)doc")
-      .def(py::init([](std::vector<Arm> arms, const py::object& object_urdf, const py::object& environment,
-                       const py::object& arm_names, const py::object& grasp_links, const py::object& allowed,
-                       double clearance) {
-             std::optional<RigidBody> obj;
-             if (!object_urdf.is_none()) obj = toRigidBody(object_urdf, "object_urdf");
-             auto env = toEnvironment(environment);
-             CollisionWorldOptions o;
-             if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
-             if (!grasp_links.is_none()) o.grasp_links = grasp_links.cast<std::vector<std::string>>();
-             o.allowed_pairs = allowed.cast<std::vector<std::pair<std::string, std::string>>>();
-             o.clearance = clearance;
-             return std::make_unique<CollisionWorld>(std::move(arms), std::move(obj), std::move(env), o);
-           }),
-           py::arg("arms"), py::arg("object_urdf") = py::none(), py::arg("environment") = py::tuple(),
-           py::arg("arm_names") = py::none(), py::arg("grasp_links") = py::none(), py::arg("allowed_pairs") = py::tuple(),
-           py::arg("clearance") = 0.0)
-      .def_property_readonly("arms", &CollisionWorld::arms)
+/// The world's bodies and pairs: arms, clearance, object, body names, the pairs checked.
+void bindWorldContents(py::class_<CollisionWorld>& c) {
+  c.def_property_readonly("arms", &CollisionWorld::arms)
       .def_property_readonly("clearance", &CollisionWorld::clearance)
       .def_property_readonly("has_object", &CollisionWorld::hasObject)
       .def_property_readonly("body_names", &CollisionWorld::bodyNames)
@@ -141,16 +125,20 @@ and resting_on (environment body names the object may touch).)doc")
              py::list l;
              for (const auto& p : w.checkedPairs(q)) l.append(pairTuple(p));
              return l;
-           }, py::arg("holding") = py::none(), py::arg("object_environment") = true)
-      .def("in_collision", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
-                              const py::object& holding, bool object_environment, const py::object& clearance,
-                              const py::object& resting_on) {
-             const auto a = queryArgs(w, qs, object_pose, holding, object_environment, clearance, resting_on);
-             py::gil_scoped_release release;
-             return w.inCollision(a.q, a.object ? &*a.object : nullptr, a.query);
-           }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
-           py::arg("object_environment") = true, py::arg("clearance") = py::none(), py::arg("resting_on") = py::tuple(),
-           "True when any checked pair collides. qs: one joint vector per arm; holding: one flag per arm (default all).")
+           }, py::arg("holding") = py::none(), py::arg("object_environment") = true);
+}
+
+/// The queries at a configuration: in_collision, collisions, distance (the GIL released).
+void bindWorldQueries(py::class_<CollisionWorld>& c) {
+  c.def("in_collision", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
+                           const py::object& holding, bool object_environment, const py::object& clearance,
+                           const py::object& resting_on) {
+          const auto a = queryArgs(w, qs, object_pose, holding, object_environment, clearance, resting_on);
+          py::gil_scoped_release release;
+          return w.inCollision(a.q, a.object ? &*a.object : nullptr, a.query);
+        }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
+        py::arg("object_environment") = true, py::arg("clearance") = py::none(), py::arg("resting_on") = py::tuple(),
+        "True when any checked pair collides. qs: one joint vector per arm; holding: one flag per arm (default all).")
       .def("collisions", [](const CollisionWorld& w, const py::object& qs, const py::object& object_pose,
                             const py::object& holding, bool object_environment, const py::object& clearance,
                             const py::object& resting_on) {
@@ -179,6 +167,30 @@ and resting_on (environment body names the object may touch).)doc")
            }, py::arg("qs"), py::arg("object_pose") = py::none(), py::arg("holding") = py::none(),
            py::arg("object_environment") = true, py::arg("clearance") = py::none(), py::arg("resting_on") = py::tuple(),
            "(distance, body_a, body_b, kind) of the closest checked pair; negative distance is penetration.");
+}
+
+}  // namespace
+
+void bindCollision(py::module_& m) {
+  py::class_<CollisionWorld> c(m, "CollisionWorld", R"doc(Collision checking (FCL) of arms, one grasped object and a static environment.
+
+CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=(),
+               clearance=0.0)
+  object_urdf: a URDF path or a RigidBody (RigidBody.from_urdf, to choose how it is read).
+  environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
+  grasp_links: links allowed to touch the object while their arm holds it
+               (default: left_finger, right_finger).
+  allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
+                 or an owner ("left", "object", "env").
+  clearance: bodies of different groups (arms, object, environment) closer than this (m)
+             collide; links of one arm only in contact. A query may give its own.
+Queries take holding (one flag per arm), object_environment, clearance (m; None: the world's)
+and resting_on (environment body names the object may touch).)doc");
+  c.def(py::init(&makeWorld), py::arg("arms"), py::arg("object_urdf") = py::none(),
+        py::arg("environment") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("grasp_links") = py::none(),
+        py::arg("allowed_pairs") = py::tuple(), py::arg("clearance") = 0.0);
+  bindWorldContents(c);
+  bindWorldQueries(c);
 }
 
 }  // namespace ikswitch::py_bind

@@ -335,23 +335,27 @@ std::shared_ptr<ClosedChainSystem> makeSystem(std::vector<Arm> arms, const py::o
   return std::make_shared<ClosedChainSystem>(std::move(arms), obj, G, std::move(env), sup, o);
 }
 
-void bindSystem(py::module_& m) {
-  py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
+/// follow_leader's result: the chain's motion as a dict of arrays.
+py::dict followLeaderDict(const ClosedChainSystem& s, int leader, const std::vector<Eigen::MatrixXd>& q,
+                          const Eigen::MatrixXd& qd, const Eigen::MatrixXd& qdd) {
+  ChainMotion m;
+  {
+    py::gil_scoped_release release;
+    m = followLeader(s, leader, q, qd, qdd);
+  }
+  py::dict d;
+  d["q"] = m.q;
+  d["qd"] = m.qd;
+  d["qdd"] = m.qdd;
+  d["object_poses"] = fromPoses(m.object);
+  d["object_velocity"] = m.object_velocity;
+  d["residual"] = m.residual;
+  return d;
+}
 
-ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
-                  object_mass=None, object_com=None, clearance=0.0)
-  object_urdf: a URDF path or a RigidBody.
-  grasps: one object -> TCP 4x4 transform per arm.
-  environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
-  supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}; each must lie
-            on the top of environment bodies (support_bodies).
-  clearance: least distance (m) between arms, object and environment in every check of the
-             planners (the object may touch only the support it is placed on).)doc")
-      .def(py::init(&makeSystem),
-           py::arg("arms"), py::arg("object_urdf"), py::arg("grasps"), py::arg("environment") = py::tuple(),
-           py::arg("supports") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("object_mass") = py::none(),
-           py::arg("object_com") = py::none(), py::arg("clearance") = 0.0)
-      .def_property_readonly("num_arms", &ClosedChainSystem::numArms)
+/// The system's parts: arms, clearance, supports, object, grasps.
+void bindSystemContents(py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>& c) {
+  c.def_property_readonly("num_arms", &ClosedChainSystem::numArms)
       .def_property_readonly("arm_names", &ClosedChainSystem::armNames)
       .def_property_readonly("arms", &ClosedChainSystem::arms)
       .def_property_readonly("total_dof", &ClosedChainSystem::totalDof)
@@ -372,33 +376,18 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
         py::list l;
         for (const auto& g : s.grasps()) l.append(fromPose(g));
         return l;
-      })
-      .def("follow_leader", [](const ClosedChainSystem& s, int leader, const std::vector<Eigen::MatrixXd>& q,
-                               const Eigen::MatrixXd& qd, const Eigen::MatrixXd& qdd) {
-             ChainMotion m;
-             {
-               py::gil_scoped_release release;
-               m = followLeader(s, leader, q, qd, qdd);
-             }
-             py::dict d;
-             d["q"] = m.q;
-             d["qd"] = m.qd;
-             d["qdd"] = m.qdd;
-             const py::ssize_t k = static_cast<py::ssize_t>(m.object.size());
-             py::array_t<double> poses({k, py::ssize_t(4), py::ssize_t(4)});
-             double* p = poses.mutable_data();
-             for (const auto& T : m.object)
-               for (int r = 0; r < 4; ++r)
-                 for (int c = 0; c < 4; ++c) *p++ = T.matrix()(r, c);
-             d["object_poses"] = poses;
-             d["object_velocity"] = m.object_velocity;
-             d["residual"] = m.residual;
-             return d;
-           }, py::arg("leader"), py::arg("q"), py::arg("qd_leader"), py::arg("qdd_leader"),
-           "The closed chain driven by arm `leader`: per sample, the other arms re-solved (Newton, from the given "
-           "q) to hold the object where the leader's hand holds it, with the velocities and accelerations that keep "
-           "them there. q: per arm (k, n_i); qd_leader, qdd_leader: (k, n). Returns {q, qd, qdd (per arm), "
-           "object_poses (k, 4, 4), object_velocity (k, 6: linear of the frame origin, angular), residual}.")
+      });
+}
+
+/// The closed chain's kinematics: the followers of a leader, the grasps' residual,
+/// validity, the IK combinations at an object pose.
+void bindSystemKinematics(py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>>& c) {
+  c.def("follow_leader", &followLeaderDict, py::arg("leader"), py::arg("q"), py::arg("qd_leader"),
+        py::arg("qdd_leader"),
+        "The closed chain driven by arm `leader`: per sample, the other arms re-solved (Newton, from the given "
+        "q) to hold the object where the leader's hand holds it, with the velocities and accelerations that keep "
+        "them there. q: per arm (k, n_i); qd_leader, qdd_leader: (k, n). Returns {q, qd, qdd (per arm), "
+        "object_poses (k, 4, 4), object_velocity (k, 6: linear of the frame origin, angular), residual}.")
       .def("grasp_residual", [](const ClosedChainSystem& s, const py::object& qs, const py::object& pose) {
              const auto r = s.graspResidual(config(s, qs, pose, "grasp_residual"));
              return py::make_tuple(r.position, r.rotation, r.arm);
@@ -427,6 +416,26 @@ ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_na
            "Every collision-free combination of the arms' IK solutions at the object pose (each joint at least "
            "limit_margin inside its limits), closest to the reference joint vectors first: a list of per-arm "
            "joint-vector lists. The IK-switch planner roots its goal tree with the first of these.");
+}
+
+void bindSystem(py::module_& m) {
+  py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>> c(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
+
+ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
+                  object_mass=None, object_com=None, clearance=0.0)
+  object_urdf: a URDF path or a RigidBody.
+  grasps: one object -> TCP 4x4 transform per arm.
+  environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
+  supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}; each must lie
+            on the top of environment bodies (support_bodies).
+  clearance: least distance (m) between arms, object and environment in every check of the
+             planners (the object may touch only the support it is placed on).)doc");
+  c.def(py::init(&makeSystem),
+        py::arg("arms"), py::arg("object_urdf"), py::arg("grasps"), py::arg("environment") = py::tuple(),
+        py::arg("supports") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("object_mass") = py::none(),
+        py::arg("object_com") = py::none(), py::arg("clearance") = 0.0);
+  bindSystemContents(c);
+  bindSystemKinematics(c);
 }
 
 void bindTrack(py::module_& m) {

@@ -39,69 +39,73 @@ py::dict defaults() {
   return d;
 }
 
+/// The TOPP-RA solver, a Python function of the canonical problem as a dict, called
+/// with the GIL held.
+ToppSolver pythonSolver(const py::function& solve) {
+  const py::function* f = &solve;
+  return [f](const ToppProblem& P) {
+    py::gil_scoped_acquire gil;
+    py::dict d;
+    d["grid"] = P.grid;
+    d["a"] = P.a;
+    d["b"] = P.b;
+    d["h"] = P.h;
+    d["x_upper"] = P.x_upper;
+    d["dof"] = P.dof;
+    return (*f)(d).cast<Eigen::VectorXd>();
+  };
+}
+
+/// A timed segment as a dict of arrays, with its figures under "info".
+py::dict timedSegmentDict(const TimedSegment& t) {
+  py::dict d;
+  d["times"] = t.times;
+  d["q"] = t.q;
+  d["qd"] = t.qd;
+  d["qdd"] = t.qdd;
+  d["object_poses"] = t.object_poses.empty() ? py::object(py::none()) : py::object(fromPoses(t.object_poses));
+  py::dict info;
+  info["pieces"] = t.pieces;
+  info["stretched_pieces"] = t.stretched_pieces;
+  info["grasp_residual"] = t.grasp_residual;
+  info["velocity_ratio"] = t.velocity_ratio;
+  info["acceleration_ratio"] = t.acceleration_ratio;
+  info["object_speed"] = t.object_speed;
+  info["object_angular_speed"] = t.object_angular_speed;
+  d["info"] = info;
+  return d;
+}
+
+/// time_segment: the request from Python's arguments, timed with the GIL released.
+py::dict timeSegmentDict(const ClosedChainSystem& s, const std::vector<Eigen::MatrixXd>& waypoints,
+                         const std::vector<int>& moving, bool closed_chain, const Eigen::VectorXd& velocity_limits,
+                         const Eigen::VectorXd& acceleration_limits, double object_speed_limit,
+                         double object_angular_speed_limit, const py::object& start_pose, const py::function& solve) {
+  SegmentTimingRequest req;
+  req.waypoints = waypoints;
+  req.moving = moving;
+  req.closed_chain = closed_chain;
+  req.velocity_limits = velocity_limits;
+  req.acceleration_limits = acceleration_limits;
+  req.object_speed_limit = object_speed_limit;
+  req.object_angular_speed_limit = object_angular_speed_limit;
+  if (!start_pose.is_none()) req.start_pose = toPose(start_pose, "time_segment start_pose");
+  const ToppSolver solver = pythonSolver(solve);
+  TimedSegment t;
+  {
+    py::gil_scoped_release release;
+    t = timeSegment(s, req, solver);
+  }
+  return timedSegmentDict(t);
+}
+
 }  // namespace
 
 void bindTiming(py::module_& m) {
   py::register_exception<TimingFailure>(m, "TimingError", PyExc_RuntimeError);
   m.attr("SEGMENT_TIMING_DEFAULTS") = defaults();
 
-  m.def("time_segment", [](const ClosedChainSystem& s, const std::vector<Eigen::MatrixXd>& waypoints,
-                           const std::vector<int>& moving, bool closed_chain, const Eigen::VectorXd& velocity_limits,
-                           const Eigen::VectorXd& acceleration_limits, double object_speed_limit,
-                           double object_angular_speed_limit, const py::object& start_pose, const py::function& solve) {
-          SegmentTimingRequest req;
-          req.waypoints = waypoints;
-          req.moving = moving;
-          req.closed_chain = closed_chain;
-          req.velocity_limits = velocity_limits;
-          req.acceleration_limits = acceleration_limits;
-          req.object_speed_limit = object_speed_limit;
-          req.object_angular_speed_limit = object_angular_speed_limit;
-          if (!start_pose.is_none()) req.start_pose = toPose(start_pose, "time_segment start_pose");
-          const py::function* f = &solve;
-          const ToppSolver solver = [f](const ToppProblem& P) {
-            py::gil_scoped_acquire gil;
-            py::dict d;
-            d["grid"] = P.grid;
-            d["a"] = P.a;
-            d["b"] = P.b;
-            d["h"] = P.h;
-            d["x_upper"] = P.x_upper;
-            d["dof"] = P.dof;
-            return (*f)(d).cast<Eigen::VectorXd>();
-          };
-          TimedSegment t;
-          {
-            py::gil_scoped_release release;
-            t = timeSegment(s, req, solver);
-          }
-          py::dict d;
-          d["times"] = t.times;
-          d["q"] = t.q;
-          d["qd"] = t.qd;
-          d["qdd"] = t.qdd;
-          if (t.object_poses.empty()) {
-            d["object_poses"] = py::none();
-          } else {
-            const py::ssize_t k = static_cast<py::ssize_t>(t.object_poses.size());
-            py::array_t<double> poses({k, py::ssize_t(4), py::ssize_t(4)});
-            double* p = poses.mutable_data();
-            for (const auto& T : t.object_poses)
-              for (int r = 0; r < 4; ++r)
-                for (int c = 0; c < 4; ++c) *p++ = T.matrix()(r, c);
-            d["object_poses"] = poses;
-          }
-          py::dict info;
-          info["pieces"] = t.pieces;
-          info["stretched_pieces"] = t.stretched_pieces;
-          info["grasp_residual"] = t.grasp_residual;
-          info["velocity_ratio"] = t.velocity_ratio;
-          info["acceleration_ratio"] = t.acceleration_ratio;
-          info["object_speed"] = t.object_speed;
-          info["object_angular_speed"] = t.object_angular_speed;
-          d["info"] = info;
-          return d;
-        },
+  m.def("time_segment", &timeSegmentDict,
         py::arg("system"), py::arg("waypoints"), py::arg("moving"), py::arg("closed_chain"),
         py::arg("velocity_limits"), py::arg("acceleration_limits"), py::arg("object_speed_limit") = 0.0,
         py::arg("object_angular_speed_limit") = 0.0, py::arg("start_pose") = py::none(), py::arg("solve"),

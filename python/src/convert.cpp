@@ -166,4 +166,13 @@ py::array_t<double> fromRows(const std::vector<Eigen::VectorXd>& rows, int n) {
   return out;
 }
 
+py::array_t<double> fromPoses(const std::vector<Pose>& poses) {
+  py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+  double* p = out.mutable_data();
+  for (const auto& T : poses)
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) *p++ = T.matrix()(r, c);
+  return out;
+}
+
 }  // namespace ikswitch::py_convert

@@ -42,5 +42,7 @@ std::vector<std::pair<RigidBody, Pose>> toEnvironment(const py::handle& entries)
 py::array_t<double> fromPose(const Pose& T);
 /// Rows of an (m, n) array; (0, n) when empty.
 py::array_t<double> fromRows(const std::vector<Eigen::VectorXd>& rows, int n);
+/// Poses as a (k, 4, 4) array.
+py::array_t<double> fromPoses(const std::vector<Pose>& poses);
 
 }  // namespace ikswitch::py_convert
