@@ -310,15 +310,42 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
     ``<task>_check.txt`` / ``.json`` are written (None: nothing is written)."""
     t0 = time.perf_counter()
     rep = CheckReport(task=task.name, start_q_chosen=task.start_q_chosen)
-    arms = task._arms
-    world = task._get_world()
     poses = {"start": np.asarray(task.start_pose), "goal": np.asarray(task.goal_pose)}
-    for i, (spec, arm) in enumerate(zip(task.arms, arms)):
+    _check_ik_solutions(rep, task, poses)
+    configs = _check_ik_combinations(rep, task, poses)
+    _check_clearance(rep, task, configs, poses)
+    _check_object(rep, task, poses)
+    _check_placements(rep, task, poses, seed)
+    if budget > 0:
+        _check_connectivity(rep, task, budget, seed)
+    if out_dir is not None:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        if render:
+            for where, qs in configs.items():
+                rep.images[where] = str(render_scene(task, qs, poses[where], out / f"{task.name}_{where}.png"))
+    rep.time = time.perf_counter() - t0
+    if out_dir is not None:
+        (out / f"{task.name}_check.txt").write_text(str(rep) + "\n")
+        (out / f"{task.name}_check.json").write_text(json.dumps(rep.to_dict(), indent=1))
+    return rep
+
+
+def _check_ik_solutions(rep, task, poses):
+    """Per arm, the IK solutions of its grasp at the start and at the goal."""
+    for i, (spec, arm) in enumerate(zip(task.arms, task._arms)):
         rep.arms.append({"name": spec.name, "model": Path(spec.file_urdf).name, "dof": arm.dof,
                          "start_solutions": len(arm.ik(poses["start"] @ task.grasps[i])),
                          "goal_solutions": len(arm.ik(poses["goal"] @ task.grasps[i]))})
+
+
+def _check_ik_combinations(rep, task, poses) -> dict:
+    """The IK combinations at the start and the goal (all, collision free); returns
+    the configuration of each scene checked further: the task's start_q, the goal_q
+    or else the goal's best collision-free combination."""
     from .task import ik_combinations
 
+    arms, world = task._arms, task._get_world()
     configs = {}
     for where, T in poses.items():
         all_c = ik_combinations(arms, world, T, task.grasps, collision_free=False)
@@ -333,6 +360,11 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
         if len(free) == 1:
             rep.problems.append(Problem(f"{where}_pose", f"has a single collision-free IK combination: the {where} "
                                         "is tightly constrained", "warning"))
+    return configs
+
+
+def _check_clearance(rep, task, configs, poses):
+    """The nearest pairs of each scene, and a warning per pair under the clearance."""
     from ..parameters import PARAMETERS
 
     # the collision clearance, where the planner declares one (else only contact counts)
@@ -349,42 +381,43 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
                 rep.problems.append(Problem(fieldname, f"{a} - {b} ({kind}) are {d * 1000:.1f} mm apart at the "
                                             f"{where}, under the clearance of {clearance * 1000:.1f} mm "
                                             "(params.clearance)", "warning"))
+
+
+def _check_object(rep, task, poses):
+    """The object's mass and centre of mass (object frame, world at start and goal)."""
     obj = task.object
     com = np.asarray(obj.com, dtype=float)
     rep.object = {"mass": float(obj.mass), "com": com.tolist(),
                   "com_world": {w: (T[:3, :3] @ com + T[:3, 3]).tolist() for w, T in poses.items()}}
-    if task.supports:
-        for where, T in poses.items():
-            p = _placements(task, T, seed=seed)
-            rep.placements[where] = p
-            if p["found"] == 0:
-                rep.problems.append(Problem("supports", f"no placement on any support near the {where} pose: the "
-                                            "object cannot rest for an IK switch there (a support within reach, "
-                                            "or a start/goal closer to one)", "warning"))
-            else:
-                for name, n in p["equilibrium"].items():
-                    if n == 0:
-                        rep.problems.append(Problem(
-                            "params.max_grip_force", f"no placement near the {where} pose is in static equilibrium "
-                            f"with arm {name!r} released (raise the grip force, the friction of supports, or move "
-                            "the grasps towards the centre of mass)", "warning"))
-    elif task.max_regrasps > 0:
-        rep.problems.append(Problem("supports", "is empty: IK switches need a support to rest the object on"))
-    if budget > 0:
-        rep.connectivity = connectivity(task, budget=budget, seed=seed)
-        v = rep.connectivity["verdict"]
-        if v.startswith("not solved"):
-            rep.problems.append(Problem("max_regrasps", f"the task was not solved within {budget:g} s (at the limit "
-                                        f"{task.max_regrasps}); raise max_regrasps or move start_pose / goal_pose",
-                                        "warning"))
-    if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        if render:
-            for where, qs in configs.items():
-                rep.images[where] = str(render_scene(task, qs, poses[where], out / f"{task.name}_{where}.png"))
-    rep.time = time.perf_counter() - t0
-    if out_dir is not None:
-        (out / f"{task.name}_check.txt").write_text(str(rep) + "\n")
-        (out / f"{task.name}_check.json").write_text(json.dumps(rep.to_dict(), indent=1))
-    return rep
+
+
+def _check_placements(rep, task, poses, seed):
+    """The placements near the start and the goal, and those in static equilibrium
+    with each arm released; a warning where there is none."""
+    if not task.supports:
+        if task.max_regrasps > 0:
+            rep.problems.append(Problem("supports", "is empty: IK switches need a support to rest the object on"))
+        return
+    for where, T in poses.items():
+        p = _placements(task, T, seed=seed)
+        rep.placements[where] = p
+        if p["found"] == 0:
+            rep.problems.append(Problem("supports", f"no placement on any support near the {where} pose: the "
+                                        "object cannot rest for an IK switch there (a support within reach, "
+                                        "or a start/goal closer to one)", "warning"))
+            continue
+        for name, n in p["equilibrium"].items():
+            if n == 0:
+                rep.problems.append(Problem(
+                    "params.max_grip_force", f"no placement near the {where} pose is in static equilibrium "
+                    f"with arm {name!r} released (raise the grip force, the friction of supports, or move "
+                    "the grasps towards the centre of mass)", "warning"))
+
+
+def _check_connectivity(rep, task, budget, seed):
+    """The connectivity screening (:func:`connectivity`); a warning if unsolved."""
+    rep.connectivity = connectivity(task, budget=budget, seed=seed)
+    if rep.connectivity["verdict"].startswith("not solved"):
+        rep.problems.append(Problem("max_regrasps", f"the task was not solved within {budget:g} s (at the limit "
+                                    f"{task.max_regrasps}); raise max_regrasps or move start_pose / goal_pose",
+                                    "warning"))
