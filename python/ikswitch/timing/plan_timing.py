@@ -92,65 +92,21 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
         raise ValueError("time_plan: the geometric plan has no segments")
     system = system_of(task)
     models = system.arms
-    n = task.num_arms
     prev_q, prev_pose = None, None
     out = []
     totals = {"pieces": 0, "stretched_pieces": 0, "grasp_residual": 0.0, "velocity_ratio": 0.0,
               "acceleration_ratio": 0.0, "object_speed": 0.0, "object_angular_speed": 0.0}
     for k, sd in enumerate(segs_in):
-        if not isinstance(sd, Mapping):
-            raise ValueError(f"time_plan: segment {k} is not a mapping")
-        kind = "grasp" if sd.get("kind") == "regrasp" else sd.get("kind")
-        if kind not in ("transfer", "release", "transit", "grasp"):
-            raise ValueError(f"time_plan: segment {k} has an unknown kind {sd.get('kind')!r}")
-        arm = sd.get("arm")
-        arm = None if arm is None or arm == -1 else int(arm)
-        J = [np.asarray(x, dtype=float) for x in sd["joints"]]
-        P = np.asarray(sd["object_poses"], dtype=float)
-        if len(J) != n or any(j.ndim != 2 or len(j) != len(P) for j in J) or P.ndim != 3:
-            raise ValueError(f"time_plan: segment {k} ({kind}) does not have one (m, n) joint array per arm of "
-                             f"task {task.name!r} and m object poses")
+        kind, arm, J, P = _read_segment(k, sd, task)
         if prev_q is None:
             prev_q, prev_pose = [j[0].copy() for j in J], P[0].copy()
         if kind in GRIPPER_ACTIONS:
-            T = params.gripper_time + params.gripper_settle_time
-            times = np.array([0.0, T])
-            q = [np.repeat(x[None], 2, axis=0) for x in prev_q]
-            z = [np.zeros_like(x) for x in q]
-            gripper = {"action": GRIPPER_ACTIONS[kind], "force": params.grip_force, "duration": params.gripper_time,
-                       "settle": params.gripper_settle_time}
-            seg = Segment(kind, arm, times, q, z, [np.zeros_like(x) for x in q], np.repeat(prev_pose[None], 2, axis=0),
-                          gripper, sd.get("contacts") or [] if kind == "release" else [],
-                          (sd.get("equilibrium") or {}) if kind == "release" else {})
+            seg = _gripper_segment(kind, arm, sd, prev_q, prev_pose, params)
         else:
             if kind == "transit":
-                if arm is None or not 0 <= arm < n:
-                    raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
-                # the timing moves the transit's arm only: another body's motion is no transit
-                for i in range(n):
-                    moved = float(np.abs(J[i] - J[i][0]).max())
-                    if i != arm and moved > _STILL:
-                        raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): arm {i} moves by "
-                                         f"{moved:.3g} rad; only the transit's arm may move")
-                moved = float(np.abs(P - P[0]).max())
-                if moved > _STILL:
-                    raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): the object moves (its pose "
-                                     f"by {moved:.3g}); it rests during a transit")
-            W = [j.copy() for j in J]
-            for i in range(n):
-                W[i][0] = prev_q[i]
-            if kind == "transfer":
-                times, q, qd, qdd, poses, info = time_segment_path(system, W, list(range(n)), params, True,
-                                                                   prev_pose, models)
-            else:
-                times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False, models=models)
-                poses = np.repeat(prev_pose[None], len(times), axis=0)
-            for key in ("pieces", "stretched_pieces"):
-                totals[key] += info[key]
-            for key in ("grasp_residual", "velocity_ratio", "acceleration_ratio", "object_speed",
-                        "object_angular_speed"):
-                totals[key] = max(totals[key], info[key])
-            seg = Segment(kind, arm, times, q, qd, qdd, poses)
+                _check_transit(k, arm, J, P)
+            seg, info = _motion_segment(kind, arm, J, prev_q, prev_pose, system, params, models)
+            _add_totals(totals, info)
         out.append(seg)
         prev_q = [x[-1].copy() for x in seg.joints]
         prev_pose = seg.object_poses[-1].copy()
@@ -162,3 +118,75 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
     plan.stats["timing_time"] = timing_time
     plan.stats["timing"] = {**params.to_dict(), "knot_period": KNOT_PERIOD, **totals}
     return plan
+
+
+def _read_segment(k, sd, task):
+    """Segment ``k`` of a geometric plan, checked: (kind, arm or None, per-arm (m, n_i)
+    joints, (m, 4, 4) object poses); a version-1 "regrasp" is a grasp."""
+    if not isinstance(sd, Mapping):
+        raise ValueError(f"time_plan: segment {k} is not a mapping")
+    kind = "grasp" if sd.get("kind") == "regrasp" else sd.get("kind")
+    if kind not in ("transfer", "release", "transit", "grasp"):
+        raise ValueError(f"time_plan: segment {k} has an unknown kind {sd.get('kind')!r}")
+    arm = sd.get("arm")
+    arm = None if arm is None or arm == -1 else int(arm)
+    J = [np.asarray(x, dtype=float) for x in sd["joints"]]
+    P = np.asarray(sd["object_poses"], dtype=float)
+    if len(J) != task.num_arms or any(j.ndim != 2 or len(j) != len(P) for j in J) or P.ndim != 3:
+        raise ValueError(f"time_plan: segment {k} ({kind}) does not have one (m, n) joint array per arm of "
+                         f"task {task.name!r} and m object poses")
+    return kind, arm, J, P
+
+
+def _gripper_segment(kind, arm, sd, prev_q, prev_pose, params) -> Segment:
+    """A release or a grasp: the gripper's action at rest where the plan stands."""
+    T = params.gripper_time + params.gripper_settle_time
+    times = np.array([0.0, T])
+    q = [np.repeat(x[None], 2, axis=0) for x in prev_q]
+    z = [np.zeros_like(x) for x in q]
+    gripper = {"action": GRIPPER_ACTIONS[kind], "force": params.grip_force, "duration": params.gripper_time,
+               "settle": params.gripper_settle_time}
+    return Segment(kind, arm, times, q, z, [np.zeros_like(x) for x in q], np.repeat(prev_pose[None], 2, axis=0),
+                   gripper, sd.get("contacts") or [] if kind == "release" else [],
+                   (sd.get("equilibrium") or {}) if kind == "release" else {})
+
+
+def _check_transit(k, arm, J, P):
+    """Segment ``k``, a transit, names an arm of the task and moves that arm only."""
+    n = len(J)
+    if arm is None or not 0 <= arm < n:
+        raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
+    # the timing moves the transit's arm only: another body's motion is no transit
+    for i in range(n):
+        moved = float(np.abs(J[i] - J[i][0]).max())
+        if i != arm and moved > _STILL:
+            raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): arm {i} moves by "
+                             f"{moved:.3g} rad; only the transit's arm may move")
+    moved = float(np.abs(P - P[0]).max())
+    if moved > _STILL:
+        raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): the object moves (its pose "
+                         f"by {moved:.3g}); it rests during a transit")
+
+
+def _motion_segment(kind, arm, J, prev_q, prev_pose, system, params, models) -> tuple:
+    """A transfer (every arm, the closed chain) or a transit (one arm) timed from
+    where the plan stands: (the timed :class:`Segment`, the timing's info)."""
+    W = [j.copy() for j in J]
+    for i in range(len(W)):
+        W[i][0] = prev_q[i]
+    if kind == "transfer":
+        times, q, qd, qdd, poses, info = time_segment_path(system, W, list(range(len(W))), params, True,
+                                                           prev_pose, models)
+    else:
+        times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False, models=models)
+        poses = np.repeat(prev_pose[None], len(times), axis=0)
+    return Segment(kind, arm, times, q, qd, qdd, poses), info
+
+
+def _add_totals(totals, info):
+    """The plan's timing figures: pieces summed, ratios and residuals the worst."""
+    for key in ("pieces", "stretched_pieces"):
+        totals[key] += info[key]
+    for key in ("grasp_residual", "velocity_ratio", "acceleration_ratio", "object_speed",
+                "object_angular_speed"):
+        totals[key] = max(totals[key], info[key])
