@@ -41,11 +41,11 @@ Vector6d jacobianRate(const Arm& arm, const Eigen::VectorXd& q, const Eigen::Vec
   return (arm.jacobian(q + eps * qd) - arm.jacobian(q - eps * qd)) * qd / (2 * eps);
 }
 
-}  // namespace
-
-ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::vector<Eigen::MatrixXd>& q,
-                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader,
-                         const std::vector<Eigen::MatrixXd>* qd_path, const std::vector<Eigen::MatrixXd>* qdd_path) {
+// Throws InvalidInput unless the samples are finite and shaped as followLeader's
+// documentation says.
+void checkSamples(const ClosedChainSystem& sys, int leader, const std::vector<Eigen::MatrixXd>& q,
+                  const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader,
+                  const std::vector<Eigen::MatrixXd>* qd_path, const std::vector<Eigen::MatrixXd>* qdd_path) {
   const int n = sys.numArms();
   if (leader < 0 || leader >= n) throw InvalidInput("followLeader: no arm " + std::to_string(leader));
   if (static_cast<int>(q.size()) != n) throw InvalidInput("followLeader: expected joint samples of every arm");
@@ -69,7 +69,69 @@ ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::ve
         throw InvalidInput("followLeader: the path's derivatives of arm '" + sys.armNames()[i] +
                            "' must be finite and shaped as its positions");
   }
+}
 
+// The leader's hand at one sample: its pose, twist V and twist rate A (world,
+// linear parts of the hand's origin).
+struct LeaderHand {
+  Pose T;
+  Vector6d V, A;
+};
+
+LeaderHand leaderHand(const Arm& L, const Eigen::VectorXd& qL, const Eigen::VectorXd& qdL,
+                      const Eigen::VectorXd& qddL) {
+  LeaderHand h;
+  h.T = L.fk(qL);
+  const Jacobian JL = L.jacobian(qL);
+  h.V = JL * qdL;
+  h.A = JL * qddL + jacobianRate(L, qL, qdL);
+  return h;
+}
+
+// Follower f at sample j, holding the object at T_obj carried by the leader's hand:
+// its joints by Newton from the guess in out.q, its velocities and accelerations
+// those of a hand rigidly attached to the leader's (plus, for a redundant follower,
+// the path's self-motion); the residual of its hand into out.residual.
+void followSample(const ClosedChainSystem& sys, int f, Eigen::Index j, const LeaderHand& h, const Pose& T_obj,
+                  const std::vector<Eigen::MatrixXd>* qd_path, const std::vector<Eigen::MatrixXd>* qdd_path,
+                  ChainMotion& out) {
+  const Arm& F = sys.arm(f);
+  const Pose target = T_obj * sys.grasp(f);
+  Eigen::VectorXd qf = out.q[f].row(j).transpose();
+  Pose Tf = F.fk(qf);
+  Vector6d e = poseError(Tf, target);
+  for (int it = 0; it < kNewtonIterations && e.cwiseAbs().maxCoeff() >= kNewtonTolerance; ++it) {
+    qf += solve(F.jacobian(qf), e);
+    Tf = F.fk(qf);
+    e = poseError(Tf, target);
+  }
+  out.residual = std::max(out.residual, e.cwiseAbs().maxCoeff());
+  const Jacobian Jf = F.jacobian(qf);
+  const Eigen::Vector3d w = h.V.tail<3>(), dw = h.A.tail<3>();
+  const Eigen::Vector3d r = Tf.translation() - h.T.translation();
+  Vector6d vf, af;
+  vf << h.V.head<3>() + w.cross(r), w;
+  // A redundant follower's self-motion: the path's, projected on J_f's null space
+  // (the positions follow the path's guesses there; without it qd and qdd would
+  // be the minimum-norm ones and disagree with the positions).
+  Eigen::VectorXd qdf = solve(Jf, vf);
+  if (qd_path) qdf += nullSpaceMotion(Jf, (*qd_path)[f].row(j).transpose());
+  af << h.A.head<3>() + dw.cross(r) + w.cross(w.cross(r)), dw;
+  Eigen::VectorXd qddf = solve(Jf, af - jacobianRate(F, qf, qdf));
+  if (qdd_path) qddf += nullSpaceMotion(Jf, (*qdd_path)[f].row(j).transpose());
+  out.q[f].row(j) = qf.transpose();
+  out.qd[f].row(j) = qdf.transpose();
+  out.qdd[f].row(j) = qddf.transpose();
+}
+
+}  // namespace
+
+ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::vector<Eigen::MatrixXd>& q,
+                         const Eigen::MatrixXd& qd_leader, const Eigen::MatrixXd& qdd_leader,
+                         const std::vector<Eigen::MatrixXd>* qd_path, const std::vector<Eigen::MatrixXd>* qdd_path) {
+  checkSamples(sys, leader, q, qd_leader, qdd_leader, qd_path, qdd_path);
+  const int n = sys.numArms();
+  const Eigen::Index k = q[leader].rows();
   ChainMotion out;
   out.q = q;
   out.qd.resize(n);
@@ -82,49 +144,17 @@ ChainMotion followLeader(const ClosedChainSystem& sys, int leader, const std::ve
   out.qdd[leader] = qdd_leader;
   out.object.resize(k);
   out.object_velocity.resize(k, 6);
-  const Arm& L = sys.arm(leader);
   const Pose GLinv = sys.grasp(leader).inverse();
   for (Eigen::Index j = 0; j < k; ++j) {
-    const Eigen::VectorXd qL = q[leader].row(j).transpose(), qdL = qd_leader.row(j).transpose(),
-                          qddL = qdd_leader.row(j).transpose();
-    const Pose TL = L.fk(qL);
-    const Jacobian JL = L.jacobian(qL);
-    const Vector6d VL = JL * qdL;
-    const Vector6d AL = JL * qddL + jacobianRate(L, qL, qdL);
-    const Pose T_obj = TL * GLinv;
+    const LeaderHand h = leaderHand(sys.arm(leader), q[leader].row(j).transpose(), qd_leader.row(j).transpose(),
+                                    qdd_leader.row(j).transpose());
+    const Pose T_obj = h.T * GLinv;
     out.object[j] = T_obj;
-    const Eigen::Vector3d w = VL.tail<3>(), dw = AL.tail<3>();
-    out.object_velocity.row(j).head<3>() = (VL.head<3>() + w.cross(T_obj.translation() - TL.translation())).transpose();
+    const Eigen::Vector3d w = h.V.tail<3>();
+    out.object_velocity.row(j).head<3>() = (h.V.head<3>() + w.cross(T_obj.translation() - h.T.translation())).transpose();
     out.object_velocity.row(j).tail<3>() = w.transpose();
-    for (int f = 0; f < n; ++f) {
-      if (f == leader) continue;
-      const Arm& F = sys.arm(f);
-      const Pose target = T_obj * sys.grasp(f);
-      Eigen::VectorXd qf = q[f].row(j).transpose();
-      Pose Tf = F.fk(qf);
-      Vector6d e = poseError(Tf, target);
-      for (int it = 0; it < kNewtonIterations && e.cwiseAbs().maxCoeff() >= kNewtonTolerance; ++it) {
-        qf += solve(F.jacobian(qf), e);
-        Tf = F.fk(qf);
-        e = poseError(Tf, target);
-      }
-      out.residual = std::max(out.residual, e.cwiseAbs().maxCoeff());
-      const Jacobian Jf = F.jacobian(qf);
-      const Eigen::Vector3d r = Tf.translation() - TL.translation();
-      Vector6d vf, af;
-      vf << VL.head<3>() + w.cross(r), w;
-      // A redundant follower's self-motion: the path's, projected on J_f's null space
-      // (the positions follow the path's guesses there; without it qd and qdd would
-      // be the minimum-norm ones and disagree with the positions).
-      Eigen::VectorXd qdf = solve(Jf, vf);
-      if (qd_path) qdf += nullSpaceMotion(Jf, (*qd_path)[f].row(j).transpose());
-      af << AL.head<3>() + dw.cross(r) + w.cross(w.cross(r)), dw;
-      Eigen::VectorXd qddf = solve(Jf, af - jacobianRate(F, qf, qdf));
-      if (qdd_path) qddf += nullSpaceMotion(Jf, (*qdd_path)[f].row(j).transpose());
-      out.q[f].row(j) = qf.transpose();
-      out.qd[f].row(j) = qdf.transpose();
-      out.qdd[f].row(j) = qddf.transpose();
-    }
+    for (int f = 0; f < n; ++f)
+      if (f != leader) followSample(sys, f, j, h, T_obj, qd_path, qdd_path, out);
   }
   return out;
 }
