@@ -14,15 +14,60 @@ every plan validated). Prints one line per check and a verdict; nothing is writt
 screens every collision-free IK combination at the goal pose instead, as the designated goal
 configuration: both planners with regrasp limit 0 for ``--limit0`` s each, and the IK-switch
 planner at the task's limit; it prints the combinations that neither connects without a switch
-(the candidates for ``goal_q``), best score first. This is how the cells' goal_q were chosen.
+(the candidates for ``goal_q``), best score first. This is how the cells' goal_q were first chosen
+(a weak test: the IK-switch planner and the OMPL baseline only).
+
+    python benchmarks/screen_cells.py chair --peers [--vary goal|start] [--short 10] [--confirm 60]
+        [--confirm-seeds 2] [--runs 3] [--survivors 1] [--peer NAME ...] [--out FILE]
+
+screens candidate start / goal configurations against the strongest peers: the task as it is
+first, then (``--vary goal``, the default) every collision-free IK combination at the goal pose
+as its designated ``goal_q``, best score first (``--vary start``: every one at the start pose as
+its ``start_q``); the poses stay. For each candidate, cheapest first: the IK-switch planner at the
+task's regrasp limit must solve it (seed 0, ``--timeout`` s, the plan validated); then at regrasp
+limit 0 each peer (``--peer``, default all of :data:`PEERS`: the tuned OMPL peer with the sweep's
+best two-arm and three-arm configurations, HPP with its default algorithm and with M-RRT where it
+is installed) gets seed 0 for ``--short`` s; a candidate that any peer connects is discarded (a
+connection counts whether or not its path passes validation: it shows the two in one component).
+The first ``--survivors`` that none connects get each ``--confirm-peer`` (default: both OMPL
+configurations and HPP's default) for ``--confirm`` s with ``--confirm-seeds`` seeds (100, 101,
+...), and then the IK-switch planner at the task's limit ``--runs`` more seeds (1, 2, ...), every
+plan validated. A candidate passes when no peer connected it and every IK-switch run is valid; the
+task as it is, else the best-scoring candidate that passes, is the choice. Every run (stage,
+candidate, planner and configuration, seed, timeout, result, wall and CPU time, the 1-minute load
+average) is written to ``--out`` (default ``python/ikswitch/tasks/screening/TASK.json``) as it
+ends, so an interrupted screening keeps what it ran. The timeouts are wall clock: on a loaded
+machine a planner gets less CPU than its budget, which is why the records hold both.
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
+import json
+import os
+import platform
+import shlex
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SCREENING_DIR = ROOT / "python" / "ikswitch" / "tasks" / "screening"
+
+#: The peers at regrasp limit 0: name -> (planner, parameters). ``ompl-tuned`` runs the sweep's best
+#: configuration of a query class (python/ikswitch/peers/ompl_tuned.json): ``two-arm`` (projected
+#: KPIECE1, range 0.3) and ``three-arm`` (tangent-bundle RRTConnect, range 0.3, partial extension);
+#: HPP with its defaults (``auto``: the StatesPathFinder for one goal configuration, else M-RRT)
+#: and with M-RRT (``manipulation``).
+PEERS = {
+    "ompl-tuned/two-arm": ("ompl-tuned", {"query_class": "two-arm"}),
+    "ompl-tuned/three-arm": ("ompl-tuned", {"query_class": "three-arm"}),
+    "hpp": ("hpp", {}),
+    "hpp/m-rrt": ("hpp", {"algorithm": "manipulation"}),
+}
 
 
 def screen(name, limit0, seeds, runs, timeout) -> bool:
@@ -85,15 +130,203 @@ def screen_goal_combinations(name, limit0, timeout) -> None:
         print(f"candidate {i}: goal_q: {[np.round(q, 12).tolist() for q in qs]}")
 
 
+def _rounded(qs):
+    return [np.round(np.asarray(q, dtype=float), 12).tolist() for q in qs]
+
+
+class Record:
+    """The screening's JSON record, rewritten after every run."""
+
+    def __init__(self, path: Path, task, argv, settings: dict):
+        self.path = path
+        self.data = {
+            "task": task.name, "max_regrasps": task.max_regrasps,
+            "command": shlex.join(["python", "benchmarks/screen_cells.py", *argv]),
+            "started": datetime.datetime.now().isoformat(timespec="seconds"),
+            "machine": {"cpus": os.cpu_count(), "python": platform.python_version()},
+            "settings": settings,
+            "note": "timeout, wall_time and planner_time are wall-clock seconds (the planners' timeouts are wall "
+                    "clock); cpu_time is the planner's CPU time (this process's for ikswitch and OMPL, HPP's solve "
+                    "in its worker); load_1min is the 1-minute load average when the run ended. A peer's run that "
+                    "finds a path counts as a connection whether or not the path is valid",
+            "candidates": [], "runs": [], "chosen": None}
+
+    def add(self, kind: str, item: dict) -> None:
+        self.data[kind].append(item)
+        self.save()
+
+    def save(self) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(self.data, indent=1) + "\n")
+        tmp.replace(self.path)
+
+
+def _run(record, stage, cand, peer, planner, params, task, seed, timeout, max_regrasps) -> dict:
+    """One planner run, its plan validated; recorded and returned."""
+    from ikswitch import validate
+    from ikswitch.planner import plan
+
+    run = {"stage": stage, "candidate": cand["id"], "peer": peer, "planner": planner, "params": dict(params),
+           "seed": seed, "timeout": timeout, "max_regrasps": max_regrasps}
+    c0, w0 = time.process_time(), time.perf_counter()
+    try:
+        r = plan(task, seed=seed, timeout=timeout, max_regrasps=max_regrasps, planner=planner, **params)
+    except Exception as e:   # a peer that cannot model the task: recorded (not a connection)
+        run.update(success=False, valid=None, status=f"error: {type(e).__name__}: {e}"[:300],
+                   wall_time=time.perf_counter() - w0, cpu_time=time.process_time() - c0,
+                   load_1min=os.getloadavg()[0])
+        record.add("runs", run)
+        print(f"    {stage:7s} {peer:20s} seed {seed:3d} ({timeout:g} s): ERROR {e}", flush=True)
+        return run
+    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    if planner == "hpp":
+        cpu = r.stats.get("planning_cpu_time")
+    valid = None
+    if r.success:
+        rep = validate(task, r)
+        valid = bool(rep.ok)
+        if not valid:
+            run["invalid"] = (rep.failures[0] if rep.failures else str(rep))[:300]
+    run.update(configuration=r.stats.get("configuration") or r.stats.get("hpp_algorithm"), success=bool(r.success),
+               valid=valid, status=r.status[:300], planner_time=r.stats.get("total_time"), wall_time=wall,
+               cpu_time=cpu, regrasps=r.stats.get("regrasps") if r.success else None, load_1min=os.getloadavg()[0])
+    record.add("runs", run)
+    res = ("solved" + ("" if valid else " (INVALID plan)")) if r.success else r.status.split(";")[0][:70]
+    cpu_text = "-" if cpu is None else f"{cpu:.2f}"
+    print(f"    {stage:7s} {peer:20s} seed {seed:3d} ({timeout:g} s): {res}, {wall:.2f} s wall, {cpu_text} s CPU"
+          + (f", {r.stats.get('regrasps')} regrasp(s)" if r.success else "") + f", load {run['load_1min']:.1f}",
+          flush=True)
+    return run
+
+
+def _candidates(task, vary: str):
+    """``(kind, task, score)``: the task as it is, then each collision-free IK combination at the goal
+    (``vary="goal"``, as ``goal_q``) or start (``"start"``, as ``start_q``) pose that differs from the
+    task's own, best score first."""
+    yield "as is", task, None
+    field, pose = ("goal_q", task.goal_pose) if vary == "goal" else ("start_q", task.start_pose)
+    own = getattr(task, field)
+    for i, (qs, score) in enumerate(task.ik_combinations(pose)):
+        if own is not None and all(np.allclose(a, b, atol=1e-9) for a, b in zip(qs, own)):
+            continue
+        yield f"{vary} combination {i}", task.replace(**{field: [q.tolist() for q in qs]}), float(score)
+
+
+def screen_peers(name, args, argv) -> bool:
+    """The ``--peers`` screening of one task (see the module's docstring); True when a candidate passes."""
+    from ikswitch import tasks
+    from ikswitch.peers import hpp as hpp_peer
+
+    task = tasks.load(name)
+    peers = list(args.peer or PEERS)
+    confirm_peers = list(args.confirm_peer or [p for p in ("ompl-tuned/two-arm", "ompl-tuned/three-arm", "hpp")])
+    if not hpp_peer.available():
+        print("HPP is not installed (pip install '.[peers]'): screening against the OMPL peer only", flush=True)
+        peers = [p for p in peers if PEERS[p][0] != "hpp"]
+        confirm_peers = [p for p in confirm_peers if PEERS[p][0] != "hpp"]
+    out = Path(args.out) if args.out else SCREENING_DIR / f"{task.name}.json"
+    settings = {"vary": args.vary, "short": args.short, "confirm": args.confirm, "confirm_seeds": args.confirm_seeds,
+                "runs": args.runs, "timeout": args.timeout, "survivors": args.survivors,
+                "max_candidates": args.max_candidates, "short_peers": {p: PEERS[p] for p in peers},
+                "confirm_peers": {p: PEERS[p] for p in confirm_peers}}
+    record = Record(out, task, argv, settings)
+    print(f"{task.name}: screening {args.vary} configurations; short {args.short:g} s ({', '.join(peers)}), "
+          f"confirm {args.confirm:g} s x {args.confirm_seeds} seeds ({', '.join(confirm_peers)}); record: {out}",
+          flush=True)
+    t0 = time.perf_counter()
+    survivors = []
+    for k, (kind, t, score) in enumerate(_candidates(task, args.vary)):
+        if k >= args.max_candidates or len(survivors) >= args.survivors:
+            break
+        goal = "the goal pose (any collision-free IK combination)" if t.goal_q is None else "its goal_q"
+        cand = {"id": k, "kind": kind, "score": score, "start_q": _rounded(t.start_q),
+                "goal_q": None if t.goal_q is None else _rounded(t.goal_q), "goal": goal}
+        record.add("candidates", cand)
+        print(f"  candidate {k} ({kind}" + (f", score {score:.2f}" if score is not None else "") + f"; {goal})",
+              flush=True)
+        first = _run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, 0, args.timeout, t.max_regrasps)
+        if not first["valid"]:
+            cand["verdict"] = "the IK-switch planner did not solve it at the task's limit (seed 0)"
+            record.save()
+            continue
+        connected = None
+        for peer in peers:
+            planner, params = PEERS[peer]
+            if _run(record, "short", cand, peer, planner, params, t, 0, args.short, 0)["success"]:
+                connected = peer
+                break
+        if connected:
+            cand["verdict"] = f"connected at regrasp limit 0 by {connected} in the {args.short:g} s screening"
+            record.save()
+            continue
+        survivors.append((cand, t))
+    passed = []
+    for cand, t in survivors:
+        print(f"  confirming candidate {cand['id']} ({cand['kind']})", flush=True)
+        connected = None
+        for peer in confirm_peers:
+            planner, params = PEERS[peer]
+            for s in range(args.confirm_seeds):
+                if _run(record, "confirm", cand, peer, planner, params, t, 100 + s, args.confirm, 0)["success"]:
+                    connected = peer
+                    break
+            if connected:
+                break
+        if connected:
+            cand["verdict"] = f"connected at regrasp limit 0 by {connected} in the {args.confirm:g} s runs"
+            record.save()
+            continue
+        runs = [_run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, s, args.timeout, t.max_regrasps)
+                for s in range(1, args.runs + 1)]
+        n_valid = 1 + sum(bool(r["valid"]) for r in runs)
+        if n_valid == args.runs + 1:
+            cand["verdict"] = (f"PASSES: no peer connected it at regrasp limit 0; the IK-switch planner solved it "
+                               f"within the limit, {n_valid}/{n_valid} seeds valid")
+            passed.append(cand)
+        else:
+            cand["verdict"] = f"the IK-switch planner solved {n_valid}/{args.runs + 1} seeds at the task's limit"
+        record.save()
+    if passed:
+        best = passed[0] if passed[0]["kind"] == "as is" else max(passed, key=lambda c: c["score"])
+        record.data["chosen"] = {k: best[k] for k in ("id", "kind", "score", "start_q", "goal_q")}
+    record.data["elapsed_s"] = round(time.perf_counter() - t0, 1)
+    record.save()
+    print(f"{task.name}: {len(passed)} candidate(s) pass"
+          + (f"; chosen: candidate {record.data['chosen']['id']} ({record.data['chosen']['kind']})" if passed else "")
+          + f" [{time.perf_counter() - t0:.0f} s]", flush=True)
+    for cand in record.data["candidates"]:
+        print(f"  candidate {cand['id']} ({cand['kind']}): {cand.get('verdict', 'not screened to the end')}")
+    return bool(passed)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("tasks", nargs="+")
     ap.add_argument("--limit0", type=float, default=20.0, help="seconds per limit-0 run (default 20)")
     ap.add_argument("--seeds", type=int, default=2, help="limit-0 seeds per planner (default 2)")
-    ap.add_argument("--runs", type=int, default=5, help="runs at the task's limit (default 5)")
+    ap.add_argument("--runs", type=int, default=5, help="runs at the task's limit (default 5; --peers: more seeds)")
     ap.add_argument("--timeout", type=float, default=30.0, help="seconds per run at the limit (default 30)")
     ap.add_argument("--goal-combos", action="store_true", help="screen the goal pose's IK combinations as goal_q")
+    ap.add_argument("--peers", action="store_true",
+                    help="screen candidate configurations against the peers (OMPL tuned, HPP), recording every run")
+    ap.add_argument("--vary", choices=("goal", "start"), default="goal", help="--peers: which configuration varies")
+    ap.add_argument("--short", type=float, default=10.0, help="--peers: seconds per short run (default 10)")
+    ap.add_argument("--confirm", type=float, default=60.0, help="--peers: seconds per confirming run (default 60)")
+    ap.add_argument("--confirm-seeds", type=int, default=2, help="--peers: confirming seeds per peer (default 2)")
+    ap.add_argument("--survivors", type=int, default=1,
+                    help="--peers: candidates that survive the short runs to confirm (default 1)")
+    ap.add_argument("--max-candidates", type=int, default=1000, help="--peers: candidates screened at most")
+    ap.add_argument("--peer", action="append", choices=sorted(PEERS), help="--peers: a short-run peer (repeatable)")
+    ap.add_argument("--confirm-peer", action="append", choices=sorted(PEERS),
+                    help="--peers: a confirming peer (repeatable)")
+    ap.add_argument("--out", help="--peers: the JSON record (default python/ikswitch/tasks/screening/TASK.json)")
     args = ap.parse_args(argv)
+    if args.peers:
+        if len(args.tasks) != 1 and args.out:
+            raise SystemExit("--out takes one task")
+        argv = sys.argv[1:] if argv is None else list(argv)
+        return 0 if all([screen_peers(t, args, argv) for t in args.tasks]) else 1
     if args.goal_combos:
         for t in args.tasks:
             screen_goal_combinations(t, args.limit0, args.timeout)

@@ -406,7 +406,7 @@ def build(spec: dict, workdir: str) -> HppModel:
     arm_names = [a["name"] for a in spec["arms"]]
     obj_root = _load_bodies(robot, spec, workdir)
     grippers, handles = _add_grippers_and_handles(robot, spec, obj_root)
-    arm_slices, object_slice = _configuration_layout(robot, spec)
+    arm_slices, object_slice = _configuration_layout(robot, spec, params)
 
     problem = hm.Problem(robot)
     problem.clearConfigValidations()
@@ -493,8 +493,9 @@ def _add_grippers_and_handles(robot, spec: dict, obj_root: str):
     return grippers, handles
 
 
-def _configuration_layout(robot, spec: dict):
-    """The slices of each arm's joints and of the object's pose in HPP's configuration vector."""
+def _configuration_layout(robot, spec: dict, params: dict):
+    """The slices of each arm's joints and of the object's pose in HPP's configuration vector; narrows
+    the arms' joint bounds by ``params["joint_bound_margin"]``."""
     model = robot.model()
     arm_slices = []
     margin = params["joint_bound_margin"]
@@ -550,7 +551,8 @@ def _constraint_graph(robot, problem, spec: dict, params: dict, grippers, handle
     both = " : ".join(f"{g} grasps {h}" for g, h in zip(grippers, handles))
     _hold_still(robot, graph, spec["arms"], grippers, handles)
     task_clearance = float(spec.get("clearance") or 0.0)
-    _security_margins(problem, factory, robot, arm_names, task_clearance + params["margin_extra"])
+    _security_margins(problem, factory, robot, [a["name"] for a in spec["arms"]],
+                      task_clearance + params["margin_extra"])
     weight = params["two_arm_loop_weight"] or (1 if spec.get("max_regrasps") == 0 else 0)
     if weight:
         for name in graph.getTransitionNames():
