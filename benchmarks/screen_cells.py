@@ -18,7 +18,7 @@ planner at the task's limit; it prints the combinations that neither connects wi
 (a weak test: the IK-switch planner and the OMPL baseline only).
 
     python benchmarks/screen_cells.py chair --peers [--vary goal|start] [--short 10] [--confirm 60]
-        [--confirm-seeds 2] [--runs 3] [--survivors 1] [--peer NAME ...] [--out FILE]
+        [--confirm-seeds 2] [--runs 4] [--passes 1] [--peer NAME ...] [--out FILE]
 
 screens candidate start / goal configurations against the strongest peers: the task as it is
 first, then (``--vary goal``, the default) every collision-free IK combination at the goal pose
@@ -28,12 +28,14 @@ task's regrasp limit must solve it (seed 0, ``--timeout`` s, the plan validated)
 limit 0 each peer (``--peer``, default all of :data:`PEERS`: the tuned OMPL peer with the sweep's
 best two-arm and three-arm configurations, HPP with its default algorithm and with M-RRT where it
 is installed) gets seed 0 for ``--short`` s; a candidate that any peer connects is discarded (a
-connection counts whether or not its path passes validation: it shows the two in one component).
-The first ``--survivors`` that none connects get each ``--confirm-peer`` (default: both OMPL
-configurations and HPP's default) for ``--confirm`` s with ``--confirm-seeds`` seeds (100, 101,
-...), and then the IK-switch planner at the task's limit ``--runs`` more seeds (1, 2, ...), every
-plan validated. A candidate passes when no peer connected it and every IK-switch run is valid; the
-task as it is, else the best-scoring candidate that passes, is the choice. Every run (stage,
+connection counts whether or not its path passes validation: it shows the two in one component;
+HPP's search runs alone, its path neither converted nor validated, see :func:`_run_hpp`).
+One that none connects gets each ``--confirm-peer`` (default: both OMPL configurations and HPP's
+default) for ``--confirm`` s with ``--confirm-seeds`` seeds (100, 101, ...), and then the
+IK-switch planner at the task's limit ``--runs`` more seeds (1, 2, ...), every plan validated. A
+candidate passes when no peer connected it and every IK-switch run is valid; the screening stops
+after ``--passes`` of them, and the task as it is, else the best-scoring candidate that passed, is
+the choice. Every run (stage,
 candidate, planner and configuration, seed, timeout, result, wall and CPU time, the 1-minute load
 average) is written to ``--out`` (default ``python/ikswitch/tasks/screening/TASK.json``) as it
 ends, so an interrupted screening keeps what it ran. The timeouts are wall clock: on a loaded
@@ -148,7 +150,8 @@ class Record:
             "note": "timeout, wall_time and planner_time are wall-clock seconds (the planners' timeouts are wall "
                     "clock); cpu_time is the planner's CPU time (this process's for ikswitch and OMPL, HPP's solve "
                     "in its worker); load_1min is the 1-minute load average when the run ended. A peer's run that "
-                    "finds a path counts as a connection whether or not the path is valid",
+                    "finds a path counts as a connection whether or not the path is valid; HPP's paths are not "
+                    "converted or validated (valid null): its search alone runs",
             "candidates": [], "runs": [], "chosen": None}
 
     def add(self, kind: str, item: dict) -> None:
@@ -170,6 +173,8 @@ def _run(record, stage, cand, peer, planner, params, task, seed, timeout, max_re
     run = {"stage": stage, "candidate": cand["id"], "peer": peer, "planner": planner, "params": dict(params),
            "seed": seed, "timeout": timeout, "max_regrasps": max_regrasps}
     c0, w0 = time.process_time(), time.perf_counter()
+    if planner == "hpp":
+        return _run_hpp(record, run, task, seed, timeout, max_regrasps, params, w0)
     try:
         r = plan(task, seed=seed, timeout=timeout, max_regrasps=max_regrasps, planner=planner, **params)
     except Exception as e:   # a peer that cannot model the task: recorded (not a connection)
@@ -180,8 +185,6 @@ def _run(record, stage, cand, peer, planner, params, task, seed, timeout, max_re
         print(f"    {stage:7s} {peer:20s} seed {seed:3d} ({timeout:g} s): ERROR {e}", flush=True)
         return run
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-    if planner == "hpp":
-        cpu = r.stats.get("planning_cpu_time")
     valid = None
     if r.success:
         rep = validate(task, r)
@@ -200,6 +203,38 @@ def _run(record, stage, cand, peer, planner, params, task, seed, timeout, max_re
     return run
 
 
+def _run_hpp(record, run, task, seed, timeout, max_regrasps, params, w0) -> dict:
+    """HPP's search alone, in its worker, as ``plan(task, planner="hpp")`` runs it (the same
+    problem, seed and timeout; a path found past the timeout is a timeout there too), without
+    converting and timing its path: plan_hpp times HPP's path with the timing stage, which on
+    the chair's limit-0 paths took over 25 s and 11 GB, while the screening needs only whether
+    HPP connects start and goal. So its path is not validated (``valid`` None): a connection
+    counts whether or not its path is valid anyway."""
+    from ikswitch.peers import hpp
+
+    spec = hpp.problem_spec(task, params)
+    spec.update(max_regrasps=int(max_regrasps), clearance=hpp.clearance_of(task))
+    answer = hpp.run_worker({"spec": spec, "seed": int(seed), "timeout": float(timeout)},
+                            timeout=2.0 * float(timeout) + 120.0)
+    st = answer.get("stats") or {}
+    planning = st.get("planning_time")
+    success = bool(answer.get("success")) and planning is not None and planning <= float(timeout)
+    status = answer.get("status", "error: no answer")
+    if answer.get("success") and not success:
+        status = f"timeout: HPP's search ended {planning:.1f} s after its start, past the {timeout:g} s timeout"
+    run.update(configuration=hpp.resolve_algorithm(hpp.check_params(params)["algorithm"], len(spec["goals"])),
+               success=success, valid=None, status=str(status)[:300], planner_time=planning,
+               wall_time=time.perf_counter() - w0, cpu_time=st.get("planning_cpu_time"),
+               regrasps=None, nodes=st.get("nodes"), load_1min=os.getloadavg()[0])
+    record.add("runs", run)
+    cpu = run["cpu_time"]
+    print(f"    {run['stage']:7s} {run['peer']:20s} seed {seed:3d} ({timeout:g} s): "
+          f"{'solved (HPP search)' if success else str(status).split(';')[0][:70]}, "
+          f"{run['wall_time']:.2f} s wall, {'-' if cpu is None else f'{cpu:.2f}'} s CPU, "
+          f"load {run['load_1min']:.1f}", flush=True)
+    return run
+
+
 def _candidates(task, vary: str):
     """``(kind, task, score)``: the task as it is, then each collision-free IK combination at the goal
     (``vary="goal"``, as ``goal_q``) or start (``"start"``, as ``start_q``) pose that differs from the
@@ -211,6 +246,28 @@ def _candidates(task, vary: str):
         if own is not None and all(np.allclose(a, b, atol=1e-9) for a, b in zip(qs, own)):
             continue
         yield f"{vary} combination {i}", task.replace(**{field: [q.tolist() for q in qs]}), float(score)
+
+
+def _screen_candidate(record, cand, t, peers, confirm_peers, args) -> str:
+    """Screens one candidate, cheapest runs first; returns its verdict."""
+    if not _run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, 0, args.timeout, t.max_regrasps)["valid"]:
+        return "the IK-switch planner did not solve it at the task's limit (seed 0)"
+    for peer in peers:
+        planner, params = PEERS[peer]
+        if _run(record, "short", cand, peer, planner, params, t, 0, args.short, 0)["success"]:
+            return f"connected at regrasp limit 0 by {peer} in the {args.short:g} s screening"
+    for peer in confirm_peers:
+        planner, params = PEERS[peer]
+        for s in range(args.confirm_seeds):
+            if _run(record, "confirm", cand, peer, planner, params, t, 100 + s, args.confirm, 0)["success"]:
+                return f"connected at regrasp limit 0 by {peer} in the {args.confirm:g} s runs"
+    runs = [_run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, s, args.timeout, t.max_regrasps)
+            for s in range(1, args.runs + 1)]
+    n_valid = 1 + sum(bool(r["valid"]) for r in runs)
+    if n_valid < args.runs + 1:
+        return f"the IK-switch planner solved {n_valid}/{args.runs + 1} seeds at the task's limit"
+    return (f"PASSES: no peer connected it at regrasp limit 0; the IK-switch planner solved it within the limit "
+            f"in {n_valid}/{n_valid} seeds, every plan valid")
 
 
 def screen_peers(name, args, argv) -> bool:
@@ -227,7 +284,7 @@ def screen_peers(name, args, argv) -> bool:
         confirm_peers = [p for p in confirm_peers if PEERS[p][0] != "hpp"]
     out = Path(args.out) if args.out else SCREENING_DIR / f"{task.name}.json"
     settings = {"vary": args.vary, "short": args.short, "confirm": args.confirm, "confirm_seeds": args.confirm_seeds,
-                "runs": args.runs, "timeout": args.timeout, "survivors": args.survivors,
+                "runs": args.runs, "timeout": args.timeout, "passes": args.passes,
                 "max_candidates": args.max_candidates, "short_peers": {p: PEERS[p] for p in peers},
                 "confirm_peers": {p: PEERS[p] for p in confirm_peers}}
     record = Record(out, task, argv, settings)
@@ -235,9 +292,9 @@ def screen_peers(name, args, argv) -> bool:
           f"confirm {args.confirm:g} s x {args.confirm_seeds} seeds ({', '.join(confirm_peers)}); record: {out}",
           flush=True)
     t0 = time.perf_counter()
-    survivors = []
+    passed = []
     for k, (kind, t, score) in enumerate(_candidates(task, args.vary)):
-        if k >= args.max_candidates or len(survivors) >= args.survivors:
+        if k >= args.max_candidates or len(passed) >= args.passes:
             break
         goal = "the goal pose (any collision-free IK combination)" if t.goal_q is None else "its goal_q"
         cand = {"id": k, "kind": kind, "score": score, "start_q": _rounded(t.start_q),
@@ -245,48 +302,10 @@ def screen_peers(name, args, argv) -> bool:
         record.add("candidates", cand)
         print(f"  candidate {k} ({kind}" + (f", score {score:.2f}" if score is not None else "") + f"; {goal})",
               flush=True)
-        first = _run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, 0, args.timeout, t.max_regrasps)
-        if not first["valid"]:
-            cand["verdict"] = "the IK-switch planner did not solve it at the task's limit (seed 0)"
-            record.save()
-            continue
-        connected = None
-        for peer in peers:
-            planner, params = PEERS[peer]
-            if _run(record, "short", cand, peer, planner, params, t, 0, args.short, 0)["success"]:
-                connected = peer
-                break
-        if connected:
-            cand["verdict"] = f"connected at regrasp limit 0 by {connected} in the {args.short:g} s screening"
-            record.save()
-            continue
-        survivors.append((cand, t))
-    passed = []
-    for cand, t in survivors:
-        print(f"  confirming candidate {cand['id']} ({cand['kind']})", flush=True)
-        connected = None
-        for peer in confirm_peers:
-            planner, params = PEERS[peer]
-            for s in range(args.confirm_seeds):
-                if _run(record, "confirm", cand, peer, planner, params, t, 100 + s, args.confirm, 0)["success"]:
-                    connected = peer
-                    break
-            if connected:
-                break
-        if connected:
-            cand["verdict"] = f"connected at regrasp limit 0 by {connected} in the {args.confirm:g} s runs"
-            record.save()
-            continue
-        runs = [_run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, s, args.timeout, t.max_regrasps)
-                for s in range(1, args.runs + 1)]
-        n_valid = 1 + sum(bool(r["valid"]) for r in runs)
-        if n_valid == args.runs + 1:
-            cand["verdict"] = (f"PASSES: no peer connected it at regrasp limit 0; the IK-switch planner solved it "
-                               f"within the limit, {n_valid}/{n_valid} seeds valid")
-            passed.append(cand)
-        else:
-            cand["verdict"] = f"the IK-switch planner solved {n_valid}/{args.runs + 1} seeds at the task's limit"
+        cand["verdict"] = _screen_candidate(record, cand, t, peers, confirm_peers, args)
         record.save()
+        if cand["verdict"].startswith("PASSES"):
+            passed.append(cand)
     if passed:
         best = passed[0] if passed[0]["kind"] == "as is" else max(passed, key=lambda c: c["score"])
         record.data["chosen"] = {k: best[k] for k in ("id", "kind", "score", "start_q", "goal_q")}
@@ -314,8 +333,8 @@ def main(argv=None) -> int:
     ap.add_argument("--short", type=float, default=10.0, help="--peers: seconds per short run (default 10)")
     ap.add_argument("--confirm", type=float, default=60.0, help="--peers: seconds per confirming run (default 60)")
     ap.add_argument("--confirm-seeds", type=int, default=2, help="--peers: confirming seeds per peer (default 2)")
-    ap.add_argument("--survivors", type=int, default=1,
-                    help="--peers: candidates that survive the short runs to confirm (default 1)")
+    ap.add_argument("--passes", type=int, default=1,
+                    help="--peers: stop after this many candidates pass (default 1)")
     ap.add_argument("--max-candidates", type=int, default=1000, help="--peers: candidates screened at most")
     ap.add_argument("--peer", action="append", choices=sorted(PEERS), help="--peers: a short-run peer (repeatable)")
     ap.add_argument("--confirm-peer", action="append", choices=sorted(PEERS),
