@@ -38,7 +38,7 @@ after ``--passes`` of them, and the task as it is, else the best-scoring candida
 the choice. Every run (stage,
 candidate, planner and configuration, seed, timeout, result, wall and CPU time, the 1-minute load
 average) is written to ``--out`` (default ``python/ikswitch/tasks/screening/TASK.json``) as it
-ends, so an interrupted screening keeps what it ran. The timeouts are wall clock: on a loaded
+ends, so an interrupted screening keeps what it ran; ``--append --only K`` adds runs for candidate K (a peer more) to a record. The timeouts are wall clock: on a loaded
 machine a planner gets less CPU than its budget, which is why the records hold both.
 """
 
@@ -248,6 +248,26 @@ def _candidates(task, vary: str):
         yield f"{vary} combination {i}", task.replace(**{field: [q.tolist() for q in qs]}), float(score)
 
 
+def _verdict(runs, cand, confirm_peers, args) -> str:
+    """A candidate's verdict over all the runs recorded for it (``--append``)."""
+    mine = [r for r in runs if r["candidate"] == cand["id"]]
+    hit = next((r for r in mine if r["max_regrasps"] == 0 and r["success"]), None)
+    if hit is not None:
+        return f"connected at regrasp limit 0 by {hit['peer']} in the {hit['timeout']:g} s runs"
+    limit = [r for r in mine if r["planner"] == "ikswitch" and r["max_regrasps"] > 0]
+    n_valid = sum(bool(r["valid"]) for r in limit)
+    if n_valid < len(limit):
+        return f"the IK-switch planner solved {n_valid}/{len(limit)} seeds at the task's limit"
+    for peer in confirm_peers:
+        n = len({r["seed"] for r in mine if r["peer"] == peer and r["timeout"] >= args.confirm})
+        if n < args.confirm_seeds:
+            return f"not screened to the end: {peer} ran {n} seed(s) of {args.confirm:g} s"
+    if len(limit) < args.runs + 1:
+        return f"not screened to the end: the IK-switch planner ran {len(limit)} seed(s) at the task's limit"
+    return (f"PASSES: no peer connected it at regrasp limit 0; the IK-switch planner solved it within the limit "
+            f"in {n_valid}/{n_valid} runs, every plan valid")
+
+
 def _screen_candidate(record, cand, t, peers, confirm_peers, args) -> str:
     """Screens one candidate, cheapest runs first; returns its verdict."""
     if not _run(record, "limit", cand, "ikswitch", "ikswitch", {}, t, 0, args.timeout, t.max_regrasps)["valid"]:
@@ -267,7 +287,7 @@ def _screen_candidate(record, cand, t, peers, confirm_peers, args) -> str:
     if n_valid < args.runs + 1:
         return f"the IK-switch planner solved {n_valid}/{args.runs + 1} seeds at the task's limit"
     return (f"PASSES: no peer connected it at regrasp limit 0; the IK-switch planner solved it within the limit "
-            f"in {n_valid}/{n_valid} seeds, every plan valid")
+            f"in {n_valid}/{n_valid} runs, every plan valid")
 
 
 def screen_peers(name, args, argv) -> bool:
@@ -288,6 +308,13 @@ def screen_peers(name, args, argv) -> bool:
                 "max_candidates": args.max_candidates, "short_peers": {p: PEERS[p] for p in peers},
                 "confirm_peers": {p: PEERS[p] for p in confirm_peers}}
     record = Record(out, task, argv, settings)
+    if args.append and out.exists():   # more runs for the same candidates: the earlier ones are kept
+        old = json.loads(out.read_text())
+        record.data["runs"] = old["runs"]
+        record.data["earlier"] = old.get("earlier", []) + [{k: old[k] for k in ("command", "started", "settings")}]
+        record.data["candidates"] = old["candidates"]
+        # the peers confirmed: the earlier ones and these (the verdicts ask for all of them)
+        record.data["settings"]["confirm_peers"] = {**old["settings"]["confirm_peers"], **settings["confirm_peers"]}
     print(f"{task.name}: screening {args.vary} configurations; short {args.short:g} s ({', '.join(peers)}), "
           f"confirm {args.confirm:g} s x {args.confirm_seeds} seeds ({', '.join(confirm_peers)}); record: {out}",
           flush=True)
@@ -296,9 +323,12 @@ def screen_peers(name, args, argv) -> bool:
     for k, (kind, t, score) in enumerate(_candidates(task, args.vary)):
         if k >= args.max_candidates or len(passed) >= args.passes:
             break
+        if args.only is not None and k not in args.only:
+            continue
         goal = "the goal pose (any collision-free IK combination)" if t.goal_q is None else "its goal_q"
         cand = {"id": k, "kind": kind, "score": score, "start_q": _rounded(t.start_q),
                 "goal_q": None if t.goal_q is None else _rounded(t.goal_q), "goal": goal}
+        record.data["candidates"] = [c for c in record.data["candidates"] if c["id"] != k]
         record.add("candidates", cand)
         print(f"  candidate {k} ({kind}" + (f", score {score:.2f}" if score is not None else "") + f"; {goal})",
               flush=True)
@@ -306,6 +336,10 @@ def screen_peers(name, args, argv) -> bool:
         record.save()
         if cand["verdict"].startswith("PASSES"):
             passed.append(cand)
+    if args.append:   # the verdicts over every run recorded for each candidate
+        for cand in record.data["candidates"]:
+            cand["verdict"] = _verdict(record.data["runs"], cand, list(record.data["settings"]["confirm_peers"]), args)
+        passed = [c for c in record.data["candidates"] if c["verdict"].startswith("PASSES")]
     if passed:
         best = passed[0] if passed[0]["kind"] == "as is" else max(passed, key=lambda c: c["score"])
         record.data["chosen"] = {k: best[k] for k in ("id", "kind", "score", "start_q", "goal_q")}
@@ -340,6 +374,9 @@ def main(argv=None) -> int:
     ap.add_argument("--confirm-peer", action="append", choices=sorted(PEERS),
                     help="--peers: a confirming peer (repeatable)")
     ap.add_argument("--out", help="--peers: the JSON record (default python/ikswitch/tasks/screening/TASK.json)")
+    ap.add_argument("--only", type=int, action="append", help="--peers: screen only this candidate (repeatable)")
+    ap.add_argument("--append", action="store_true",
+                    help="--peers: add the runs to the record's earlier ones (the verdicts then judge them all)")
     args = ap.parse_args(argv)
     if args.peers:
         if len(args.tasks) != 1 and args.out:

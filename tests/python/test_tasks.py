@@ -2,7 +2,9 @@
 
 import copy
 import dataclasses
+import json
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,15 +82,46 @@ def test_start_q_is_the_best_collision_free_combination(task):
         np.testing.assert_allclose(q, b, atol=1e-9)
 
 
-def test_chair_goal_q_is_the_best_goal_combination(chair, lshape):
-    """The chair designates its goal configuration (the paper's c_goal): the goal
-    IK combination with the largest score, each arm's FK at the goal grasp. The
-    L-shape's goal is the pose alone."""
-    assert lshape.goal_q is None
-    best_qs, _ = chair.ik_combinations()[0]
-    for arm, q, b, G in zip(chair.make_arms(), chair.goal_q, best_qs, chair.grasps):
-        np.testing.assert_allclose(q, b, atol=1e-9)
-        np.testing.assert_allclose(arm.fk(q), chair.goal_pose @ G, atol=1e-9)
+SCREENING = Path(tasks.__file__).resolve().parent / "screening"
+
+
+@pytest.mark.parametrize("name", ["lshape", "chair", "ur5_bar", "ur5_trio", "panda_rod"])
+def test_designated_configurations_are_the_screened_ones(name):
+    """A reference task's start and goal must be essentially disconnected and the task
+    solvable within its regrasp limit (reference data, section 5). Its designated
+    configurations are the ones its screening record chose (``benchmarks/screen_cells.py
+    --peers``): there no peer connected them at regrasp limit 0, each confirming peer ran
+    at least 2 seeds of at least 60 s, and the IK-switch planner solved the task within its
+    limit in every seed with a valid plan. They are collision-free IK combinations of the
+    grasps at the task's poses (computed here, not read from the record)."""
+    path = SCREENING / f"{name}.json"
+    if not path.exists():
+        pytest.skip(f"{name}: no screening record against the peers ({path.name})")
+    rec = json.loads(path.read_text())
+    task = tasks.load(name)
+    chosen = rec["chosen"]
+    assert chosen is not None, f"{name}: no candidate passed the screening"
+    assert rec["task"] == name and rec["max_regrasps"] == task.max_regrasps
+    for field in ("start_q", "goal_q"):
+        ours, theirs = getattr(task, field), chosen[field]
+        assert (ours is None) == (theirs is None), field
+        for a, b in zip(ours or (), theirs or ()):
+            np.testing.assert_allclose(a, b, atol=1e-9, err_msg=field)
+    for qs, T in ((task.start_q, task.start_pose), (task.goal_q, task.goal_pose)):
+        if qs is None:
+            continue
+        combos = task.ik_combinations(T)
+        assert any(all(np.allclose(a, b, atol=1e-9) for a, b in zip(qs, c)) for c, _ in combos)
+    runs = [r for r in rec["runs"] if r["candidate"] == chosen["id"]]
+    peers = [r for r in runs if r["max_regrasps"] == 0]
+    assert peers and not any(r["success"] for r in peers), [r for r in peers if r["success"]]
+    assert all(r["planner"] != "ikswitch" for r in peers)
+    confirm = rec["settings"]["confirm_peers"]
+    for peer in confirm:
+        long = [r for r in peers if r["peer"] == peer and r["timeout"] >= 60 and not r["status"].startswith("error")]
+        assert len({r["seed"] for r in long}) >= 2, peer
+    limit = [r for r in runs if r["max_regrasps"] == task.max_regrasps and r["planner"] == "ikswitch"]
+    assert len({r["seed"] for r in limit}) >= 3 and all(r["valid"] for r in limit)
 
 
 def test_goal_q_is_checked_and_kept(chair, tmp_path):

@@ -86,18 +86,19 @@ start_q:
 goal_pose:
   R: [[0.0038, 0.1403, -0.9901], [-0.9972, 0.0739, 0.0066], [0.0741, 0.9873, 0.1402]]
   p: [0.4820, -0.1426, 0.0689]
-# goal_q (left, right), chosen: the designated goal configuration. The paper selects one goal
-# configuration for the chair and verifies that it and the start are essentially mutually
-# disconnected. This is the goal combination with the largest summed ik_score (97.51), by the
-# same rule as start_q: both arms face forward, away from their limits. The goal pose alone is
-# not enough here, because some of its 72 combinations are connected to the start without a
-# regrasp: the OMPL baseline found such a path in every run tried (1-24 s). The paths are
-# contorted: the left arm turns to face backwards and ends 2 deg from its J1 limit, reaching
-# over its head. To this goal_q, neither planner finds a path without a regrasp in 60 s
-# (benchmarks/RESULTS.md).
+# goal_q (left, right), chosen: the designated goal configuration (the paper selects one goal
+# configuration per task and verifies that it and the start are essentially mutually disconnected).
+# Screened against the strongest peers (`python benchmarks/screen_cells.py chair --peers`, every run
+# in tasks/screening/chair.json): the 72 goal combinations best score first, each at regrasp limit 0
+# against HPP (StatesPathFinder and M-RRT) and the tuned OMPL peer (projected KPIECE1; tangent-bundle
+# RRTConnect) for 10 s, the survivors for 60 s with 2 seeds per peer, and the IK-switch planner at
+# the task's limit (5 seeds, every plan validated). HPP connects the best-scoring combination (score
+# 97.51, the goal_q designated before) and the next (95.00) without a regrasp; this one, the third
+# (88.99: the right arm as there, the left arm's wrist turned over, J4 and J6 180 deg on), no peer
+# connected, and the IK-switch planner solved it with 1-3 switches in every seed.
 goal_q:
-  - [0.2051735598609951, 1.4632506442912256, 0.5739473910482761, -1.4457644011882083, -1.3917245356560508, -0.3401165769261061]
-  - [-0.9424210830960799, 1.077747342293206, 1.1824746454933561, 0.8802837483173998, -0.8754697665423665, 0.8448903114819843]
+  - [0.205173559861, 1.463250644291, 0.573947391048, 1.695828252402, 1.391724535656, 2.801476076664]
+  - [-0.942421083096, 1.077747342293, 1.182474645493, 0.880283748317, -0.875469766542, 0.844890311482]
 
 sampling_box:
   lower: [-0.8, -0.4, -0.2]
