@@ -70,6 +70,18 @@ start_q:
 
 # Goal: the reference goal, 0.60 m in -x (36 IK combinations, all collision free).
 goal_pose: {R: [[0, 1, 0], [1, 0, 0], [0, 0, -1]], p: [-0.23, 0.005, 0.159]}
+# goal_q (left, right), chosen: the designated goal configuration (the paper selects one per task).
+# The goal pose alone is connected to the start without a regrasp: the tuned OMPL peer (KPIECE1) and
+# HPP reach some of its 36 combinations. Screened against the strongest peers (`python
+# benchmarks/screen_cells.py lshape --peers`, every run in tasks/screening/lshape.json): at regrasp
+# limit 0 HPP (StatesPathFinder and M-RRT) and the tuned OMPL peer (projected KPIECE1; tangent-bundle
+# RRTConnect), 10 s each, then 60 s with 2 seeds per peer, and the IK-switch planner at the task's
+# limit (5 seeds, every plan validated). This, the best-scoring goal combination (96.51: both arms
+# reach back over their bases, J2 and J3 negative), no peer connected; the IK-switch planner solved
+# it with one switch in every seed.
+goal_q:
+  - [-1.151111788957, -0.586168742289, -1.546866482683, 0.0, -1.008557428618, 0.419684537838]
+  - [1.060604410946, -0.7386707793, -1.283299584962, 0.0, -1.119622289328, 1.060604410946]
 
 sampling_box:
   lower: [-0.5, -0.5, 0.0]
