@@ -234,7 +234,8 @@ def test_workcell_task_helper_reproduces_the_builtin_task(lshape):
                             description=lshape.description)
     for a, b in zip(t.start_q, lshape.start_q):
         np.testing.assert_allclose(a, b, atol=1e-12)
-    assert t.replace(start_q=lshape.start_q) == lshape
+    assert t.goal_q is None and lshape.goal_q is not None   # the file designates its goal configuration
+    assert t.replace(start_q=lshape.start_q, goal_q=lshape.goal_q) == lshape
 
 
 def test_keyword_constructor(lshape):
@@ -265,7 +266,8 @@ def test_replace_goal_keeps_grasps_and_start(lshape):
     for a, b in zip(t.start_q, lshape.start_q):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(t.start_pose, lshape.start_pose)
-    assert t != lshape and t.replace(goal_pose=lshape.goal_pose, max_regrasps=1) == lshape
+    assert t.goal_q is None   # a new goal pose clears the designated goal configuration
+    assert t != lshape and t.replace(goal_pose=lshape.goal_pose, goal_q=lshape.goal_q, max_regrasps=1) == lshape
     assert not t.goal_pose.flags.writeable
 
 
