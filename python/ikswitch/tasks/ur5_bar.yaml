@@ -63,7 +63,11 @@ goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.45, 0.0, 0.30
 # convex hulls (mesh_collision: convex, as the validator sees them) the goal pose has 4 collision-free
 # IK combinations; the best-scoring one is reached from the start without a switch, the next three
 # are not, by either planner (`python benchmarks/screen_cells.py ur5_bar --goal-combos`): this is
-# the best-scoring of those (score 80.43).
+# the best-scoring of those (score 80.43). Screened again against the strongest peers (`python
+# benchmarks/screen_cells.py ur5_bar --peers`, every run in tasks/screening/ur5_bar.json): at regrasp
+# limit 0 neither HPP (StatesPathFinder, M-RRT) nor the tuned OMPL peer (projected KPIECE1,
+# tangent-bundle RRTConnect) connected it in 10 s, nor HPP's StatesPathFinder and the two OMPL
+# configurations in 60 s (2 seeds each); the IK-switch planner solved it in 5 of 5 seeds.
 goal_q:
   - [-2.467202812204, -1.93614235462, -2.110177172607, -0.666069448447, -1.570796325393, 0.896406485409]
   - [-0.674389840914, -1.205450296063, 2.110177172843, -2.475523198864, 1.570796328197, 2.245186167708]
