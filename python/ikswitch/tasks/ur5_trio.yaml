@@ -59,7 +59,12 @@ goal_pose: {rpy: [3.141592653589793, 0, 1.5707963267948966], p: [0.48, 0.0, 0.30
 # convex hulls (mesh_collision: convex) the goal pose has 8 collision-free IK combinations; the
 # best-scoring one is reached from the start without a switch; this one, the next (score
 # 122.67), is not, by either planner in 12 s (`python benchmarks/screen_cells.py ur5_trio
-# --goal-combos`), and with the meshes as given not in 60 s either.
+# --goal-combos`), and with the meshes as given not in 60 s either. Screened again against the
+# strongest peers (`python benchmarks/screen_cells.py ur5_trio --peers`, every run in
+# tasks/screening/ur5_trio.json): at regrasp limit 0 neither HPP (StatesPathFinder, M-RRT) nor the
+# tuned OMPL peer (tangent-bundle RRTConnect, projected KPIECE1) connected it in 10 s, nor HPP's
+# StatesPathFinder and the two OMPL configurations in 60 s (2 seeds each); the IK-switch planner
+# solved it in 5 of 5 seeds.
 goal_q:
   - [-2.429689549561, -2.022145700852, -1.966398620876, -0.723844653894, -1.570796325436, 0.858893222766]
   - [-0.711903103615, -1.119446949821, 1.966398621176, -2.417747993387, 1.570796328154, 2.28269943041]
