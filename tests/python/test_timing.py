@@ -281,7 +281,15 @@ def test_gripper_segments(lshape, lshape_plan):
     those parameters give other durations (and the transfers do not change)."""
     p = lshape_plan.plan
     kinds = [s.kind for s in p.segments]
-    assert kinds == ["transfer", "release", "transit", "grasp", "transfer"]
+    # transfers between IK switches, each switch an arm's release, transit and grasp (the L-shape's
+    # designated goal turns both arms' IK branches, so one placement may hold a switch of each arm)
+    assert kinds[0] == kinds[-1] == "transfer" and "release" in kinds
+    for k, kind in enumerate(kinds):
+        if kind == "release":
+            assert kinds[k + 1:k + 3] == ["transit", "grasp"]
+            assert p.segments[k].arm == p.segments[k + 1].arm == p.segments[k + 2].arm
+        elif kind in ("transit", "grasp"):
+            assert kinds[k - 1] == {"transit": "release", "grasp": "transit"}[kind]
     for seg in p.segments:
         if seg.kind in ("release", "grasp"):
             assert seg.gripper == {"action": "open" if seg.kind == "release" else "close",
