@@ -15,6 +15,10 @@ a bundled model name (``denso_vs060``) or a path relative to the YAML file. Pose
 ``{R: [[..], [..], [..]], p: [x, y, z]}`` (rows of R), ``{rpy: [r, p, y], p: [..]}``
 (URDF convention, radians) or a 4x4 list of rows; a rotation given with a few
 decimals is snapped to the nearest rotation matrix (SVD).
+
+The file format (reading and checking the fields, :class:`FieldError`) is
+:mod:`ikswitch.tasks.task_file`; the model (:class:`Task`, its parts and what it
+builds) is :mod:`ikswitch.tasks.task`.
 """
 
 from __future__ import annotations
@@ -23,19 +27,9 @@ from pathlib import Path
 
 
 from ..geometry import translation
-from .task import (
-    ArmSpec,
-    EnvironmentSpec,
-    FieldError,
-    ObjectSpec,
-    SamplingBox,
-    SupportSurface,
-    Task,
-    _parse_pose,
-    best_ik_combination,
-    ik_combinations,
-    resolve_urdf,
-)
+from .task import ArmSpec, EnvironmentSpec, ObjectSpec, SamplingBox, SupportSurface, Task, best_ik_combination, \
+    ik_combinations
+from .task_file import FieldError, _parse_pose, load_yaml, resolve_urdf
 
 __all__ = [
     "ArmSpec",
@@ -68,24 +62,6 @@ def builtin_path(name: str) -> Path:
     if name not in names():
         raise ValueError(f"no built-in task {name!r}; built-in tasks: {', '.join(names())}")
     return _HERE / f"{name}.yaml"
-
-
-def load_yaml(path) -> dict:
-    """The raw dict of a YAML task file."""
-    import yaml
-
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as e:
-        raise ValueError(f"cannot read task file {str(path)!r}: {e.strerror or e}") from None
-    try:
-        d = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise ValueError(f"task file {str(path)!r} is not valid YAML: {e}") from None
-    if not isinstance(d, dict):
-        raise ValueError(f"task file {str(path)!r} must hold a mapping of task fields, got {type(d).__name__}")
-    return d
 
 
 def load(name_or_path) -> Task:

@@ -14,7 +14,7 @@
   many of them are in static equilibrium with each arm released in turn;
 * whether the goal is trivially connected (a straight closed-chain tracking from
   the start reaches it), connected without IK switches (the planner with a
-  regrasp limit of 0 finds a path), or needs IK switches (it does not within its
+  IK-switch limit of 0 finds a path), or needs IK switches (it does not within its
   share of the time budget, and the planner at the task's limit does);
 * a picture of the start and of the goal scene (PyBullet's TinyRenderer,
   headless), written next to the report.
@@ -172,7 +172,7 @@ def connectivity(task, budget: float = 20.0, seed: int = 0) -> dict:
     """Whether the goal is trivially connected, connected without IK switches, or
     needs them, screened within ``budget`` seconds: a straight closed-chain tracking
     from the start towards the goal pose (no switch); then the IK-switch planner with
-    regrasp limit 0 for half the budget; then at the task's limit for the rest."""
+    IK-switch limit 0 for half the budget; then at the task's limit for the rest."""
     from .. import _core
     from ..planner import plan, system_of
 
@@ -203,7 +203,7 @@ def connectivity(task, budget: float = 20.0, seed: int = 0) -> dict:
                            f"{r1.stats['total_time']:.2f} s (limit {task.max_regrasps})")
         out["verdict"] = f"needs IK switches ({r1.stats.get('regrasps', 0)} in the plan found)"
     else:
-        out["switches"] = f"not solved at the regrasp limit {task.max_regrasps} in {rest:.1f} s ({r1.status})"
+        out["switches"] = f"not solved at the IK-switch limit {task.max_regrasps} in {rest:.1f} s ({r1.status})"
         out["verdict"] = "not solved within the budget"
     return out
 
@@ -310,66 +310,18 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
     ``<task>_check.txt`` / ``.json`` are written (None: nothing is written)."""
     t0 = time.perf_counter()
     rep = CheckReport(task=task.name, start_q_chosen=task.start_q_chosen)
-    arms = task._arms
-    world = task._get_world()
     poses = {"start": np.asarray(task.start_pose), "goal": np.asarray(task.goal_pose)}
-    for i, (spec, arm) in enumerate(zip(task.arms, arms)):
+    for i, (spec, arm) in enumerate(zip(task.arms, task._arms)):
         rep.arms.append({"name": spec.name, "model": Path(spec.file_urdf).name, "dof": arm.dof,
                          "start_solutions": len(arm.ik(poses["start"] @ task.grasps[i])),
                          "goal_solutions": len(arm.ik(poses["goal"] @ task.grasps[i]))})
-    from .task import ik_combinations
-
-    configs = {}
-    for where, T in poses.items():
-        all_c = ik_combinations(arms, world, T, task.grasps, collision_free=False)
-        free = ik_combinations(arms, world, T, task.grasps, collision_free=True)
-        rep.combinations[where] = {"total": len(all_c), "collision_free": len(free)}
-        if where == "start":
-            configs[where] = [np.asarray(q) for q in task.start_q]
-        elif task.goal_q is not None:
-            configs[where] = [np.asarray(q) for q in task.goal_q]
-        elif free:
-            configs[where] = free[0][0]
-        if len(free) == 1:
-            rep.problems.append(Problem(f"{where}_pose", f"has a single collision-free IK combination: the {where} "
-                                        "is tightly constrained", "warning"))
-    from ..parameters import PARAMETERS
-
-    # the collision clearance, where the planner declares one (else only contact counts)
-    clearance = float(task.params.get("clearance", PARAMETERS["clearance"].default)) if "clearance" in PARAMETERS \
-        else 0.0
-    for where, qs in configs.items():
-        pairs = _nearest_pairs(task, qs, poses[where])
-        rep.nearest_pairs[where] = pairs[:NEAREST_PAIRS]
-        for a, b, kind, d in pairs:
-            if d < clearance:
-                fieldname = f"{where}_pose" if kind == "object-environment" or where == "goal" else "start_q"
-                if where == "start" and task.start_q_chosen:
-                    fieldname = "start_pose"
-                rep.problems.append(Problem(fieldname, f"{a} - {b} ({kind}) are {d * 1000:.1f} mm apart at the "
-                                            f"{where}, under the clearance of {clearance * 1000:.1f} mm "
-                                            "(params.clearance)", "warning"))
+    configs = _check_combinations(task, poses, rep)
+    _check_clearances(task, configs, poses, rep)
     obj = task.object
     com = np.asarray(obj.com, dtype=float)
     rep.object = {"mass": float(obj.mass), "com": com.tolist(),
                   "com_world": {w: (T[:3, :3] @ com + T[:3, 3]).tolist() for w, T in poses.items()}}
-    if task.supports:
-        for where, T in poses.items():
-            p = _placements(task, T, seed=seed)
-            rep.placements[where] = p
-            if p["found"] == 0:
-                rep.problems.append(Problem("supports", f"no placement on any support near the {where} pose: the "
-                                            "object cannot rest for an IK switch there (a support within reach, "
-                                            "or a start/goal closer to one)", "warning"))
-            else:
-                for name, n in p["equilibrium"].items():
-                    if n == 0:
-                        rep.problems.append(Problem(
-                            "params.max_grip_force", f"no placement near the {where} pose is in static equilibrium "
-                            f"with arm {name!r} released (raise the grip force, the friction of supports, or move "
-                            "the grasps towards the centre of mass)", "warning"))
-    elif task.max_regrasps > 0:
-        rep.problems.append(Problem("supports", "is empty: IK switches need a support to rest the object on"))
+    _check_supports(task, poses, seed, rep)
     if budget > 0:
         rep.connectivity = connectivity(task, budget=budget, seed=seed)
         v = rep.connectivity["verdict"]
@@ -388,3 +340,68 @@ def check_task(task, budget: float = 20.0, out_dir=None, seed: int = 0, render: 
         (out / f"{task.name}_check.txt").write_text(str(rep) + "\n")
         (out / f"{task.name}_check.json").write_text(json.dumps(rep.to_dict(), indent=1))
     return rep
+
+
+def _check_combinations(task, poses: dict, rep: CheckReport) -> dict:
+    """The IK combinations at the start and the goal (counted in ``rep``); returns
+    the configuration checked at each (the start's, the designated or best goal)."""
+    from .task import ik_combinations
+
+    arms, world = task._arms, task._get_world()
+    configs = {}
+    for where, T in poses.items():
+        all_c = ik_combinations(arms, world, T, task.grasps, collision_free=False)
+        free = ik_combinations(arms, world, T, task.grasps, collision_free=True)
+        rep.combinations[where] = {"total": len(all_c), "collision_free": len(free)}
+        if where == "start":
+            configs[where] = [np.asarray(q) for q in task.start_q]
+        elif task.goal_q is not None:
+            configs[where] = [np.asarray(q) for q in task.goal_q]
+        elif free:
+            configs[where] = free[0][0]
+        if len(free) == 1:
+            rep.problems.append(Problem(f"{where}_pose", f"has a single collision-free IK combination: the {where} "
+                                        "is tightly constrained", "warning"))
+    return configs
+
+
+def _check_clearances(task, configs: dict, poses: dict, rep: CheckReport) -> None:
+    """The nearest pairs at the start and the goal; a warning for each under the clearance."""
+    from ..parameters import PARAMETERS
+
+    # the collision clearance, where the planner declares one (else only contact counts)
+    clearance = float(task.params.get("clearance", PARAMETERS["clearance"].default)) if "clearance" in PARAMETERS \
+        else 0.0
+    for where, qs in configs.items():
+        pairs = _nearest_pairs(task, qs, poses[where])
+        rep.nearest_pairs[where] = pairs[:NEAREST_PAIRS]
+        for a, b, kind, d in pairs:
+            if d < clearance:
+                fieldname = f"{where}_pose" if kind == "object-environment" or where == "goal" else "start_q"
+                if where == "start" and task.start_q_chosen:
+                    fieldname = "start_pose"
+                rep.problems.append(Problem(fieldname, f"{a} - {b} ({kind}) are {d * 1000:.1f} mm apart at the "
+                                            f"{where}, under the clearance of {clearance * 1000:.1f} mm "
+                                            "(params.clearance)", "warning"))
+
+
+def _check_supports(task, poses: dict, seed: int, rep: CheckReport) -> None:
+    """Placements near the start and the goal, and their static equilibrium."""
+    if not task.supports:
+        if task.max_regrasps > 0:
+            rep.problems.append(Problem("supports", "is empty: IK switches need a support to rest the object on"))
+        return
+    for where, T in poses.items():
+        p = _placements(task, T, seed=seed)
+        rep.placements[where] = p
+        if p["found"] == 0:
+            rep.problems.append(Problem("supports", f"no placement on any support near the {where} pose: the "
+                                        "object cannot rest for an IK switch there (a support within reach, "
+                                        "or a start/goal closer to one)", "warning"))
+            continue
+        for name, n in p["equilibrium"].items():
+            if n == 0:
+                rep.problems.append(Problem(
+                    "params.max_grip_force", f"no placement near the {where} pose is in static equilibrium "
+                    f"with arm {name!r} released (raise the grip force, the friction of supports, or move "
+                    "the grasps towards the centre of mass)", "warning"))
