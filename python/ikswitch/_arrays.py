@@ -1,5 +1,5 @@
 """Array checks shared by the path and plan containers (:mod:`ikswitch.paths`,
-:mod:`ikswitch.plan`): conversion with a message that names the field, and the
+:mod:`ikswitch.plan_format`): conversion with a message that names the field, and the
 waypoint arrays of a timed motion (object poses, every arm's joints, times)."""
 
 from __future__ import annotations

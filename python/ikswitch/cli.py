@@ -62,7 +62,7 @@ def _demo(args) -> int:
         status = "COLLISION " + ", ".join(f"{x}-{y}" for x, y, _ in hits[:3]) if hits else "free"
         print(f"  {name:45s} {status}; closest {a} - {b}: {d * 1000:.1f} mm")
 
-    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK-switch regrasps):")
+    print("\nplanning the chair-frame flip (reference Task 2, at most 3 IK switches):")
     return _demo_task("chair", args.seed, args.out, quiet_header=True)
 
 
@@ -160,7 +160,7 @@ def _export(args) -> int:
     from pathlib import Path
 
     from .export import write_csv, write_ros
-    from .plan import Plan
+    from .plan_format import Plan
 
     plan = Plan.load(args.plan)
     if args.rate is not None and args.format != "csv":
@@ -234,7 +234,7 @@ def main(argv=None) -> int:
     p.add_argument("task")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
-    p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's regrasp limit")
+    p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's IK-switch limit")
     p.add_argument("--planner", choices=list(PLANNERS), default="ikswitch",
                    help="ompl, ompl-projected: the OMPL peer (ikswitch.peers.ompl); hpp: HPP's manipulation "
                         "planner (needs 'pip install ikswitch[peers]')")

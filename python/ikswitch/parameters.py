@@ -23,7 +23,8 @@ import numpy as np
 from . import _core
 from .timing.parameters import DECLARED as _STAGE_DECLARED
 
-__all__ = ["CORE_PARAMETERS", "Parameter", "PARAMETERS", "RENAMED", "check_parameters", "markdown_table", "cli_help"]
+__all__ = ["CORE_PARAMETERS", "Parameter", "PARAMETERS", "RENAMED", "check_parameters", "cli_help", "keyword_list",
+           "markdown_table"]
 
 
 @dataclass(frozen=True)
@@ -125,6 +126,31 @@ def markdown_table() -> str:
         default = str(p.default).lower() if p.type is bool else f"{p.default:g}"
         rows.append(f"| `{p.name}` | {p.stage} | {p.type.__name__} | {default} | {p.range_text} | {p.unit} | {p.doc} |")
     return "\n".join(rows) + "\n"
+
+
+def keyword_line(p: Parameter) -> str:
+    """One parameter as :func:`ikswitch.plan`'s docstring lists it: name, type,
+    unit, default, range and meaning."""
+    unit = f", {p.unit}" if p.unit else ""
+    return (f"* ``{p.name}`` ({p.type.__name__}{unit}, default {_default_text(p)}, {p.range_text}): "
+            f"{p.doc}")
+
+
+def keyword_list(names) -> str:
+    """The docstring list of the parameters ``names`` (:func:`keyword_line` each),
+    grouped by stage in the registry's order."""
+    lines, stage = [], None
+    for name in names:
+        p = PARAMETERS[name]
+        if p.stage != stage:
+            stage = p.stage
+            lines += ["", f"Stage {stage!r}:", ""] if lines else [f"Stage {stage!r}:", ""]
+        lines.append(keyword_line(p))
+    return "\n".join(lines)
+
+
+def _default_text(p: Parameter) -> str:
+    return str(p.default).lower() if p.type is bool else f"{p.default:g}"
 
 
 def cli_help() -> str:

@@ -15,15 +15,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from . import _core
-from .parameters import CORE_PARAMETERS, PARAMETERS
+from .parameters import CORE_PARAMETERS, PARAMETERS, keyword_list
 from .paths import GlobalPath
+from .plan_format import Plan
+from .tasks import Task
 from .timing.parameters import TIMING_PARAMETERS
 
-__all__ = ["plan", "PlanResult", "PLANNERS", "system_of", "goal_configurations"]
+__all__ = ["plan", "PlanResult", "FROM_TASK", "PLANNERS", "PLAN_KEYWORDS", "system_of", "goal_configurations"]
 
 # The OMPL peer under three names (ikswitch.peers.ompl): any configuration (stock
 # OMPL by default), the project's baseline, and the sweep's best per query class;
@@ -47,32 +50,48 @@ PHYSICAL_PARAMS = ("max_grip_force", "finger_friction", "clearance")
 
 @dataclass
 class PlanResult:
-    """What :func:`plan` returns.
+    """What :func:`plan` returns: the outcome of one planning call.
 
-    ``success``, ``status`` ("solved" or why not), ``stats`` (``total_time``,
-    ``global_time``, ``regrasp_time``, ``postprocess_time`` in seconds,
-    ``iterations``, tree sizes, ``regrasps``, ``stage2_failures``), the stage-1
-    ``global_path`` (closed-chain transfers separated by IK-switch requests) and
-    the complete timed ``plan`` (:class:`ikswitch.Plan`; None on failure or with
-    ``plan_regrasps=False``).
+    A failed run is a result too (``success`` False, ``status`` saying why), so
+    that benchmarks count failures rather than catch exceptions.
     """
 
+    #: Whether a plan (or, with ``plan_regrasps=False`` or an untimed OMPL peer, a
+    #: global path) was found within the timeout.
     success: bool
+    #: ``"solved"``, or why not (``"timeout"``, ``"timing failed: ..."``, an invalid goal, ...).
     status: str
+    #: Figures of the run: ``total_time``, ``global_time`` (stage 1),
+    #: ``regrasp_time`` (stage 2: planning the IK switches), ``postprocess_time``,
+    #: ``timing_time`` (all in seconds),
+    #: ``iterations``, tree sizes, ``regrasps`` (the number of IK switches in the
+    #: path), ``stage2_failures``; ``duration`` (s of motion) when a plan was timed.
+    #: The keys are those of the C++ planner and of the benchmark records (a file
+    #: format): ``regrasp`` in a key counts IK switches.
     stats: dict
+    #: The stage-1 global path: closed-chain transfers separated by IK switches
+    #: (None on failure and for HPP, which returns a plan only).
     global_path: GlobalPath | None
+    #: The planner that ran (one of :data:`PLANNERS`).
     planner: str
+    #: The task's name.
     task: str
+    #: The seed it ran with.
     seed: int
+    #: The parameters it ran with: the task's, overridden by the call's keywords
+    #: (an OMPL peer's: its whole configuration).
     params: dict = field(default_factory=dict)
-    plan: object = None
+    #: The complete timed plan (format v2), which :func:`ikswitch.validate` checks
+    #: and :func:`ikswitch.execute` runs; None on failure or with ``plan_regrasps=False``.
+    plan: Plan | None = None
 
     def summary(self) -> str:
+        """One line: the outcome, the time, the IK switches and the plan's size."""
         s = self.stats
         line = (f"{self.task}: {self.planner} seed {self.seed}: {'SUCCESS' if self.success else 'FAILURE'} "
                 f"in {s.get('total_time', 0.0):.3f} s")
         if self.success:
-            line += f", {s.get('regrasps', 0)} regrasp(s)"
+            line += f", {s.get('regrasps', 0)} IK switch(es)"
             if self.plan is not None:
                 line += f", {len(self.plan.segments)} segments, {self.plan.duration:.1f} s of motion"
                 if s.get("global_time") is not None:   # a planner with two stages
@@ -83,6 +102,7 @@ class PlanResult:
         return line
 
     def to_dict(self) -> dict:
+        """Plain lists, numbers and strings (JSON), the plan and path by their own ``to_dict``."""
         return {"success": self.success, "status": self.status, "stats": dict(self.stats), "planner": self.planner,
                 "task": self.task, "seed": self.seed, "params": dict(self.params),
                 "global_path": self.global_path.to_dict() if self.global_path is not None else None,
@@ -142,47 +162,56 @@ def _check_number(name, value, positive=True):
         raise ValueError(f"{name} must be a positive number, got {value!r}")
 
 
-def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = None, planner: str = "ikswitch",
-         **params) -> PlanResult:
-    """Plans the task: returns a :class:`PlanResult`.
+#: The registry's parameters :func:`plan` takes as keywords, in the registry's
+#: order: all but ``max_regrasps`` (a keyword of its own) and the hardware's
+#: :data:`PHYSICAL_PARAMS` (the task's). ``tests/python/test_api.py`` keeps
+#: :func:`plan`'s signature equal to this list.
+PLAN_KEYWORDS = tuple(name for name in PARAMETERS if name != "max_regrasps" and name not in PHYSICAL_PARAMS)
 
-    ``timeout`` (s) bounds the whole call: the search, then the timing of its plan
-    (:data:`TIMING_RESERVE`). ``max_regrasps`` defaults to the task's limit. ``params``
-    override the task's planner parameters (:data:`ikswitch.parameters.PARAMETERS`:
-    ``range``, ``nearest_k``, ``goal_configs``, ``velocity_scale``, ...) and timing
-    parameters (``velocity_scaling``, ``acceleration_scaling``,
-    ``object_speed_limit``, ...: the stage "timing" of the registry); an unknown
-    one raises ValueError naming it.
-    A timing parameter where nothing is timed is an error too (``plan_regrasps=False``
-    returns a global path only; so does an OMPL peer with ``time_parameterize=False``).
-    """
+
+class _FromTask:
+    """The default of :func:`plan`'s parameter keywords: not given, so the task's
+    ``params`` decide, else the registry's default (None is a value, and an error)."""
+
+    def __repr__(self) -> str:
+        return "FROM_TASK"
+
+
+#: The default of :func:`plan`'s parameter keywords (see :class:`_FromTask`).
+FROM_TASK: Any = _FromTask()
+
+
+def plan(task: Task, *, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = None,
+         planner: str = "ikswitch",
+         range: float = FROM_TASK, nearest_k: int = FROM_TASK, goal_configs: int = FROM_TASK,
+         keep_partial: bool = FROM_TASK, regrasp_penalty: float = FROM_TASK,
+         blacklist_radius: float = FROM_TASK, stage1_share: float = FROM_TASK,
+         plan_regrasps: bool = FROM_TASK, rotation_weight: float = FROM_TASK,
+         velocity_scale: float = FROM_TASK, check_period: float = FROM_TASK,
+         max_object_speed: float = FROM_TASK, max_object_angular_speed: float = FROM_TASK,
+         max_step_translation: float = FROM_TASK, max_step_rotation: float = FROM_TASK,
+         diff_ik_iterations: int = FROM_TASK, diff_ik_tolerance_sq: float = FROM_TASK,
+         limit_margin: float = FROM_TASK, regrasp_backoff: float = FROM_TASK,
+         placement_tries: int = FROM_TASK, candidates_per_try: int = FROM_TASK,
+         switch_family_failures: int = FROM_TASK, switch_family_tolerance: float = FROM_TASK,
+         placement_perturbation: float = FROM_TASK, retreat_distance: float = FROM_TASK,
+         transit_timeout: float = FROM_TASK, shortcut_attempts: int = FROM_TASK,
+         velocity_scaling: float = FROM_TASK, acceleration_scaling: float = FROM_TASK,
+         object_speed_limit: float = FROM_TASK, object_angular_speed_limit: float = FROM_TASK,
+         gripper_time: float = FROM_TASK, gripper_settle_time: float = FROM_TASK,
+         **peer_options: Any) -> PlanResult:
+    # The docstring is _PLAN_DOC with the registry's list of keywords (set below).
+    # The keywords given (FROM_TASK: the task's value, else the registry's default).
+    given = {name: value for name, value in locals().items() if name in PLAN_KEYWORDS and value is not FROM_TASK}
     if planner not in PLANNERS:
         raise ValueError(f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}")
     _check_number("timeout", timeout)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    for name in PHYSICAL_PARAMS:
-        if name in params:
-            raise _core.InvalidInputError(
-                f"planner parameter {name!r} describes the hardware, not the planner: set it in the task "
-                f"(task.replace(params={{..., {name!r}: value}}) or the task file's params) so that "
-                f"validate() checks the plan under the same physics")
-    timing_overrides = {}
-    for name in TIMING_PARAMETERS:
-        if name in params:
-            timing_overrides[name] = PARAMETERS[name].check(params.pop(name))
-    if timing_overrides:
-        # A timing parameter of a call that times nothing would do nothing: an error.
-        name = next(iter(timing_overrides))
-        if planner.startswith("ompl") and params.get("time_parameterize", True) is False:
-            raise _core.InvalidInputError(
-                f"planner parameter {name!r} times a complete plan, and with time_parameterize=False the {planner} "
-                f"planner returns a global path only (no plan to time)")
-        plans = params.get("plan_regrasps", (task.params or {}).get("plan_regrasps", True))
-        if not plans:
-            raise _core.InvalidInputError(
-                f"planner parameter {name!r} times a complete plan, and with plan_regrasps=False the planner "
-                f"returns a global path only (no plan to time)")
+    # The C++ planner (or the peer) checks every name and value; an unknown one is an error naming it.
+    params = {**given, **peer_options}
+    _refuse_physical(params)
+    timing_overrides = _timing_overrides(task, planner, params)
     if max_regrasps is None:
         max_regrasps = task.max_regrasps
     if isinstance(max_regrasps, bool) or not isinstance(max_regrasps, (int, np.integer)) or max_regrasps < 0:
@@ -195,62 +224,149 @@ def plan(task, seed: int = 1, timeout: float = 10.0, max_regrasps: int | None = 
                      timing=timing_parameters(task.params, timing_overrides), **params)
         r.params.update(timing_overrides)
         return r
-    system = system_of(task)
-    start_q = [np.asarray(q) for q in task.start_q]
-    start_pose = np.asarray(task.start_pose)
-    goal_pose = np.asarray(task.goal_pose)
-
     if planner == "ikswitch":
-        merged = {k: v for k, v in (task.params or {}).items() if k in CORE_PARAMETERS}
-        merged.update(params)
-        # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
-        designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}
-        # The search leaves the timing stage its share of the timeout (see TIMING_RESERVE).
-        search = float(timeout) - min(TIMING_RESERVE, 0.25 * float(timeout))
-        raw = _core.plan_ikswitch(system, start_q, start_pose, goal_pose, np.asarray(task.sampling_box.lower),
-                                  np.asarray(task.sampling_box.upper), timeout=search, seed=int(seed),
-                                  max_regrasps=int(max_regrasps), **merged, **designated)
+        raw, merged = _run_ikswitch(task, int(seed), float(timeout), int(max_regrasps), params)
     else:
-        from .peers.ompl import configuration_for
-
-        merged, label = configuration_for(planner, task, params)
-        # The path timed by the timing stage, as the IK-switch planner's plans, so that plan durations compare.
-        merged.setdefault("time_parameterize", True)
-        # The OMPL peer's goal: the designated goal configuration, else every
-        # collision-free IK combination at the goal pose (OMPL GoalStates), or the
-        # first goal_configs of them.
-        n_goals = merged.pop("goal_configs", None)
-        if n_goals is not None and (isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer))
-                                    or n_goals < 1):
-            raise _core.InvalidInputError(f"planner parameter 'goal_configs' must be an integer >= 1, got {n_goals!r}")
-        goals = goal_configurations(task)[:n_goals]
-        if not goals:
-            raw = {"success": False, "status": "invalid goal: no collision-free IK combination at the goal pose",
-                   "stats": {"total_time": 0.0, "global_time": 0.0, "regrasp_time": 0.0, "regrasps": 0,
-                             "stage2_failures": 0}, "global_path": None}
-        else:
-            raw = _core.plan_constrained(system, start_q, start_pose, goals, goal_pose, timeout=float(timeout),
-                                         seed=int(seed), **merged)
-            raw["stats"]["configuration"] = f"{label}: {raw['configuration']}"
-        if n_goals is not None:
-            merged["goal_configs"] = n_goals
+        raw, merged = _run_ompl(task, planner, int(seed), float(timeout), params)
     success, status, stats = bool(raw["success"]), raw["status"], dict(raw["stats"])
     gp = GlobalPath.from_dict(raw["global_path"]) if success else None
     full = None
     if success and raw.get("plan") is not None:
-        from .timing import TimingError, time_plan, timing_parameters
-
-        try:
-            full = time_plan(task, raw["plan"], timing_parameters(task.params, timing_overrides), stats=stats)
-        except TimingError as e:
-            success, status, gp = False, f"timing failed: {e}", None
-            stats["timing_time"] = 0.0
-        else:
-            stats["timing_time"] = full.stats["timing_time"]
-            stats["total_time"] += stats["timing_time"]
-            stats["duration"] = full.duration
-            full.stats.update(total_time=stats["total_time"])
+        full, why = _time(task, raw["plan"], timing_overrides, stats)
+        if full is None:
+            success, status, gp = False, why, None
     merged.update(timing_overrides)
     return PlanResult(success=success, status=status, stats=stats, global_path=gp,
                       planner=planner, task=task.name, seed=int(seed), params=merged, plan=full)
 
+
+_PLAN_DOC = """Plans ``task`` (a :class:`~ikswitch.tasks.Task`): returns a :class:`PlanResult`.
+
+A planning failure is a result with ``success = False`` and a ``status``
+saying why; bad input (an unknown parameter, a value out of its range, a
+negative timeout) raises ``ValueError`` (``ikswitch.InvalidInputError`` from
+the C++ checks) naming it. The same seed gives the same plan.
+
+``seed``: the planner's random seed (a non-negative integer).
+
+``timeout`` (s): bounds the whole call: the search, then the timing of its
+plan (the search stops :data:`TIMING_RESERVE` before it).
+
+``max_regrasps``: the largest number of IK switches in the plan (the task
+file's field and the CLI's ``--max-regrasps`` keep this name; it counts IK
+switches, not grasp segments); default: the task's.
+
+``planner``: one of :data:`PLANNERS`: ``"ikswitch"`` (the IK-switch planner),
+``"ompl"``, ``"ompl-projected"``, ``"ompl-tuned"`` (the OMPL peer,
+:mod:`ikswitch.peers.ompl`) or ``"hpp"`` (HPP, :mod:`ikswitch.peers.hpp`).
+
+The planner and timing parameters (:data:`ikswitch.parameters.PARAMETERS`);
+each one not given (:data:`FROM_TASK`) is the task's ``params``, else the
+registry's default shown.
+A timing parameter where nothing is timed is an error too
+(``plan_regrasps=False`` returns a global path only; so does an OMPL peer with
+``time_parameterize=False``). The task's hardware parameters
+(:data:`PHYSICAL_PARAMS`) are not keywords: ``validate`` judges a plan under
+the physics of its task.
+
+{parameters}
+
+``peer_options``: an OMPL peer's or HPP's own options (``space``,
+``algorithm``, ``time_parameterize``, ``query_class``, ...; see
+:mod:`ikswitch.peers.ompl` and :mod:`ikswitch.peers.hpp`); with the IK-switch
+planner any other keyword is an error naming it.
+"""
+
+plan.__doc__ = _PLAN_DOC.format(parameters=keyword_list(PLAN_KEYWORDS))
+
+
+def _refuse_physical(params: dict) -> None:
+    for name in PHYSICAL_PARAMS:
+        if name in params:
+            raise _core.InvalidInputError(
+                f"planner parameter {name!r} describes the hardware, not the planner: set it in the task "
+                f"(task.replace(params={{..., {name!r}: value}}) or the task file's params) so that "
+                f"validate() checks the plan under the same physics")
+
+
+def _timing_overrides(task, planner: str, params: dict) -> dict:
+    """The timing keywords, checked and taken out of ``params``; a timing keyword of
+    a call that times nothing would do nothing: an error."""
+    overrides = {}
+    for name in TIMING_PARAMETERS:
+        if name in params:
+            overrides[name] = PARAMETERS[name].check(params.pop(name))
+    if overrides:
+        name = next(iter(overrides))
+        if planner.startswith("ompl") and params.get("time_parameterize", True) is False:
+            raise _core.InvalidInputError(
+                f"planner parameter {name!r} times a complete plan, and with time_parameterize=False the {planner} "
+                f"planner returns a global path only (no plan to time)")
+        plans = params.get("plan_regrasps", (task.params or {}).get("plan_regrasps", True))
+        if not plans:
+            raise _core.InvalidInputError(
+                f"planner parameter {name!r} times a complete plan, and with plan_regrasps=False the planner "
+                f"returns a global path only (no plan to time)")
+    return overrides
+
+
+def _run_ikswitch(task, seed: int, timeout: float, max_regrasps: int, params: dict) -> tuple:
+    """The C++ IK-switch planner's raw result, and the parameters it ran with."""
+    system = system_of(task)
+    merged = {k: v for k, v in (task.params or {}).items() if k in CORE_PARAMETERS}
+    merged.update(params)
+    # A designated goal configuration roots the goal tree; else the C++ planner takes the pose's IK combinations.
+    designated = {} if task.goal_q is None else {"goal_q": goal_configurations(task)}
+    # The search leaves the timing stage its share of the timeout (see TIMING_RESERVE).
+    search = timeout - min(TIMING_RESERVE, 0.25 * timeout)
+    raw = _core.plan_ikswitch(system, [np.asarray(q) for q in task.start_q], np.asarray(task.start_pose),
+                              np.asarray(task.goal_pose), np.asarray(task.sampling_box.lower),
+                              np.asarray(task.sampling_box.upper), timeout=search, seed=seed,
+                              max_regrasps=max_regrasps, **merged, **designated)
+    return raw, merged
+
+
+def _run_ompl(task, planner: str, seed: int, timeout: float, params: dict) -> tuple:
+    """The OMPL peer's raw result, and the configuration it ran with."""
+    from .peers.ompl import configuration_for
+
+    system = system_of(task)
+    merged, label = configuration_for(planner, task, params)
+    # The path timed by the timing stage, as the IK-switch planner's plans, so that plan durations compare.
+    merged.setdefault("time_parameterize", True)
+    # The OMPL peer's goal: the designated goal configuration, else every
+    # collision-free IK combination at the goal pose (OMPL GoalStates), or the
+    # first goal_configs of them.
+    n_goals = merged.pop("goal_configs", None)
+    if n_goals is not None and (isinstance(n_goals, bool) or not isinstance(n_goals, (int, np.integer))
+                                or n_goals < 1):
+        raise _core.InvalidInputError(f"planner parameter 'goal_configs' must be an integer >= 1, got {n_goals!r}")
+    goals = goal_configurations(task)[:n_goals]
+    if not goals:
+        raw = {"success": False, "status": "invalid goal: no collision-free IK combination at the goal pose",
+               "stats": {"total_time": 0.0, "global_time": 0.0, "regrasp_time": 0.0, "regrasps": 0,
+                         "stage2_failures": 0}, "global_path": None}
+    else:
+        raw = _core.plan_constrained(system, [np.asarray(q) for q in task.start_q], np.asarray(task.start_pose),
+                                     goals, np.asarray(task.goal_pose), timeout=timeout, seed=seed, **merged)
+        raw["stats"]["configuration"] = f"{label}: {raw['configuration']}"
+    if n_goals is not None:
+        merged["goal_configs"] = n_goals
+    return raw, merged
+
+
+def _time(task, geometric: dict, overrides: dict, stats: dict) -> tuple:
+    """``(timed plan, None)`` of a geometric plan, ``(None, why)`` when the timing
+    fails; ``stats`` gains the timing's time and the plan's duration."""
+    from .timing import TimingError, time_plan, timing_parameters
+
+    try:
+        full = time_plan(task, geometric, timing_parameters(task.params, overrides), stats=stats)
+    except TimingError as e:
+        stats["timing_time"] = 0.0
+        return None, f"timing failed: {e}"
+    stats["timing_time"] = full.stats["timing_time"]
+    stats["total_time"] += stats["timing_time"]
+    stats["duration"] = full.duration
+    full.stats.update(total_time=stats["total_time"])
+    return full, None

@@ -19,7 +19,7 @@ import pytest
 import ikswitch
 from ikswitch import tasks
 from ikswitch.geometry import pose_residual, translation
-from ikswitch.plan import VERSION as PLAN_VERSION
+from ikswitch.plan_format import VERSION as PLAN_VERSION
 from ikswitch.planner import plan as run_planner
 
 pytestmark = pytest.mark.skipif(PLAN_VERSION < 2, reason="the planner writes plan format version 1 (untimed "

@@ -85,7 +85,7 @@ import numpy as np
 
 from ..export import TrajectoryPlayer
 from ..geometry import inverse, pose_residual, rot_y
-from ..plan import Plan
+from ..plan_format import Plan
 from .compliance import ComplianceController, ComplianceGains
 from .ft_sensor import FTSensor, shift_wrench
 from .world import SimWorld

@@ -1,7 +1,7 @@
 """Timing: the pipeline stage after planning. The C++ planner returns a
 *geometric* plan (collision-checked waypoints of closed-chain transfers and free
 transits, and the releases and grasps between them); :func:`time_plan` turns it
-into the timed plan of format v2 (:mod:`ikswitch.plan`) that a controller runs.
+into the timed plan of format v2 (:mod:`ikswitch.plan_format`) that a controller runs.
 
 Why TOPP-RA (``toppra``) and not Ruckig: see :mod:`ikswitch.timing.time_law`.
 

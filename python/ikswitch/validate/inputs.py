@@ -1,6 +1,6 @@
 """What :func:`ikswitch.validate` is given, read into plain arrays: a plan (the
 file format of plan version 2, read here from its JSON form, not through
-:mod:`ikswitch.plan`) or a stage-1 :class:`ikswitch.paths.GlobalPath`.
+:mod:`ikswitch.plan_format`) or a stage-1 :class:`ikswitch.paths.GlobalPath`.
 
 Accepted: a planner result (its ``plan``, else its ``global_path``), a
 :class:`ikswitch.Plan` (through ``to_dict()``), a :class:`GlobalPath`, a dict
@@ -8,11 +8,11 @@ of either (possibly under a ``"plan"`` or ``"global_path"`` key), or the path
 of a JSON (or YAML, for a global path) file of one.
 
 Plan format version 1 (no velocities or accelerations; joints linear between
-waypoints; releases and regrasps of zero duration) is read through a
+waypoints; releases and v1's "regrasp" segments, grasps, of zero duration) is read through a
 conversion, while the planner still writes it: each waypoint interval becomes
 a rest-to-rest quintic (the same joint-space path as v1's straight lines),
 timed as fast as the joint limits (times the task's scalings) allow, and each
-release and regrasp (renamed grasp) a gripper segment of
+release and grasp a gripper segment of
 :data:`V1_GRIPPER_DURATION` s with the task's grip force. Such a plan is held
 to what v1 promised: the closed chain at its waypoints (what the joints' straight
 lines do between them is measured, ``checks["v1_max_residual_between_waypoints"]``,

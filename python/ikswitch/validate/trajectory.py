@@ -4,7 +4,7 @@ it, and the uniform time grid the validator checks it on.
 Between two consecutive points every joint follows the quintic polynomial that
 matches position, velocity and acceleration at both points (what ROS's
 joint_trajectory_controller does with points that carry all three). Written
-here rather than taken from :mod:`ikswitch.plan`, so that the validator reads
+here rather than taken from :mod:`ikswitch.plan_format`, so that the validator reads
 the file format, not the planner's code; and by hand rather than with
 ``scipy.interpolate.BPoly.from_derivatives`` (which builds the same polynomials
 and is what the tests compare against) because that builds them point by point

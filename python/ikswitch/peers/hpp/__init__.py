@@ -8,7 +8,7 @@ task's supports, the same start and goal) and plan it with HPP's
 ManipulationPlanner (M-RRT) or StatesPathFinder, with the task's collision
 clearance as HPP's security margins (which only the StatesPathFinder can use
 in pyhpp 9.0.2, see :mod:`.hpp_model`). What HPP returns is converted
-into an ikswitch :class:`~ikswitch.plan.Plan` (:mod:`.convert`), which the
+into an ikswitch :class:`~ikswitch.plan_format.Plan` (:mod:`.convert`), which the
 caller validates like any other plan.
 
 HPP is an optional extra: ``pip install 'ikswitch[peers]'`` (hpp-python,

@@ -1,4 +1,4 @@
-"""HPP's solution path as an ikswitch :class:`~ikswitch.plan.Plan`.
+"""HPP's solution path as an ikswitch :class:`~ikswitch.plan_format.Plan`.
 
 The worker hands back HPP's path as *pieces*: the densely sampled
 configurations of each edge of the constraint graph, labelled with the state
@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...plan import Plan
+from ...plan_format import Plan
 from ...timing import time_plan
 from .hpp_model import xyzquat_to_pose
 
@@ -87,7 +87,7 @@ def pieces_to_segments(pieces, state_names: dict, arm_names: list, arm_slices, o
 
     segments = []
     snap = 0.0
-    pending_start = None   # the configuration the next transfer must start from (after a regrasp)
+    pending_start = None   # the configuration the next transfer must start from (after an IK switch)
     for k, (mode, Q) in enumerate(runs):
         joints, poses = split(Q)
         if mode is None:
@@ -111,7 +111,7 @@ def pieces_to_segments(pieces, state_names: dict, arm_names: list, arm_slices, o
         if segments and segments[-1]["kind"] == "transfer":
             ref_j = [j[-1].copy() for j in segments[-1]["joints"]]
             ref_p = segments[-1]["object_poses"][-1].copy()
-        elif segments:   # straight after another switch: where its regrasp left the bodies
+        elif segments:   # straight after another switch: where its grasp left the bodies
             ref_j = [j[-1].copy() for j in segments[-1]["joints"]]
             ref_p = segments[-1]["object_poses"][-1].copy()
         else:

@@ -6,8 +6,8 @@ switching arm (one arm at a time)::
 
     transfer, release(a), transit(a), grasp(a), [release(b), transit(b), grasp(b), ...] transfer, ...
 
-One IK switch is the group of segments between two transfers; the regrasp
-limit counts IK switches (:attr:`Plan.num_regrasps`), not segments.
+One IK switch is the group of segments between two transfers; the IK switch
+limit counts IK switches (:attr:`Plan.num_switches`), not segments.
 
 Every segment is a sequence of m >= 2 *knots*: a time, every arm's joint
 positions, velocities and accelerations, and the object pose. Between two
@@ -80,6 +80,7 @@ from __future__ import annotations
 import json
 import math
 import numbers
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, NamedTuple
@@ -126,6 +127,14 @@ class PlanSample(NamedTuple):
     accelerations: list
     object_pose: np.ndarray
     segment: Any
+
+
+# A NamedTuple's generated __new__ belongs to another module's namespace, where the
+# string annotations (from __future__) name nothing: give it the resolved ones, so
+# that typing.get_type_hints and the API reference read them.
+for _cls in (CompositeConfig, PlanSample):
+    _cls.__new__.__annotations__ = {**typing.get_type_hints(_cls), "return": _cls}
+del _cls
 
 
 def _keys(d: Any, what: str, required, optional=()):
@@ -448,9 +457,9 @@ class Plan:
         return float(self._starts[-1])
 
     @property
-    def num_regrasps(self) -> int:
+    def num_switches(self) -> int:
         """The number of IK switches: groups of release / transit / grasp segments
-        between two transfers (what the regrasp limit counts)."""
+        between two transfers (what a task's ``max_regrasps`` counts)."""
         n, inside = 0, False
         for s in self.segments:
             if s.kind == "transfer":
