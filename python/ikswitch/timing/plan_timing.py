@@ -8,7 +8,7 @@ from typing import Mapping
 import numpy as np
 
 from .. import _core
-from ..plan import GRIPPER_ACTIONS, Plan, Segment
+from ..plan_format import GRIPPER_ACTIONS, Plan, Segment
 from .parameters import TimingParameters, timing_parameters
 from .time_law import solve
 
@@ -46,7 +46,7 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
     r = _core.time_segment(system, [np.ascontiguousarray(w) for w in W], list(moving), bool(closed_chain),
                            params.velocity_scaling * vmax, params.acceleration_scaling * amax,
                            params.object_speed_limit, params.object_angular_speed_limit,
-                           None if start_pose is None else np.asarray(start_pose), solve)
+                           None if start_pose is None else np.asarray(start_pose), solve=solve)
     return r["times"], r["q"], r["qd"], r["qdd"], r["object_poses"], r["info"]
 
 
@@ -113,44 +113,16 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
         if prev_q is None:
             prev_q, prev_pose = [j[0].copy() for j in J], P[0].copy()
         if kind in GRIPPER_ACTIONS:
-            T = params.gripper_time + params.gripper_settle_time
-            times = np.array([0.0, T])
-            q = [np.repeat(x[None], 2, axis=0) for x in prev_q]
-            z = [np.zeros_like(x) for x in q]
-            gripper = {"action": GRIPPER_ACTIONS[kind], "force": params.grip_force, "duration": params.gripper_time,
-                       "settle": params.gripper_settle_time}
-            seg = Segment(kind, arm, times, q, z, [np.zeros_like(x) for x in q], np.repeat(prev_pose[None], 2, axis=0),
-                          gripper, sd.get("contacts") or [] if kind == "release" else [],
-                          (sd.get("equilibrium") or {}) if kind == "release" else {})
+            seg = _gripper_segment(kind, arm, sd, prev_q, prev_pose, params)
         else:
             if kind == "transit":
-                if arm is None or not 0 <= arm < n:
-                    raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
-                # the timing moves the transit's arm only: another body's motion is no transit
-                for i in range(n):
-                    moved = float(np.abs(J[i] - J[i][0]).max())
-                    if i != arm and moved > _STILL:
-                        raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): arm {i} moves by "
-                                         f"{moved:.3g} rad; only the transit's arm may move")
-                moved = float(np.abs(P - P[0]).max())
-                if moved > _STILL:
-                    raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): the object moves (its pose "
-                                     f"by {moved:.3g}); it rests during a transit")
-            W = [j.copy() for j in J]
-            for i in range(n):
-                W[i][0] = prev_q[i]
-            if kind == "transfer":
-                times, q, qd, qdd, poses, info = time_segment_path(system, W, list(range(n)), params, True,
-                                                                   prev_pose, models)
-            else:
-                times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False, models=models)
-                poses = np.repeat(prev_pose[None], len(times), axis=0)
+                _check_transit(k, arm, J, P, n)
+            seg, info = _moving_segment(system, models, kind, arm, J, prev_q, prev_pose, params)
             for key in ("pieces", "stretched_pieces"):
                 totals[key] += info[key]
             for key in ("grasp_residual", "velocity_ratio", "acceleration_ratio", "object_speed",
                         "object_angular_speed"):
                 totals[key] = max(totals[key], info[key])
-            seg = Segment(kind, arm, times, q, qd, qdd, poses)
         out.append(seg)
         prev_q = [x[-1].copy() for x in seg.joints]
         prev_pose = seg.object_poses[-1].copy()
@@ -162,3 +134,47 @@ def time_plan(task, geometric, params: TimingParameters | None = None, stats: Ma
     plan.stats["timing_time"] = timing_time
     plan.stats["timing"] = {**params.to_dict(), "knot_period": KNOT_PERIOD, **totals}
     return plan
+
+
+def _gripper_segment(kind, arm, sd, prev_q, prev_pose, params) -> Segment:
+    """A release or a grasp: the gripper's action at rest, then its settle time."""
+    T = params.gripper_time + params.gripper_settle_time
+    times = np.array([0.0, T])
+    q = [np.repeat(x[None], 2, axis=0) for x in prev_q]
+    z = [np.zeros_like(x) for x in q]
+    gripper = {"action": GRIPPER_ACTIONS[kind], "force": params.grip_force, "duration": params.gripper_time,
+               "settle": params.gripper_settle_time}
+    return Segment(kind, arm, times, q, z, [np.zeros_like(x) for x in q], np.repeat(prev_pose[None], 2, axis=0),
+                   gripper, sd.get("contacts") or [] if kind == "release" else [],
+                   (sd.get("equilibrium") or {}) if kind == "release" else {})
+
+
+def _check_transit(k, arm, J, P, n) -> None:
+    """A transit moves its arm only: another body's motion is no transit."""
+    if arm is None or not 0 <= arm < n:
+        raise ValueError(f"time_plan: segment {k} (transit) names no arm of the task")
+    for i in range(n):
+        moved = float(np.abs(J[i] - J[i][0]).max())
+        if i != arm and moved > _STILL:
+            raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): arm {i} moves by "
+                             f"{moved:.3g} rad; only the transit's arm may move")
+    moved = float(np.abs(P - P[0]).max())
+    if moved > _STILL:
+        raise ValueError(f"time_plan: segment {k} (transit of arm {arm}): the object moves (its pose "
+                         f"by {moved:.3g}); it rests during a transit")
+
+
+def _moving_segment(system, models, kind, arm, J, prev_q, prev_pose, params) -> tuple:
+    """``(segment, timing info)`` of a transfer (every arm on the closed chain) or a
+    transit (its arm alone), starting where the previous segment ended."""
+    n = len(J)
+    W = [j.copy() for j in J]
+    for i in range(n):
+        W[i][0] = prev_q[i]
+    if kind == "transfer":
+        times, q, qd, qdd, poses, info = time_segment_path(system, W, list(range(n)), params, True,
+                                                           prev_pose, models)
+    else:
+        times, q, qd, qdd, poses, info = time_segment_path(system, W, [arm], params, False, models=models)
+        poses = np.repeat(prev_pose[None], len(times), axis=0)
+    return Segment(kind, arm, times, q, qd, qdd, poses), info
