@@ -5,7 +5,7 @@
                                           [--param KEY=VALUE ...] [--out out/bench/hpp]
 
 For each task (lshape, chair): the IK-switch planner and HPP at the task's
-regrasp limit with the same seeds (0 ..) and timeout, then HPP with regrasp
+IK-switch limit with the same seeds (0 ..) and timeout, then HPP with regrasp
 limit 0 (a graph with the two-arm state only: can HPP connect start and goal
 without any regrasp?). Each benchmark is the same as ``ikswitch bench TASK
 --planner P`` and writes its usual folder into ``--out``; ``side_by_side.md``
@@ -75,7 +75,7 @@ def main(argv=None) -> int:
         (out / "side_by_side.json").write_text(json.dumps(summaries, indent=1, default=str))
 
     lines = [f"Made by `{command}`.", "",
-             "| task | planner | regrasp limit | runs, timeout | valid / runs | total time (s) mean / median "
+             "| task | planner | IK-switch limit | runs, timeout | valid / runs | total time (s) mean / median "
              "| median, failures at the timeout (s) | regrasps (mean) | grasp changes (mean) "
              "| joint path length (rad, median) | object path (m, median) | plan duration (s, median) "
              "| HPP solve CPU time (s, median) |",

@@ -3,7 +3,7 @@
     python benchmarks/screen_cells.py ur5_bar panda_rod tri_plate [--limit0 20] [--seeds 3] [--runs 5]
 
 For each task: (1) the straight closed-chain tracking from the start towards the goal
-pose without switches must stop (a joint limit, a collision); (2) with regrasp limit 0,
+pose without switches must stop (a joint limit, a collision); (2) with IK-switch limit 0,
 neither the IK-switch planner nor the OMPL constrained baseline (ProjectedStateSpace +
 RRTConnect, range 0.3) may find a path in ``--limit0`` seconds (``--seeds`` seeds
 each); (3) at the task's limit the IK-switch planner must solve it (``--runs`` seeds,
@@ -12,7 +12,7 @@ every plan validated). Prints one line per check and a verdict; nothing is writt
     python benchmarks/screen_cells.py ur5_bar --goal-combos [--limit0 8]
 
 screens every collision-free IK combination at the goal pose instead, as the designated goal
-configuration: both planners with regrasp limit 0 for ``--limit0`` s each, and the IK-switch
+configuration: both planners with IK-switch limit 0 for ``--limit0`` s each, and the IK-switch
 planner at the task's limit; it prints the combinations that neither connects without a switch
 (the candidates for ``goal_q``), best score first. This is how the cells' goal_q were chosen.
 """

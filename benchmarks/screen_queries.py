@@ -18,7 +18,7 @@ How a query is chosen (OMPL plays no part):
 3. Its collision-free IK combinations, closest to the start in joint space first; for
    ``near-limits`` only those with a joint within 0.05 rad of its limit (unless the
    start has one).
-4. The IK-switch planner at regrasp limit 0 from the start to each of the first
+4. The IK-switch planner at IK-switch limit 0 from the start to each of the first
    ``--combos`` combinations in turn (that combination designated; every combination
    of the chair's goal pose), ``--seeds`` seeds of ``--timeout`` s. The first
    combination a run connects is the query's goal; the run (planner, seed, timeout,

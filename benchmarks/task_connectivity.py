@@ -1,4 +1,4 @@
-"""Which start configurations of a task are connected to its goal without a regrasp?
+"""Which start configurations of a task are connected to its goal without an IK switch?
 
     python benchmarks/task_connectivity.py chair [--timeout 15] [--seeds 1] [--confirm 60]
 
@@ -6,18 +6,18 @@ For every collision-free IK combination at the task's start pose (one IK
 solution per arm, the arms holding the object), runs the OMPL constrained
 baseline (`ompl-projected`: ProjectedStateSpace + RRTConnect, range 0.3, partial
 extension) from it towards the
-task's goal with regrasp limit 0, for ``--timeout`` seconds and ``--seeds``
+task's goal with IK-switch limit 0, for ``--timeout`` seconds and ``--seeds``
 seeds. The goal is the task's designated goal configuration (``goal_q``) when
 it has one, else every collision-free IK combination at the goal pose (OMPL
 GoalStates). A combination the baseline connects is in the goal's component.
 The others are then run with ``--confirm`` seconds (the reference's 60 s) and,
-with the IK-switch planner, at the task's regrasp limit (they must stay
+with the IK-switch planner, at the task's IK-switch limit (they must stay
 solvable).
 
 This checks that a task's start and goal are "essentially mutually
 disconnected" (reference data, section 5). It showed that the chair's goal
 pose alone is not: each start combination run long enough (six of them)
-reached some of its IK combinations without a regrasp, which is why
+reached some of its IK combinations without an IK switch, which is why
 chair.yaml designates its goal configuration.
 
 Prints one line per combination and a summary; nothing is written.

@@ -1,14 +1,17 @@
-"""The stage-1 global path: closed-chain transfers joined by IK-switch regrasps.
+"""The stage-1 global path: closed-chain transfers joined by IK switches.
 
-A :class:`GlobalPath` alternates transfers and regrasps::
+A :class:`GlobalPath` alternates transfers and IK switches::
 
-    transfers[0], regrasps[0], transfers[1], ..., regrasps[R-1], transfers[R]
+    transfers[0], switches[0], transfers[1], ..., switches[R-1], transfers[R]
 
 * :class:`Transfer`: a closed-chain motion sampled at m waypoints: the object
   pose, every arm's joint vector and the time (s, the first is 0) of each.
-* :class:`Regrasp`: an IK-switch at one object pose (the object rests on a
+* :class:`IKSwitch`: an IK switch at one object pose (the object rests on a
   support): the listed arms release, move to another IK solution of the same
-  grasp and regrasp; ``before``/``after`` hold every arm's joint vector.
+  grasp and grasp again; ``before``/``after`` hold every arm's joint vector.
+
+The path file (JSON, and the C++ planner's dict) keeps the key ``"regrasps"``
+for the list of IK switches (a file format: files written before keep reading).
 
 Construction checks only the structure (array shapes and counts) so that any
 path, valid or not, can be represented; :func:`ikswitch.validate` checks the
@@ -26,7 +29,7 @@ import numpy as np
 
 from ._arrays import as_array as _array, waypoint_arrays
 
-__all__ = ["GlobalPath", "Regrasp", "Transfer", "path_lengths"]
+__all__ = ["GlobalPath", "IKSwitch", "Transfer", "path_lengths"]
 
 
 def path_lengths(pieces) -> dict:
@@ -95,8 +98,8 @@ class Transfer:
 
 
 @dataclass
-class Regrasp:
-    """An IK-switch of the arms with indices ``arms`` at ``object_pose``: every
+class IKSwitch:
+    """An IK switch of the arms with indices ``arms`` at ``object_pose``: every
     arm's joint vector ``before`` and ``after`` (only the listed arms move)."""
 
     arms: list
@@ -108,45 +111,46 @@ class Regrasp:
         try:
             arms = [int(a) for a in self.arms]
         except (TypeError, ValueError):
-            raise ValueError(f"Regrasp.arms must be a list of arm indices, got {self.arms!r}") from None
+            raise ValueError(f"IKSwitch.arms must be a list of arm indices, got {self.arms!r}") from None
         if any(a != b for a, b in zip(arms, self.arms)):
-            raise ValueError(f"Regrasp.arms must be a list of arm indices, got {self.arms!r}")
+            raise ValueError(f"IKSwitch.arms must be a list of arm indices, got {self.arms!r}")
         self.arms = arms
-        self.object_pose = _poses(self.object_pose, "Regrasp.object_pose", many=False)
-        self.before = [_array(q, f"Regrasp.before[{i}]", ndim=1) for i, q in enumerate(self.before)]
-        self.after = [_array(q, f"Regrasp.after[{i}]", ndim=1) for i, q in enumerate(self.after)]
+        self.object_pose = _poses(self.object_pose, "IKSwitch.object_pose", many=False)
+        self.before = [_array(q, f"IKSwitch.before[{i}]", ndim=1) for i, q in enumerate(self.before)]
+        self.after = [_array(q, f"IKSwitch.after[{i}]", ndim=1) for i, q in enumerate(self.after)]
         if len(self.before) != len(self.after):
-            raise ValueError(f"Regrasp: 'before' has {len(self.before)} joint vectors, 'after' {len(self.after)}")
+            raise ValueError(f"IKSwitch: 'before' has {len(self.before)} joint vectors, 'after' {len(self.after)}")
 
     def to_dict(self) -> dict:
         return {"arms": list(self.arms), "object_pose": self.object_pose.tolist(),
                 "before": [q.tolist() for q in self.before], "after": [q.tolist() for q in self.after]}
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Regrasp":
-        _keys(d, "Regrasp", ("arms", "object_pose", "before", "after"))
+    def from_dict(cls, d: dict) -> "IKSwitch":
+        _keys(d, "IKSwitch", ("arms", "object_pose", "before", "after"))
         return cls(d["arms"], d["object_pose"], d["before"], d["after"])
 
 
 @dataclass
 class GlobalPath:
-    """``transfers`` joined by ``regrasps`` (``len(regrasps) == len(transfers) - 1``)."""
+    """``transfers`` joined by IK ``switches`` (``len(switches) == len(transfers) - 1``)."""
 
     transfers: list
-    regrasps: list = field(default_factory=list)
+    switches: list = field(default_factory=list)
 
     def __post_init__(self):
         self.transfers = [t if isinstance(t, Transfer) else Transfer.from_dict(t) for t in self.transfers]
-        self.regrasps = [r if isinstance(r, Regrasp) else Regrasp.from_dict(r) for r in self.regrasps]
+        self.switches = [r if isinstance(r, IKSwitch) else IKSwitch.from_dict(r) for r in self.switches]
         if not self.transfers:
             raise ValueError("GlobalPath: a path needs at least one transfer")
-        if len(self.regrasps) != len(self.transfers) - 1:
+        if len(self.switches) != len(self.transfers) - 1:
             raise ValueError(f"GlobalPath: {len(self.transfers)} transfers need {len(self.transfers) - 1} "
-                             f"regrasps between them, got {len(self.regrasps)}")
+                             f"IK switches between them, got {len(self.switches)}")
 
     @property
-    def num_regrasps(self) -> int:
-        return len(self.regrasps)
+    def num_switches(self) -> int:
+        """The number of IK switches (what a task's ``max_regrasps`` bounds)."""
+        return len(self.switches)
 
     @property
     def start_pose(self) -> np.ndarray:
@@ -162,7 +166,7 @@ class GlobalPath:
 
     def to_dict(self) -> dict:
         return {"transfers": [t.to_dict() for t in self.transfers],
-                "regrasps": [r.to_dict() for r in self.regrasps]}
+                "regrasps": [r.to_dict() for r in self.switches]}   # the file format's key
 
     @classmethod
     def from_dict(cls, d: dict) -> "GlobalPath":

@@ -182,7 +182,7 @@ def test_check_cli_reports_a_file_that_does_not_load(lshape, tmp_path, capsys):
 
 
 def test_check_names_the_field_of_each_problem(lshape):
-    """No supports but a regrasp limit: the check says to add a support; the counts are
+    """No supports but an IK-switch limit: the check says to add a support; the counts are
     those of an independent enumeration."""
     rep = lshape.replace(supports=[]).check(budget=0, render=False)
     assert not rep.ok

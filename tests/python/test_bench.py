@@ -43,7 +43,7 @@ def test_cli_writes_every_file(serial, capsys):
         assert (serial / name).is_file() and (serial / name).stat().st_size > 0, name
     assert (serial / "times.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (serial / "table.md").read_text()
-    assert "| regrasp limit | success | stage-2 failures | global planning (s) | regrasp planning (s)" in table
+    assert "| IK-switch limit | success | stage-2 failures | global planning (s) | IK-switch planning (s)" in table
     assert "paper, Task 1 (L-shape)" in table and "| 2.79 |" in table
     machine = json.loads((serial / "machine.json").read_text())
     assert machine["build"]["build_type"] and machine["versions"]["numpy"] and machine["cpus"] >= 1
@@ -336,7 +336,7 @@ def test_suite_smoke(tmp_path, capsys):
             s = parts[f"limit0/{t}-{planner}"]
             assert s["runs"] == 1 and s["max_regrasps"] == 0 and s["timeout_s"] == 0.3
         # (The tuned OMPL peer can connect the L-shape's start to an IK combination of its
-        # goal pose without a regrasp in a tenth of a second: RESULTS.md.)
+        # goal pose without an IK switch in a tenth of a second: RESULTS.md.)
         assert parts[f"limit0/{t}-ikswitch"]["successes"] == 0
     # Raw against raw, post-processed against post-processed, the configuration that ran named.
     assert parts["queries/lshape-a-ikswitch-raw"]["params"] == {"shortcut_attempts": 0}

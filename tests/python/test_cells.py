@@ -51,7 +51,7 @@ def test_straight_tracking_does_not_reach_the_goal(cell):
 
 
 def test_no_path_without_switches_in_a_short_budget(cell):
-    """With regrasp limit 0 the planner finds nothing in 3 s (the 60 s screening is in
+    """With IK-switch limit 0 the planner finds nothing in 3 s (the 60 s screening is in
     benchmarks/screen_cells.py)."""
     r = plan(cell, seed=0, timeout=3.0, max_regrasps=0)
     assert not r.success, r.summary()

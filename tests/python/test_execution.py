@@ -34,7 +34,7 @@ def lshape():
 def lshape_result(lshape):
     r = plan(lshape, seed=1, timeout=20)
     assert r.success, r.status
-    assert r.plan.num_regrasps >= 1          # the plan has a release on the support
+    assert r.plan.num_switches >= 1          # the plan has a release on the support
     return r
 
 
@@ -308,7 +308,7 @@ def test_demo_execution_writes_the_report(tmp_path, lshape, lshape_result):
     ok = demo_execution(lshape, lshape_result, tmp_path)
     report = json.loads((tmp_path / "report.json").read_text())
     assert ok == report["success"]
-    assert report["planning"]["regrasps"] == lshape_result.plan.num_regrasps
+    assert report["planning"]["regrasps"] == lshape_result.plan.num_switches
     assert report["planning"]["plan_duration_s"] == pytest.approx(lshape_result.plan.duration)
     assert report["model_error"]["base_error_mm"] == pytest.approx(DEMO_BASE_ERROR_MM)
     pc = report["position_control"]

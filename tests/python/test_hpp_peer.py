@@ -268,7 +268,7 @@ def test_plan_command_names_the_missing_extra(monkeypatch, capsys):
 @needs_hpp
 def test_hpp_connects_the_chair_to_its_designated_goal_without_a_regrasp():
     # With regrasps allowed HPP may also place the chair where it does not rest in static
-    # equilibrium (HPP does not check it; the validator does): regrasp limit 0 here.
+    # equilibrium (HPP does not check it; the validator does): IK-switch limit 0 here.
     chair = tasks.load("chair")
     r = plan(chair, planner="hpp", seed=1000, timeout=60, max_regrasps=0)
     assert r.stats["hpp_algorithm"] == "states"

@@ -97,8 +97,8 @@ def test_sigint_latency(task, planner):
     with KeyboardInterrupt within BOUND of the signal, and the next plan works.
 
     A full plan of the L-shape can end in 20-30 ms on an idle machine, before
-    any signal; the same plans with regrasp limit 0 cannot succeed (the tasks
-    need a regrasp) and are certainly still searching when the signal comes.
+    any signal; the same plans with IK-switch limit 0 cannot succeed (the tasks
+    need an IK switch) and are certainly still searching when the signal comes.
     Their 3 s timeout is far beyond the latest signal (0.25 s), and bounds the
     test's time if a signal were lost."""
     latencies = []

@@ -76,7 +76,7 @@ def test_plan_queries(built):
     task, plan = built
     assert ikswitch.Plan is Plan and ikswitch.Segment is Segment
     assert len(plan) == 5 and [s.kind for s in plan] == ["transfer", "release", "transit", "grasp", "transfer"]
-    assert plan.num_regrasps == 1 and plan.num_grasps == 1 and plan.num_arms == 2
+    assert plan.num_switches == 1 and plan.num_grasps == 1 and plan.num_arms == 2
     assert plan.arm_names == ["left", "right"]
     assert plan.arms[0]["joint_names"] == [f"joint{k}" for k in range(1, 7)]
     assert plan.duration == pytest.approx(sum(s.times[-1] for s in plan.segments))

@@ -36,10 +36,10 @@ def test_same_component_queries_are_solved_by_both_planners(queries, name):
     q = queries[name]
     r = plan(q, seed=3, timeout=20)
     assert_valid(q, r)
-    assert r.stats["regrasps"] == 0 and r.global_path.num_regrasps == 0
+    assert r.stats["regrasps"] == 0 and r.global_path.num_switches == 0
     b = plan(q, seed=3, timeout=30, planner="ompl-projected", range=0.3)
     assert_valid(q, b)
-    assert b.global_path.num_regrasps == 0
+    assert b.global_path.num_switches == 0
     # Both end at the designated goal configuration (validate checks it too).
     for res in (r, b):
         end = res.global_path.transfers[-1].configuration(-1)
@@ -70,7 +70,7 @@ def test_baseline_goal_is_the_goal_pose(queries):
 def test_reference_tasks_need_regrasps(task):
     for planner, params in [("ikswitch", {}), ("ompl-projected", {"range": 0.3})]:
         r = plan(task, seed=1, timeout=1.5, max_regrasps=0, planner=planner, **params)
-        assert not r.success, f"{planner} connected {task.name} without a regrasp"
+        assert not r.success, f"{planner} connected {task.name} without an IK switch"
         assert r.global_path is None and r.status
 
 
@@ -78,13 +78,13 @@ def test_stage1_within_the_regrasp_limit(task):
     for seed in range(3):
         r = plan(task, seed=seed, timeout=20)
         report = assert_valid(task, r)
-        assert 1 <= r.global_path.num_regrasps <= task.max_regrasps
+        assert 1 <= r.global_path.num_switches <= task.max_regrasps
         assert report.checks["max_position_residual"] <= 1e-4
         for key in ("total_time", "global_time", "regrasp_time", "iterations", "start_tree", "goal_tree",
                     "regrasps", "stage2_failures"):
             assert key in r.stats
         # Each regrasp switches an arm between two IK solutions of the same grasp pose.
-        for g in r.global_path.regrasps:
+        for g in r.global_path.switches:
             for i in g.arms:
                 assert np.abs(g.before[i] - g.after[i]).max() > 1e-3
 
@@ -108,7 +108,7 @@ def test_stage2_counters_and_reused_switches():
         assert s["stage2_failures_per_success"] == pytest.approx(s["stage2_failures"] / s["stage2_successes"])
         # Every failed global path failed one switch; every switch of the returned
         # global path was planned or reused.
-        assert s["switch_plans"] >= s["stage2_failures"] + r.global_path.num_regrasps
+        assert s["switch_plans"] >= s["stage2_failures"] + r.global_path.num_switches
         assert 0 <= s["switch_cache_hits"] <= s["switch_plans"] - s["stage2_failures"]
         if s["switch_cache_hits"]:
             reused.append(r)

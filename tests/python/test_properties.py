@@ -314,7 +314,7 @@ def assert_result(task, r):
     if r.success:
         report = ikswitch.validate(task, r)
         assert report.ok, str(report)
-        assert r.global_path is not None and r.global_path.num_regrasps <= task.max_regrasps
+        assert r.global_path is not None and r.global_path.num_switches <= task.max_regrasps
     else:
         assert r.global_path is None and r.plan is None
 

@@ -69,14 +69,14 @@ def test_queries_meet_their_class(harder):
 
 
 def test_the_recorded_run_connects_each_harder_query(harder):
-    """The witness of each query: the IK-switch planner at regrasp limit 0 with the
+    """The witness of each query: the IK-switch planner at IK-switch limit 0 with the
     recorded seed connects it (given time enough on a loaded machine), validated."""
     for name, task in harder.items():
         w = Q.query_info(name)["witness"]
         assert w["planner"] == "ikswitch" and w["max_regrasps"] == 0
         r = plan(task, seed=w["seed"], timeout=max(30.0, 10 * w["timeout"]), max_regrasps=0)
         assert r.success, (name, r.status)
-        assert r.global_path.num_regrasps == 0
+        assert r.global_path.num_switches == 0
         report = ikswitch.validate(task, r)
         assert report.ok, (name, str(report))
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import ikswitch
-from ikswitch import GlobalPath, Regrasp, Transfer, tasks
+from ikswitch import GlobalPath, IKSwitch, Transfer, tasks
 from ikswitch.geometry import pose as pose_of
 from ikswitch.geometry import rot_x, translation
 from ikswitch.validate import ValidationReport
@@ -56,7 +56,7 @@ def straight(lshape, arms):
 
 
 @pytest.fixture(scope="module")
-def regrasped(lshape, arms):
+def switched(lshape, arms):
     """Lift 5 cm, IK-switch the right arm to another solution of its grasp, move 5 cm in -x."""
     world = lshape.make_world(arms)
     tr0 = track(lshape, arms, lshape.start_q, shifted(lshape.start_pose, 0.05, 10))
@@ -70,8 +70,8 @@ def regrasped(lshape, arms):
             tr1 = track(lshape, arms, after, shifted(T, [-0.05, 0, 0], 10))
         except AssertionError:
             continue
-        regrasp = Regrasp(arms=[1], object_pose=T, before=before, after=after)
-        return lshape.replace(goal_pose=tr1.object_poses[-1]), GlobalPath([tr0, tr1], [regrasp])
+        switch = IKSwitch(arms=[1], object_pose=T, before=before, after=after)
+        return lshape.replace(goal_pose=tr1.object_poses[-1]), GlobalPath([tr0, tr1], [switch])
     pytest.fail("no other collision-free IK solution of the right arm to switch to")
 
 
@@ -100,15 +100,15 @@ def test_valid_straight_path(straight):
     assert c["max_position_residual"] < 1e-6 and c["max_rotation_residual"] < 1e-6
     assert 0 < c["max_joint_speed_ratio"] < 1
     assert c["collision_samples"] >= 11 and c["distance_queries"] > 0 and c["waypoints"] == 11
-    assert (c["transfers"], c["regrasps"]) == (1, 0)
-    assert str(report).startswith("valid global path: 1 transfer(s), 0 regrasp(s), 11 waypoints")
+    assert (c["transfers"], c["switches"]) == (1, 0)
+    assert str(report).startswith("valid global path: 1 transfer(s), 0 IK switch(es), 11 waypoints")
 
 
-def test_valid_path_with_a_regrasp(regrasped):
-    task, path = regrasped
+def test_valid_path_with_an_ik_switch(switched):
+    task, path = switched
     report = ikswitch.validate(task, path)
     assert report, str(report)
-    assert report.checks["regrasps"] == 1 and report.checks["waypoints"] == 22
+    assert report.checks["switches"] == 1 and report.checks["waypoints"] == 22
 
 
 def test_valid_rotation_of_the_chair():
@@ -141,7 +141,7 @@ def test_input_forms(straight, tmp_path):
 
 
 def test_path_structure_errors():
-    with pytest.raises(ValueError, match="2 transfers need 1 regrasps between them, got 0"):
+    with pytest.raises(ValueError, match="2 transfers need 1 IK switches between them, got 0"):
         GlobalPath([Transfer(np.eye(4)[None], [np.zeros((1, 6))], [0.0])] * 2, [])
     with pytest.raises(ValueError, match="Transfer.joints\\[0\\] has 2 rows, but there are 1 object poses"):
         Transfer(np.eye(4)[None], [np.zeros((2, 6))], [0.0])
@@ -149,11 +149,11 @@ def test_path_structure_errors():
         Transfer(np.eye(4)[None], [np.zeros((1, 6))], [0.0, 1.0])
     with pytest.raises(ValueError, match="shape \\(m, 4, 4\\)"):
         Transfer(np.eye(4), [np.zeros((1, 6))], [0.0])
-    with pytest.raises(ValueError, match="Regrasp.arms must be a list of arm indices"):
-        Regrasp(arms=[0.5], object_pose=np.eye(4), before=[np.zeros(6)], after=[np.zeros(6)])
+    with pytest.raises(ValueError, match="IKSwitch.arms must be a list of arm indices"):
+        IKSwitch(arms=[0.5], object_pose=np.eye(4), before=[np.zeros(6)], after=[np.zeros(6)])
 
 
-def test_structure_reported(straight, regrasped):
+def test_structure_reported(straight, switched):
     task, path = straight
     bad = copy.deepcopy(path)
     bad.transfers[0].joints = bad.transfers[0].joints[:1]
@@ -161,10 +161,10 @@ def test_structure_reported(straight, regrasped):
     bad = copy.deepcopy(path)
     bad.transfers[0].joints[1] = bad.transfers[0].joints[1][:, :5]
     check(task, bad, "transfer 0: arm 'right' joint arrays have 5 columns, the arm has 6 joints")
-    task, path = regrasped
+    task, path = switched
     bad = copy.deepcopy(path)
-    bad.regrasps[0].arms = [2]
-    check(task, bad, "regrasp 0: 'arms' must list distinct arm indices 0..1, got \\[2\\]")
+    bad.switches[0].arms = [2]
+    check(task, bad, "IK switch 0: 'arms' must list distinct arm indices 0..1, got \\[2\\]")
 
 
 # ---------------------------------------------------------------------------
@@ -271,37 +271,37 @@ def test_start_continuity(straight):
           "^transfer 0 waypoint 0: the object pose is 0.005 m and 0 rad from the task's start_pose")
 
 
-def test_regrasp_continuity(regrasped):
-    task, path = regrasped
+def test_ik_switch_continuity(switched):
+    task, path = switched
     bad = copy.deepcopy(path)
-    bad.regrasps[0].before[1] = bad.regrasps[0].before[1] + 1e-3
-    report = check(task, bad, "^regrasp 0 'before': arm 'right' joints are 0.001 rad from the end of transfer 0 "
+    bad.switches[0].before[1] = bad.switches[0].before[1] + 1e-3
+    report = check(task, bad, "^IK switch 0 'before': arm 'right' joints are 0.001 rad from the end of transfer 0 "
                               "\\(tolerance 1e-06\\)$")
     assert len(report.failures) == 1
     bad = copy.deepcopy(path)
-    bad.regrasps[0].after[0] = bad.regrasps[0].after[0] + 1e-3      # unlisted arm, and not where transfer 1 starts
-    check(task, bad, "^regrasp 0 'after': arm 'left' joints are 0.001 rad from the start of transfer 1",
-          "^regrasp 0: arm 'left' is not in the regrasp's arms \\[1\\] but its joints change by 0.001 rad")
+    bad.switches[0].after[0] = bad.switches[0].after[0] + 1e-3      # unlisted arm, and not where transfer 1 starts
+    check(task, bad, "^IK switch 0 'after': arm 'left' joints are 0.001 rad from the start of transfer 1",
+          "^IK switch 0: arm 'left' is not in the IK switch's arms \\[1\\] but its joints change by 0.001 rad")
     bad = copy.deepcopy(path)
     bad.transfers[1].object_poses[0] = translation(0.001, 0, 0) @ bad.transfers[1].object_poses[0]
-    check(task, bad, "^regrasp 0: the object pose is 0.001 m and 0 rad from the start of transfer 1")
+    check(task, bad, "^IK switch 0: the object pose is 0.001 m and 0 rad from the start of transfer 1")
 
 
-def test_regrasp_of_an_unlisted_arm(regrasped):
-    task, path = regrasped
+def test_ik_switch_of_an_unlisted_arm(switched):
+    task, path = switched
     bad = copy.deepcopy(path)
-    bad.regrasps[0].arms = [0]                        # it is the right arm (1) that switches
-    report = check(task, bad, "^regrasp 0: arm 'right' is not in the regrasp's arms \\[0\\] but its joints "
+    bad.switches[0].arms = [0]                        # it is the right arm (1) that switches
+    report = check(task, bad, "^IK switch 0: arm 'right' is not in the IK switch's arms \\[0\\] but its joints "
                               "change by [0-9.]+ rad between 'before' and 'after'$")
     assert len(report.failures) == 1
 
 
-def test_regrasp_after_must_hold_the_grasp(regrasped):
-    task, path = regrasped
+def test_ik_switch_after_must_hold_the_grasp(switched):
+    task, path = switched
     bad = copy.deepcopy(path)
-    bad.regrasps[0].after[1] = bad.regrasps[0].after[1] + 0.01
+    bad.switches[0].after[1] = bad.switches[0].after[1] + 0.01
     bad.transfers[1].joints[1][0] += 0.01
-    check(task, bad, "^regrasp 0 'after': arm 'right' does not hold its grasp")
+    check(task, bad, "^IK switch 0 'after': arm 'right' does not hold its grasp")
 
 
 def test_wrong_final_pose(lshape, straight):
@@ -310,10 +310,10 @@ def test_wrong_final_pose(lshape, straight):
                         "task's goal_pose \\(tolerance 0.0001\\)$")
 
 
-def test_too_many_regrasps(regrasped):
-    task, path = regrasped
+def test_too_many_ik_switches(switched):
+    task, path = switched
     report = check(task.replace(max_regrasps=0), path,
-                   "^the path has 1 regrasp\\(s\\), more than the task's max_regrasps = 0$")
+                   "^the path has 1 IK switch\\(es\\), more than the task's max_regrasps = 0$")
     assert len(report.failures) == 1
 
 

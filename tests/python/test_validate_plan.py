@@ -415,7 +415,7 @@ def test_recorded_infeasible_equilibrium(built):
 
 
 def test_one_ik_switch_too_many(lshape, arms):
-    """The regrasp limit counts IK switches (placements), not grasp segments:
+    """The IK-switch limit counts IK switches (placements), not grasp segments:
     both arms switching at one placement is one; two placements are two."""
     task, both = lshape_plan(lshape.replace(max_regrasps=1), arms, released=(1, 0))
     report = ikswitch.validate(task, both)

@@ -78,7 +78,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
                     "table.md (the layout of Table I of Xian et al. 2017, the paper's row beside ours for the "
                     "reference tasks), summary.json, runs.csv and runs.json, times.png (box plots), machine.json and "
                     "ompl_benchmark.log (for ompl_benchmark_statistics.py / Planner Arena). 'bench suite' runs the "
-                    "reference tasks, both with regrasp limit 0 for both planners, and the same-component queries, "
+                    "reference tasks, both with IK-switch limit 0 for both planners, and the same-component queries, "
                     "each into a folder of --out, and writes RESULTS.md.",
         epilog="TASK: a built-in task (lshape, chair), a YAML task file, or query:NAME for a same-component query "
                "(query:lshape-a, query:lshape-b, query:chair-a, query:chair-b). Exit status 1 when a plan failed "
@@ -105,14 +105,14 @@ def add_parser(sub) -> argparse.ArgumentParser:
                         "manipulation planner (needs 'pip install ikswitch[peers]'), --param sets its parameters "
                         "(ikswitch.peers.hpp.DEFAULT_PARAMS)")
     t.add_argument("--max-regrasps", type=_nonneg_int, default=None,
-                   help="regrasp limit (default: the task's; the OMPL peer: 0)")
+                   help="IK-switch limit (default: the task's; the OMPL peer: 0)")
     t.add_argument("--param", type=_param, action="append", metavar="KEY=VALUE",
                    help="planner parameter (repeatable); for the OMPL peer see ikswitch.peers.ompl.PARAMETERS")
     s = p.add_argument_group("suite")
     s.add_argument("--runs-limit0", type=_positive_int, default=None,
-                   help=f"runs of the regrasp-limit-0 parts (default {SUITE_DEFAULTS['runs_limit0']})")
+                   help=f"runs of the IK-switch-limit-0 parts (default {SUITE_DEFAULTS['runs_limit0']})")
     s.add_argument("--timeout-limit0", type=_positive_seconds, default=None,
-                   help=f"timeout of the regrasp-limit-0 parts (default {SUITE_DEFAULTS['timeout_limit0']:g} s)")
+                   help=f"timeout of the IK-switch-limit-0 parts (default {SUITE_DEFAULTS['timeout_limit0']:g} s)")
     s.add_argument("--query-runs", type=_positive_int, default=None,
                    help=f"runs per same-component query and planner (default {SUITE_DEFAULTS['query_runs']})")
     s.add_argument("--query-timeout", type=_positive_seconds, default=None,
@@ -261,7 +261,7 @@ def _run_suite(args) -> int:
     single += [f for f in _sweep_only(args) if f != "--queries"]
     if single:
         return _fail(f"{', '.join(single)}: not for 'ikswitch bench suite' (it runs both planners at the "
-                     "regrasp limits it lists)")
+                     "IK-switch limits it lists)")
     get = lambda k: getattr(args, k) if getattr(args, k) is not None else SUITE_DEFAULTS.get(k)  # noqa: E731
     cfg = SuiteConfig(runs=args.runs, timeout=args.timeout, runs_limit0=get("runs_limit0"),
                       timeout_limit0=get("timeout_limit0"), query_runs=get("query_runs"),

@@ -5,7 +5,7 @@ arm's joints stacked (rad; the sum over consecutive waypoints of the Euclidean
 norm of the change). ``path_length_object``: the length of the object's path
 (m, the sum of its position changes); ``path_length_object_rotation``: the
 object's rotation along the path (rad, the sum of the angles between
-consecutive orientations). Releases and regrasps add nothing; a transit adds
+consecutive orientations). Releases and grasps add nothing; a transit adds
 its arm's motion.
 """
 

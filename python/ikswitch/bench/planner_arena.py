@@ -139,7 +139,7 @@ def write_ompl_log(result, path, machine: dict) -> None:
     ]
     params = cfg.planner_params()
     setup = [f"ikswitch benchmark of task {result.task_name} ({cfg.task}) with the {cfg.planner} planner",
-             f"regrasp limit {result.regrasp_limit}, timeout {cfg.timeout:g} s per run, seeds {cfg.seed_start}"
+             f"IK-switch limit {result.regrasp_limit}, timeout {cfg.timeout:g} s per run, seeds {cfg.seed_start}"
              f"..{cfg.seed_start + cfg.runs - 1}, {cfg.jobs} job(s)",
              "planner parameters: " + (", ".join(f"{k}={v}" for k, v in sorted(params.items())) or "task defaults"),
              "every planner success is re-checked with ikswitch.validate; solved = planner success and valid plan",

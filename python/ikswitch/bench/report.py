@@ -2,7 +2,7 @@
 Xian et al. (RA-L 2017), the raw runs (CSV and JSON), box plots of the times,
 the machine and build, and the Planner Arena log (:mod:`.planner_arena`).
 
-Statistics of times, stage-2 failures, regrasps and plan lengths are over the
+Statistics of times, stage-2 failures, IK switches and plan lengths are over the
 successful runs (planner success and a valid plan), as the paper's Table I
 (whose runs all succeeded); ``median_total_censored_s`` counts a failure at the
 timeout instead. ``stage2_failures_per_success`` counts the stage-2 failures of
@@ -26,7 +26,7 @@ from ..peers.ompl import OMPL_PLANNERS
 __all__ = ["PAPER", "summarize", "table_markdown", "machine_info", "write_outputs", "paper_row", "fmt"]
 
 # Xian et al., RA-L 2017, Table I: 50 runs per task. The paper's total is
-# global + regrasp planning; it reports no success rate, medians or plan lengths.
+# global + IK-switch planning; it reports no success rate, medians or plan lengths.
 PAPER = {
     "lshape": {"label": "Task 1 (L-shape)", "regrasp_limit": 1, "stage2_failures": 4.7, "global_time": 0.36,
                "regrasp_time": 2.43, "total_time": 2.79, "runs": 50},
@@ -121,7 +121,7 @@ def summarize(result) -> dict:
 
 def paper_row(summary: dict):
     """The paper's Table I row for this benchmark, when it is a reference task
-    planned by the IK-switch planner at the paper's regrasp limit; else None."""
+    planned by the IK-switch planner at the paper's IK-switch limit; else None."""
     p = PAPER.get(summary["task"])
     if p is None or summary["planner"] != "ikswitch" or summary["max_regrasps"] != p["regrasp_limit"]:
         return None
@@ -139,8 +139,8 @@ def fmt(x, digits=3) -> str:
     return f"{x:.{digits}f}"
 
 
-TABLE_HEADER = ("| | regrasp limit | success | stage-2 failures | global planning (s) | regrasp planning (s) "
-                "| post-processing (s) | timing (s) | total (s) | plan duration (s) | plan waypoints | regrasps "
+TABLE_HEADER = ("| | IK-switch limit | success | stage-2 failures | global planning (s) | IK-switch planning (s) "
+                "| post-processing (s) | timing (s) | total (s) | plan duration (s) | plan waypoints | IK switches "
                 "| stage-2 failures per success |\n"
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 
@@ -177,7 +177,7 @@ def _execution(s: dict) -> str:
 
 def table_markdown(s: dict, machine: dict | None = None) -> str:
     """The benchmark's table (Markdown), with its notes."""
-    lines = [f"# {s['task']}: {s['planner']}, regrasp limit {s['max_regrasps']}",
+    lines = [f"# {s['task']}: {s['planner']}, IK-switch limit {s['max_regrasps']}",
              "",
              f"{s['runs']} runs (seeds {s['seeds'][0]}-{s['seeds'][1]}), timeout {s['timeout_s']:g} s, "
              + _execution(s) + f"{s['wall_time_s']:.1f} s wall time.",
@@ -185,7 +185,7 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
              TABLE_HEADER, *table_rows(s), ""]
     notes = ["Statistics over the successful runs (planner success and a plan that passes `ikswitch.validate`). "
              "Our total includes post-processing (the C++ planner's shortcuts) and timing (ikswitch.timing: "
-             "TOPP-RA, smoothing, the closed chain at every knot); the paper's total is global + regrasp "
+             "TOPP-RA, smoothing, the closed chain at every knot); the paper's total is global + IK-switch "
              "planning. Stage-2 failures per success: the failed IK-switch plans of all runs, "
              "failed ones included, per successful run (the paper's runs all succeeded: its mean)."]
     if s.get("plan_scaling"):
@@ -197,7 +197,7 @@ def table_markdown(s: dict, machine: dict | None = None) -> str:
 
         notes += table_notes(s)
     if s["planner"] in OMPL_PLANNERS:
-        notes.append("The OMPL peer plans one closed-chain path (no regrasps), timed by the timing stage "
+        notes.append("The OMPL peer plans one closed-chain path (no IK switches), timed by the timing stage "
                      "(ikswitch.timing) as the IK-switch planner's plans are (time_parameterize).")
     for c in s.get("configurations", []):
         notes.append(f"Configuration: `{c}`.")
@@ -303,7 +303,7 @@ def plot_times(result, path: Path, title: str | None = None) -> bool:
     except ImportError:
         return False
     ok = [r for r in result.records if r["success"]]
-    keys = [("global_time", "global\nplanning"), ("regrasp_time", "regrasp\nplanning"),
+    keys = [("global_time", "global\nplanning"), ("regrasp_time", "IK-switch\nplanning"),
             ("postprocess_time", "post-\nprocessing"), ("total_time", "total")]
     data = [[r[k] for r in ok if r[k] is not None] for k, _ in keys]
     keys = [k for k, d in zip(keys, data) if d or not ok]   # a planner without stages (HPP) has no stage times
@@ -321,7 +321,7 @@ def plot_times(result, path: Path, title: str | None = None) -> bool:
     ax.set_ylabel("time (s)")
     ax.grid(True, axis="y", alpha=0.4)
     s = result.config
-    ax.set_title(title or f"{result.task_name}, {s.planner}, regrasp limit {result.regrasp_limit}: "
+    ax.set_title(title or f"{result.task_name}, {s.planner}, IK-switch limit {result.regrasp_limit}: "
                           f"{len(ok)}/{len(result.records)} solved", fontsize=10)
     fig.tight_layout()
     fig.savefig(path)

@@ -55,7 +55,7 @@ def _is_int(x) -> bool:
 class BenchConfig:
     """What to benchmark. ``task`` is a reference for :func:`resolve_task`;
     ``max_regrasps`` None means the task's limit (the baseline plans without
-    regrasps: 0); ``params`` override planner parameters."""
+    IK switches: 0); ``params`` override planner parameters."""
 
     task: str
     planner: str = "ikswitch"
@@ -163,7 +163,7 @@ def validate_plan(task, result):
 
 def path_digest(gp) -> str:
     """A fingerprint of a global path (every transfer's poses and joints, every
-    regrasp), equal for equal paths: what the seed determines."""
+    IK switch), equal for equal paths: what the seed determines."""
     import hashlib
 
     import numpy as np
@@ -173,7 +173,7 @@ def path_digest(gp) -> str:
         h.update(np.ascontiguousarray(t.object_poses, dtype=float).tobytes())
         for q in t.joints:
             h.update(np.ascontiguousarray(q, dtype=float).tobytes())
-    for g in gp.regrasps:
+    for g in gp.switches:
         h.update(repr(sorted(g.arms)).encode())
         for a in [g.object_pose, *g.before, *g.after]:
             h.update(np.ascontiguousarray(a, dtype=float).tobytes())
@@ -261,7 +261,7 @@ def record_of(task, r, seed: int, wall: float) -> dict:
         rec["plan_segments"] = len(r.plan.segments)
     elif r.global_path is not None:  # the baseline: a geometric path without a time law
         rec["plan_waypoints"] = int(sum(len(t) for t in r.global_path.transfers))
-        rec["plan_segments"] = len(r.global_path.transfers) + len(r.global_path.regrasps)
+        rec["plan_segments"] = len(r.global_path.transfers) + len(r.global_path.switches)
     if r.success:
         t1 = time.perf_counter()
         try:

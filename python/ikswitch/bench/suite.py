@@ -5,10 +5,10 @@ in one run, each part in its own folder of ``out``, plus ``out/RESULTS.md``
 Parts:
 
 1. ``reference/<task>``: the reference tasks (lshape, chair) with the
-   IK-switch planner at their regrasp limits (Table I of Xian et al. 2017);
-2. ``limit0/<task>-<planner>``: both tasks with regrasp limit 0, the IK-switch
+   IK-switch planner at their IK-switch limits (Table I of Xian et al. 2017);
+2. ``limit0/<task>-<planner>``: both tasks with IK-switch limit 0, the IK-switch
    planner and the tuned OMPL peer (``ompl-tuned``, its two-arm configuration):
-   neither should succeed, since the tasks need regrasps;
+   neither should succeed, since the tasks need IK switches;
 3. ``queries/<query>-<variant>``: every same-component query
    (:mod:`ikswitch.tasks.queries`, every class) with four variants measured in
    this run: the IK-switch planner with and without its path post-processing
@@ -109,17 +109,17 @@ def results_markdown(cfg: SuiteConfig, summaries: dict, machine: dict, command: 
          "",
          "Every planner success is re-checked with `ikswitch.validate`; a plan that fails it counts as a failure. "
          "Time statistics are over the successful runs; our total includes post-processing (shortcuts and time "
-         "parameterisation), the paper's total is global + regrasp planning. Each part's folder holds its "
+         "parameterisation), the paper's total is global + IK-switch planning. Each part's folder holds its "
          "table, raw runs (CSV, JSON), box plots, machine and Planner Arena log.",
          "",
          f"## Reference tasks (Table I of Xian et al., RA-L 2017): {cfg.runs} runs, timeout {cfg.timeout:g} s",
          "", TABLE_HEADER]
     for t in REFERENCE_TASKS:
         L += table_rows(summaries[f"reference/{t}"], label=t)
-    L += ["", f"## Regrasp limit 0: {cfg.runs_limit0} runs, timeout {cfg.timeout_limit0:g} s", "",
-          "Each planner from the task's start to its goal without a regrasp: the L-shape's goal is its goal pose "
+    L += ["", f"## IK-switch limit 0: {cfg.runs_limit0} runs, timeout {cfg.timeout_limit0:g} s", "",
+          "Each planner from the task's start to its goal without an IK switch: the L-shape's goal is its goal pose "
           "(any collision-free IK combination there), the chair's its designated goal configuration. A success "
-          "is a path that needs no regrasp, validated.", "",
+          "is a path that needs no IK switch, validated.", "",
           "| task | planner | solved | invalid | statuses | mean time (s) |", "|---|---|---|---|---|---|"]
     for t in REFERENCE_TASKS:
         for planner in LIMIT0_PLANNERS:
@@ -127,7 +127,7 @@ def results_markdown(cfg: SuiteConfig, summaries: dict, machine: dict, command: 
             st = ", ".join(f"{k} {v}" for k, v in sorted(s["statuses"].items()))
             L.append(f"| {t} | {planner} | {s['successes']}/{s['runs']} | {s['invalid_plans']} | {st} "
                      f"| {fmt(s['mean_total_censored_s'], 2)} |")
-    L += ["", f"## Same-component queries: {cfg.query_runs} runs, timeout {cfg.query_timeout:g} s, regrasp limit 0",
+    L += ["", f"## Same-component queries: {cfg.query_runs} runs, timeout {cfg.query_timeout:g} s, IK-switch limit 0",
           ""] + query_tables(summaries)
     invalid = [(k, inv) for k, s in summaries.items() for inv in s["invalid"]]
     L += ["", "## Invalid plans", ""]

@@ -185,7 +185,7 @@ def demo_execution(task, result, out, base_error_mm: float = DEMO_BASE_ERROR_MM,
     png = plot_internal_force([comp, pos], out / "internal_force.png", title=_plot_title(task, comp, error))
     planning = dict(result.stats)
     planning.update({"seed": result.seed, "planner": result.planner, "segments": len(result.plan.segments),
-                     "plan_duration_s": result.plan.duration, "regrasps": result.plan.num_regrasps})
+                     "plan_duration_s": result.plan.duration, "regrasps": result.plan.num_switches})
     report = make_report(comp, pos, planning=planning,
                          extra={"task": task.name, "execution_wall_time_s": time.perf_counter() - t0})
     write_report(report, out / "report.json")

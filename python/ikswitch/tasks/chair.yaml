@@ -1,4 +1,4 @@
-# Task 2 of Xian, Lertkultanon, Pham (RA-L 2017): chair-frame flip, regrasp limit 3.
+# Task 2 of Xian, Lertkultanon, Pham (RA-L 2017): chair-frame flip, IK-switch limit 3.
 # Numbers from the project reference data (sections 3-6); every choice is marked "chosen:".
 #
 # Frames. Object frame at the centre of back1 (urdf/chair.urdf). The side frame lies in the
@@ -12,7 +12,7 @@
 name: chair
 description: >-
   Chair-frame flip (reference Task 2): turn the chair side frame held by both arms over
-  (178 deg) and move it 0.91 m, with at most three IK-switch regrasps.
+  (178 deg) and move it 0.91 m, with at most three IK switches.
 
 arms:
   # Reference workcell: bases 1.072 m apart (authors' setup), identity orientation (facing +x).
@@ -93,7 +93,7 @@ goal_pose:
 # not enough here, because some of its 72 combinations are connected to the start without a
 # regrasp: the OMPL baseline found such a path in every run tried (1-24 s). The paths are
 # contorted: the left arm turns to face backwards and ends 2 deg from its J1 limit, reaching
-# over its head. To this goal_q, neither planner finds a path without a regrasp in 60 s
+# over its head. To this goal_q, neither planner finds a path without an IK switch in 60 s
 # (benchmarks/RESULTS.md).
 goal_q:
   - [0.2051735598609951, 1.4632506442912256, 0.5739473910482761, -1.4457644011882083, -1.3917245356560508, -0.3401165769261061]

@@ -1,4 +1,4 @@
-# Task 1 of Xian, Lertkultanon, Pham (RA-L 2017): L-shape transport, regrasp limit 1.
+# Task 1 of Xian, Lertkultanon, Pham (RA-L 2017): L-shape transport, IK-switch limit 1.
 # Numbers from the project reference data (sections 3-6); every choice is marked "chosen:".
 #
 # Frames. Object frame at the centre of bar A (0.36 x 0.04 x 0.034, long along object x);
@@ -10,7 +10,7 @@
 name: lshape
 description: >-
   L-shape transport (reference Task 1): move the L-shape held by both arms 0.60 m in -x,
-  through the space between the arms, with at most one IK-switch regrasp.
+  through the space between the arms, with at most one IK switch.
 
 arms:
   # Reference workcell: bases 1.072 m apart (authors' setup), identity orientation (facing +x).

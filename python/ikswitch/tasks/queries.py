@@ -1,5 +1,5 @@
 """Same-component queries: start and goal configurations that one closed-chain
-motion joins without a regrasp (with regrasp limit 0 any complete closed-chain
+motion joins without an IK switch (with IK-switch limit 0 any complete closed-chain
 planner must solve them). Tests and benchmarks compare the IK-switch planner
 with the OMPL peer (:mod:`ikswitch.peers.ompl`) on them. Every query designates
 its goal configuration (``goal_q``), so that both planners answer the same
@@ -21,7 +21,7 @@ question. Query classes:
 
 The last four are the *harder* queries, stored in ``harder_queries.json`` beside
 this file with how they were chosen: random goal poses (not tracked), their IK
-combinations closest to the start, screened with the IK-switch planner at regrasp
+combinations closest to the start, screened with the IK-switch planner at IK-switch
 limit 0; a query belongs to the set only when a run connected it, and its record
 names that run (planner, seed, timeout, time). OMPL played no part in choosing
 them. ``benchmarks/screen_queries.py`` wrote the file (its command is in it).
@@ -86,7 +86,7 @@ def three_arm_lshape(start_q=None):
     facing -x), holding bar A at object x = :data:`THIRD_ARM_GRASP_X`, hand turned by
     pi. The start pose is the L-shape's; ``start_q`` (three joint vectors) defaults to
     the L-shape's two with the far arm's collision-free IK solution of the largest IK
-    score. Goal: the start pose (set one with ``replace``), regrasp limit 0."""
+    score. Goal: the start pose (set one with ``replace``), IK-switch limit 0."""
     from . import load
     from .task import ArmSpec
 
@@ -125,7 +125,7 @@ def with_obstacles(task, obstacles):
 
 
 def same_component_queries(names=None) -> dict:
-    """The ``tracked`` queries: ``{query name: task}`` with regrasp limit 0 and the
+    """The ``tracked`` queries: ``{query name: task}`` with IK-switch limit 0 and the
     tracked end as the designated goal configuration; raises RuntimeError if a move
     cannot be tracked (the models changed and the queries need updating)."""
     from .. import _core
@@ -164,7 +164,7 @@ def _base_task(base: str):
 
 
 def harder_queries(names=None) -> dict:
-    """The harder queries, ``{query name: task}`` (regrasp limit 0, designated goal)."""
+    """The harder queries, ``{query name: task}`` (IK-switch limit 0, designated goal)."""
     out = {}
     for rec in harder_table()["queries"]:
         if names is not None and rec["name"] not in names:

@@ -65,9 +65,9 @@ rad), the joint limits, joint speeds between waypoints within the velocity
 limits, collisions as in (d) at samples between waypoints (joints linear,
 the object geodesic, no sample moving the object more than 5 mm or 0.01 rad
 nor a joint more than 0.01 rad); continuity with the task's start and at each
-regrasp (1e-6; a regrasp moves only its listed arms, and its ``after``
+IK switch (1e-6; an IK switch moves only its listed arms, and its ``after``
 configuration holds the grasps, is within the limits and collision free); the
-goal (1e-4) and goal_q; at most ``task.max_regrasps`` regrasps.
+goal (1e-4) and goal_q; at most ``task.max_regrasps`` IK switches.
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ MAX_STEP_JOINT = 0.01          # rad, joint motion between collision samples
 
 def validate_path(task, path, scene, fails, checks) -> None:
     arms, names, n = scene.arms, task.arm_names, len(scene.arms)
-    checks.update(transfers=len(path.transfers), regrasps=len(path.regrasps),
+    checks.update(transfers=len(path.transfers), switches=len(path.switches),
                   waypoints=sum(len(t) for t in path.transfers), max_position_residual=0.0,
                   max_rotation_residual=0.0, max_joint_speed_ratio=0.0, max_continuity_gap=0.0,
                   clearance=params.value(task, "clearance"), min_clearance=None,
@@ -43,8 +43,8 @@ def validate_path(task, path, scene, fails, checks) -> None:
         fails.add("goal", f"{last}: the object pose is {small(dp)} m and {small(dr)} rad from the task's goal_pose "
                           f"(tolerance {GOAL_TOLERANCE:g})")
     check_goal_q("the final waypoint", path.transfers[-1].configuration(len(path.transfers[-1]) - 1), task, fails)
-    if len(path.regrasps) > task.max_regrasps:
-        fails.add("regrasp count", f"the path has {len(path.regrasps)} regrasp(s), more than the task's "
+    if len(path.switches) > task.max_regrasps:
+        fails.add("IK-switch count", f"the path has {len(path.switches)} IK switch(es), more than the task's "
                                    f"max_regrasps = {task.max_regrasps}")
 
 
@@ -67,8 +67,8 @@ def _structure(path, arms, names, n, fails) -> bool:
                 as_pose(T, "object pose", snap_tolerance=1e-6)
             except ValueError as e:
                 fails.add("structure", f"{where} waypoint {j}: {e}")
-    for k, rg in enumerate(path.regrasps):
-        where = f"regrasp {k}"
+    for k, rg in enumerate(path.switches):
+        where = f"IK switch {k}"
         for label, qs in (("before", rg.before), ("after", rg.after)):
             if len(qs) != n:
                 fails.add("structure", f"{where}: '{label}' has {len(qs)} joint vectors, the task has {n} arms")
@@ -168,8 +168,8 @@ def _joins(task, path, scene, fails, checks) -> None:
     compare_config("transfer 0 waypoint 0", first.configuration(0), task.start_q, "the task's start_q")
     compare_pose("transfer 0 waypoint 0", first.object_poses[0], task.start_pose, "the task's start_pose")
     pairs, movers = collision.pairs_of(scene)
-    for k, rg in enumerate(path.regrasps):
-        where = f"regrasp {k}"
+    for k, rg in enumerate(path.switches):
+        where = f"IK switch {k}"
         prev, nxt = path.transfers[k], path.transfers[k + 1]
         compare_pose(where, rg.object_pose, prev.object_poses[-1], f"the end of transfer {k}")
         compare_pose(where, rg.object_pose, nxt.object_poses[0], f"the start of transfer {k + 1}")
@@ -178,7 +178,7 @@ def _joins(task, path, scene, fails, checks) -> None:
         for i in range(n):
             g = float(np.abs(rg.after[i] - rg.before[i]).max())
             if i not in rg.arms and g > CONTINUITY_TOLERANCE:
-                fails.add("regrasp", f"{where}: arm {names[i]!r} is not in the regrasp's arms {rg.arms} but its joints "
+                fails.add("IK switch", f"{where}: arm {names[i]!r} is not in the IK switch's arms {rg.arms} but its joints "
                                      f"change by {g:.3g} rad between 'before' and 'after'")
         after = [np.asarray(q)[None] for q in rg.after]
         check_grasps(task, {i: scene.tcp_poses(i, after[i]) for i in range(n)}, rg.object_pose[None],

@@ -392,7 +392,7 @@ def _check_sequence(ctx) -> None:
     ctx.checks["ik_switches"] = len(switches)
     if len(switches) > ctx.task.max_regrasps:
         where = "segments " + ", ".join(f"{a}-{b}" for a, b in switches)
-        fails.add("regrasp count", f"the plan has {len(switches)} IK switch(es) ({where}), more than the task's "
+        fails.add("IK-switch count", f"the plan has {len(switches)} IK switch(es) ({where}), more than the task's "
                                    f"max_regrasps = {ctx.task.max_regrasps}")
 
 

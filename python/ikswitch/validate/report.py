@@ -39,7 +39,7 @@ def _summary(c: dict, what: str) -> list:
         if "grid_step" in c:
             parts.append(f"checked every {1e3 * c['grid_step']:.3g} ms ({c['grid_samples']} samples)")
     elif "transfers" in c:
-        parts.append(f"{c['transfers']} transfer(s), {c['regrasps']} regrasp(s), {c['waypoints']} waypoints")
+        parts.append(f"{c['transfers']} transfer(s), {c['switches']} IK switch(es), {c['waypoints']} waypoints")
     if "max_position_residual" in c:
         parts.append(f"max grasp residual {c['max_position_residual']:.2g} m, {c['max_rotation_residual']:.2g} rad")
     if "max_joint_speed_ratio" in c:

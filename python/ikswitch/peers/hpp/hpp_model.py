@@ -4,7 +4,7 @@ This module imports only numpy, scipy, pinocchio and pyhpp (never ikswitch's
 own C++ module: HPP's libraries stay in a process of their own, see
 :mod:`ikswitch.peers.hpp.worker`). It reads a plain *problem spec* (a dict of
 lists, written by :func:`ikswitch.peers.hpp.problem_spec`) and builds what an
-HPP user builds for a two-arm regrasp problem:
+HPP user builds for a two-arm manipulation problem with IK switches:
 
 * one ``hpp.manipulation.Device``: every arm (URDF at its base pose, ``anchor``
   root), the object (``freeflyer`` root, translations bounded by the task's
@@ -43,7 +43,7 @@ HPP user builds for a two-arm regrasp problem:
 * a constraint graph from ``constraint_graph_factory`` in which the object is
   in the air only when every arm holds it: a state where one arm holds it also
   requires the placement (the factory's own graph would let one arm hold it in
-  the air and regrasp there, which ikswitch's IK switch does not allow), and
+  the air and grasp it again there, which ikswitch's IK switch does not allow), and
   the holding arm's joints are locked along that state's edges (the other arm
   moves alone, as in an IK switch's transit). The state where no arm holds the
   object is not in the graph (an IK switch releases one arm at a time).
@@ -88,7 +88,7 @@ DEFAULT_PARAMS = {
     "extend_step": 0.5,               # ManipulationPlanner/extendStep
     "two_arm_loop_weight": 0,         # M-RRT's weight of the two-arm state's loop edge (0: the factory's, not
                                       #  chosen; closed-chain motions then come from the edges towards a
-                                      #  placement); with regrasp limit 0 it is the only edge and gets 1
+                                      #  placement); with IK-switch limit 0 it is the only edge and gets 1
     "goal_configs": 0,                # goal configurations at a goal pose (0: as many as the IK-switch planner roots)
     "optimizer": "none",              # post-processing of HPP's path: "none" or "random_shortcut"
                                       #  (hpp-manipulation's RandomShortcut, edge by edge)

@@ -60,12 +60,12 @@ def goal_count(task_ref: str, params: dict):
 def table_notes(s: dict) -> list:
     n_goals = goal_count(s["task_ref"], s.get("params") or {})
     notes = [f"HPP configuration: {configuration_text(s.get('params') or {}, n_goals)}. Graph: the object is in the air only "
-             "when both arms hold it; a state where one arm holds it requires the placement on a support (no regrasp "
+             "when both arms hold it; a state where one arm holds it requires the placement on a support (no IK switch "
              "in the air); no state without a grasp. Collision and joint-bound validation, progressive path "
              "validation and projector set explicitly; libc rand() seeded with the run's seed.",
              "HPP does not split its planning into stages: the total is its solve time plus post-processing (HPP's "
              "path optimizer when chosen, dense sampling of its path, conversion into an ikswitch plan, timing); "
-             "building the HPP model (device, graph) is not counted. Regrasps count IK switches (placements); "
+             "building the HPP model (device, graph) is not counted. The regrasps column counts IK switches (placements); "
              f"grasp changes (arms released, mean {_fmt(s.get('mean_grasp_changes'))}) count each arm.",
              f"Path length over the valid plans, mean / median: joint space {_fmt(s.get('mean_path_length_joint'))} / "
              f"{_fmt(s.get('median_path_length_joint'))} rad, object {_fmt(s.get('mean_path_length_object'))} / "
