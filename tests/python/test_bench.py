@@ -78,7 +78,7 @@ def test_summary_agrees_with_raw_runs(serial):
     # Per success: the failures of every run, failed ones included.
     assert s["stage2_failures_per_success"] == pytest.approx(sum(r["stage2_failures"] for r in runs) / len(ok))
     table = (serial / "table.md").read_text()
-    assert "| regrasps | stage-2 failures per success |" in table
+    assert "| IK switches | stage-2 failures per success |" in table
     mean_row = next(line for line in table.splitlines() if line.startswith("| lshape, ikswitch, mean"))
     assert mean_row.rstrip(" |").split("|")[-1].strip() == f"{s['stage2_failures_per_success']:.2f}"
     for r in ok:  # every success was validated and has a timed plan
@@ -311,7 +311,7 @@ def test_config_checks():
     assert runner.BenchConfig("lshape", planner="ompl-projected", params={"range": 0.5}).planner_params() == {
         "range": 0.5}
     for planner in ("ompl", "ompl-projected"):
-        assert runner.BenchConfig("lshape", planner=planner).regrasp_limit(None) == 0
+        assert runner.BenchConfig("lshape", planner=planner).switch_limit(None) == 0
         with pytest.raises(ValueError, match="plans without regrasps"):
             runner.BenchConfig("lshape", planner=planner, max_regrasps=2).check()
 

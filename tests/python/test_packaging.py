@@ -44,6 +44,8 @@ def test_wheel_contains_module_models_and_tasks(wheel):
     for t in sorted(tasks):
         assert f"ikswitch/tasks/{t}" in names, t
     assert "ikswitch/cli.py" in names
+    # The type information: the stubs of the compiled module and the PEP 561 marker.
+    assert "ikswitch/_core.pyi" in names and "ikswitch/py.typed" in names
     # No generated or development files.
     assert not any("__pycache__" in n or n.endswith(".pyc") for n in names)
 

@@ -74,7 +74,7 @@ def test_reference_tasks_need_regrasps(task):
         assert r.global_path is None and r.status
 
 
-def test_stage1_within_the_regrasp_limit(task):
+def test_stage1_within_the_ik_switch_limit(task):
     for seed in range(3):
         r = plan(task, seed=seed, timeout=20)
         report = assert_valid(task, r)

@@ -126,11 +126,11 @@ def write_ompl_log(result, path, machine: dict) -> None:
 
     cfg = result.config
     build = machine.get("build", {})
-    name = f"ikswitch-{result.task_name}-{cfg.planner}-limit{result.regrasp_limit}".replace(" ", "_")
+    name = f"ikswitch-{result.task_name}-{cfg.planner}-limit{result.switch_limit}".replace(" ", "_")
     exp_props = [
         ("task TEXT", result.task_name),
         ("task_ref TEXT", cfg.task),
-        ("regrasp_limit INTEGER", result.regrasp_limit),
+        ("regrasp_limit INTEGER", result.switch_limit),
         ("seed_start INTEGER", cfg.seed_start),
         ("jobs INTEGER", cfg.jobs),
         ("ikswitch_version TEXT", build.get("version", "")),
@@ -139,14 +139,14 @@ def write_ompl_log(result, path, machine: dict) -> None:
     ]
     params = cfg.planner_params()
     setup = [f"ikswitch benchmark of task {result.task_name} ({cfg.task}) with the {cfg.planner} planner",
-             f"IK-switch limit {result.regrasp_limit}, timeout {cfg.timeout:g} s per run, seeds {cfg.seed_start}"
+             f"IK-switch limit {result.switch_limit}, timeout {cfg.timeout:g} s per run, seeds {cfg.seed_start}"
              f"..{cfg.seed_start + cfg.runs - 1}, {cfg.jobs} job(s)",
              "planner parameters: " + (", ".join(f"{k}={v}" for k, v in sorted(params.items())) or "task defaults"),
              "every planner success is re-checked with ikswitch.validate; solved = planner success and valid plan",
              "library versions: " + ", ".join(f"{k} {v}" for k, v in sorted(build.items())),
              "python packages: " + ", ".join(f"{k} {v}" for k, v in sorted(machine.get("versions", {}).items())),
              f"os: {machine.get('os')}"]
-    common = {"planner": cfg.planner, "max_regrasps": result.regrasp_limit, "timeout": cfg.timeout,
+    common = {"planner": cfg.planner, "max_regrasps": result.switch_limit, "timeout": cfg.timeout,
               **{k: params[k] for k in sorted(params)}}
     props = sorted(RUN_PROPERTIES, key=lambda p: p[0])
     started = datetime.datetime.fromisoformat(result.started) if result.started else datetime.datetime.now()

@@ -69,7 +69,7 @@ def summarize(result) -> dict:
         "task_ref": cfg.task,
         "planner": cfg.planner,
         "params": cfg.planner_params(),
-        "max_regrasps": result.regrasp_limit,
+        "max_regrasps": result.switch_limit,
         "timeout_s": cfg.timeout,
         "seeds": [cfg.seed_start, cfg.seed_start + cfg.runs - 1],
         "jobs": cfg.jobs,
@@ -321,7 +321,7 @@ def plot_times(result, path: Path, title: str | None = None) -> bool:
     ax.set_ylabel("time (s)")
     ax.grid(True, axis="y", alpha=0.4)
     s = result.config
-    ax.set_title(title or f"{result.task_name}, {s.planner}, IK-switch limit {result.regrasp_limit}: "
+    ax.set_title(title or f"{result.task_name}, {s.planner}, IK-switch limit {result.switch_limit}: "
                           f"{len(ok)}/{len(result.records)} solved", fontsize=10)
     fig.tight_layout()
     fig.savefig(path)

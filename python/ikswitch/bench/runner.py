@@ -123,7 +123,8 @@ class BenchConfig:
             return {**DEFAULT_PARAMS, **self.params}
         return dict(self.params)
 
-    def regrasp_limit(self, task) -> int:
+    def switch_limit(self, task) -> int:
+        """The largest number of IK switches of a run (the task's, or ``max_regrasps``; the OMPL peer: 0)."""
         if self.planner in OMPL_PLANNERS:
             return 0
         return task.max_regrasps if self.max_regrasps is None else self.max_regrasps
@@ -131,20 +132,22 @@ class BenchConfig:
 
 @dataclass
 class BenchResult:
-    """``config``, ``task_name``, ``regrasp_limit``, ``records`` (one dict per
-    seed, ordered by seed), ``wall_time`` (s), ``started`` (ISO date),
-    ``load_average`` (1-minute load before and after)."""
+    """``config``, ``task_name``, ``switch_limit`` (the largest number of IK
+    switches of its runs; ``"regrasp_limit"`` in the result file, whose key it
+    keeps), ``records`` (one dict per seed, ordered by seed), ``wall_time`` (s),
+    ``started`` (ISO date), ``load_average`` (1-minute load before and after)."""
 
     config: BenchConfig
     task_name: str
-    regrasp_limit: int
+    switch_limit: int
     records: list
     wall_time: float
     started: str
     load_average: tuple = (None, None)
 
     def to_dict(self) -> dict:
-        return {"config": asdict(self.config), "task_name": self.task_name, "regrasp_limit": self.regrasp_limit,
+        # "regrasp_limit": the result file's key (a file format), which counts IK switches
+        return {"config": asdict(self.config), "task_name": self.task_name, "regrasp_limit": self.switch_limit,
                 "wall_time": self.wall_time, "started": self.started, "load_average": list(self.load_average),
                 "records": self.records}
 
@@ -184,7 +187,7 @@ def run_one(task, cfg: BenchConfig, seed: int) -> dict:
     """Plans ``task`` with one seed and validates a success. Returns the run's record."""
     from ..planner import plan
 
-    limit = cfg.regrasp_limit(task)
+    limit = cfg.switch_limit(task)
     t0, c0 = time.perf_counter(), time.process_time()
     try:
         r = plan(task, seed=seed, timeout=cfg.timeout, max_regrasps=limit, planner=cfg.planner,
@@ -354,7 +357,7 @@ def run_benchmark(cfg: BenchConfig, progress: bool = True, label: str | None = N
 
     cfg.check()
     task = resolve_task(cfg.task)
-    limit = cfg.regrasp_limit(task)
+    limit = cfg.switch_limit(task)
     seeds = cfg.seeds
     bar = Progress(len(seeds), label or f"{task.name} {cfg.planner}", enabled=progress)
     started = datetime.datetime.now().isoformat(timespec="seconds")
@@ -385,6 +388,6 @@ def run_benchmark(cfg: BenchConfig, progress: bool = True, label: str | None = N
                     f.cancel()
                 raise
     wall = time.perf_counter() - t0
-    return BenchResult(config=cfg, task_name=task.name, regrasp_limit=limit,
+    return BenchResult(config=cfg, task_name=task.name, switch_limit=limit,
                        records=[records[s] for s in seeds], wall_time=wall, started=started,
                        load_average=(load0, _load()))
