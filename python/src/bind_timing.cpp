@@ -104,9 +104,8 @@ void bindTiming(py::module_& m) {
         },
         py::arg("system"), py::arg("waypoints"), py::arg("moving"), py::arg("closed_chain"),
         py::arg("velocity_limits"), py::arg("acceleration_limits"), py::arg("object_speed_limit") = 0.0,
-        py::arg("object_angular_speed_limit") = 0.0, py::arg("start_pose") = py::none(),
-        // keyword-only: a required argument after defaulted ones (a valid Python signature, as the stubs write it)
-        py::kw_only(), py::arg("solve"),
+        py::arg("object_angular_speed_limit") = 0.0, py::arg("start_pose") = py::none(), py::kw_only(),
+        py::arg("solve"),  // keyword-only: required after defaulted ones (a valid signature in the stubs)
         "One moving segment timed (C++ ikswitch::timeSegment, cpp/include/ikswitch/timing/segment_timing.hpp). "
         "waypoints: per arm (m, n_i); moving: the arms that follow the path (all, in order, in a closed chain); "
         "velocity_limits, acceleration_limits: the moving joints' (scaled) limits; start_pose: the object where a "
