@@ -234,7 +234,9 @@ def main(argv=None) -> int:
     p.add_argument("task")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--timeout", type=float, default=10.0, help="seconds (default 10)")
-    p.add_argument("--max-regrasps", type=int, default=None, help="default: the task's IK-switch limit")
+    p.add_argument("--max-regrasps", type=int, default=None,
+                   help="the largest number of IK switches (release, transit, grasp) in the plan; default: the task's "
+                        "max_regrasps")
     p.add_argument("--planner", choices=list(PLANNERS), default="ikswitch",
                    help="ompl, ompl-projected: the OMPL peer (ikswitch.peers.ompl); hpp: HPP's manipulation "
                         "planner (needs 'pip install ikswitch[peers]')")

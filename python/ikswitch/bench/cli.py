@@ -105,7 +105,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
                         "manipulation planner (needs 'pip install ikswitch[peers]'), --param sets its parameters "
                         "(ikswitch.peers.hpp.DEFAULT_PARAMS)")
     t.add_argument("--max-regrasps", type=_nonneg_int, default=None,
-                   help="IK-switch limit (default: the task's; the OMPL peer: 0)")
+                   help="the largest number of IK switches of a run (default: the task's max_regrasps; "
+                        "the OMPL peer: 0)")
     t.add_argument("--param", type=_param, action="append", metavar="KEY=VALUE",
                    help="planner parameter (repeatable); for the OMPL peer see ikswitch.peers.ompl.PARAMETERS")
     s = p.add_argument_group("suite")
