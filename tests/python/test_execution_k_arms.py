@@ -1,7 +1,7 @@
 """Execution of k arms (ikswitch.sim): one leader, k - 1 compliant followers.
 
 * k = 3 compliance on a short three-UR5 plan built here (the bar lifted, the right arm
-  released and regrasped while the two others hold it, the bar carried on): the internal
+  released and grasped again while the two others hold it, the bar carried on): the internal
   wrench stays bounded under a model error, and the object follows the plan's object
   poses within what the leader's own tracking explains (computed here through the
   planning model's forward kinematics of the leader's measured joints);
@@ -180,7 +180,7 @@ def test_report_and_plot_name_the_arms(trio_runs, trio):
 
 
 def _first_switch(p):
-    """The plan up to its first IK switch's regrasp (the first transfer, a release, the
+    """The plan up to its first IK switch's grasp (the first transfer, a release, the
     transit and the grasp): a short run that has every kind of segment."""
     k = [s.kind for s in p.segments].index("grasp")
     return dataclasses.replace(p, segments=p.segments[:k + 1])
@@ -189,15 +189,15 @@ def _first_switch(p):
 def _solved(task, seeds=range(4)):
     for s in seeds:
         r = plan(task, seed=s, timeout=30.0)
-        if r.success and r.plan.num_regrasps >= 1:
+        if r.success and r.plan.num_switches >= 1:
             return r.plan
-    pytest.fail(f"{task.name}: no plan with a regrasp in {len(seeds)} seeds")
+    pytest.fail(f"{task.name}: no plan with an IK switch in {len(seeds)} seeds")
 
 
 @pytest.mark.parametrize("name", ["ur5_trio", "ur5_bar"])
 def test_a_planned_cell_executes_without_drop_or_slip(name):
     """A planned plan of the three-UR5 cell and of the two-UR5 cell (example-robot-data),
-    up to its first IK switch's regrasp, under compliance with a model error: the object
+    up to its first IK switch's grasp, under compliance with a model error: the object
     reaches that point of the plan, no drop, no slip; while the released arm is away the
     others hold the object (on the support)."""
     task = tasks.load(name)
