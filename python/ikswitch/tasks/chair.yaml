@@ -1,4 +1,4 @@
-# Task 2 of Xian, Lertkultanon, Pham (RA-L 2017): chair-frame flip, regrasp limit 3.
+# Task 2 of Xian, Lertkultanon, Pham (RA-L 2017): chair-frame flip, IK-switch limit 3.
 # Numbers from the project reference data (sections 3-6); every choice is marked "chosen:".
 #
 # Frames. Object frame at the centre of back1 (urdf/chair.urdf). The side frame lies in the
@@ -12,7 +12,7 @@
 name: chair
 description: >-
   Chair-frame flip (reference Task 2): turn the chair side frame held by both arms over
-  (178 deg) and move it 0.91 m, with at most three IK-switch regrasps.
+  (178 deg) and move it 0.91 m, with at most three IK switches.
 
 arms:
   # Reference workcell: bases 1.072 m apart (authors' setup), identity orientation (facing +x).
@@ -89,11 +89,11 @@ goal_pose:
 # goal_q (left, right), chosen: the designated goal configuration (the paper selects one goal
 # configuration per task and verifies that it and the start are essentially mutually disconnected).
 # Screened against the strongest peers (`python benchmarks/screen_cells.py chair --peers`, every run
-# in tasks/screening/chair.json): the 72 goal combinations best score first, each at regrasp limit 0
+# in tasks/screening/chair.json): the 72 goal combinations best score first, each at IK-switch limit 0
 # against HPP (StatesPathFinder and M-RRT) and the tuned OMPL peer (projected KPIECE1; tangent-bundle
 # RRTConnect) for 10 s, the survivors for 60 s with 2 seeds per peer, and the IK-switch planner at
 # the task's limit (5 seeds, every plan validated). HPP connects the best-scoring combination (score
-# 97.51, the goal_q designated before) and the next (95.00) without a regrasp; this one, the third
+# 97.51, the goal_q designated before) and the next (95.00) without an IK switch; this one, the third
 # (88.99: the right arm as there, the left arm's wrist turned over, J4 and J6 180 deg on), no peer
 # connected, and the IK-switch planner solved it with 1-3 switches in every seed.
 goal_q:

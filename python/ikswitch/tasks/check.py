@@ -14,7 +14,7 @@
   many of them are in static equilibrium with each arm released in turn;
 * whether the goal is trivially connected (a straight closed-chain tracking from
   the start reaches it), connected without IK switches (the planner with a
-  regrasp limit of 0 finds a path), or needs IK switches (it does not within its
+  IK-switch limit of 0 finds a path), or needs IK switches (it does not within its
   share of the time budget, and the planner at the task's limit does);
 * a picture of the start and of the goal scene (PyBullet's TinyRenderer,
   headless), written next to the report.
@@ -172,7 +172,7 @@ def connectivity(task, budget: float = 20.0, seed: int = 0) -> dict:
     """Whether the goal is trivially connected, connected without IK switches, or
     needs them, screened within ``budget`` seconds: a straight closed-chain tracking
     from the start towards the goal pose (no switch); then the IK-switch planner with
-    regrasp limit 0 for half the budget; then at the task's limit for the rest."""
+    IK-switch limit 0 for half the budget; then at the task's limit for the rest."""
     from .. import _core
     from ..planner import plan, system_of
 
@@ -203,7 +203,7 @@ def connectivity(task, budget: float = 20.0, seed: int = 0) -> dict:
                            f"{r1.stats['total_time']:.2f} s (limit {task.max_regrasps})")
         out["verdict"] = f"needs IK switches ({r1.stats.get('regrasps', 0)} in the plan found)"
     else:
-        out["switches"] = f"not solved at the regrasp limit {task.max_regrasps} in {rest:.1f} s ({r1.status})"
+        out["switches"] = f"not solved at the IK-switch limit {task.max_regrasps} in {rest:.1f} s ({r1.status})"
         out["verdict"] = "not solved within the budget"
     return out
 

@@ -8,7 +8,7 @@ from typing import Mapping
 import numpy as np
 
 from .. import _core
-from ..plan import GRIPPER_ACTIONS, Plan, Segment
+from ..plan_format import GRIPPER_ACTIONS, Plan, Segment
 from .parameters import TimingParameters, timing_parameters
 from .time_law import solve
 
@@ -46,7 +46,7 @@ def time_segment_path(system, W: list, moving: list, params: TimingParameters, c
     r = _core.time_segment(system, [np.ascontiguousarray(w) for w in W], list(moving), bool(closed_chain),
                            params.velocity_scaling * vmax, params.acceleration_scaling * amax,
                            params.object_speed_limit, params.object_angular_speed_limit,
-                           None if start_pose is None else np.asarray(start_pose), solve)
+                           None if start_pose is None else np.asarray(start_pose), solve=solve)
     return r["times"], r["q"], r["qd"], r["qdd"], r["object_poses"], r["info"]
 
 
