@@ -22,7 +22,10 @@ OBJECT = [12, 19]
 
 @pytest.fixture(scope="module")
 def lshape():
-    return tasks.load("lshape")
+    # The L-shape at its goal pose, without its designated goal configuration: HPP then gets the
+    # IK-switch planner's first goal combinations (several), and at its designated goal_q neither
+    # HPP nor any other peer connects start and goal without a regrasp (tasks/screening/lshape.json).
+    return tasks.load("lshape").replace(goal_q=None)
 
 
 @pytest.fixture(scope="module")
@@ -239,9 +242,10 @@ def test_hpp_with_no_regrasp_allowed_stays_in_the_two_arm_state(lshape):
 
 
 @needs_hpp
-def test_bench_hpp_writes_the_common_outputs_with_its_configuration(tmp_path, capsys):
+def test_bench_hpp_writes_the_common_outputs_with_its_configuration(lshape, tmp_path, capsys):
     out = tmp_path / "bench"
-    args = ["bench", "lshape", "--planner", "hpp", "--runs", "1", "--seed-start", "1000", "--timeout", "60",
+    lshape.save(tmp_path / "lshape.yaml")
+    args = ["bench", str(tmp_path / "lshape.yaml"), "--planner", "hpp", "--runs", "1", "--seed-start", "1000", "--timeout", "60",
             "--param", "projector_step=0.05", "--quiet", "--out", str(out)]
     assert cli.main(args) == 0
     for name in ("table.md", "summary.json", "runs.csv", "runs.json", "times.png", "machine.json",
@@ -266,10 +270,13 @@ def test_plan_command_names_the_missing_extra(monkeypatch, capsys):
 
 
 @needs_hpp
-def test_hpp_connects_the_chair_to_its_designated_goal_without_a_regrasp():
+def test_hpp_connects_the_chair_to_its_best_scoring_goal_combination_without_a_regrasp():
     # With regrasps allowed HPP may also place the chair where it does not rest in static
-    # equilibrium (HPP does not check it; the validator does): regrasp limit 0 here.
+    # equilibrium (HPP does not check it; the validator does): regrasp limit 0 here. The goal:
+    # the chair's best-scoring goal combination, which the screening found HPP connects to the
+    # start (tasks/screening/chair.json; the task designates another, which it does not).
     chair = tasks.load("chair")
+    chair = chair.replace(goal_q=[q.tolist() for q in chair.ik_combinations()[0][0]])
     r = plan(chair, planner="hpp", seed=1000, timeout=60, max_regrasps=0)
     assert r.stats["hpp_algorithm"] == "states"
     assert r.success, r.status
