@@ -18,6 +18,8 @@ constexpr double kBig = 1e12;
 // by rounding; 1e-12 is a path speed of 1e-6, set to 0 afterwards.
 constexpr double kStop = 1e-12;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// The most knots one timed segment may have (at the 20 ms knot period, 2.8 hours).
+constexpr double kMaxKnots = 500000;
 
 // The quintic of interval [t0, t1] through (p, v, a) at both ends: its coefficients
 // c3, c4, c5 (c0 = p0, c1 = v0, c2 = a0 / 2).
@@ -273,6 +275,19 @@ class SegmentTimer {
     return out;
   }
 
+  // A law that crawls along its path lasts so long that its knots would not fit in
+  // memory (a segment of hours: millions of knots per joint): a failure, not a plan.
+  void checkDuration() const {
+    double total = 0.0;
+    for (const auto& law : laws_) total += law.duration();
+    if (!(total / o_.knot_period <= kMaxKnots)) {
+      std::ostringstream s;
+      s.precision(3);
+      s << "the time law lasts " << total << " s (more than " << kMaxKnots << " knots): it crawls along the path";
+      throw TimingFailure(s.str());
+    }
+  }
+
   Pose startPose() const {
     if (req_.start_pose) return *req_.start_pose;
     const int L = o_.leader;
@@ -286,6 +301,7 @@ class SegmentTimer {
     double residual = 0.0;
     std::vector<double> ratio;
     for (int attempt = 0; attempt <= o_.max_stretches; ++attempt) {
+      checkDuration();
       // Knots: per piece equal intervals of at most knot_period, the shared stop once.
       std::vector<double> t{0.0}, local{0.0};
       std::vector<int> piece{0};
