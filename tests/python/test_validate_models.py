@@ -194,3 +194,65 @@ def test_distances_agree_with_fcl_at_corners_and_edges(lshape):
             kinds.add(kind)
     assert len(gaps) > 30 and len(kinds) >= 2, (len(gaps), kinds)
     assert np.mean(np.abs(gaps) < 2e-5) > 0.8, gaps
+
+
+def _rod_vertices():
+    """The hexagonal rod's vertices (object frame), read from its OBJ file."""
+    path = os.path.join(os.path.dirname(tasks.builtin_path("panda_rod")), "models", "hex_rod.obj")
+    return np.array([[float(v) for v in line.split()[1:4]] for line in open(path) if line.startswith("v ")])
+
+
+def _rod_on(R, xy, height):
+    """The rod turned by R, its lowest vertex at ``height`` above z = 0, at ``xy``."""
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = [xy[0], xy[1], height - float(np.min(_rod_vertices() @ R[:3, :3].T, axis=0)[2])]
+    return T
+
+
+def _object_environment_verdicts(scene, task, T, clearance=0.003):
+    """Per environment link: (its name, the worst violation or None, the distance to a
+    support or None) of the object at T, as the clearance check of a resting object measures them."""
+    from ikswitch.validate import collision
+
+    scene.set_object(T)
+    support = collision._Support(task, scene.object_geometry)
+    out = {}
+    for pr in collision.pairs_of(scene)[0]:
+        if pr.kind == "object-environment":
+            pts = scene.p.getClosestPoints(pr.a[0], pr.b[0], collision.QUERY_DISTANCE, pr.a[1], pr.b[1],
+                                           physicsClientId=scene.cid)
+            _, worst, near = collision._measure(pr, pts, support, collision._Segment(None, 1), clearance,
+                                                {"min_clearance": None}, T)
+            out[pr.names[1]] = (worst, near)
+    return out
+
+
+def test_mesh_object_on_its_support_is_recognised_on_face_edge_and_corner(tmp_path):
+    """The mesh rod of panda_rod resting on the table on a face, an edge and one corner:
+    the closest points are on the support (PyBullet reports its point on the table up to
+    both collision margins above the top on a corner); 1 mm into the table it sinks
+    1 mm; 1 mm above a block on the table (not a support, its top parallel to it) is a
+    clearance violation, and so is resting on it."""
+    from scipy.spatial.transform import Rotation
+
+    (tmp_path / "block.urdf").write_text(
+        '<robot name="block"><link name="block"><collision><origin xyz="0.5 0.5 0.025"/><geometry>'
+        '<box size="0.6 0.2 0.05"/></geometry></collision></link></robot>')
+    task = tasks.load("panda_rod")
+    scene = Scene(SimpleNamespace(arms=[], object=task.object, environment=list(task.environment) + [
+        tasks.EnvironmentSpec(str(tmp_path / "block.urdf"))]))
+    poses = {"face": Rotation.from_euler("x", 90, degrees=True).as_matrix(), "edge": np.eye(3),
+             "corner": Rotation.from_euler("xyz", [0.3, 1.1, 0.4]).as_matrix()}
+    for what, R in poses.items():
+        on = _object_environment_verdicts(scene, task, _rod_on(R, (0.5, -0.4), 0.0))
+        worst, near = on["env/table_top"]
+        assert worst is None and near == pytest.approx(0.0, abs=1e-6), (what, worst, near)
+        worst, near = _object_environment_verdicts(scene, task, _rod_on(R, (0.5, -0.4), -0.001))["env/table_top"]
+        assert worst is not None and worst[1] == "collision" and "sinks" in worst[2], (what, worst)
+        assert worst[0] == pytest.approx(-0.001, abs=1e-5), (what, worst)
+        worst, near = _object_environment_verdicts(scene, task, _rod_on(R, (0.5, 0.5), 0.051))["env/block"]
+        assert worst is not None and worst[1] == "clearance" and near is None, (what, worst)
+        assert worst[0] == pytest.approx(0.001, abs=1e-5), (what, worst)
+        worst, _ = _object_environment_verdicts(scene, task, _rod_on(R, (0.5, 0.5), 0.05))["env/block"]
+        assert worst is not None and worst[0] == pytest.approx(0.0, abs=1e-6), (what, worst)

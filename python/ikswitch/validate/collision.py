@@ -135,21 +135,62 @@ def _motions(scene, movers, joints, poses) -> np.ndarray:
 
 
 class _Support:
-    """Which closest points of an object-environment pair lie on a support plane."""
+    """Which closest points of an object-environment pair lie on a support plane.
 
-    def __init__(self, task):
+    PyBullet reports a pair's closest points on the hulls inflated by their
+    collision margins, but how it splits the margins between the two points
+    depends on its algorithm: separated hulls (GJK) give the point on the
+    environment a margin off its hull, touching or penetrating ones (its
+    penetration solver) up to both margins off (measured: a hexagonal mesh rod
+    on one corner on a table, the point on the table 2 mm above its top). The
+    point on the environment's own surface is therefore found from the object:
+    along the normal, the object's hull reaches its least height (its
+    vertices, exactly as PyBullet has them), the environment's surface lies
+    the hull distance below it. Without the object's geometry (shapes other
+    than meshes and spheres), the reported point is taken on the environment's
+    hull or its margin."""
+
+    def __init__(self, task, geometry=None):
         self.planes = [(np.asarray(s.pose, dtype=float), np.asarray(s.half_extents, dtype=float), s.name)
                        for s in task.supports]
+        self.geometry = geometry            # (hull vertices (k, 3), spheres), object frame; or None
 
-    def name_of(self, point_on_env, normal_on_env, margin=0.0):
+    def surface_point(self, pt, pad, object_pose):
+        """The closest point on the environment's own surface of a closest-points
+        record ``pt`` (PyBullet's) of the object at ``object_pose``, or None
+        without the object's geometry."""
+        if self.geometry is None or object_pose is None:
+            return None
+        V, spheres = self.geometry
+        T = np.asarray(object_pose, dtype=float)
+        n = np.asarray(pt[7], dtype=float)
+        n = n / np.linalg.norm(n)
+        m = np.inf                          # the object's least height along n (the normal from env to object)
+        if len(V):
+            m = float(np.min((V @ T[:3, :3].T + T[:3, 3]) @ n))
+        for c, r in spheres:
+            m = min(m, float((T[:3, :3] @ c + T[:3, 3]) @ n) - r)
+        if not np.isfinite(m):
+            return None
+        a = np.asarray(pt[5], dtype=float)
+        on_object = a + (m - float(a @ n)) * n   # the object's hull point on the line of the closest points
+        return on_object - (pt[8] + pad) * n     # the hulls' distance below it
+
+    def name_of(self, point_on_env, normal_on_env, margin=0.0, surface=None):
         """The support plane a closest point on the environment lies on, or None.
-        Against a hull with a collision ``margin``, PyBullet gives that point on the
-        hull or on its margin: either counts."""
+        ``surface``: that point on the environment's own surface
+        (:meth:`surface_point`), which must lie on the plane; without it, PyBullet's
+        point on the environment's hull or on its ``margin`` counts."""
         for S, half, name in self.planes:
-            local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
-            if (-SUPPORT_TOLERANCE <= local[2] <= margin + SUPPORT_TOLERANCE
-                    and np.all(np.abs(local[:2]) <= half + 1e-9)
-                    and float(np.dot(normal_on_env, S[:3, 2])) >= _NORMAL_COS):
+            if float(np.dot(normal_on_env, S[:3, 2])) < _NORMAL_COS:
+                continue
+            if surface is not None:
+                local = (np.asarray(surface) - S[:3, 3]) @ S[:3, :3]
+                height_ok = abs(local[2]) <= SUPPORT_TOLERANCE
+            else:
+                local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
+                height_ok = -SUPPORT_TOLERANCE <= local[2] <= margin + SUPPORT_TOLERANCE
+            if height_ok and np.all(np.abs(local[:2]) <= half + 1e-9):
                 return name
         return None
 
@@ -180,15 +221,17 @@ class _Segment:
         self.last_clear = -1           # last sample with no support within the clearance
 
 
-def _measure(pr, pts, support, seg, clearance, stats) -> tuple:
+def _measure(pr, pts, support, seg, clearance, stats, object_pose=None) -> tuple:
     """(slack, worst violation (d, category, text) or None, distance to a support
-    plane or None) of one pair's closest points."""
+    plane or None) of one pair's closest points (the object at ``object_pose``)."""
     if pr.kind == "self":
         clearance = 0.0
     slack, worst, near = QUERY_DISTANCE - clearance, None, None
     for pt in pts:
         d = pt[8] + pr.pad
-        name = support.name_of(pt[6], pt[7], pr.pad_b) if pr.kind == "object-environment" else None
+        name = None
+        if pr.kind == "object-environment":
+            name = support.name_of(pt[6], pt[7], pr.pad_b, support.surface_point(pt, pr.pad, object_pose))
         waived = name is not None and (not seg.transfer or seg.prefix)
         if name is not None:
             near = d if near is None else min(near, d)
@@ -226,7 +269,7 @@ def check_samples(scene, task, pairs, movers, joints, poses, holding, waivers, c
     transfer (first, last): whether the object may near its support in its first
     stretch (a lift) and its last one (a descent). ``label(k)`` names sample k."""
     p, cid = scene.p, scene.cid
-    support = _Support(task)
+    support = _Support(task, getattr(scene, "object_geometry", None))
     poses = np.asarray(poses, dtype=float)
     C = _motions(scene, movers, joints, poses)
     active = [x for x, pr in enumerate(pairs) if pr.finger_of is None or not holding[pr.finger_of]]
@@ -243,7 +286,7 @@ def check_samples(scene, task, pairs, movers, joints, poses, holding, waivers, c
         pr = pairs[x]
         pts = p.getClosestPoints(pr.a[0], pr.b[0], QUERY_DISTANCE, pr.a[1], pr.b[1], physicsClientId=cid)
         stats["distance_queries"] += 1
-        slack, worst, near = _measure(pr, pts, support, seg, clearance, stats)
+        slack, worst, near = _measure(pr, pts, support, seg, clearance, stats, poses[k])
         if pr.kind == "object-environment":
             _support_state(seg, x, k, near, clearance)
         _track(seg, x, k, worst, label, fails)

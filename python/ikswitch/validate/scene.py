@@ -342,19 +342,28 @@ class Scene:
         info = _urdf.read(self._paths[body])
         boxes = [(f"box {k}", L, size) for k, (L, size) in enumerate(info.boxes.get(self._link_name(body, -1), []))]
         vertices, self.object_other_shapes = [], 0
+        hull, spheres, other = [], [], False    # every shape's hull vertices, spheres (centre, radius)
         for k, s in enumerate(c.getCollisionShapeData(body, -1)):
             L = inertial @ _pose(s[5], s[6])    # shape frames are given in the link's inertial frame
-            if s[2] == c.GEOM_MESH and _urdf.is_primitive(s[4].decode()):
-                continue                        # a box (above) or a cylinder
             if s[2] == c.GEOM_MESH:
                 # getMeshData gives the first mesh of a link only: each mesh's hull on its own in the probe
                 shape = self._probe.createCollisionShape(c.GEOM_MESH, fileName=s[4].decode(), meshScale=s[3])
                 alone = self._probe.createMultiBody(0, shape)
                 v = np.array(self._probe.getMeshData(alone)[1], dtype=float).reshape(-1, 3)
                 self._probe.removeBody(alone)
-                vertices.append(v @ L[:3, :3].T + L[:3, 3])
+                hull.append(v @ L[:3, :3].T + L[:3, 3])
+                if not _urdf.is_primitive(s[4].decode()):      # a box (above) or a cylinder
+                    vertices.append(hull[-1])
+            elif s[2] == c.GEOM_SPHERE:
+                spheres.append((L[:3, 3], float(s[3][0])))
+                self.object_other_shapes += 1
             else:
                 self.object_other_shapes += 1
+                other = True
+        #: the object's collision geometry as PyBullet checks it, in the object frame: the hulls'
+        #: vertices (k, 3) and spheres [(centre, radius)]; None with a shape of another kind
+        self.object_geometry = None if other else (
+            np.concatenate(hull) if hull else np.zeros((0, 3)), spheres)
         probe = self._probe.loadURDF(self._paths[body], useFixedBase=True, flags=flags)
         pos, orn = _pq(inertial)                # the object frame at the probe's origin
         self._probe.resetBasePositionAndOrientation(probe, pos, orn)
