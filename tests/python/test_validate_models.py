@@ -256,3 +256,68 @@ def test_mesh_object_on_its_support_is_recognised_on_face_edge_and_corner(tmp_pa
         assert worst[0] == pytest.approx(0.001, abs=1e-5), (what, worst)
         worst, _ = _object_environment_verdicts(scene, task, _rod_on(R, (0.5, 0.5), 0.05))["env/block"]
         assert worst is not None and worst[0] == pytest.approx(0.0, abs=1e-6), (what, worst)
+
+
+def test_panda_mesh_finger_pads_are_line_contacts():
+    """The Panda's fingers are meshes: each pad is a line contact along TCP x of half
+    the extent of the finger's inner face (its OBJ's vertices within PAD_DEPTH of the
+    innermost along the closing axis, the finger frame's y, read here from the file),
+    not a point; the rod of panda_rod on one corner, held by one Panda, needs within
+    the Franka hand's 70 N with such pads, and more with point pads (an independent LP;
+    the validator took the pads as points and refused the planner's placement)."""
+    import pybullet_data
+    from scipy.optimize import linprog
+    from scipy.spatial.transform import Rotation
+
+    from ikswitch.validate import scene as scene_module, statics
+
+    path = os.path.join(pybullet_data.getDataPath(), "franka_panda/meshes/collision/finger.obj")
+    V = np.array([[float(v) for v in line.split()[1:4]] for line in open(path) if line.startswith("v ")])
+    face = V[V[:, 1] <= V[:, 1].min() + scene_module.PAD_DEPTH]
+    expected = min(face[:, 0].max(), -face[:, 0].min())
+    assert 0.008 < expected < 0.0095          # the pad is about 17.5 mm wide
+    task = tasks.load("panda_rod")
+    with scene_module.scene_of(task) as scene:
+        for arm in scene.arms:
+            assert arm.pad_half_length == pytest.approx(expected, abs=1e-6)     # PyBullet's float vertices
+        # a placement of the planner's (a release of panda_rod, seed 0): the rod on one corner, tilted
+        R = Rotation.from_matrix([[0.337749618, -0.154047382, -0.928544344], [0.351193407, 0.935898296, -0.027523988],
+                                  [0.873263068, -0.316802435, 0.370199717]]).as_matrix()
+        T = _rod_on(R, (0.56466334, 0.076956077), 0.0)
+        contacts = statics.support_contacts(task, T, scene.object_shape)
+        assert len(contacts) == 1             # one corner
+        pads = [arm.pad_half_length for arm in scene.arms]
+        r = statics.static_equilibrium(task, T, [0], contacts, scene.object_shape, pads)
+        assert r["feasible"], r["reason"]
+    # independent LP: the corner's and the four finger points' forces in 48-edge pyramids, a
+    # squeeze s on each pad (split freely between its two points), least s
+    mass, g = task.object.mass, np.array([0.0, 0.0, -9.81])
+    com = T[:3, :3] @ np.asarray(task.object.com) + T[:3, 3]
+    G = T @ np.asarray(task.grasps[0])
+    x, y, z, o = G[:3, 0], G[:3, 1], G[:3, 2], G[:3, 3]
+    a = 2 * np.pi * np.arange(48) / 48
+
+    def least_squeeze(half):
+        blocks = [(contacts[0]["point"], np.array([0, 0, 1.0]), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]), 0.5,
+                   None)]
+        for side, n in ((0.02, -y), (-0.02, y)):
+            for e in ((half, -half) if half > 0 else (0.0,)):
+                blocks.append((o + side * y + e * x, n, x, z, 0.5, side))
+        cols, owner = [], []
+        for p, n, t1, t2, mu, side in blocks:
+            for t in a:
+                f = n + mu * (np.cos(t) * t1 + np.sin(t) * t2)
+                cols.append(np.concatenate([f, np.cross(p - com, f)]))
+                owner.append(side)
+        A = np.zeros((8, len(cols) + 1))
+        A[:6, :-1] = np.array(cols).T
+        for r, side in enumerate((0.02, -0.02)):
+            A[6 + r, :-1] = [o_ == side for o_ in owner]
+            A[6 + r, -1] = -1.0
+        c = np.zeros(len(cols) + 1)
+        c[-1] = 1.0
+        res = linprog(c, A_eq=A, b_eq=np.concatenate([-mass * g, np.zeros(5)]), method="highs")
+        return res.x[-1]
+
+    assert r["grip_forces"][0] == pytest.approx(least_squeeze(pads[0]), rel=1e-4)
+    assert least_squeeze(pads[0]) < 70.0 < least_squeeze(0.0)

@@ -83,6 +83,11 @@ class ArmModel:
     rest_contacts: set = field(default_factory=set)
 
 
+#: m: a finger mesh's pad is its surface within this of its innermost point along the closing direction
+#: (the Panda's finger pad, a slightly curved face, spans 0.11 mm of it)
+PAD_DEPTH = 5e-4
+
+
 class _Client:
     """PyBullet's functions bound to one headless client, as pybullet_utils'
     BulletClient (whose ``__del__`` raises at interpreter exit) for the set-up;
@@ -245,20 +250,51 @@ class Scene:
             c.resetJointState(arm.body, j, value(name))
 
     def _pad_half_length(self, arm, info) -> float:
-        """Half the extent along TCP x of the finger boxes (the smallest), the
-        half length of a pad's line contact; 0 (a point contact) for fingers that
-        are not boxes (as the URDF gives them), or no fingers."""
-        R_tcp = self._link_pose(arm.body, arm.tcp)[:3, :3]
+        """Half the extent along TCP x of the fingers' pads (the smallest), the
+        half length of a pad's line contact: of finger boxes as the URDF gives
+        them, or of finger meshes (as PyBullet has their hulls) the part within
+        :data:`PAD_DEPTH` of the finger's innermost point along the closing
+        direction (TCP y), on both sides of the TCP; 0 (a point contact) for
+        fingers of other shapes, or no fingers."""
+        T_tcp = self._link_pose(arm.body, arm.tcp)
+        R_tcp = T_tcp[:3, :3]
         out = []
         for link in arm.fingers:
             name = self._link_name(arm.body, link)
             boxes = info.boxes.get(name, [])
-            if len(boxes) != len(self.client.getCollisionShapeData(arm.body, link)):
-                return 0.0                      # shapes other than boxes
-            for L, size in boxes:
-                R = R_tcp.T @ self._link_pose(arm.body, link)[:3, :3] @ L[:3, :3]
-                out.append(0.5 * float(np.abs(R[0]) @ size))
+            shapes = self.client.getCollisionShapeData(arm.body, link)
+            if len(boxes) == len(shapes):
+                for L, size in boxes:
+                    R = R_tcp.T @ self._link_pose(arm.body, link)[:3, :3] @ L[:3, :3]
+                    out.append(0.5 * float(np.abs(R[0]) @ size))
+                continue
+            if any(sh[2] != self.client.GEOM_MESH for sh in shapes):
+                return 0.0                      # shapes other than boxes and meshes
+            V = self._hull_vertices(arm.body, link, shapes)
+            local = (V - T_tcp[:3, 3]) @ R_tcp     # TCP frame
+            y = local[:, 1]
+            inner = y.min() if y.mean() > 0 else y.max()    # the finger's side facing the TCP
+            pad = local[np.abs(y - inner) <= PAD_DEPTH]
+            out.append(max(0.0, min(float(pad[:, 0].max()), -float(pad[:, 0].min()))))
         return min(out) if out else 0.0
+
+    def _hull_vertices(self, body, link, shapes) -> np.ndarray:
+        """World vertices of the hulls of a link's collision meshes (each on its own
+        in a client of its own: getMeshData gives a link's first mesh only)."""
+        s = self.client.getLinkState(body, link, computeForwardKinematics=True)
+        T_com = _pose(s[0], s[1])               # shape frames are given in the link's inertial frame
+        probe = _Client(self.p)
+        try:
+            out = []
+            for sh in shapes:
+                alone = probe.createMultiBody(0, probe.createCollisionShape(
+                    probe.GEOM_MESH, fileName=sh[4].decode(), meshScale=sh[3]))
+                v = np.array(probe.getMeshData(alone)[1], dtype=float).reshape(-1, 3)
+                L = T_com @ _pose(sh[5], sh[6])
+                out.append(v @ L[:3, :3].T + L[:3, 3])
+            return np.concatenate(out)
+        finally:
+            probe.close()
 
     def _groups(self, arm, parent, moving) -> None:
         """Rigid groups (links joined by fixed joints), the group each group hangs

@@ -23,8 +23,8 @@ Contacts
   support's, friction the support's.
 * A holding arm: a parallel grip at ``object_pose @ grasp``. Each finger pad
   is a line contact: two points at ``+-l`` along TCP x (``l`` the finger's half
-  extent along TCP x, from the arm's finger links; 0, a single point, when they
-  are not boxes), on the object's surface along TCP ``+y`` and ``-y`` (ray-box
+  extent along TCP x, from the arm's finger links: their boxes, or their
+  meshes' inner faces; 0, a single point, for other shapes), on the object's surface along TCP ``+y`` and ``-y`` (ray-box
   intersection with the box holding the TCP; for a TCP in none of the boxes,
   where a ray from outside the object along TCP -y, resp. +y, through the TCP
   first meets it, in PyBullet). The two fingers squeeze with the
