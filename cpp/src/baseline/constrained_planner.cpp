@@ -647,8 +647,9 @@ std::string diagnosis(const ConstrainedPlanStats& s, const ConstrainedPlanOption
   }
   if (s.motion_checks > 0)
     os << ", " << s.motion_checks << " edge checks (" << percent(s.motion_failures, s.motion_checks) << " failed)";
-  // The most telling cause, when one dominates.
-  if (s.extensions >= 5 && s.extensions_stuck >= 0.9 * static_cast<double>(s.extensions)) {
+  // The most telling cause, when one dominates (from 3 extensions: a stock walk on a
+  // high-dimensional manifold can take seconds each).
+  if (s.extensions >= 3 && s.extensions_stuck >= 0.9 * static_cast<double>(s.extensions)) {
     os << ". Almost every extension returned its start state: OMPL's walk towards each random sample did not "
           "arrive there";
     if (!o.partial_extension.value_or(false) && extendsByInterpolation(o.planner))

@@ -240,8 +240,8 @@ TEST(ConstrainedPlanner, ThreeArms) {
 
   ConstrainedPlanOptions stock;
   // Each stock extension walks up to OMPL's default range (about 5 here) in thousands of
-  // projections; the status explains a timeout from at least 5 extensions, which take
-  // 1-2 s on a loaded machine.
+  // projections; the status explains a timeout from at least 3 extensions, which take
+  // 1-2 s on a loaded machine (seconds each under the sanitizers).
   stock.timeout = 3.0 * std::max(1.0, kSlowdown / 3);
   const auto s = ikswitch::planConstrained(w.system, w.start, lift, stock);
   report("three arms, stock", s);
