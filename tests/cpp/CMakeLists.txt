@@ -8,6 +8,7 @@ add_executable(ikswitch_cpp_tests
   model/test_meshes.cpp
   model/test_chain_motion.cpp
   collision/test_collision.cpp
+  collision/test_mesh_filters.cpp
   test_bad_input.cpp
   test_planner_parameters.cpp
   stage1/test_planner.cpp
@@ -20,7 +21,8 @@ add_executable(ikswitch_cpp_tests
   timing/test_segment_timing.cpp
   baseline/test_closed_chain_constraint.cpp
   baseline/test_constrained_planner.cpp)
-target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch GTest::gtest_main)
+# fcl: the mesh filters test checks the world against plain FCL.
+target_link_libraries(ikswitch_cpp_tests PRIVATE ikswitch::ikswitch fcl GTest::gtest_main)
 target_compile_definitions(ikswitch_cpp_tests PRIVATE IKSWITCH_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 # Robot descriptions from PyPI (UR, Panda, iiwa, ...) for the tests of other arm families.
 include(IkswitchRobotData)

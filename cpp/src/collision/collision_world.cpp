@@ -37,14 +37,8 @@ GeometryPtr meshBvh(const TriangleMesh& m) {
   return model;
 }
 
-/// The mesh's convex hull (Qhull) as an fcl::Convex; null when the mesh is flat.
-GeometryPtr meshConvex(const TriangleMesh& m) {
-  ConvexHull hull;
-  try {
-    hull = computeConvexHull(m.vertices);
-  } catch (const InvalidInput&) {
-    return nullptr;  // flat: no hull; the caller checks the mesh as given
-  }
+/// A convex hull (Qhull) as an fcl::Convex.
+GeometryPtr toFclConvex(const ConvexHull& hull) {
   auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(hull.vertices.begin(), hull.vertices.end());
   auto faces = std::make_shared<std::vector<int>>();
   for (const auto& f : hull.faces) {  // FCL's layout: n, i_1, ..., i_n per face, counter-clockwise from outside
@@ -53,11 +47,126 @@ GeometryPtr meshConvex(const TriangleMesh& m) {
   }
   // throw_if_invalid: FCL checks the polytope once and then finds support
   // points by walking its edges instead of scanning every vertex.
+  GeometryPtr g;
   try {
-    return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.faces.size()), faces, true);
+    g = std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.faces.size()), faces, true);
   } catch (const std::exception&) {
-    return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.faces.size()), faces, false);
+    g = std::make_shared<fcl::Convexd>(vertices, static_cast<int>(hull.faces.size()), faces, false);
   }
+  g->computeLocalAABB();
+  return g;
+}
+
+/// The mesh's convex hull as an fcl::Convex; null when the mesh is flat.
+GeometryPtr meshConvex(const TriangleMesh& m) {
+  try {
+    return toFclConvex(computeConvexHull(m.vertices));
+  } catch (const InvalidInput&) {
+    return nullptr;  // flat: no hull; the caller checks the mesh as given
+  }
+}
+
+/// Lloyd's k-means of the triangles' centroids (area-weighted, farthest-point
+/// seeds, deterministic): a label per triangle. Written here because the
+/// dependencies offer no clustering of mesh faces, and any partition serves
+/// (see meshPieces).
+std::vector<int> clusterTriangles(const TriangleMesh& m, int k) {
+  const size_t n = m.triangles.size();
+  std::vector<Eigen::Vector3d> c(n);
+  std::vector<double> w(n);
+  for (size_t t = 0; t < n; ++t) {
+    const auto &a = m.vertices[m.triangles[t][0]], &b = m.vertices[m.triangles[t][1]], &d = m.vertices[m.triangles[t][2]];
+    c[t] = (a + b + d) / 3.0;
+    w[t] = 0.5 * (b - a).cross(d - a).norm() + 1e-12;
+  }
+  std::vector<Eigen::Vector3d> seeds{c[0]};
+  std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
+  while (static_cast<int>(seeds.size()) < k) {
+    size_t far = 0;
+    for (size_t t = 0; t < n; ++t) {
+      nearest[t] = std::min(nearest[t], (c[t] - seeds.back()).squaredNorm());
+      if (nearest[t] > nearest[far]) far = t;
+    }
+    seeds.push_back(c[far]);
+  }
+  std::vector<int> label(n, 0);
+  for (int iteration = 0; iteration < 30; ++iteration) {
+    for (size_t t = 0; t < n; ++t)
+      for (int j = 1; j < k; ++j)
+        if ((c[t] - seeds[j]).squaredNorm() < (c[t] - seeds[label[t]]).squaredNorm()) label[t] = j;
+    std::vector<Eigen::Vector3d> sum(k, Eigen::Vector3d::Zero());
+    std::vector<double> weight(k, 0.0);
+    for (size_t t = 0; t < n; ++t) sum[label[t]] += w[t] * c[t], weight[label[t]] += w[t];
+    for (int j = 0; j < k; ++j)
+      if (weight[j] > 0) seeds[j] = sum[j] / weight[j];
+  }
+  return label;
+}
+
+/// A convex piece of a mesh: the hull of some of its triangles, and that hull's box.
+struct MeshPiece {
+  GeometryPtr hull;
+  fcl::AABBd box;
+};
+
+bool insideHull(const ConvexHull& h, const Eigen::Vector3d& p) {
+  for (const auto& f : h.faces)
+    if (f.normal.dot(p - h.vertices[f.vertices[0]]) > 0) return false;
+  return true;
+}
+
+/// The share of the hull `whole` that the union of `parts` fills: the points of a
+/// 16^3 grid over its box inside any part, of those inside it.
+double unionShare(const ConvexHull& whole, const std::vector<ConvexHull>& parts) {
+  Eigen::Vector3d lo = whole.vertices[0], hi = lo;
+  for (const auto& v : whole.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  constexpr int kGrid = 16;
+  int in_whole = 0, in_parts = 0;
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j)
+      for (int k = 0; k < kGrid; ++k) {
+        const Eigen::Vector3d t((i + 0.5) / kGrid, (j + 0.5) / kGrid, (k + 0.5) / kGrid);
+        const Eigen::Vector3d p = lo + (hi - lo).cwiseProduct(t);
+        if (!insideHull(whole, p)) continue;
+        ++in_whole;
+        in_parts += std::any_of(parts.begin(), parts.end(), [&](const ConvexHull& h) { return insideHull(h, p); });
+      }
+  return in_whole ? static_cast<double>(in_parts) / in_whole : 1.0;
+}
+
+/// The mesh as the convex hulls of a partition of its triangles: every triangle
+/// lies in its piece's hull, so pieces of two meshes pairwise apart (by a
+/// distance) mean no two triangles touch (nor come closer), which is what FCL's
+/// BVH test decides. A conservative filter: the union of the pieces lies within
+/// the mesh's hull and is much tighter for links that are not convex (a UR's
+/// links: a tube between two crossed cylinders: the pieces fill 40-70% of the
+/// hull). None for small meshes, when a piece is flat, or when the pieces fill
+/// more than kPiecesShare of the hull (a Panda's links: the hull is about as
+/// tight, and one GJK test cheaper than several).
+constexpr int kMeshPieces = 4;
+constexpr double kPiecesShare = 0.75;
+std::vector<MeshPiece> meshPieces(const TriangleMesh& m) {
+  if (m.triangles.size() < 32) return {};
+  const std::vector<int> label = clusterTriangles(m, kMeshPieces);
+  std::vector<std::vector<Eigen::Vector3d>> points(kMeshPieces);
+  for (size_t t = 0; t < m.triangles.size(); ++t)
+    for (int v = 0; v < 3; ++v) points[label[t]].push_back(m.vertices[m.triangles[t][v]]);
+  std::vector<ConvexHull> hulls;
+  ConvexHull whole;
+  try {
+    whole = computeConvexHull(m.vertices);
+    for (const auto& p : points)
+      if (!p.empty()) hulls.push_back(computeConvexHull(p));
+  } catch (const InvalidInput&) {
+    return {};  // flat
+  }
+  if (unionShare(whole, hulls) > kPiecesShare) return {};
+  std::vector<MeshPiece> pieces;
+  for (const auto& h : hulls) {
+    pieces.push_back({toFclConvex(h), {}});
+    pieces.back().box = pieces.back().hull->aabb_local;
+  }
+  return pieces;
 }
 
 /// FCL geometry of a shape, and for a mesh checked as given the convex hull
@@ -68,6 +177,7 @@ GeometryPtr meshConvex(const TriangleMesh& m) {
 /// model) within a world.
 struct MeshGeometry {
   GeometryPtr geometry, hull;
+  std::shared_ptr<const std::vector<MeshPiece>> pieces;  // of a mesh checked as given (or null)
 };
 MeshGeometry makeGeometry(const Shape& s, std::map<std::pair<const TriangleMesh*, MeshCollision>, MeshGeometry>& meshes) {
   GeometryPtr g;
@@ -79,20 +189,21 @@ MeshGeometry makeGeometry(const Shape& s, std::map<std::pair<const TriangleMesh*
       auto& cached = meshes[{s.mesh.get(), s.mesh_collision}];
       if (!cached.geometry) {
         GeometryPtr hull = meshConvex(*s.mesh);  // null for a flat mesh
-        if (hull) hull->computeLocalAABB();
         if (s.mesh_collision == MeshCollision::Convex && hull) {
           cached.geometry = hull;
         } else {
           cached.geometry = meshBvh(*s.mesh);
           cached.geometry->computeLocalAABB();
           cached.hull = hull;
+          auto pieces = meshPieces(*s.mesh);
+          if (!pieces.empty()) cached.pieces = std::make_shared<const std::vector<MeshPiece>>(std::move(pieces));
         }
       }
       return cached;
     }
   }
   g->computeLocalAABB();
-  return {g, nullptr};
+  return {g, nullptr, nullptr};
 }
 /// Whether two oriented boxes (the shapes' local AABBs under their poses) are
 /// apart by more than `margin`: the separating-axis test over the 15 axes of two
@@ -135,6 +246,7 @@ struct CollisionWorld::Impl {
     Pose local = Pose::Identity();  // in the owner's frame (world for the environment)
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     std::shared_ptr<fcl::CollisionGeometryd> hull;  // a BVH mesh's convex hull, the narrow phase's filter (or null)
+    std::shared_ptr<const std::vector<MeshPiece>> pieces;  // a BVH mesh's convex pieces, the second filter (or null)
     Eigen::Vector3d center = Eigen::Vector3d::Zero();  // of the bounding sphere, in the body frame
     double radius = 0;
     Eigen::Vector3d aabb_min, aabb_max;  // static bodies: world AABB
@@ -175,6 +287,38 @@ struct CollisionWorld::Impl {
     return true;
   }
 
+  /// Whether two convex bodies are apart by `m` or more (FCL's GJK).
+  bool convexApart(const fcl::CollisionGeometryd* ga, const Pose& Ta, const fcl::CollisionGeometryd* gb, const Pose& Tb,
+                   double m) const {
+    fcl::CollisionResultd r;
+    if (fcl::collide(ga, Ta, gb, Tb, request, r) > 0) return false;
+    if (m <= 0) return true;
+    fcl::DistanceResultd dr;
+    fcl::distance(ga, Ta, gb, Tb, unsigned_distance_request, dr);
+    return dr.min_distance >= m;
+  }
+
+  /// For a pair with a mesh checked as given: whether the convex filters prove
+  /// the bodies apart by `m`, so that the BVH test can be skipped (its answer
+  /// would be "apart"). First the hulls, then, where a mesh has them, the convex
+  /// pieces pairwise (meshPieces; a body without pieces is one piece, its hull or
+  /// primitive), each pair of pieces by its oriented boxes and then by GJK.
+  bool convexFiltersApart(const Body& a, const Pose& Ta, const Body& b, const Pose& Tb, double m) const {
+    const fcl::CollisionGeometryd* ha = (a.hull ? a.hull : a.geometry).get();
+    const fcl::CollisionGeometryd* hb = (b.hull ? b.hull : b.geometry).get();
+    if (!a.pieces && !b.pieces) return convexApart(ha, Ta, hb, Tb, m);
+    const MeshPiece whole_a{a.hull ? a.hull : a.geometry, ha->aabb_local};
+    const MeshPiece whole_b{b.hull ? b.hull : b.geometry, hb->aabb_local};
+    const MeshPiece* pa = a.pieces ? a.pieces->data() : &whole_a;
+    const MeshPiece* pb = b.pieces ? b.pieces->data() : &whole_b;
+    const size_t na = a.pieces ? a.pieces->size() : 1, nb = b.pieces ? b.pieces->size() : 1;
+    for (size_t i = 0; i < na; ++i)
+      for (size_t j = 0; j < nb; ++j)
+        if (!obbApart(pa[i].box, Ta, pb[j].box, Tb, m) && !convexApart(pa[i].hull.get(), Ta, pb[j].hull.get(), Tb, m))
+          return false;
+    return true;
+  }
+
   /// The bodies: each shape of each arm's links, of the object and of the environment
   /// (environment bodies with their world AABB).
   void addBodies(const std::vector<Arm>& arms, const std::optional<RigidBody>& object,
@@ -192,6 +336,7 @@ struct CollisionWorld::Impl {
       const MeshGeometry g = makeGeometry(s.shape, meshes);
       b.geometry = g.geometry;
       b.hull = g.hull;
+      b.pieces = g.pieces;
       b.mesh = s.shape.type == Shape::Type::Mesh;
       b.bvh = b.mesh && g.geometry->getObjectType() == fcl::OT_BVH;
       b.center = s.shape.boundingCenter();
@@ -306,6 +451,11 @@ struct CollisionWorkspace::Data {
   CollisionQuery last_query;
   bool has_last_query = false;
   std::vector<int> active;  // indices into Impl::pairs, for last_query
+  // The same pairs in the order a first-hit query visits them: a pair found
+  // colliding moves a quarter of the way to the front, so that the pairs that
+  // collide most often in this workspace's queries are tried first (the answer
+  // does not depend on the order; its cost does, when most queries collide).
+  std::vector<int> order;
   // Per moving group (arm i, then the object): world AABB of all its bodies, and
   // for each pair of groups (row-major) whether their boxes are apart.
   std::vector<Eigen::Vector3d> group_min, group_max;
@@ -432,8 +582,10 @@ const std::vector<int>& activePairs(const CollisionWorld::Impl& impl, CollisionW
       query.object_environment != last.object_environment || query.object_moving != last.object_moving ||
       query.resting_on != last.resting_on) {
     d.active.clear();
+    d.order.clear();
     for (int k = 0; k < static_cast<int>(impl.pairs.size()); ++k)
       if (impl.pairActive(impl.pairs[k], query)) d.active.push_back(k);
+    d.order = d.active;
     d.last_query = query;
     d.has_last_query = true;
   }
@@ -472,7 +624,12 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
   const int G = num_arms + 1;
   const auto& B = impl_->bodies;
   bool hit = false;
-  for (int k : activePairs(*impl_, d, query)) {
+  const std::vector<int>& active = activePairs(*impl_, d, query);
+  const std::vector<int>& visit = contacts ? active : d.order;  // contacts: in the pairs' own order
+  const int* const order = visit.data();
+  const size_t n = visit.size();
+  for (size_t i = 0; i < n; ++i) {
+    const int k = order[i];
     const auto& p = impl_->pairs[k];
     const auto &a = B[p.a], &b = B[p.b];
     const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
@@ -494,17 +651,8 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
       continue;
     if ((a.mesh || b.mesh) && obbApart(a.geometry->aabb_local, d.poses[p.a], b.geometry->aabb_local, d.poses[p.b], m))
       continue;
-    if (a.hull || b.hull) {  // meshes as given: their hulls apart (by the clearance), the meshes are apart
-      const fcl::CollisionGeometryd* ha = (a.hull ? a.hull : a.geometry).get();
-      const fcl::CollisionGeometryd* hb = (b.hull ? b.hull : b.geometry).get();
-      fcl::CollisionResultd filter;
-      if (fcl::collide(ha, d.poses[p.a], hb, d.poses[p.b], impl_->request, filter) == 0) {
-        if (m <= 0) continue;
-        fcl::DistanceResultd dr;
-        fcl::distance(ha, d.poses[p.a], hb, d.poses[p.b], impl_->unsigned_distance_request, dr);
-        if (dr.min_distance >= m) continue;
-      }
-    }
+    // Meshes as given: their convex filters apart (by the clearance), the meshes are apart.
+    if ((a.hull || b.hull) && impl_->convexFiltersApart(a, d.poses[p.a], b, d.poses[p.b], m)) continue;
     fcl::CollisionResultd result;
     bool colliding = fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request,
                                   result) > 0;
@@ -518,7 +666,11 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     }
     if (colliding) {
       hit = true;
-      if (!contacts) return true;
+      if (!contacts) {
+        std::rotate(d.order.begin() + static_cast<long>(i - (i + 3) / 4), d.order.begin() + static_cast<long>(i),
+                    d.order.begin() + static_cast<long>(i + 1));
+        return true;
+      }
       contacts->push_back({a.name, b.name, p.kind, gap});
     }
   }

@@ -21,6 +21,11 @@
 //                it rests on (an object placed on a support surface touches it).
 // Any further pair can be excluded by name with `allowed_pairs`.
 //
+// Meshes checked as given: a pair whose convex filters are apart is apart, exactly
+// (the answer is always the BVH's): the hulls, or for a mesh that is far from
+// convex (a UR's links) the hulls of four pieces of its triangles, pairwise. A
+// first-hit query tries first the pairs its workspace found colliding most often.
+//
 // Clearance: bodies of different groups (arm-arm, arm-object, arm-env, object-env)
 // closer than `clearance` count as colliding (links of one arm: contact only).
 // FCL 0.7 has no security margin, so a pair is tested in three steps: bounding
