@@ -55,11 +55,14 @@ def test_joint_trajectory_layout(lshape_plan):
         assert t[0] == 0 and np.all(np.diff(t) > 0) and t[-1] == pytest.approx(p.duration, abs=1e-9)
         np.testing.assert_array_equal(jt["points"][0]["positions"], p.start.joints[i])
         np.testing.assert_array_equal(jt["points"][-1]["positions"], p.final.joints[i])
+    # one event per release (open) and grasp (close), in the plan's order, at its segment's start
     events = d["gripper_events"]
-    released = p.arms[p.segments[1].arm]["name"]
-    assert [(e["arm"], e["action"]) for e in events] == [(released, "open"), (released, "close")]
+    actions = [(k, s) for k, s in enumerate(p.segments) if s.kind in ("release", "grasp")]
+    assert actions, "the plan has no IK switch"
+    assert [(e["arm"], e["action"]) for e in events] == [
+        (p.arms[s.arm]["name"], "open" if s.kind == "release" else "close") for _, s in actions]
     starts = p.start_times()
-    for e, k in zip(events, (1, 3)):
+    for e, (k, _) in zip(events, actions):
         assert seconds(e["time_from_start"]) == pytest.approx(starts[k], abs=1e-9)
         assert (e["force"], e["duration"], e["settle"]) == (100.0, 0.5, 0.2)
 
@@ -104,15 +107,21 @@ def test_csv_at_a_rate(lshape_plan, tmp_path):
         np.testing.assert_allclose(data[:, c:c + 6], s.joints[i], atol=1e-12)
         np.testing.assert_allclose(data[:, c + 6:c + 12], s.velocities[i], atol=1e-12)
         np.testing.assert_allclose(data[:, c + 12:c + 18], s.accelerations[i], atol=1e-12)
-    # the released arm's gripper is open from its release's start to its grasp's start,
-    # closed otherwise; the other's is closed all along
+    # each arm's gripper is open from the start of each of its releases to the start of
+    # its next grasp, closed otherwise
     starts = p.start_times()
-    a = p.segments[1].arm
-    open_ = (t >= starts[1]) & (t < starts[3])
-    g, o = (-4, -2) if a == 0 else (-2, -4)
-    np.testing.assert_array_equal(data[:, g], np.where(open_, 0.0, 1.0))
-    np.testing.assert_array_equal(data[:, g + 1], np.where(open_, 0.0, 100.0))
-    assert np.all(data[:, o] == 1.0) and np.all(data[:, o + 1] == 100.0)
+    for a in range(2):
+        open_ = np.zeros(len(t), dtype=bool)
+        opened = None
+        for k, seg in enumerate(p.segments):
+            if seg.arm == a and seg.kind == "release":
+                opened = starts[k]
+            elif seg.arm == a and seg.kind == "grasp":
+                open_ |= (t >= opened) & (t < starts[k])
+        g = -4 if a == 0 else -2
+        np.testing.assert_array_equal(data[:, g], np.where(open_, 0.0, 1.0))
+        np.testing.assert_array_equal(data[:, g + 1], np.where(open_, 0.0, 100.0))
+    assert any(s.kind == "release" for s in p.segments)
     with pytest.raises(ValueError, match="rate must be a positive number"):
         write_csv(p, tmp_path / "x.csv", rate=0)
 
