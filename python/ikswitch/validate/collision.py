@@ -178,18 +178,21 @@ class _Support:
 
     def name_of(self, point_on_env, normal_on_env, margin=0.0, surface=None):
         """The support plane a closest point on the environment lies on, or None.
-        ``surface``: that point on the environment's own surface
-        (:meth:`surface_point`), which must lie on the plane; without it, PyBullet's
-        point on the environment's hull or on its ``margin`` counts."""
+        PyBullet's point on the environment's hull or on its ``margin`` counts, and
+        so does ``surface``, that point on the environment's own surface
+        (:meth:`surface_point`), when it lies on the plane."""
         for S, half, name in self.planes:
             if float(np.dot(normal_on_env, S[:3, 2])) < _NORMAL_COS:
                 continue
-            if surface is not None:
+            # PyBullet's point on the environment's hull or its margin, or (where it put
+            # that point further off) the surface point found from the object; the
+            # latter takes the object's least height over all its parts, which for an
+            # object of several parts may be another part's than the pair's.
+            local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
+            height_ok = -SUPPORT_TOLERANCE <= local[2] <= margin + SUPPORT_TOLERANCE
+            if not height_ok and surface is not None:
                 local = (np.asarray(surface) - S[:3, 3]) @ S[:3, :3]
                 height_ok = abs(local[2]) <= SUPPORT_TOLERANCE
-            else:
-                local = (np.asarray(point_on_env) - S[:3, 3]) @ S[:3, :3]
-                height_ok = -SUPPORT_TOLERANCE <= local[2] <= margin + SUPPORT_TOLERANCE
             if height_ok and np.all(np.abs(local[:2]) <= half + 1e-9):
                 return name
         return None
