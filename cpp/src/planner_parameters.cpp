@@ -149,6 +149,9 @@ std::vector<ParameterInfo> stage2Parameters() {
       entry("finger_friction", T::Real, "stage 2", 0, open, kInf, "",
             "Coulomb coefficient of finger pad and object in the static-equilibrium check (hardware)", stage2,
             &SwitchOptions::finger_friction),
+      entry("statics_safety_factor", T::Real, "stage 2", 1, closed, 100, "",
+            "reserve of a placement's static equilibrium: every friction coefficient and grip bound divided by it",
+            stage2, &SwitchOptions::statics_safety_factor),
   };
 }
 

@@ -227,3 +227,35 @@ def test_plans_end_at_the_designated_goal_configuration():
     assert not report.ok and "goal_q" in str(report)
     b = plan(chair.replace(goal_q=None), seed=0, timeout=30)   # the pose alone: any goal combination
     assert_valid(chair.replace(goal_q=None), b)
+
+
+@pytest.mark.parametrize("factor", [None, 2.0])
+def test_placements_keep_the_statics_reserve(task, factor):
+    """Every release of a plan is in equilibrium with the reserve statics_safety_factor:
+    its support forces lie in friction cones of mu / factor and its grip forces are at
+    most max_grip_force / factor (checked here from the plan's own forces, against the
+    exact cones, not the planner's pyramids)."""
+    from ikswitch.parameters import PARAMETERS
+
+    k = PARAMETERS["statics_safety_factor"].default if factor is None else factor
+    assert k > 1
+    kwargs = {} if factor is None else {"statics_safety_factor": factor}
+    r = plan(task, seed=2, **kwargs)
+    assert_valid(task, r)
+    bound = task.params.get("max_grip_force", PARAMETERS["max_grip_force"].default)
+    releases = [s for s in r.plan.segments if s.kind == "release"]
+    assert releases
+    for s in releases:
+        eq = s.equilibrium
+        assert eq["feasible"]
+        assert max(eq["grip_forces"]) <= bound / k * (1 + 1e-9)
+        for c, f in zip(s.contacts, np.asarray(eq["support_forces"])):
+            n = np.asarray(c["normal"])
+            fn = float(f @ n)
+            ft = float(np.linalg.norm(f - fn * n))
+            assert fn >= -1e-9 and ft <= c["friction"] / k * fn + 1e-6, (c, f)
+
+
+def test_the_statics_safety_factor_is_checked(task):
+    with pytest.raises(ikswitch.InvalidInputError, match="statics_safety_factor"):
+        plan(task, seed=0, statics_safety_factor=0.9)

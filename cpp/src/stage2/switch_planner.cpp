@@ -81,6 +81,8 @@ SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
   if (!(o.retreat_distance >= 0) || !(o.transit_timeout > 0) || !(o.transit_resolution > 0) ||
       !(o.max_grip_force > 0) || !(o.finger_friction >= 0))
     throw InvalidInput("IK-switch options: distances, timeouts, forces and friction must be positive");
+  if (!(o.statics_safety_factor >= 1) || !std::isfinite(o.statics_safety_factor))
+    throw InvalidInput("IK-switch options: statics_safety_factor must be a finite number >= 1");
   hull_ = computeConvexHull(system_->object());
   for (int i = 0; i < system_->numArms(); ++i) {
     // The finger pads close on the object surface along TCP y: find the box holding the TCP.
@@ -100,6 +102,8 @@ SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
 
 EquilibriumResult SwitchPlanner::equilibrium(const Pose& object_pose, const std::vector<SupportContact>& contacts,
                                              int released) const {
+  // The reserve (SwitchOptions::statics_safety_factor): frictions and grip bounds divided by it.
+  const double k = options_.statics_safety_factor;
   std::vector<GraspContactModel> grasps;
   for (int i = 0; i < system_->numArms(); ++i) {
     if (i == released) continue;
@@ -107,11 +111,13 @@ EquilibriumResult SwitchPlanner::equilibrium(const Pose& object_pose, const std:
     g.tcp = system_->tcpTarget(i, object_pose);
     g.half_width = half_widths_[i];
     g.pad_half_length = options_.pad_half_length;
-    g.friction = options_.finger_friction;
-    g.max_grip_force = options_.max_grip_force;
+    g.friction = options_.finger_friction / k;
+    g.max_grip_force = options_.max_grip_force / k;
     grasps.push_back(g);
   }
-  return checkStaticEquilibrium(system_->object().mass, object_pose * system_->object().com, contacts, grasps,
+  std::vector<SupportContact> reserved = contacts;
+  for (SupportContact& c : reserved) c.friction /= k;
+  return checkStaticEquilibrium(system_->object().mass, object_pose * system_->object().com, reserved, grasps,
                                 options_.equilibrium);
 }
 
@@ -317,7 +323,9 @@ PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const Switc
       out.equilibrium_margin = 0;
       return out;
     }
-    for (double s : e.grip_forces) out.equilibrium_margin = std::min(out.equilibrium_margin, 1.0 - s / options_.max_grip_force);
+    for (double s : e.grip_forces)  // against the bound the check used (statics_safety_factor)
+      out.equilibrium_margin =
+          std::min(out.equilibrium_margin, 1.0 - s * options_.statics_safety_factor / options_.max_grip_force);
   }
   out.equilibrium_margin = std::max(0.0, out.equilibrium_margin);
   // Each arm's joints at the placement, in the branch it has before and (for the

@@ -5,6 +5,7 @@
 // checks for the transits); the failure statuses; reversedSwitch.
 #include <gtest/gtest.h>
 
+#include <ikswitch/core/error.hpp>
 #include <ikswitch/stage2/placement.hpp>
 #include <ikswitch/stage2/switch_planner.hpp>
 
@@ -358,6 +359,54 @@ TEST(SwitchPlanner, TheClearanceKeepsTheFingersOffTheSupport) {
   EXPECT_TRUE(none.empty());
 }
 
+// The reserve of a placement's equilibrium: the planner's check is the LP with every
+// friction coefficient and the grip bound divided by statics_safety_factor, and a
+// placement feasible without the reserve but only at its limits is refused with it.
+TEST(SwitchPlanner, EquilibriumKeepsTheStaticsReserve) {
+  Stage2 S;
+  const auto& sys = *S.L.system;
+  for (double k : {1.0, 1.5, 3.0}) {
+    ikswitch::SwitchOptions o;
+    o.statics_safety_factor = k;
+    const SwitchPlanner sp(S.L.system, S.tracker, o);
+    for (const auto& place : S.placements) {
+      std::vector<ikswitch::SupportContact> contacts = place.contacts;
+      for (auto& c : contacts) c.friction /= k;
+      ikswitch::GraspContactModel g;
+      g.tcp = sys.tcpTarget(0, place.pose);
+      g.half_width = sp.graspHalfWidths()[0];
+      g.pad_half_length = o.pad_half_length;
+      g.friction = o.finger_friction / k;
+      g.max_grip_force = o.max_grip_force / k;
+      const auto expected = ikswitch::checkStaticEquilibrium(sys.object().mass, place.pose * sys.object().com,
+                                                             contacts, {g}, o.equilibrium);
+      const auto got = sp.equilibrium(place.pose, place.contacts, 1);
+      ASSERT_EQ(got.feasible, expected.feasible) << k;
+      if (got.feasible) EXPECT_NEAR(got.grip_forces.at(0), expected.grip_forces.at(0), 1e-9);
+    }
+  }
+  // A reserve so large that the hand can add almost nothing: a placement is then in
+  // equilibrium exactly when the object rests on its support alone, nearly without friction.
+  ikswitch::SwitchOptions weak;
+  weak.statics_safety_factor = 100.0;
+  const SwitchPlanner weak_sp(S.L.system, S.tracker, weak);
+  int held_only = 0;
+  for (const auto& place : S.placements) {
+    std::vector<ikswitch::SupportContact> contacts = place.contacts;
+    for (auto& c : contacts) c.friction /= weak.statics_safety_factor;
+    const bool alone = ikswitch::checkStaticEquilibrium(sys.object().mass, place.pose * sys.object().com, contacts, {},
+                                                        weak.equilibrium)
+                           .feasible;
+    const bool with_hand = weak_sp.equilibrium(place.pose, place.contacts, 1).feasible;
+    EXPECT_EQ(with_hand, alone);
+    held_only += !alone && SwitchPlanner(S.L.system, S.tracker).equilibrium(place.pose, place.contacts, 1).feasible;
+  }
+  EXPECT_GT(held_only, 0);  // the default reserve accepts placements the large one refuses
+  ikswitch::SwitchOptions bad;
+  bad.statics_safety_factor = 0.5;
+  EXPECT_THROW(SwitchPlanner bad_sp(S.L.system, S.tracker, bad), ikswitch::InvalidInput);
+}
+
 // The screening before tracking, recomputed here: the equilibrium margin is the
 // grip force the holding arm has left, the reach margin the least normalised
 // distance from a joint limit of the IK solutions nearest to each arm's branch;
@@ -373,7 +422,9 @@ TEST(SwitchPlanner, ScreeningRanksPlacementsWithoutTracking) {
     ASSERT_EQ(screen.equilibrium.size(), 1u);
     const auto eq = sp.equilibrium(place.pose, place.contacts, 1);
     ASSERT_TRUE(eq.feasible);
-    EXPECT_NEAR(screen.equilibrium_margin, 1.0 - eq.grip_forces.at(0) / sp.options().max_grip_force, 1e-9);
+    // the bound the check used: the grip bound divided by the reserve
+    EXPECT_NEAR(screen.equilibrium_margin,
+                1.0 - eq.grip_forces.at(0) * sp.options().statics_safety_factor / sp.options().max_grip_force, 1e-9);
     double reach = 1.0;
     for (const CompositeConfig* side : {&req.before, &req.after})
       for (int i = 0; i < sys.numArms(); ++i) {

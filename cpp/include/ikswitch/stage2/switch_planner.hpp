@@ -56,6 +56,14 @@ struct SwitchOptions {
   double finger_friction = 0.5;          ///< finger pad - object Coulomb coefficient (chosen: rubber pads)
   double max_grip_force = 100.0;         ///< N (reference: 100 N)
   double pad_half_length = 0.01;         ///< m, half length of a finger pad along TCP x
+  /// A placement is in static equilibrium only with this reserve: the check divides every
+  /// friction coefficient (finger pads and supports) and the grip bound by it (>= 1; 1: none).
+  /// The LP finds some distribution of the contact forces, while a placed object loads its
+  /// contacts as their compliance decides (a hand holding it a fraction of a millimetre above
+  /// its support carries it all until it slips down): a placement the LP finds feasible only at
+  /// the friction limit or the grip bound slips in execution. 1.25 (chosen): 1.5 cost the
+  /// three-UR5 cell twice the planning time, 1.2 already refuses the chair placement that slid.
+  double statics_safety_factor = 1.25;
   EquilibriumOptions equilibrium;
   /// What the planner remembers of failed switches and placements (IKSwitchPlanner).
   SwitchMemoryOptions memory;
