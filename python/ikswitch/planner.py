@@ -42,10 +42,11 @@ TIMING_RESERVE = 0.05
 
 # Task parameters that describe the hardware and the cell, not the search: the
 # grip-force bound and the finger friction of the grasps in the static-equilibrium
-# check, and the clearance kept between arms, object and environment. They are
+# check, and the clearance kept between arms, object and environment (with the
+# planner's margin above it, which configures the same collision world). They are
 # read from the task only (task.replace(params=...) changes them), so that
 # validate(task, plan) judges a plan under the physics it was planned for.
-PHYSICAL_PARAMS = ("max_grip_force", "finger_friction", "clearance")
+PHYSICAL_PARAMS = ("max_grip_force", "finger_friction", "clearance", "clearance_margin")
 
 
 @dataclass
@@ -124,7 +125,7 @@ def system_of(task) -> _core.ClosedChainSystem:
         arm_names=[a.name for a in task.arms],
         object_mass=None if obj.mass is None else float(obj.mass),
         object_com=None if obj.com is None else np.asarray(obj.com),
-        clearance=clearance_of(task))
+        clearance=planning_clearance(task))
     object.__setattr__(task, "_ikswitch_system", system)  # tasks are immutable: cache it
     return system
 
@@ -134,6 +135,14 @@ def clearance_of(task) -> float:
     its declared default (:data:`ikswitch.parameters.PARAMETERS`)."""
     p = PARAMETERS["clearance"]
     return p.check((task.params or {}).get("clearance", p.default))
+
+
+def planning_clearance(task) -> float:
+    """The clearance (m) the planner's collision world checks its states with: the
+    task's clearance plus its ``clearance_margin`` (see
+    :mod:`ikswitch.timing.parameters`), so that the clearance holds between them."""
+    p = PARAMETERS["clearance_margin"]
+    return clearance_of(task) + p.check((task.params or {}).get("clearance_margin", p.default))
 
 
 def goal_configurations(task) -> list:
@@ -284,8 +293,10 @@ plan.__doc__ = _PLAN_DOC.format(parameters=keyword_list(PLAN_KEYWORDS))
 def _refuse_physical(params: dict) -> None:
     for name in PHYSICAL_PARAMS:
         if name in params:
+            what = ("configures the task's collision world (built once per task)" if name == "clearance_margin"
+                    else "describes the hardware, not the planner")
             raise _core.InvalidInputError(
-                f"planner parameter {name!r} describes the hardware, not the planner: set it in the task "
+                f"planner parameter {name!r} {what}: set it in the task "
                 f"(task.replace(params={{..., {name!r}: value}}) or the task file's params) so that "
                 f"validate() checks the plan under the same physics")
 

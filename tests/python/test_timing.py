@@ -322,13 +322,14 @@ def test_stats(lshape_plan):
 
 
 def test_parameters_are_checked_and_declared_once(lshape):
-    """The timing stage's parameters and the clearance are in the one registry, with the
-    stage that reads them; task files and plan() check them there."""
-    assert set(TIMING_PARAMETERS) | {"clearance"} == {d["name"] for d in DECLARED}
+    """The timing stage's parameters, the clearance and its margin are in the one registry,
+    with the stage that reads them; task files and plan() check them there."""
+    collision = {"clearance", "clearance_margin"}
+    assert set(TIMING_PARAMETERS) | collision == {d["name"] for d in DECLARED}
     for d in DECLARED:
         name = d["name"]
         p = PARAMETERS[name]
-        assert p.stage == ("collision" if name == "clearance" else "timing")
+        assert p.stage == ("collision" if name in collision else "timing")
         assert p.lower <= p.default <= p.upper and p.unit is not None and p.doc and p.type is float
         with pytest.raises(ValueError, match=f"params.{name}' must be"):
             lshape.replace(params=dict(lshape.params, **{name: p.upper + 1}))
@@ -340,6 +341,8 @@ def test_parameters_are_checked_and_declared_once(lshape):
         plan(lshape, seed=1, timeout=1, acceleration_scaling=1.5)
     with pytest.raises(ValueError, match="'clearance' describes the hardware"):
         plan(lshape, seed=1, timeout=1, clearance=0.01)
+    with pytest.raises(ValueError, match="'clearance_margin' configures the task's collision world"):
+        plan(lshape, seed=1, timeout=1, clearance_margin=0.001)
     # A timing keyword where nothing is timed would do nothing: an untimed OMPL path and stage 1
     # alone return global paths.
     with pytest.raises(ValueError, match="'velocity_scaling' times a complete plan, and with time_parameterize=False"):
@@ -382,6 +385,29 @@ def test_clearance_is_kept(chair):
     refuses it; the default 3 mm plan keeps 3 mm from everything but the board."""
     r = plan(chair.replace(params=dict(chair.params, clearance=0.005)), seed=0, timeout=5)
     assert not r.success and "invalid start" in r.status
+
+
+def test_the_planner_checks_its_states_with_the_clearance_and_the_margin(chair):
+    """The planner's collision world keeps clearance + clearance_margin: the chair's start,
+    whose distance to the board is measured here with a world without clearance, is
+    refused once clearance + margin exceeds that distance, and not before; the margin
+    alone does it, and the validator's clearance stays the task's."""
+    from ikswitch import _core
+    from ikswitch.validate import params as vparams
+
+    probe = _core.CollisionWorld(chair.make_arms(), object_urdf=chair.object.urdf,
+                                 environment=[(e.urdf, np.array(e.pose)) for e in chair.environment],
+                                 arm_names=chair.arm_names,
+                                 allowed_pairs=[(a, b) for a in chair.arm_names for b in chair.arm_names + ["object"]])
+    d = probe.distance(list(chair.start_q), object_pose=np.asarray(chair.start_pose),
+                       holding=[True] * chair.num_arms)[0]
+    assert 0.0035 < d < 0.0045                    # the start is 4.1 mm above the board
+    for margin, refused in ((d - 0.003 - 2e-4, False), (d - 0.003 + 2e-4, True)):
+        task = chair.replace(params=dict(chair.params, clearance_margin=margin))
+        assert task.make_world().clearance == pytest.approx(0.003 + margin)
+        assert vparams.value(task, "clearance") == 0.003
+        r = plan(task, seed=0, timeout=5, plan_regrasps=False)
+        assert ("invalid start" in r.status) == refused, (margin, r.status)
 
 
 def test_default_acceleration_limits(tmp_path, vs060):

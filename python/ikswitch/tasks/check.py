@@ -365,11 +365,10 @@ def _check_ik_combinations(rep, task, poses) -> dict:
 
 def _check_clearance(rep, task, configs, poses):
     """The nearest pairs of each scene, and a warning per pair under the clearance."""
-    from ..parameters import PARAMETERS
+    from ..planner import planning_clearance
 
-    # the collision clearance, where the planner declares one (else only contact counts)
-    clearance = float(task.params.get("clearance", PARAMETERS["clearance"].default)) if "clearance" in PARAMETERS \
-        else 0.0
+    # the clearance the planner checks its states with (the task's, plus the margin)
+    clearance = planning_clearance(task)
     for where, qs in configs.items():
         pairs = _nearest_pairs(task, qs, poses[where])
         rep.nearest_pairs[where] = pairs[:NEAREST_PAIRS]
@@ -379,8 +378,8 @@ def _check_clearance(rep, task, configs, poses):
                 if where == "start" and task.start_q_chosen:
                     fieldname = "start_pose"
                 rep.problems.append(Problem(fieldname, f"{a} - {b} ({kind}) are {d * 1000:.1f} mm apart at the "
-                                            f"{where}, under the clearance of {clearance * 1000:.1f} mm "
-                                            "(params.clearance)", "warning"))
+                                            f"{where}, under the {clearance * 1000:.1f} mm the planner keeps "
+                                            "(params.clearance + params.clearance_margin)", "warning"))
 
 
 def _check_object(rep, task, poses):

@@ -852,14 +852,15 @@ class Task:
 
     def make_world(self, arms=None):
         """A new :class:`ikswitch.CollisionWorld` of the arms (``make_arms()`` when not
-        given), the object and the environment, with the task's clearance (``params``,
-        or the declared default), as the planner checks them."""
+        given), the object and the environment, with the clearance the planner checks
+        its states with (the task's clearance and margin, ``params`` or the declared
+        defaults: :func:`ikswitch.planner.planning_clearance`)."""
+        from ..planner import planning_clearance
+
         arms = self.make_arms() if arms is None else arms
-        clearance = PARAMETERS["clearance"]
         return _core.CollisionWorld(arms, object_urdf=self.object.make_body(),
                                     environment=[(e.make_body(), np.array(e.pose)) for e in self.environment],
-                                    arm_names=self.arm_names,
-                                    clearance=clearance.check(self.params.get("clearance", clearance.default)))
+                                    arm_names=self.arm_names, clearance=planning_clearance(self))
 
     def check(self, budget: float = 20.0, out_dir=None, seed: int = 0, render: bool = True):
         """Is the task sound? A :class:`ikswitch.tasks.check.CheckReport`: per arm the IK

@@ -38,6 +38,17 @@ Collision clearance (the planner's collision world):
   environment) stays at least this far apart; the object touches only the
   support it is placed on, from the last ``clearance`` + 1 mm of its descent
   to its lift-off. Links of one arm are checked for contact only.
+* ``clearance_margin`` (m, default 0.0005): the planner checks its states
+  (tracking steps, descent steps, transit waypoints) with ``clearance`` +
+  ``clearance_margin``, so that the clearance also holds between two checked
+  states and on the timed spline through them, which leaves the straight
+  joint-space line between waypoints by micrometres. The planner checks
+  states, not motions: between two checked states a pair may lose up to the
+  distance its bodies move toward each other, so the margin is what was
+  measured to cover that (without it, the validator found the clearance
+  broken by at most 0.09 mm, in 50 chair and 50 L-shape plans and the
+  harder queries' plans), not a bound. The validator checks ``clearance``
+  alone on its dense time grid and decides.
 """
 
 from __future__ import annotations
@@ -73,6 +84,9 @@ DECLARED = (
     _entry("clearance", "collision", 0.003, 0.0, 0.1, False, "m",
            "least distance between arms, object and environment; only a placed object may touch its support "
            "(hardware)"),
+    _entry("clearance_margin", "collision", 0.0005, 0.0, 0.01, False, "m",
+           "distance the planner keeps above the clearance at the states it checks, for the motion between two "
+           "checked states (the validator checks the clearance alone, on its dense grid)"),
 )
 
 #: The parameters :func:`ikswitch.timing.time_plan` reads (the rest configure the planner).
