@@ -136,13 +136,20 @@ def panda(**kw):
 
 def test_panda_fingers_rest_contacts_and_off_chain_joints():
     """A Panda from pybullet_data (OBJ meshes): its fingers (on their own prismatic
-    joints) are its fingers, the pairs the planner leaves out as touching at rest
+    joints) are its fingers where the TCP is between them, the pairs the planner leaves out as touching at rest
     are left out here too, and the fingers stand at the given joint positions."""
     lsh = tasks.load("lshape")
     scene = Scene(SimpleNamespace(arms=[panda()], environment=[], object=lsh.object))
     arm = scene.arms[0]
     names = lambda pairs: {tuple(sorted(arm.link_names[x].split("/")[1] for x in p)) for p in pairs}   # noqa: E731
-    assert {arm.link_names[f] for f in arm.fingers} == {"panda/panda_leftfinger", "panda/panda_rightfinger"}
+    # the fingers are the links the closing line through the TCP runs through: none at the
+    # hand's flange, the two fingers (opened) at the point between their pads
+    assert not arm.fingers
+    spec = panda()
+    held = Scene(SimpleNamespace(arms=[ArmSpec("panda", spec.urdf, "panda_link0", "panda_grasptarget",
+                                               joint_positions={"panda_finger_joint1": 0.04})],
+                                 environment=[], object=lsh.object)).arms[0]
+    assert {held.link_names[f] for f in held.fingers} == {"panda/panda_leftfinger", "panda/panda_rightfinger"}
     assert all(scene.margin[(arm.body, link)] == MESH_MARGIN for link in arm.links)
     planner = ikswitch.CollisionWorld([ikswitch.Arm(panda().urdf, "panda_link0", "panda_hand")], environment=[],
                                       grasp_links=[])
@@ -321,3 +328,43 @@ def test_panda_mesh_finger_pads_are_line_contacts():
 
     assert r["grip_forces"][0] == pytest.approx(least_squeeze(pads[0]), rel=1e-4)
     assert least_squeeze(pads[0]) < 70.0 < least_squeeze(0.0)
+
+
+def test_an_arm_without_a_limits_file_is_checked_at_its_documented_accelerations(lshape):
+    """A Panda has no acceleration limits file: the validator checks its accelerations
+    against the documented default, each joint's URDF velocity limit (read here from
+    the XML) over 0.25 s, and a plan that accelerates one joint past it is refused."""
+    spec = panda()
+    arm = Scene(SimpleNamespace(arms=[spec], environment=[], object=lshape.object)).arms[0]
+    root = ET.parse(spec.urdf).getroot()
+    velocity = {j.get("name"): float(j.find("limit").get("velocity")) for j in root.iter("joint")
+                if j.find("limit") is not None}
+    expected = np.array([velocity[n] / 0.25 for n in arm.joint_names])
+    assert len(arm.joint_names) == 7 and np.all(np.isfinite(expected))
+    np.testing.assert_allclose(arm.acceleration, expected, rtol=1e-12)
+    panda_rod = tasks.load("panda_rod")
+    r = ikswitch.plan(panda_rod, seed=0)
+    assert r.success, r.status
+    report = ikswitch.validate(panda_rod, r)
+    assert report.ok and 0.5 < report.checks["max_joint_acceleration_ratio"] <= 1 + 1e-6, str(report)
+    slower = panda_rod.replace(params=dict(panda_rod.params, acceleration_scaling=0.5 * panda_rod.params.get(
+        "acceleration_scaling", 0.3)))
+    refused = ikswitch.validate(slower, r)
+    assert not refused.ok and "accelerates at" in str(refused), str(refused)
+
+
+def test_a_gripper_of_one_link_has_its_finger_boxes_for_pads():
+    """example-robot-data's UR5 gripper is three boxes of its tool0 link (two fingers
+    and the bar between them) and a marker box on the leaf ee_link: its fingers are
+    tool0's finger boxes the closing line runs through, and a pad's half length is
+    half their extent along TCP x (their URDF size, read here from the XML)."""
+    ur5_bar = tasks.load("ur5_bar")
+    arm = Scene(ur5_bar).arms[0]
+    assert {arm.link_names[f] for f in arm.fingers} == {"left/tool0"}
+    root = ET.parse(ur5_bar.arms[0].file_urdf).getroot()
+    tool0 = next(link for link in root.iter("link") if link.get("name") == "tool0")
+    sizes = [[float(v) for v in c.find("geometry/box").get("size").split()] for c in tool0.findall("collision")]
+    fingers = [sz for sz in sizes if sz[2] > sz[0]]          # the two upright boxes, 50 mm tall
+    assert len(fingers) == 2
+    # TCP = tool0 turned +90 deg about z: TCP x is tool0's y
+    assert arm.pad_half_length == pytest.approx(0.5 * fingers[0][1], abs=1e-9)

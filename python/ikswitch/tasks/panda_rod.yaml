@@ -8,6 +8,9 @@
 # TCP: the URDF's panda_grasptarget link (105 mm beyond the hand's flange, between the finger
 # pads; the fingers close along its y axis, the approach is its z axis: the convention of the
 # grasps as it is).
+# mesh_collision: convex: the meshes as convex hulls, as the validator checks them (PyBullet takes a
+# moving body's mesh as its hull): link 5's collision mesh is not convex, and the meshes as given let
+# one arm's link 5 pass 4.6 mm from the other's link 6 where their hulls overlap by 0.9 mm.
 #
 # Object: hex_rod.urdf, a hexagonal rod as a triangle mesh (hex_rod.obj, 0.50 m long, 40 mm across
 # flats); no <inertial>: mass, centre of mass and inertia from the closed mesh at density 1400 kg/m^3
@@ -24,12 +27,14 @@ arms:
     base_link: panda_link0
     tip_link: panda_grasptarget
     joint_positions: {panda_finger_joint1: 0.04}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, -0.40, 0.0]}
   - name: right
     urdf: package://pybullet_data/franka_panda/panda.urdf
     base_link: panda_link0
     tip_link: panda_grasptarget
     joint_positions: {panda_finger_joint1: 0.04}
+    mesh_collision: convex
     base_pose: {rpy: [0, 0, 0], p: [0.0, 0.40, 0.0]}
 
 object:

@@ -27,7 +27,8 @@ a. closed chain: in a transfer the object pose at each sample is the one the
    transit or grasp of arm a the object pose is constant (1e-6) and the other
    arms hold it; arm a holds it where it releases and where it grasps;
 b. joint limits, velocity and acceleration limits at every sample (the URDF
-   velocity limits and ``<urdf stem>_limits.json`` acceleration limits, times
+   velocity limits and ``<urdf stem>_limits.json`` acceleration limits, or
+   without that file the velocity limits over 0.25 s as ikswitch documents, times
    the task's ``params["velocity_scaling"]`` and
    ``params["acceleration_scaling"]``, default 0.5 and 0.3 as the planner's;
    relative slack 1e-6); in a transfer the speed of the object frame's origin

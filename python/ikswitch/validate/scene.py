@@ -12,7 +12,7 @@ checked as hulls (``convex``) as the planner does.
 object into a headless PyBullet client, and provides forward kinematics of
 the arms' TCP links, the joint limits of each arm's chain (URDF velocity
 limits; acceleration limits from ``<urdf stem>_limits.json``, URDF having no
-field for them), the object's boxes, and for the collision check: the links,
+field for them, else the velocity limits over 0.25 s), the object's boxes, and for the collision check: the links,
 which of them are rigidly joined (fixed joints), the fingers of each hand, and
 a bound on how far each link can move when the joints move. The links off an
 arm's chain (gripper fingers on their own joints) stand where the planner
@@ -56,9 +56,9 @@ def _pose(pos, quat) -> np.ndarray:
 class ArmModel:
     """One arm in the scene: its PyBullet ``body``, the moving ``joints`` of the
     chain base -> TCP (PyBullet joint indices, in chain order) with their names
-    and limits, the ``tcp`` link, the ``fingers`` (leaf links with collision
-    shapes hanging from the TCP's rigid group off the chain, other than the
-    TCP), each link's rigid ``group`` (links joined by fixed joints share one)
+    and limits, the ``tcp`` link, the ``fingers`` (the links of the hand, the
+    TCP's rigid group and what hangs from it off the chain, with a shape that the
+    closing line, the TCP's y axis, runs through), each link's rigid ``group`` (links joined by fixed joints share one)
     and ``lever[link]``: per chain joint, a bound (m/rad) on how far any point of
     that link moves per radian of the joint (1 per metre for a prismatic joint;
     0 for joints that do not move it). ``rest_contacts``: the pairs of its links
@@ -77,6 +77,7 @@ class ArmModel:
     link_names: dict
     fingers: set
     group: dict
+    hand_links: set = field(default_factory=set)
     lever: dict = field(default_factory=dict)
     parent_group: dict = field(default_factory=dict)
     pad_half_length: float = 0.0
@@ -209,10 +210,10 @@ class Scene:
         joints = [j for j in chain if j in moving]
         joint_info = [c.getJointInfo(b, j) for j in joints]
         joint_names = [i[1].decode() for i in joint_info]
+        velocity = np.array([i[11] for i in joint_info])
         arm = ArmModel(name=spec.name, body=b, joints=joints, joint_names=joint_names,
                        lower=np.array([i[8] for i in joint_info]), upper=np.array([i[9] for i in joint_info]),
-                       velocity=np.array([i[11] for i in joint_info]),
-                       acceleration=_acceleration_limits(spec, joint_names),
+                       velocity=velocity, acceleration=_acceleration_limits(spec, joint_names, velocity),
                        tcp=tip, links=[link for link in range(-1, c.getNumJoints(b))
                                        if c.getCollisionShapeData(b, link)],
                        link_names={link: f"{spec.name}/{self._link_name(b, link)}" for link in names.values()},
@@ -251,32 +252,45 @@ class Scene:
 
     def _pad_half_length(self, arm, info) -> float:
         """Half the extent along TCP x of the fingers' pads (the smallest), the
-        half length of a pad's line contact: of finger boxes as the URDF gives
-        them, or of finger meshes (as PyBullet has their hulls) the part within
-        :data:`PAD_DEPTH` of the finger's innermost point along the closing
-        direction (TCP y), on both sides of the TCP; 0 (a point contact) for
-        fingers of other shapes, or no fingers."""
+        half length of a pad's line contact. The fingers are the shapes of the hand
+        that the closing line (the TCP's y axis) runs through, on either side of
+        the TCP (:meth:`_finger_shapes`); a pad is the part of such a shape within
+        :data:`PAD_DEPTH` of its innermost point along that line, and its half
+        length the least of its extents on both sides of the TCP along TCP x. 0 (a
+        point contact) for a hand without such shapes."""
+        pads = [max(0.0, min(float(pad[:, 0].max()), -float(pad[:, 0].min())))
+                for pad in self._finger_shapes(arm, info).values() for pad in pad]
+        return min(pads) if pads else 0.0
+
+    def _finger_shapes(self, arm, info) -> dict:
+        """The hand's finger pads: link -> [pad vertices (TCP frame) of each of its
+        shapes the closing line runs through]. Sets ``arm.fingers`` to those links
+        (a gripper whose fingers are shapes of one link, as a UR's tool0 of
+        example-robot-data, has that link for its fingers; a leaf link off the
+        closing line, such as a UR's ee_link marker, is none)."""
         T_tcp = self._link_pose(arm.body, arm.tcp)
-        R_tcp = T_tcp[:3, :3]
-        out = []
-        for link in arm.fingers:
-            name = self._link_name(arm.body, link)
-            boxes = info.boxes.get(name, [])
-            shapes = self.client.getCollisionShapeData(arm.body, link)
-            if len(boxes) == len(shapes):
-                for L, size in boxes:
-                    R = R_tcp.T @ self._link_pose(arm.body, link)[:3, :3] @ L[:3, :3]
-                    out.append(0.5 * float(np.abs(R[0]) @ size))
-                continue
-            if any(sh[2] != self.client.GEOM_MESH for sh in shapes):
-                return 0.0                      # shapes other than boxes and meshes
-            V = self._hull_vertices(arm.body, link, shapes)
-            local = (V - T_tcp[:3, 3]) @ R_tcp     # TCP frame
-            y = local[:, 1]
-            inner = y.min() if y.mean() > 0 else y.max()    # the finger's side facing the TCP
-            pad = local[np.abs(y - inner) <= PAD_DEPTH]
-            out.append(max(0.0, min(float(pad[:, 0].max()), -float(pad[:, 0].min()))))
-        return min(out) if out else 0.0
+        out = {}
+        for link in sorted(arm.hand_links):
+            for V in self._shape_vertices(arm.body, link, info):
+                local = (V - T_tcp[:3, 3]) @ T_tcp[:3, :3]     # TCP frame
+                y = local[:, 1]
+                if not (np.all(y > 0) or np.all(y < 0)) or not _crosses(local[:, [0, 2]]):
+                    continue
+                inner = y.min() if y.mean() > 0 else y.max()    # the side facing the TCP
+                out.setdefault(link, []).append(local[np.abs(y - inner) <= PAD_DEPTH])
+        arm.fingers = set(out)
+        return out
+
+    def _shape_vertices(self, body, link, info) -> list:
+        """World vertices of each collision shape of a link: a URDF box's 8 corners,
+        the hull of a mesh (PyBullet's), nothing for other shapes."""
+        boxes = info.boxes.get(self._link_name(body, link), [])
+        shapes = self.client.getCollisionShapeData(body, link)
+        T_link = self._link_pose(body, link)
+        if len(boxes) == len(shapes):
+            corners = np.array([(x, y, z) for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+            return [(corners * size) @ (T_link @ L)[:3, :3].T + (T_link @ L)[:3, 3] for L, size in boxes]
+        return [self._hull_vertices(body, link, [sh]) for sh in shapes if sh[2] == self.client.GEOM_MESH]
 
     def _hull_vertices(self, body, link, shapes) -> np.ndarray:
         """World vertices of the hulls of a link's collision meshes (each on its own
@@ -298,8 +312,8 @@ class Scene:
 
     def _groups(self, arm, parent, moving) -> None:
         """Rigid groups (links joined by fixed joints), the group each group hangs
-        from, and the fingers: leaf links with shapes, other than the TCP, in the
-        TCP's group or hanging from it (on fixed joints or the gripper's own)."""
+        from, and the hand: the links with shapes in the TCP's group or hanging
+        from it (on fixed joints or the gripper's own)."""
         c = self.client
         n = c.getNumJoints(arm.body)
         group = {-1: -1}
@@ -313,8 +327,8 @@ class Scene:
                 link = parent[link]
             return link != -1 or group[-1] == group[arm.tcp]
 
-        arm.fingers = {link for link in range(n) if link != arm.tcp and not children[link] and on_hand(link)
-                       and c.getCollisionShapeData(arm.body, link)}
+        # the hand's links with shapes; the fingers among them: _finger_shapes
+        arm.hand_links = {link for link in range(-1, n) if on_hand(link) and c.getCollisionShapeData(arm.body, link)}
 
     def _rest_contacts(self, arm) -> set:
         """Pairs (la, lb) of the arm's links, neither rigidly nor adjacently joined,
@@ -473,12 +487,33 @@ def _path(parent: dict, top: int, link: int):
     return out[::-1]
 
 
-def _acceleration_limits(spec, joint_names) -> np.ndarray:
+def _crosses(points) -> bool:
+    """Does the convex hull of 2-D ``points`` (a shape seen along the closing line)
+    hold the origin (where that line runs)? False for a degenerate (flat) view."""
+    from scipy.spatial import Delaunay, QhullError
+
+    try:
+        return bool(Delaunay(np.asarray(points, dtype=float)).find_simplex(np.zeros(2)) >= 0)
+    except (QhullError, ValueError):
+        return False
+
+
+#: s: the acceleration limits of an arm without a limits file, as ikswitch documents
+#: them for its arms (README, "Robot descriptions"): each joint's URDF velocity limit
+#: divided by this (full speed from rest in 0.25 s). Stated here again: the contract
+#: is checked, not the planner's code.
+DEFAULT_ACCELERATION_TIME = 0.25
+
+
+def _acceleration_limits(spec, joint_names, velocity) -> np.ndarray:
     """From ``<urdf stem>_limits.json`` beside the URDF (``{"acceleration": {joint:
-    value}}``); infinite (unchecked) for a joint it does not list or without one."""
+    value}}``; infinite, unchecked, for a joint it does not list); without one, the
+    URDF velocity limits over :data:`DEFAULT_ACCELERATION_TIME` (none for a joint
+    without a finite, positive velocity limit)."""
     f = Path(spec.urdf).with_name(Path(spec.urdf).stem + "_limits.json")
     if not f.is_file():
-        return np.full(len(joint_names), np.inf)
+        v = np.asarray(velocity, dtype=float)
+        return np.where(np.isfinite(v) & (v > 0), v / DEFAULT_ACCELERATION_TIME, np.inf)
     try:
         table = json.loads(f.read_text())["acceleration"]
         return np.array([float(table.get(n, np.inf)) for n in joint_names])
