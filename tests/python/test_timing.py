@@ -45,6 +45,22 @@ def lshape_plan(lshape):
 
 
 @pytest.fixture(scope="module")
+def ur5_bar():
+    return tasks.load("ur5_bar")
+
+
+@pytest.fixture(scope="module")
+def ur5_bar_plan(ur5_bar):
+    """Seed 47: beside a stop of its last transfer the follower's wrist barely moves
+    (q' = -4e-7 where q'' = 1e-4), the TOPP-RA row that toppra's solver could not handle
+    unscaled (tests/python/test_time_law.py); it failed as "Instance is not
+    controllable"."""
+    r = plan(ur5_bar, seed=47, timeout=30)
+    assert r.success, r.status
+    return r
+
+
+@pytest.fixture(scope="module")
 def chair_plan(chair):
     r = plan(chair, seed=0, timeout=30)
     assert r.success, r.status
@@ -54,6 +70,16 @@ def chair_plan(chair):
 def dense(p, step=0.002):
     t = np.arange(0.0, p.duration, step)
     return t, p.sample(t)
+
+
+def worst_ratios(task, p) -> tuple:
+    """The largest |qd| / vmax and |qdd| / amax of any joint of ``p`` (its quintic
+    sampled every millisecond) against ``task``'s unscaled limits."""
+    vmax, amax = limits(task)
+    _, s = dense(p, 0.001)
+    n = len(vmax)
+    return (max(float(np.max(np.abs(s.velocities[i]) / vmax[i])) for i in range(n)),
+            max(float(np.max(np.abs(s.accelerations[i]) / amax[i])) for i in range(n)))
 
 
 def limits(task):
@@ -122,13 +148,24 @@ def test_joint_limits_under_scaling(lshape, lshape_plan, scaling):
         p = r.plan
         assert p.duration > 1.5 * lshape_plan.plan.duration
         assert r.params["velocity_scaling"] == sv
-    vmax, amax = limits(lshape)
-    _, s = dense(p, 0.001)
-    worst_v = max(float(np.max(np.abs(s.velocities[i]) / vmax[i])) for i in range(2))
-    worst_a = max(float(np.max(np.abs(s.accelerations[i]) / amax[i])) for i in range(2))
+    worst_v, worst_a = worst_ratios(lshape, p)
     print(f"scaling {scaling}: largest |qd| / vmax {worst_v:.4f}, |qdd| / amax {worst_a:.4f}, {p.duration:.2f} s")
     assert worst_v <= sv * (1 + 1e-9) and worst_a <= sa * (1 + 1e-9)
     assert worst_v > 0.8 * sv and worst_a > 0.8 * sa          # and close to them somewhere: time-optimal-ish
+
+
+def test_a_follower_that_barely_moves_beside_a_stop_is_timed_inside_its_limits(ur5_bar, ur5_bar_plan):
+    """ur5_bar seed 47 (see its fixture) is timed, and at every millisecond of the
+    quintic between its knots every joint is within the default scalings of its
+    limits, and every segment starts and ends at rest."""
+    p = ur5_bar_plan.plan
+    sv, sa = p.stats["timing"]["velocity_scaling"], p.stats["timing"]["acceleration_scaling"]
+    worst_v, worst_a = worst_ratios(ur5_bar, p)
+    print(f"ur5_bar seed 47: largest |qd| / vmax {worst_v:.4f}, |qdd| / amax {worst_a:.4f}, {p.duration:.2f} s")
+    assert worst_v <= sv * (1 + 1e-9) and worst_a <= sa * (1 + 1e-9)
+    for seg in p.segments:
+        for i in range(2):
+            assert np.abs(seg.velocities[i][[0, -1]]).max() < 1e-9
 
 
 def test_the_quintic_extrema_are_exact():
@@ -204,7 +241,7 @@ def test_object_speed_limits(lshape, chair, lshape_plan, chair_plan):
     assert v.max() <= 0.1 * 1.001 and w.max() <= 0.2 * 1.001
 
 
-@pytest.mark.parametrize("name", ["lshape", "chair"])
+@pytest.mark.parametrize("name", ["lshape", "chair", "ur5_bar"])
 def test_the_grasp_constraint_holds_between_the_knots(name, request):
     """At 20 samples per knot interval of every transfer (the quintic between the knots),
     each arm's hand is within 1e-4 m and 1e-3 rad of object pose @ its grasp, and the
@@ -278,7 +315,8 @@ def test_knots_are_dense_and_the_path_is_the_planners(lshape):
 def test_gripper_segments(lshape, lshape_plan):
     """Releases and grasps are gripper actions at rest: every arm still, the object
     still, the task's grip force, gripper_time then gripper_settle_time; other values of
-    those parameters give other durations (and the transfers do not change)."""
+    those parameters give other durations (and the transfers do not change), another grip
+    force another force."""
     p = lshape_plan.plan
     kinds = [s.kind for s in p.segments]
     # transfers between IK switches, each switch an arm's release, transit and grasp (the L-shape's
@@ -298,15 +336,21 @@ def test_gripper_segments(lshape, lshape_plan):
             for i in range(2):
                 assert np.ptp(seg.joints[i], axis=0).max() == 0 and np.abs(seg.velocities[i]).max() == 0
             assert np.ptp(seg.object_poses, axis=0).max() == 0
-    slow = lshape.replace(params=dict(lshape.params, gripper_time=1.0, gripper_settle_time=0.5, max_grip_force=60.0))
+    slow = lshape.replace(params=dict(lshape.params, gripper_time=1.0, gripper_settle_time=0.5))
     r = plan(slow, seed=1, timeout=20)
     assert r.success, r.status
     for seg, ref in zip(r.plan.segments, p.segments):
         if seg.gripper is not None:
-            assert (seg.gripper["force"], seg.gripper["duration"], seg.gripper["settle"]) == (60.0, 1.0, 0.5)
+            assert (seg.gripper["force"], seg.gripper["duration"], seg.gripper["settle"]) == (
+                lshape.params["max_grip_force"], 1.0, 0.5)
             assert seg.duration == pytest.approx(1.5)
         else:
             assert seg.duration == pytest.approx(ref.duration)
+    # the grip force is the statics' bound too, so it may change the placements: only the force is compared
+    weaker = plan(lshape.replace(params=dict(lshape.params, max_grip_force=60.0)), seed=1, timeout=20)
+    assert weaker.success, weaker.status
+    grippers = [seg.gripper for seg in weaker.plan.segments if seg.gripper is not None]
+    assert grippers and all(g["force"] == 60.0 for g in grippers)
 
 
 def test_stats(lshape_plan):

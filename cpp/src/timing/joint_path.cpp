@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <string>
 
 #include "ikswitch/core/error.hpp"
 
@@ -110,11 +111,29 @@ struct JointPath::Fit {
   Spline spline;
 };
 
-JointPath::JointPath(const Eigen::MatrixXd& W, const JointPathOptions& options) : options_(options) {
-  if (W.rows() < 1 || W.cols() < 1) throw InvalidInput("joint path: expected at least one waypoint of one joint");
-  if (!W.allFinite()) throw InvalidInput("joint path: the waypoints hold NaN or infinite values");
-  start_ = W.row(0).transpose();
+JointPath::JointPath(const Eigen::MatrixXd& waypoints, const JointPathOptions& options, const Eigen::VectorXd& lower,
+                     const Eigen::VectorXd& upper)
+    : options_(options), lower_(lower), upper_(upper) {
+  if (waypoints.rows() < 1 || waypoints.cols() < 1)
+    throw InvalidInput("joint path: expected at least one waypoint of one joint");
+  if (!waypoints.allFinite()) throw InvalidInput("joint path: the waypoints hold NaN or infinite values");
+  const Eigen::Index n = waypoints.cols();
+  if (lower.size() != upper.size() || (lower.size() != 0 && lower.size() != n))
+    throw InvalidInput("joint path: expected no joint limits or a lower and an upper limit per joint (" +
+                       std::to_string(n) + ")");
+  if (lower.size() && !(lower.array() <= upper.array()).all())
+    throw InvalidInput("joint path: every lower joint limit must be at most its upper limit (NaN is neither)");
+  if (!(options.limit_margin >= 0)) throw InvalidInput("joint path: limit_margin must be >= 0");
+  start_ = waypoints.row(0).transpose();
   stops_ = {0.0};
+  Eigen::MatrixXd W = waypoints;
+  if (lower.size())
+    for (Eigen::Index j = 0; j < n; ++j) {
+      // the margin, or the middle of a range narrower than twice the margin
+      const double lo = std::min(lower[j] + options.limit_margin, 0.5 * (lower[j] + upper[j]));
+      const double hi = std::max(upper[j] - options.limit_margin, 0.5 * (lower[j] + upper[j]));
+      for (Eigen::Index r = 1; r + 1 < W.rows(); ++r) W(r, j) = std::clamp(W(r, j), lo, hi);
+    }
   mergeWaypoints(W);
   if (P_.rows() < 2) return;
   measureTurns();
@@ -254,7 +273,17 @@ JointPath::Fit JointPath::fitPiece(int a, int b, int* split) const {
     const double dev = (splineValue(fit.x, fit.spline, 0.5 * (c[j] + c[j + 1])) - mid).cwiseAbs().maxCoeff();
     ok = dev <= options_.max_deviation + h * (ang_[j] + ang_[j + 1]) / 4;
   }
-  if (ok) return fit;
+  if (ok) {
+    // Inside the joint limits, or a stop at the waypoint nearest to the excursion
+    // (an interior one).
+    const double out = limitExcursion(fit);
+    if (std::isnan(out)) return fit;
+    int best = a + 1;
+    for (int i = a + 1; i < b; ++i)
+      if (std::abs(c[i] - out) < std::abs(c[best] - out)) best = i;
+    *split = best;
+    return fit;
+  }
   std::vector<int> inner;
   for (int i = a + 1; i < b; ++i)
     if (c[i] - c[a] >= options_.corner_window / 2 && c[b] - c[i] >= options_.corner_window / 2) inner.push_back(i);
@@ -265,6 +294,39 @@ JointPath::Fit JointPath::fitPiece(int a, int b, int* split) const {
     if (ang_[i] > ang_[best]) best = i;
   *split = best;
   return fit;
+}
+
+double JointPath::limitExcursion(const Fit& fit) const {
+  if (lower_.size() == 0) return std::nan("");
+  const auto& sp = fit.spline;
+  double worst = 0.0, where = std::nan("");
+  for (size_t i = 0; i + 1 < fit.x.size(); ++i) {
+    const double dx = fit.x[i + 1] - fit.x[i];
+    for (int j = 0; j < static_cast<int>(lower_.size()); ++j) {
+      const double c3 = sp.c3(i, j), c2 = sp.c2(i, j), c1 = sp.c1(i, j), c0 = sp.c0(i, j);
+      auto check = [&](double h) {
+        if (!(h >= 0 && h <= dx)) return;
+        const double q = ((c3 * h + c2) * h + c1) * h + c0;
+        const double over = std::max(lower_[j] - q, q - upper_[j]);
+        if (over > worst) {
+          worst = over;
+          where = fit.x[i] + h;
+        }
+      };
+      check(0.0);
+      check(dx);
+      // the extrema inside: 3 c3 h^2 + 2 c2 h + c1 = 0 (stable roots; a line's root)
+      const double A = 3 * c3, B = 2 * c2, C = c1, disc = B * B - 4 * A * C;
+      if (A == 0) {
+        if (B != 0) check(-C / B);
+      } else if (disc >= 0) {
+        const double r = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+        if (r != 0) check(C / r);
+        check(r / A);
+      }
+    }
+  }
+  return where;
 }
 
 int JointPath::interval(double s, int piece) const {

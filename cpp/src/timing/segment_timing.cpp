@@ -73,7 +73,13 @@ class SegmentTimer {
     RowMatrix W(m_, N_);
     for (size_t k = 0; k < req.moving.size(); ++k)
       W.middleCols(cols_[k], cols_[k + 1] - cols_[k]) = req.waypoints[req.moving[k]];
-    path_ = JointPath(W, o.path);
+    Eigen::VectorXd lower(N_), upper(N_);
+    for (size_t k = 0; k < req.moving.size(); ++k) {
+      const Arm& arm = sys.arm(req.moving[k]);
+      lower.segment(cols_[k], arm.dof()) = arm.lower();
+      upper.segment(cols_[k], arm.dof()) = arm.upper();
+    }
+    path_ = JointPath(W, o.path, lower, upper);
     vtarget_ = o.limit_target * req.velocity_limits;
     atarget_ = o.limit_target * req.acceleration_limits;
   }

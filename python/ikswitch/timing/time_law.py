@@ -92,6 +92,22 @@ def _signs(n: int) -> np.ndarray:
     return F
 
 
+def _unit_rows(a: np.ndarray, b: np.ndarray, h: np.ndarray, n: int):
+    """The rows F (a s'' + b s'^2) <= h rewritten as F (a' s'' + b' s'^2 + c') <= 0,
+    each divided by the length of its (a, b): the same constraints, scaled for toppra's
+    seidel solver. That solver starts each stage at a corner of its box |s''| <= 1e8
+    and walks along the first violated row's line in steps of that row's (-b, a),
+    within +-1e10 steps: a joint that barely moves where it turns (q' = -4e-7,
+    q'' = 1e-4, a UR5 wrist next to a stop) makes a row that its box corner violates
+    and whose line the box's far side lies 1e11 steps along, and the solver declared
+    a feasible stage empty ("Instance is not controllable", ur5_bar seed 47). With
+    rows of unit length its steps are distances. A row with a and b both 0 (a joint
+    at rest) is scaled by 1e-9 h instead: any positive factor keeps the row's meaning."""
+    sign = np.diag(_signs(n))
+    scale = np.maximum(np.hypot(a, b), 1e-9 * h)
+    return a / scale, b / scale, -sign * h / scale, np.zeros_like(h)
+
+
 def solve(problem: dict) -> np.ndarray:
     """s' at the grid points of TOPP-RA's problem (``ikswitch::ToppProblem``: ``grid``,
     ``a``, ``b``, ``h``, ``x_upper``, ``dof``): the time-optimal rest-to-rest law with
@@ -99,10 +115,10 @@ def solve(problem: dict) -> np.ndarray:
     :data:`TimingError` when toppra finds none."""
     g = problem["grid"]
     n = int(problem["dof"])
-    a, b = problem["a"], problem["b"]
+    a, b, c, h = _unit_rows(problem["a"], problem["b"], problem["h"], n)
     xbound = np.stack([np.zeros(len(g)), problem["x_upper"]], axis=1)
     constraints = [_Precomputed((None, None, None, None, None, None, xbound), 1),
-                   _Precomputed((a, b, np.zeros_like(a), _signs(n), problem["h"], None, None), n, identical=True)]
+                   _Precomputed((a, b, c, _signs(n), h, None, None), n, identical=True)]
     inst = _TOPPRA(constraints, _Path(float(g[-1]), n), g)
     _, sd, _ = inst.compute_parameterization(0.0, 0.0)
     if sd is None or not np.all(np.isfinite(sd)):

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <tuple>
 
 #include "../robot_models.hpp"
 #include "../test_common.hpp"
@@ -64,6 +65,49 @@ void leaderMotion(const Eigen::VectorXd& q0, const std::vector<double>& t, Eigen
   }
 }
 
+// A Panda (7 joints) follows a VS060 holding the L-shape (the grasps make both hands
+// hold it at qF0 and qL0), on a time grid of triples t - h, t, t + h (central
+// differences at the middle ones), with the leader's motion and the follower's
+// solution on the chain from qF0.
+struct PandaFollowsVs060 {
+  const double h = 1e-5;
+  const ikswitch::Arm leader = test::vs060(test::translation(0, -0.6, 0));
+  const ikswitch::Arm follower = robots::panda(test::translation(0.1, 0.45, 0) * rz(-M_PI / 2));
+  const Eigen::VectorXd qF0 = (Eigen::VectorXd(7) << 0.1, 0.3, -0.1, -1.9, 0.1, 2.1, 0.7).finished();
+  const Eigen::VectorXd qL0 = (Eigen::VectorXd(6) << 0.2, 0.4, 1.4, 0.1, 0.9, 0.3).finished();
+  const ikswitch::ClosedChainSystem sys{{leader, follower},
+                                        ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")),
+                                        {follower.fk(qF0).inverse() * leader.fk(qL0), Pose::Identity()},
+                                        {}};
+  std::vector<double> t;
+  Eigen::MatrixXd qL, qdL, qddL;
+  Eigen::Index k = 0;
+
+  PandaFollowsVs060() {
+    for (int j = 0; j < 10; ++j) {
+      const double tj = 0.1 * j;
+      t.insert(t.end(), {tj - h, tj, tj + h});
+    }
+    leaderMotion(qL0, t, qL, qdL, qddL);
+    k = static_cast<Eigen::Index>(t.size());
+  }
+
+  // The follower's solution on the chain moved along the null space of its Jacobian
+  // (an SVD pseudo-inverse) at `drift` (rad/s), plus `stray` * sin(4 t) off the chain.
+  Eigen::MatrixXd guesses(const Eigen::VectorXd& drift, const Eigen::VectorXd& stray) const {
+    const auto on_chain = ikswitch::followLeader(sys, 0, {qL, qF0.transpose().replicate(k, 1)}, qdL, qddL);
+    Eigen::MatrixXd guess(k, 7);
+    for (Eigen::Index j = 0; j < k; ++j) {
+      const Eigen::VectorXd q = on_chain.q[1].row(j).transpose();
+      const Eigen::MatrixXd J = follower.jacobian(q);
+      const Eigen::MatrixXd N =
+          Eigen::MatrixXd::Identity(7, 7) - J.completeOrthogonalDecomposition().pseudoInverse() * J;
+      guess.row(j) = (q + N * drift * t[j] + stray * std::sin(4 * t[j])).transpose();
+    }
+    return guess;
+  }
+};
+
 }  // namespace
 
 TEST(ChainMotion, FollowersHoldTheObjectWithConsistentDerivatives) {
@@ -115,34 +159,11 @@ TEST(ChainMotion, FollowersHoldTheObjectWithConsistentDerivatives) {
 // returned positions, which follow the guesses in the null space.
 TEST(ChainMotion, ARedundantFollowerKeepsThePathsSelfMotion) {
   if (!robots::available()) GTEST_SKIP() << "the PyPI robot descriptions were not found";
-  const ikswitch::Arm leader = test::vs060(test::translation(0, -0.6, 0));
-  const ikswitch::Arm follower = robots::panda(test::translation(0.1, 0.45, 0) * rz(-M_PI / 2));
-  const Eigen::VectorXd qF0 = (Eigen::VectorXd(7) << 0.1, 0.3, -0.1, -1.9, 0.1, 2.1, 0.7).finished();
-  const Eigen::VectorXd qL0 = (Eigen::VectorXd(6) << 0.2, 0.4, 1.4, 0.1, 0.9, 0.3).finished();
-  // The grasps make both hands hold the object at these configurations.
-  const Pose object = follower.fk(qF0);
-  const std::vector<Pose> grasps{object.inverse() * leader.fk(qL0), Pose::Identity()};
-  const ikswitch::ClosedChainSystem sys({leader, follower}, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")),
-                                        grasps, {});
-  const double h = 1e-5;
-  std::vector<double> t;
-  for (int j = 0; j < 10; ++j) {
-    const double tj = 0.1 * j;
-    t.insert(t.end(), {tj - h, tj, tj + h});
-  }
-  Eigen::MatrixXd qL, qdL, qddL;
-  leaderMotion(qL0, t, qL, qdL, qddL);
-  const Eigen::Index k = static_cast<Eigen::Index>(t.size());
-  const Eigen::MatrixXd still = qF0.transpose().replicate(k, 1);
-  const auto on_chain = ikswitch::followLeader(sys, 0, {qL, still}, qdL, qddL);
+  const PandaFollowsVs060 c;
+  const auto& [h, sys, k, qL, qdL, qddL] = std::tie(c.h, c.sys, c.k, c.qL, c.qdL, c.qddL);
   const Eigen::VectorXd drift = (Eigen::VectorXd(7) << 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05).finished();  // rad/s
-  Eigen::MatrixXd guess(k, 7), guess_d = Eigen::MatrixXd::Zero(k, 7);
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const Eigen::VectorXd q = on_chain.q[1].row(j).transpose();
-    const Eigen::MatrixXd J = follower.jacobian(q);
-    const Eigen::MatrixXd N = Eigen::MatrixXd::Identity(7, 7) - J.completeOrthogonalDecomposition().pseudoInverse() * J;
-    guess.row(j) = (q + N * drift * t[j]).transpose();
-  }
+  const Eigen::MatrixXd guess = c.guesses(drift, Eigen::VectorXd::Zero(7));
+  Eigen::MatrixXd guess_d = Eigen::MatrixXd::Zero(k, 7);
   for (Eigen::Index j = 1; j + 1 < k; j += 3) guess_d.row(j) = (guess.row(j + 1) - guess.row(j - 1)) / (2 * h);
   const std::vector<Eigen::MatrixXd> path_d{qdL, guess_d}, path_dd{qddL, Eigen::MatrixXd::Zero(k, 7)};
   const auto m = ikswitch::followLeader(sys, 0, {qL, guess}, qdL, qddL, &path_d, &path_dd);
@@ -163,6 +184,111 @@ TEST(ChainMotion, ARedundantFollowerKeepsThePathsSelfMotion) {
   // Without the path's self-motion the velocities are the minimum-norm ones, which
   // disagree with the positions by a good part of the drift.
   EXPECT_GT(worst_plain, 0.01);
+}
+
+// A Panda follower whose guesses (the timing's spline between the tracker's
+// waypoints) stray from the chain by a few mrad while they drift in the null space:
+// the positions are the guesses corrected by Newton, and their velocities and
+// accelerations must be those of the positions (central differences of the
+// positions, computed here), the correction's own motion included.
+TEST(ChainMotion, ARedundantFollowerOffTheChainMovesAsItsPositions) {
+  if (!robots::available()) GTEST_SKIP() << "the PyPI robot descriptions were not found";
+  const PandaFollowsVs060 c;
+  const auto& [h, sys, k, qL, qdL, qddL] = std::tie(c.h, c.sys, c.k, c.qL, c.qdL, c.qddL);
+  const Eigen::VectorXd drift = (Eigen::VectorXd(7) << 0.05, 0.05, 0.1, 0.05, 0.05, 0.05, 0.05).finished();  // rad/s
+  const Eigen::VectorXd stray = (Eigen::VectorXd(7) << 3e-3, -2e-3, 3e-3, 2e-3, -3e-3, 2e-3, 3e-3).finished();  // rad
+  const Eigen::MatrixXd guess = c.guesses(drift, stray);
+  Eigen::MatrixXd guess_d = Eigen::MatrixXd::Zero(k, 7), guess_dd = Eigen::MatrixXd::Zero(k, 7);
+  for (Eigen::Index j = 1; j + 1 < k; j += 3) {
+    guess_d.row(j) = (guess.row(j + 1) - guess.row(j - 1)) / (2 * h);
+    guess_dd.row(j) = (guess.row(j + 1) - 2 * guess.row(j) + guess.row(j - 1)) / (h * h);
+  }
+  const std::vector<Eigen::MatrixXd> path_d{qdL, guess_d}, path_dd{qddL, guess_dd};
+  const auto m = ikswitch::followLeader(sys, 0, {qL, guess}, qdL, qddL, &path_d, &path_dd);
+  EXPECT_LT(m.residual, 1e-10);
+  double worst_v = 0, worst_a = 0, correction = 0;
+  for (Eigen::Index j = 1; j + 1 < k; j += 3) {
+    const Eigen::VectorXd v_fd = (m.q[1].row(j + 1) - m.q[1].row(j - 1)).transpose() / (2 * h);
+    const Eigen::VectorXd a_fd = (m.q[1].row(j + 1) - 2 * m.q[1].row(j) + m.q[1].row(j - 1)).transpose() / (h * h);
+    worst_v = std::max(worst_v, (v_fd - m.qd[1].row(j).transpose()).cwiseAbs().maxCoeff());
+    worst_a = std::max(worst_a, (a_fd - m.qdd[1].row(j).transpose()).cwiseAbs().maxCoeff());
+    correction = std::max(correction, (m.q[1].row(j) - guess.row(j)).cwiseAbs().maxCoeff());
+    EXPECT_LT((sys.arm(1).fk(m.q[1].row(j).transpose()).matrix() - (m.object[j] * sys.grasp(1)).matrix())
+                  .cwiseAbs().maxCoeff(), 1e-10);
+  }
+  std::cout << "off the chain: Newton correction up to " << correction << " rad, velocity error " << worst_v
+            << " rad/s, acceleration error " << worst_a << " rad/s^2\n";
+  EXPECT_GT(correction, 1e-3);  // the guesses do stray
+  EXPECT_LT(worst_v, 1e-5);
+  EXPECT_LT(worst_a, 1e-2);
+}
+
+// A Panda follower whose planner's path holds its last joint at its upper limit
+// (the tracking's clamp) while the other joints move; the object is where the hand
+// would be with that joint 2e-4 rad past the limit (the small grasp error between a
+// tracker's waypoints), and the guesses keep the joint 1e-4 rad inside (the timing's
+// margin). The minimum-norm Newton correction took the joint past the limit; the
+// follower must hold the object with every joint inside its limits, and its
+// velocities must still agree with finite differences of its positions.
+TEST(ChainMotion, ARedundantFollowerAtAJointLimitStaysInside) {
+  if (!robots::available()) GTEST_SKIP() << "the PyPI robot descriptions were not found";
+  const ikswitch::Arm leader = test::vs060(test::translation(0, -0.6, 0));
+  const ikswitch::Arm follower = robots::panda(test::translation(0.1, 0.45, 0) * rz(-M_PI / 2));
+  const double hi = follower.upper()[6];
+  Eigen::VectorXd qF0 = (Eigen::VectorXd(7) << 0.1, 0.3, -0.1, -1.9, 0.1, 2.1, hi).finished();
+  const Eigen::VectorXd qL0 = (Eigen::VectorXd(6) << 0.2, 0.4, 1.4, 0.1, 0.9, 0.3).finished();
+  const Eigen::VectorXd dF = (Eigen::VectorXd(7) << 0.02, -0.02, 0.03, 0.02, -0.02, 0.02, 0.0).finished();  // rad/s
+  const std::vector<Pose> grasps{follower.fk(qF0).inverse() * leader.fk(qL0), Pose::Identity()};
+  const ikswitch::ClosedChainSystem sys({leader, follower}, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")),
+                                        grasps, {});
+  const double h = 1e-5, d = 1e-4;
+  std::vector<double> t;
+  for (int j = 0; j < 10; ++j) t.insert(t.end(), {0.05 * j - h, 0.05 * j, 0.05 * j + h});
+  const Eigen::Index k = static_cast<Eigen::Index>(t.size());
+  // the leader's joints by IK of the object (nearest to the last), its derivatives
+  // by central differences over d
+  Eigen::VectorXd last = qL0;
+  auto leaderAt = [&](double tj) {
+    Eigen::VectorXd q = qF0 + dF * tj;
+    q[6] = hi + 2e-4;
+    const auto sols = leader.ik(follower.fk(q) * grasps[1].inverse() * grasps[0]);
+    EXPECT_FALSE(sols.empty());
+    Eigen::VectorXd best = sols.front();
+    for (const auto& s : sols)
+      if ((s - last).norm() < (best - last).norm()) best = s;
+    return best;
+  };
+  Eigen::MatrixXd qL(k, 6), qdL(k, 6), qddL(k, 6), guess(k, 7), guess_d(k, 7);
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::VectorXd q0 = leaderAt(t[j]);
+    last = q0;
+    const Eigen::VectorXd qp = leaderAt(t[j] + d), qm = leaderAt(t[j] - d);
+    qL.row(j) = q0.transpose();
+    qdL.row(j) = ((qp - qm) / (2 * d)).transpose();
+    qddL.row(j) = ((qp - 2 * q0 + qm) / (d * d)).transpose();
+    Eigen::VectorXd g = qF0 + dF * t[j];
+    g[6] = hi - 1e-4;
+    guess.row(j) = g.transpose();
+    guess_d.row(j) = dF.transpose();
+  }
+  for (Eigen::Index j = 1; j < k; ++j)  // one IK branch throughout
+    ASSERT_LT((qL.row(j) - qL.row(j - 1)).cwiseAbs().maxCoeff(), 0.2);
+  const std::vector<Eigen::MatrixXd> path_d{qdL, guess_d}, path_dd{qddL, Eigen::MatrixXd::Zero(k, 7)};
+  const auto m = ikswitch::followLeader(sys, 0, {qL, guess}, qdL, qddL, &path_d, &path_dd);
+  EXPECT_LT(m.residual, 1e-10);
+  double beyond = -1e9, worst = 0;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::VectorXd q = m.q[1].row(j).transpose();
+    beyond = std::max({beyond, (q - follower.upper()).maxCoeff(), (follower.lower() - q).maxCoeff()});
+    EXPECT_LT((sys.arm(1).fk(q).matrix() - (m.object[j] * sys.grasp(1)).matrix()).cwiseAbs().maxCoeff(), 1e-10);
+  }
+  for (Eigen::Index j = 1; j + 1 < k; j += 3) {
+    const Eigen::VectorXd v_fd = (m.q[1].row(j + 1) - m.q[1].row(j - 1)).transpose() / (2 * h);
+    worst = std::max(worst, (v_fd - m.qd[1].row(j).transpose()).cwiseAbs().maxCoeff());
+  }
+  std::cout << "at a joint limit: nearest the limits " << -beyond << " rad inside, velocity error " << worst << "\n";
+  EXPECT_LE(beyond, 0.0);
+  EXPECT_LT(worst, 1e-5);
 }
 
 TEST(ChainMotion, BadInputThrows) {

@@ -4,17 +4,22 @@
 // transfer of the L-shape, with a slow stand-in for TOPP-RA (the Python pipeline
 // passes toppra): knots, rest at the ends and at the corner, the limits on the
 // quintic sampled densely here, the closed chain at every knot by forward
-// kinematics; bad input and solver failures.
+// kinematics; a follower crossing its wrist singularity and a path held at a
+// joint limit; bad input and solver failures.
 #include <gtest/gtest.h>
 
 #include <ikswitch/core/error.hpp>
 #include <ikswitch/stage1/closed_chain_path.hpp>
 #include <ikswitch/timing/segment_timing.hpp>
 
+#include <Eigen/SVD>
+
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "../lshape_fixture.hpp"
+#include "../robot_models.hpp"
 
 using ikswitch::JointPath;
 using ikswitch::Pose;
@@ -93,6 +98,18 @@ void expectKnots(const TimedSegment& t, double period) {
   }
 }
 
+// A closed-chain transfer of both arms of a two-arm cell, at half their velocity
+// limits, 3 rad/s^2 and the object's default speed limits.
+void closedChainLimits(const ikswitch::ClosedChainSystem& sys, SegmentTimingRequest& req) {
+  req.moving = {0, 1};
+  req.closed_chain = true;
+  req.velocity_limits.resize(12);
+  req.velocity_limits << 0.5 * sys.arm(0).velocityLimits(), 0.5 * sys.arm(1).velocityLimits();
+  req.acceleration_limits = Eigen::VectorXd::Constant(12, 3.0);
+  req.object_speed_limit = 0.25;
+  req.object_angular_speed_limit = 0.5;
+}
+
 }  // namespace
 
 TEST(JointPath, SplinesThroughTheWaypointsWithAStopAtTheCorner) {
@@ -149,6 +166,42 @@ TEST(JointPath, SplinesThroughTheWaypointsWithAStopAtTheCorner) {
   Eigen::MatrixXd bad = W;
   bad(3, 1) = std::nan("");
   EXPECT_THROW(JointPath{bad}, ikswitch::InvalidInput);
+}
+
+// Waypoints that rise to a joint's upper limit, stay there and leave it: without
+// limits the spline overshoots the limit between them; with the limits (and no
+// margin) it gets stops where it would leave them and stays inside, sampled
+// densely here; with the default margin its interior waypoints sit 1e-4 inside.
+TEST(JointPath, StaysInsideItsJointLimits) {
+  const int m = 61;
+  Eigen::MatrixXd W(m, 3);
+  for (int k = 0; k < m; ++k) {
+    const double u = static_cast<double>(k) / (m - 1);
+    W.row(k) << 1.0 - 0.01 * std::max(0.0, std::max(0.35 - u, u - 0.65)) / 0.35, 0.6 * u, -0.4 * u;
+  }
+  const Eigen::VectorXd lower = Eigen::Vector3d::Constant(-2.0), upper = Eigen::Vector3d(1.0, 2.0, 2.0);
+  auto highest = [](const JointPath& p) {
+    double top = -1e9;
+    std::vector<double> q(3);
+    for (int piece = 0; piece < p.numPieces(); ++piece)
+      for (int i = 0; i <= 2000; ++i) {
+        const double s = p.stops()[piece] + (p.stops()[piece + 1] - p.stops()[piece]) * i / 2000;
+        p.evaluate(s, piece, q.data(), nullptr, nullptr);
+        top = std::max(top, q[0]);
+      }
+    return top;
+  };
+  const JointPath free(W);
+  EXPECT_GT(highest(free), 1.0 + 1e-5);
+  ikswitch::JointPathOptions exact;
+  exact.limit_margin = 0.0;
+  const JointPath bounded(W, exact, lower, upper);
+  EXPECT_LE(highest(bounded), 1.0);
+  EXPECT_GT(bounded.numPieces(), free.numPieces());
+  const JointPath margin(W, {}, lower, upper);
+  EXPECT_LE(highest(margin), 1.0);
+  EXPECT_THROW(JointPath(W, {}, lower, Eigen::Vector2d(1.0, 2.0)), ikswitch::InvalidInput);
+  EXPECT_THROW(JointPath(W, {}, upper, lower), ikswitch::InvalidInput);
 }
 
 TEST(SegmentTiming, QuinticExtremaMatchDenseSampling) {
@@ -266,13 +319,7 @@ TEST(SegmentTiming, ATransferHoldsTheClosedChainAtEveryKnot) {
     req.waypoints[i].row(0) = L.start.q[i].transpose();
     for (size_t k = 0; k < r.waypoints.size(); ++k) req.waypoints[i].row(k + 1) = r.waypoints[k].q[i].transpose();
   }
-  req.moving = {0, 1};
-  req.closed_chain = true;
-  req.velocity_limits.resize(12);
-  req.velocity_limits << 0.5 * sys.arm(0).velocityLimits(), 0.5 * sys.arm(1).velocityLimits();
-  req.acceleration_limits = Eigen::VectorXd::Constant(12, 3.0);
-  req.object_speed_limit = 0.25;
-  req.object_angular_speed_limit = 0.5;
+  closedChainLimits(sys, req);
   req.start_pose = L.start.object;
   const TimedSegment t = ikswitch::timeSegment(sys, req, slowProfile);
   expectKnots(t, ikswitch::SegmentTimingOptions().knot_period);
@@ -301,6 +348,150 @@ TEST(SegmentTiming, ATransferHoldsTheClosedChainAtEveryKnot) {
   EXPECT_LE(t.object_speed, 0.25 + 1e-12);
   EXPECT_LE(t.object_angular_speed, 0.5 + 1e-12);
   EXPECT_GT(t.object_speed, 0.0);
+}
+
+// Two UR5s carry a bar (the ur5_bar cell); the follower's joints move on a straight
+// line through its wrist singularity (q5 = 0; the leader's joints from its closed
+// form IK of the object pose the follower holds), as the planner's paths of that
+// cell do. The follower's exact inverse there amplified the small error of the
+// leader spline's derivative into a time law of 1e8 s; now the timing holds the
+// grasp at every knot (forward kinematics here), stays inside the limits on the
+// quintic sampled densely here, its velocities agree with the knots' positions
+// (finite differences here) and it takes seconds.
+TEST(SegmentTiming, AFollowerCrossesItsWristSingularity) {
+  if (!robots::available()) GTEST_SKIP() << "the PyPI robot descriptions were not found";
+  auto ur5 = [](double y) {
+    return robots::load(robots::erd("ur_description/urdf/ur5_robot.urdf"), "base_link", "tool0",
+                        test::translation(0, y, 0));
+  };
+  // object -> tool0: the cell's grasps (TCP from above, 0.2 m either side of the
+  // centre) and its TCP 40 mm out along tool0 z, turned by 90 degrees about it
+  Pose tcp = test::translation(0, 0, 0.04);
+  tcp.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  auto grasp = [&](double x) {
+    Pose G = test::translation(x, 0, 0);
+    G.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    return G * tcp.inverse();
+  };
+  const std::vector<Pose> grasps{grasp(-0.2), grasp(0.2)};
+  const ikswitch::ClosedChainSystem sys({ur5(-0.42), ur5(0.42)},
+                                        ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")), grasps, {});
+  const Eigen::VectorXd qa = (Eigen::VectorXd(6) << -0.979, -1.223, 1.221, 0.222, -0.235, 1.979).finished();
+  const Eigen::VectorXd qb = (Eigen::VectorXd(6) << -0.797, -1.367, 1.265, 0.324, 0.075, 2.068).finished();
+  Eigen::VectorXd lead = (Eigen::VectorXd(6) << -2.586, -2.337, -1.160, -2.733, -1.836, 2.207).finished();
+  // The object's path passes the singularity 1e-5 rad away (turned about the
+  // direction the wrist loses there, near the crossing): the exact chain would spin
+  // the wrist by about pi there, and the follower's waypoints, on the straight line,
+  // are 1e-5 rad off the chain there (as a tracker's are).
+  const double uc = -qa[4] / (qb[4] - qa[4]);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(sys.arm(1).jacobian(qa + (qb - qa) * uc), Eigen::ComputeFullU);
+  const Eigen::Vector3d lost = svd.matrixU().col(5).tail<3>().normalized();
+  const int m = 41;
+  SegmentTimingRequest req;
+  req.waypoints.assign(2, Eigen::MatrixXd(m, 6));
+  for (int k = 0; k < m; ++k) {
+    const double u = static_cast<double>(k) / (m - 1);
+    const Eigen::VectorXd qf = qa + (qb - qa) * u;
+    Pose hand = sys.arm(1).fk(qf);
+    hand.linear() = Eigen::AngleAxisd(1e-5 * std::exp(-std::pow((u - uc) / 0.05, 2)), lost) * hand.linear();
+    const Pose object = hand * grasps[1].inverse();
+    const auto sols = sys.arm(0).ik(object * grasps[0]);
+    ASSERT_FALSE(sols.empty());
+    Eigen::VectorXd best = sols.front();
+    for (const auto& q : sols)
+      if ((q - lead).norm() < (best - lead).norm()) best = q;
+    ASSERT_LT((best - lead).norm(), 0.1) << "the leader's IK jumps at waypoint " << k;
+    lead = best;
+    req.waypoints[0].row(k) = lead.transpose();
+    req.waypoints[1].row(k) = qf.transpose();
+  }
+  closedChainLimits(sys, req);
+  const TimedSegment t = ikswitch::timeSegment(sys, req, slowProfile);
+  expectKnots(t, ikswitch::SegmentTimingOptions().knot_period);
+  const int k = static_cast<int>(t.times.size()) - 1;
+  std::cout << "crossing the wrist singularity: " << t.times[k] << " s, " << t.pieces << " pieces, grasp residual "
+            << t.grasp_residual << "\n";
+  EXPECT_LT(t.times[k], 30.0);
+  // the follower's wrist does pass q5 = 0 (not around it)
+  EXPECT_LT(t.q[1].col(4).minCoeff(), -0.2);
+  EXPECT_GT(t.q[1].col(4).maxCoeff(), 0.07);
+  double dp = 0, dr = 0, mismatch = 0;
+  for (int n = 0; n <= k; ++n) {
+    const Pose want = sys.arm(0).fk(t.q[0].row(n).transpose()) * grasps[0].inverse() * grasps[1];
+    const Pose got = sys.arm(1).fk(t.q[1].row(n).transpose());
+    dp = std::max(dp, (want.translation() - got.translation()).norm());
+    dr = std::max(dr, Eigen::AngleAxisd(want.linear().transpose() * got.linear()).angle());
+    if (n == k) continue;
+    const double h = t.times[n + 1] - t.times[n];
+    for (int i = 0; i < 2; ++i) {
+      // the knots' positions against their velocities and accelerations: Hermite's
+      // rule q1 - q0 = h (v0 + v1) / 2 + h^2 (a0 - a1) / 12 + O(h^5)
+      const Eigen::RowVectorXd rule = h * (t.qd[i].row(n) + t.qd[i].row(n + 1)) / 2 +
+                                      h * h * (t.qdd[i].row(n) - t.qdd[i].row(n + 1)) / 12;
+      mismatch = std::max(mismatch, (t.q[i].row(n + 1) - t.q[i].row(n) - rule).cwiseAbs().maxCoeff() / h);
+    }
+  }
+  // a grasp's tolerances (the validator's): 1e-4 m, 1e-3 rad
+  EXPECT_LT(dp, 1e-4);
+  EXPECT_LT(dr, 1e-3);
+  EXPECT_LT(dr, 2e-5);  // about the waypoints' own error there (1e-5 rad)
+  std::cout << "grasp " << dp << " m, " << dr << " rad; positions vs velocities " << mismatch << " rad/s\n";
+  EXPECT_LT(mismatch, 1e-4);
+  for (int i = 0; i < 2; ++i) {
+    const auto [rv, ra] =
+        sampledRatios(t, i, req.velocity_limits.segment(6 * i, 6), req.acceleration_limits.segment(6 * i, 6));
+    EXPECT_LE(rv, 1.0 + 1e-9);
+    EXPECT_LE(ra, 1.0 + 1e-9);
+  }
+}
+
+// A transit whose joint 0 rises to its upper limit, is held there (as a redundant
+// arm's tracking holds a joint at its limit) and leaves it, while the other joints
+// keep moving: a kink too shallow for a corner. The spline through those waypoints
+// overshot the limit by some 1e-4 rad; the quintic through the knots, sampled
+// densely here, now stays inside every joint's limits.
+TEST(SegmentTiming, APathHeldAtAJointLimitStaysInsideIt) {
+  const test::LShape L;
+  const auto& sys = *L.system;
+  const ikswitch::Arm& arm = sys.arm(1);
+  const double hi = arm.upper()[0];
+  ASSERT_TRUE(std::isfinite(hi));
+  const int m = 61;
+  Eigen::MatrixXd W(m, 6);
+  for (int k = 0; k < m; ++k) {
+    const double u = static_cast<double>(k) / (m - 1);
+    Eigen::VectorXd q = L.start.q[1];
+    q[1] += 0.3 * u;
+    q[2] -= 0.4 * u;
+    q[4] += 0.3 * u;
+    q[0] = hi - 0.01 * std::max(0.0, std::max(0.35 - u, u - 0.65)) / 0.35;
+    W.row(k) = q.transpose();
+  }
+  ASSERT_TRUE((W.rowwise() - arm.lower().transpose()).minCoeff() >= 0.0);
+  SegmentTimingRequest req;
+  req.waypoints = {L.start.q[0].transpose().replicate(m, 1), W};
+  req.moving = {1};
+  req.velocity_limits = 0.5 * arm.velocityLimits();
+  req.acceleration_limits = Eigen::VectorXd::Constant(6, 3.0);
+  const TimedSegment t = ikswitch::timeSegment(sys, req, slowProfile);
+  double over = -1e9, top = -1e9;
+  for (int k = 0; k + 1 < t.times.size(); ++k) {
+    const double h = t.times[k + 1] - t.times[k];
+    for (int s = 0; s <= 50; ++s)
+      for (int j = 0; j < 6; ++j) {
+        const double q = quintic(h, t.q[1](k, j), t.qd[1](k, j), t.qdd[1](k, j), t.q[1](k + 1, j), t.qd[1](k + 1, j),
+                                 t.qdd[1](k + 1, j), h * s / 50)[0];
+        over = std::max({over, q - arm.upper()[j], arm.lower()[j] - q});
+        if (j == 0) top = std::max(top, q);
+      }
+  }
+  std::cout << "held at a limit: " << t.pieces << " pieces, " << t.times[t.times.size() - 1]
+            << " s, closest to a limit " << -over << " rad\n";
+  EXPECT_LE(over, 0.0);
+  EXPECT_GT(top, hi - 2e-4);  // it does go up to the limit
+  const auto [rv, ra] = sampledRatios(t, 1, req.velocity_limits, req.acceleration_limits);
+  EXPECT_LE(rv, 1.0 + 1e-9);
+  EXPECT_LE(ra, 1.0 + 1e-9);
 }
 
 TEST(SegmentTiming, BadInputAndFailuresSayWhat) {

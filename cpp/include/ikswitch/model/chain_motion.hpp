@@ -12,11 +12,24 @@
 //   qd_f = J_f^-1 (v_f; w_f),   qdd_f = J_f^-1 ((a_f; dw_f) - dJ_f qd_f),
 // with (v_L; w_L) = J_L qd_L, (a_L; dw_L) = J_L qdd_L + dJ_L qd_L, and dJ qd the
 // derivative of the Jacobian along qd (a central difference over 1e-6 rad).
-// J^-1 is a damped least-squares inverse (damping 1e-9: exact away from
-// singularities, bounded at them). A follower of more than 6 joints also moves in
-// J_f's null space as the path does: qd_f += (I - J_f^+ J_f) qd_path_f, and the
-// same for qdd_f, so that its velocities agree with its positions (which follow
-// the path's guesses in the null space).
+// J^-1 is a damped least-squares inverse toward a reference motion (the path's
+// derivatives when given): exact away from singularities (damping 1e-9); where a
+// singular value of J_f falls below 0.04 its direction is damped more, the closer
+// the more (Chiaverini's selective damping), and follows the reference there
+// instead of growing like 1 / sigma: a follower whose path crosses a singularity
+// (a UR5's wrist through q5 = 0) moves its joints there as its path does, and its
+// Newton steps keep the path's guess along that direction (the hand's error this
+// leaves is the guess's, the planner's tracking tolerance). A redundant follower's
+// joints within 0.01 rad of a limit are weighted (weighted least norm) so that the
+// Newton steps move the others and leave those at their guesses' (the planner's
+// tracking holds a joint at its limit; the minimum-norm correction of the small
+// grasp error between waypoints took it past). Where either is at work, qd_f and
+// qdd_f are central differences of the positions along the motion, so that they
+// agree with them. A follower of more
+// than 6 joints also moves in J_f's null space as the path does: qd_f =
+// J_f^+ (v_f; w_f) + (I - J_f^+ J_f) qd_path_f, and the same for qdd_f, so that its
+// velocities agree with its positions (which follow the path's guesses in the null
+// space).
 #pragma once
 
 #include <Eigen/Core>

@@ -24,6 +24,12 @@
 //    from a chord's midpoint by more than the turns at the chord's ends explain:
 //    ringing) gets one more stop, at its sharpest waypoint, and its two halves
 //    are fitted again.
+//  * With joint limits, the path stays inside them everywhere: the interior
+//    waypoints are kept `limit_margin` inside them (a redundant arm's tracking
+//    holds a joint exactly at its limit, and the path arrives there with a kink),
+//    and a piece whose spline still leaves them between its waypoints (its cubic's
+//    extrema, exactly) gets one more stop, at the waypoint nearest to where it
+//    leaves, until every piece stays inside (a piece of two waypoints is a line).
 #pragma once
 
 #include <Eigen/Core>
@@ -38,14 +44,20 @@ struct JointPathOptions {
   double corner_window = 0.01;    ///< rad of arc length: the chords the turn is measured over
   double min_spacing = 0.005;     ///< rad: the least spacing of the waypoints a spline goes through
   double max_deviation = 5e-4;    ///< rad (max over the joints): how far a spline may stray
+  /// rad: how far inside the joint limits the interior waypoints are kept (the
+  /// segment's first and last waypoints, where the neighbouring segments join,
+  /// are kept as they are)
+  double limit_margin = 1e-4;
 };
 
 class JointPath {
  public:
   /// `waypoints` (m >= 1 rows, n columns, finite). Repeated waypoints are merged;
-  /// a path without motion has length 0 and no piece. Throws InvalidInput on bad
-  /// input.
-  explicit JointPath(const Eigen::MatrixXd& waypoints, const JointPathOptions& options = {});
+  /// a path without motion has length 0 and no piece. `lower`, `upper`: the joint
+  /// limits (n each, lower <= upper, infinite for none), or both empty for a path
+  /// without limits. Throws InvalidInput on bad input.
+  explicit JointPath(const Eigen::MatrixXd& waypoints, const JointPathOptions& options = {},
+                     const Eigen::VectorXd& lower = {}, const Eigen::VectorXd& upper = {});
 
   int dof() const { return static_cast<int>(start_.size()); }
   double length() const { return length_; }
@@ -82,6 +94,9 @@ class JointPath {
   /// The fitted pieces, in order, as the path's intervals, stops and length.
   void storePieces(const Fits& fits);
   Fit fitPiece(int a, int b, int* split) const;
+  /// Where the spline of `fit` leaves the joint limits (the path parameter of its
+  /// worst excursion), or NaN if it stays inside.
+  double limitExcursion(const Fit& fit) const;
 
   Eigen::VectorXd start_;
   double length_ = 0.0;
@@ -90,6 +105,7 @@ class JointPath {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> P_;
   std::vector<double> c_, ang_;
   JointPathOptions options_;
+  Eigen::VectorXd lower_, upper_;  // empty: no limits
   // the splines: per interval, coefficients of (s - origin)^3 .. ^0, rows of (M, n)
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c3_, c2_, c1_, c0_;
   std::vector<double> x_, end_;

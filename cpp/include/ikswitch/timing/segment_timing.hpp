@@ -4,7 +4,7 @@
 // TOPP-RA solver, and writes plan format v2.
 //
 //  1. the waypoints of the moving arms become a JointPath (rest-to-rest pieces
-//     between corners, a cubic spline each);
+//     between corners, a cubic spline each, inside the arms' joint limits);
 //  2. TOPP-RA over the whole segment (time_law.hpp) within the joint limits times
 //     limit_target and, in a transfer, the object's speed limits times
 //     limit_target, with a stop at every piece boundary; in a closed chain the
