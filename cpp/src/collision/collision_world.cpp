@@ -233,6 +233,112 @@ bool obbApart(const fcl::AABBd& la, const Pose& Ta, const fcl::AABBd& lb, const 
   return false;
 }
 
+/// A body's shape as a support mapping (the largest n . x over its points, in
+/// its own frame), for separating-plane certificates: the vertices of a convex
+/// hull or a box, or a sphere or cylinder in closed form. For a mesh checked as
+/// given its hull serves (the mesh lies inside). `radius` bounds |x - center|.
+struct SupportShape {
+  enum class Kind { Points, Sphere, Cylinder } kind = Kind::Points;
+  std::vector<Eigen::Vector3d> points;
+  double radius = 0, half_length = 0;  // a sphere's or cylinder's radius; a cylinder's half length (z)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double bound = 0;  // max |x - center|
+};
+
+double supportValue(const SupportShape& s, const Eigen::Vector3d& n) {
+  switch (s.kind) {
+    case SupportShape::Kind::Sphere: return s.radius * n.norm();
+    case SupportShape::Kind::Cylinder: return std::abs(n.z()) * s.half_length + s.radius * n.head<2>().norm();
+    case SupportShape::Kind::Points: break;
+  }
+  double best = -std::numeric_limits<double>::infinity();
+  for (const auto& p : s.points) best = std::max(best, n.dot(p));
+  return best;
+}
+
+/// The support shape of an FCL geometry (a BVH mesh: of its hull), or null.
+std::shared_ptr<const SupportShape> supportShape(const fcl::CollisionGeometryd& g) {
+  auto s = std::make_shared<SupportShape>();
+  if (const auto* c = dynamic_cast<const fcl::Convexd*>(&g)) {
+    s->points = c->getVertices();
+  } else if (const auto* b = dynamic_cast<const fcl::Boxd*>(&g)) {
+    for (int k = 0; k < 8; ++k)
+      s->points.emplace_back((k & 1 ? 0.5 : -0.5) * b->side.x(), (k & 2 ? 0.5 : -0.5) * b->side.y(),
+                             (k & 4 ? 0.5 : -0.5) * b->side.z());
+  } else if (const auto* sp = dynamic_cast<const fcl::Sphered*>(&g)) {
+    s->kind = SupportShape::Kind::Sphere;
+    s->radius = s->bound = sp->radius;
+    return s;
+  } else if (const auto* cy = dynamic_cast<const fcl::Cylinderd*>(&g)) {
+    s->kind = SupportShape::Kind::Cylinder;
+    s->radius = cy->radius;
+    s->half_length = 0.5 * cy->lz;
+    s->bound = std::hypot(s->radius, s->half_length);
+    return s;
+  } else {
+    return nullptr;
+  }
+  if (s->points.empty()) return nullptr;
+  for (const auto& p : s->points) s->center += p / static_cast<double>(s->points.size());
+  for (const auto& p : s->points) s->bound = std::max(s->bound, (p - s->center).norm());
+  return s;
+}
+
+/// A separating plane of a pair of bodies a, b, kept from one query to the next
+/// (temporal coherence: tracking moves the bodies little between check points).
+/// In a's frame, every point x of a has axis . x <= a_support, and every point y
+/// of b, at b's pose `rel` in a's frame, has axis . y >= a_support + gap: the
+/// bodies are at least `gap` apart. It proves nothing by itself being cached:
+/// each query re-derives a lower bound of the distance from it (see
+/// certifiedApart), and only a bound beyond the clearance by kCertificateSlack
+/// skips FCL, where FCL's answer could not be "closer than the clearance".
+struct SeparationCertificate {
+  bool valid = false;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit
+  double a_support = 0, gap = 0;
+  Pose rel = Pose::Identity();
+};
+constexpr double kCertificateSlack = 1e-4;  // m: far above FCL's GJK/MPR tolerances (1e-6)
+
+/// b's gap beyond the certificate's plane at b's pose `rel` in a's frame.
+double slabGap(const SupportShape& b, const SeparationCertificate& c, const Pose& rel) {
+  const Eigen::Vector3d n_b = rel.linear().transpose() * c.axis;  // the axis in b's frame
+  return c.axis.dot(rel.translation()) - supportValue(b, -n_b) - c.a_support;
+}
+
+/// Whether a valid certificate proves a and b at least m + kCertificateSlack
+/// apart with b at `rel` in a's frame without looking at b's points: no point of
+/// b moved further than |center shift| + bound * |R - R_0|_F (the Frobenius norm
+/// bounds the spectral one) since the gap was measured.
+bool certificateHolds(const SupportShape& b, const SeparationCertificate& c, const Pose& rel, double m) {
+  const double moved = (rel * b.center - c.rel * b.center).norm() + b.bound * (rel.linear() - c.rel.linear()).norm();
+  return c.gap - moved >= m + kCertificateSlack;
+}
+
+/// The same by b's support along the axis (refreshing the certificate's gap).
+bool certificateRescanned(const SupportShape& b, SeparationCertificate& c, const Pose& rel, double m) {
+  const double gap = slabGap(b, c, rel);
+  if (gap < m + kCertificateSlack) return false;
+  c.gap = gap;
+  c.rel = rel;
+  return true;
+}
+
+/// A certificate from the nearest points pa, pb (world) of two bodies apart
+/// (FCL's distance), at a's pose Ta and b's pose in a's frame `rel`; invalid
+/// unless the plane between them really separates the support shapes.
+void certify(const SupportShape& a, const SupportShape& b, const Pose& Ta, const Pose& rel, const Eigen::Vector3d& pa,
+             const Eigen::Vector3d& pb, SeparationCertificate& c) {
+  c.valid = false;
+  const Eigen::Vector3d d = Ta.linear().transpose() * (pb - pa);
+  if (!(d.norm() > 1e-9)) return;
+  c.axis = d.normalized();
+  c.a_support = supportValue(a, c.axis);
+  c.gap = slabGap(b, c, rel);
+  c.rel = rel;
+  c.valid = c.gap > 0;
+}
+
 }  // namespace
 
 struct CollisionWorld::Impl {
@@ -247,6 +353,7 @@ struct CollisionWorld::Impl {
     std::shared_ptr<fcl::CollisionGeometryd> geometry;
     std::shared_ptr<fcl::CollisionGeometryd> hull;  // a BVH mesh's convex hull, the narrow phase's filter (or null)
     std::shared_ptr<const std::vector<MeshPiece>> pieces;  // a BVH mesh's convex pieces, the second filter (or null)
+    std::shared_ptr<const SupportShape> support;  // for separation certificates (null: none)
     Eigen::Vector3d center = Eigen::Vector3d::Zero();  // of the bounding sphere, in the body frame
     double radius = 0;
     Eigen::Vector3d aabb_min, aabb_max;  // static bodies: world AABB
@@ -254,6 +361,13 @@ struct CollisionWorld::Impl {
   struct Pair {
     int a, b;
     PairKind kind;
+    // What inCollision's cheap rejections read, kept with the pair so that the
+    // loop over hundreds of pairs per query touches no Body (see culling()):
+    int groups = -1;       // index into groups_apart of two different moving groups, else -1
+    double radius = 0;     // a's bounding radius, plus b's unless b is static
+    bool b_static = false;  // b is an environment body (a sphere-box test)
+    bool obb = false;       // a mesh: worth the oriented-box test
+    bool filters = false;   // a mesh checked as given: its convex filters first
   };
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
@@ -319,6 +433,61 @@ struct CollisionWorld::Impl {
     return true;
   }
 
+  /// convexFiltersApart for two bodies without pieces (their hulls or
+  /// primitives apart by m: FCL's GJK), which with a certificate to refresh asks
+  /// FCL's distance also for m = 0, for the nearest points.
+  bool hullsApart(const Body& a, const Pose& Ta, const Body& b, const Pose& Tb, double m,
+                  SeparationCertificate* certificate, const Pose& rel) const {
+    const fcl::CollisionGeometryd* ha = (a.hull ? a.hull : a.geometry).get();
+    const fcl::CollisionGeometryd* hb = (b.hull ? b.hull : b.geometry).get();
+    if (!certificate) return convexApart(ha, Ta, hb, Tb, m);
+    fcl::CollisionResultd r;
+    if (fcl::collide(ha, Ta, hb, Tb, request, r) > 0) return false;
+    fcl::DistanceResultd dr;
+    fcl::distance(ha, Ta, hb, Tb, unsigned_distance_request, dr);
+    if (m > 0 && !(dr.min_distance >= m)) return false;
+    certify(*a.support, *b.support, Ta, rel, dr.nearest_points[0], dr.nearest_points[1], *certificate);
+    return true;
+  }
+
+  /// Whether two bodies that no bounding volume proves apart collide or come
+  /// closer than `m` (then `gap` is their distance, 0 in contact): FCL's answer,
+  /// unless the pair's separation certificate or the convex filters prove them
+  /// apart by more. Refreshes the certificate from FCL's nearest points.
+  bool narrowPhase(const Body& a, const Pose& Ta, const Body& b, const Pose& Tb, double m,
+                   SeparationCertificate& certificate, double& gap) const {
+    // A kept plane first where it holds without a look at b's points, then the
+    // meshes' oriented boxes, then the plane by b's points.
+    const bool certifiable = a.support && b.support, certified = certifiable && certificate.valid;
+    Pose rel = certified ? Pose(Ta.inverse() * Tb) : Pose::Identity();
+    if (certified && certificateHolds(*b.support, certificate, rel, m)) return false;
+    if ((a.mesh || b.mesh) && obbApart(a.geometry->aabb_local, Ta, b.geometry->aabb_local, Tb, m)) return false;
+    if (certified && certificateRescanned(*b.support, certificate, rel, m)) return false;
+    // Meshes as given: their convex filters apart (by the clearance), the meshes are apart.
+    if ((a.hull || b.hull) && !a.pieces && !b.pieces) {
+      if (!certified) rel = Ta.inverse() * Tb;
+      if (hullsApart(a, Ta, b, Tb, m, certifiable ? &certificate : nullptr, rel)) return false;
+    } else if ((a.hull || b.hull) && convexFiltersApart(a, Ta, b, Tb, m)) {
+      return false;
+    }
+    fcl::CollisionResultd result;
+    certificate.valid = false;
+    if (fcl::collide(a.geometry.get(), Ta, b.geometry.get(), Tb, request, result) > 0) return true;
+    if (m <= 0 && !certifiable) return false;
+    // Apart: closer than the clearance? And the nearest points, for a certificate
+    // (links of one arm, checked for contact only, pay this for the certificate).
+    fcl::DistanceResultd dr;
+    fcl::distance(a.geometry.get(), Ta, b.geometry.get(), Tb, unsigned_distance_request, dr);
+    if (m > 0 && dr.min_distance < m) {
+      gap = dr.min_distance;
+      return true;
+    }
+    if (!certifiable) return false;
+    if (!certified) rel = Ta.inverse() * Tb;
+    certify(*a.support, *b.support, Ta, rel, dr.nearest_points[0], dr.nearest_points[1], certificate);
+    return false;
+  }
+
   /// The bodies: each shape of each arm's links, of the object and of the environment
   /// (environment bodies with their world AABB).
   void addBodies(const std::vector<Arm>& arms, const std::optional<RigidBody>& object,
@@ -337,6 +506,7 @@ struct CollisionWorld::Impl {
       b.geometry = g.geometry;
       b.hull = g.hull;
       b.pieces = g.pieces;
+      b.support = supportShape(*(g.hull ? g.hull : g.geometry));
       b.mesh = s.shape.type == Shape::Type::Mesh;
       b.bvh = b.mesh && g.geometry->getObjectType() == fcl::OT_BVH;
       b.center = s.shape.boundingCenter();
@@ -403,6 +573,20 @@ struct CollisionWorld::Impl {
     }
   }
 
+  /// Each pair's culling data (Pair::groups and after), from its bodies.
+  void culling(int num_arms) {
+    const int G = num_arms + 1;
+    for (auto& p : pairs) {
+      const Body &a = bodies[p.a], &b = bodies[p.b];
+      const int ga = group(a, num_arms), gb = group(b, num_arms);
+      p.groups = ga >= 0 && gb >= 0 && ga != gb ? ga * G + gb : -1;
+      p.b_static = b.owner == kEnvironment;
+      p.radius = p.b_static ? a.radius : a.radius + b.radius;
+      p.obb = a.mesh || b.mesh;
+      p.filters = a.hull || b.hull;
+    }
+  }
+
   /// FCL's collision and distance requests.
   void configureRequests() {
     request.num_max_contacts = 1;
@@ -412,6 +596,7 @@ struct CollisionWorld::Impl {
     distance_request.enable_signed_distance = true;
     distance_request.gjk_solver_type = fcl::GST_LIBCCD;
     unsigned_distance_request.gjk_solver_type = fcl::GST_LIBCCD;
+    unsigned_distance_request.enable_nearest_points = true;  // for the separation certificates
   }
 
   /// Drops the self pairs in contact at the reference configuration (each joint at 0
@@ -443,6 +628,12 @@ struct CollisionWorld::Impl {
 
 struct CollisionWorkspace::Data {
   std::vector<std::vector<Pose>> frames;  // per arm
+  // The joint vectors and the object pose the frames and poses were computed for:
+  // a body that has not moved since the last query keeps its pose (one arm's
+  // transit leaves the other arms and the object where they are).
+  std::vector<Eigen::VectorXd> frames_q;
+  std::optional<Pose> object_at;
+  std::vector<char> moved;  // per arm, in the last updatePoses
   std::vector<Pose> poses;                 // per body, world
   std::vector<Eigen::Vector3d> aabb_min, aabb_max;  // per body, world (static bodies: fixed)
   std::vector<Eigen::Vector3d> centers;             // per body, world centre of its bounding sphere
@@ -460,6 +651,7 @@ struct CollisionWorkspace::Data {
   // for each pair of groups (row-major) whether their boxes are apart.
   std::vector<Eigen::Vector3d> group_min, group_max;
   std::vector<char> groups_apart;
+  std::vector<SeparationCertificate> certificates;  // per pair (Impl::pairs)
 };
 
 CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::make_unique<Data>()) {
@@ -473,6 +665,7 @@ CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::
   data->group_min.resize(groups);
   data->group_max.resize(groups);
   data->groups_apart.assign(groups * groups, 0);
+  data->certificates.resize(world.impl_->pairs.size());
   for (size_t i = 0; i < B.size(); ++i) {
     data->poses[i] = B[i].local;
     data->aabb_min[i] = B[i].aabb_min;
@@ -502,6 +695,7 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
   impl_->listPairs(options.allowed_pairs);
   impl_->configureRequests();
   if (options.skip_reference_contacts) impl_->dropReferenceContacts(arms_);
+  impl_->culling(static_cast<int>(arms_.size()));
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionWorld::referenceContacts() const {
@@ -555,12 +749,25 @@ void updatePoses(const CollisionWorld& w, const CollisionWorld::Impl& impl, Coll
                        std::to_string(q.size()));
   if (w.hasObject() && !object_pose) throw InvalidInput("collision query: the world has an object but no object pose was given");
   if (object_pose && !object_pose->matrix().allFinite()) throw InvalidInput("collision query: the object pose has NaN entries");
-  for (size_t i = 0; i < q.size(); ++i) w.arms()[i].framePoses(q[i], d.frames[i]);
+  // Which bodies moved since the last query of this workspace (exact comparison:
+  // an unchanged input gives the same poses, so they are not recomputed).
+  d.frames_q.resize(q.size());
+  std::vector<char>& moved = d.moved;
+  moved.assign(q.size(), 0);
+  for (size_t i = 0; i < q.size(); ++i) {
+    if (d.frames_q[i].size() == q[i].size() && d.frames_q[i] == q[i] && !d.frames[i].empty()) continue;
+    w.arms()[i].framePoses(q[i], d.frames[i]);
+    d.frames_q[i] = q[i];
+    moved[i] = 1;
+  }
+  const bool object_moved = object_pose && !(d.object_at && d.object_at->matrix() == object_pose->matrix());
+  if (object_moved) d.object_at = *object_pose;
   for (size_t k = 0; k < impl.bodies.size(); ++k) {
     const auto& b = impl.bodies[k];
-    if (b.owner >= 0) d.poses[k] = d.frames[b.owner][b.frame] * b.local;
-    else if (b.owner == kObject) d.poses[k] = *object_pose * b.local;
+    if (b.owner >= 0 && moved[b.owner]) d.poses[k] = d.frames[b.owner][b.frame];
+    else if (b.owner == kObject && object_moved) d.poses[k] = *object_pose;
     else continue;
+    postMultiply(d.poses[k], b.local);
     // World AABB of the shape's local AABB under its pose.
     const auto& box = b.geometry->aabb_local;
     const Pose& T = d.poses[k];
@@ -621,7 +828,6 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
   const double clearance = query.clearance >= 0 ? query.clearance : impl_->clearance;
   if (!std::isfinite(clearance)) throw InvalidInput("collision query: the clearance must be finite");
   updateGroups(*impl_, d, num_arms, clearance);
-  const int G = num_arms + 1;
   const auto& B = impl_->bodies;
   bool hit = false;
   const std::vector<int>& active = activePairs(*impl_, d, query);
@@ -631,40 +837,25 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
   for (size_t i = 0; i < n; ++i) {
     const int k = order[i];
     const auto& p = impl_->pairs[k];
-    const auto &a = B[p.a], &b = B[p.b];
-    const int ga = impl_->group(a, num_arms), gb = impl_->group(b, num_arms);
-    if (ga >= 0 && gb >= 0 && ga != gb && d.groups_apart[ga * G + gb]) continue;
+    if (p.groups >= 0 && d.groups_apart[p.groups]) continue;
     const double m = p.kind == PairKind::Self ? 0.0 : clearance;  // links of one arm: contact only
     const Eigen::Vector3d &ca = d.centers[p.a], &cb = d.centers[p.b];
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars;
     // all widened by the clearance.
-    if (b.owner == kEnvironment) {
-      const Eigen::Vector3d nearest = ca.cwiseMax(b.aabb_min).cwiseMin(b.aabb_max);
-      if ((nearest - ca).squaredNorm() > (a.radius + m) * (a.radius + m)) continue;
+    if (p.b_static) {
+      const Eigen::Vector3d nearest = ca.cwiseMax(d.aabb_min[p.b]).cwiseMin(d.aabb_max[p.b]);
+      if ((nearest - ca).squaredNorm() > (p.radius + m) * (p.radius + m)) continue;
     } else {
-      const double r = a.radius + b.radius + m;
+      const double r = p.radius + m;
       if ((ca - cb).squaredNorm() > r * r) continue;
     }
     if ((d.aabb_min[p.a].array() > d.aabb_max[p.b].array() + m).any() ||
         (d.aabb_min[p.b].array() > d.aabb_max[p.a].array() + m).any())
       continue;
-    if ((a.mesh || b.mesh) && obbApart(a.geometry->aabb_local, d.poses[p.a], b.geometry->aabb_local, d.poses[p.b], m))
-      continue;
-    // Meshes as given: their convex filters apart (by the clearance), the meshes are apart.
-    if ((a.hull || b.hull) && impl_->convexFiltersApart(a, d.poses[p.a], b, d.poses[p.b], m)) continue;
-    fcl::CollisionResultd result;
-    bool colliding = fcl::collide(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->request,
-                                  result) > 0;
+    const auto &a = B[p.a], &b = B[p.b];
     double gap = 0.0;
-    if (!colliding && m > 0) {  // apart: closer than the clearance?
-      fcl::DistanceResultd dr;
-      fcl::distance(a.geometry.get(), d.poses[p.a], b.geometry.get(), d.poses[p.b], impl_->unsigned_distance_request,
-                    dr);
-      gap = dr.min_distance;
-      colliding = gap < m;
-    }
-    if (colliding) {
+    if (impl_->narrowPhase(a, d.poses[p.a], b, d.poses[p.b], m, d.certificates[k], gap)) {
       hit = true;
       if (!contacts) {
         std::rotate(d.order.begin() + static_cast<long>(i - (i + 3) / 4), d.order.begin() + static_cast<long>(i),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
@@ -215,28 +216,50 @@ bool Arm::withinLimits(const Eigen::VectorXd& q, double tol) const {
 }
 
 namespace {
-inline Pose jointMotion(const ArmJoint& j, double q) {
-  Pose M = Pose::Identity();
-  if (j.prismatic)
-    M.translation() = j.axis * q;
-  else
-    M.linear() = Eigen::AngleAxisd(q, j.axis).toRotationMatrix();
-  return M;
+/// T = T * (the joint's motion by q): a rotation about its axis or a translation
+/// along it. The motion's pose is not built: half the work of the product
+/// T * M, and the same numbers (the part of T * M that M's zero translation or
+/// identity rotation leaves unchanged is not computed). Forward kinematics runs
+/// at every check point of every tracked path, for the collision check.
+inline void moveJoint(Pose& T, const ArmJoint& j, double q) {
+  if (j.prismatic) {
+    T.translation() += T.linear() * (j.axis * q);
+  } else {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(q, j.axis).toRotationMatrix();
+    T.linear() = T.linear() * R;
+  }
 }
+
+/// The chain's data diffIk iterates on (views of an Arm's members).
+struct ArmJointChain {
+  const Pose& base;
+  const std::vector<ArmJoint>& joints;
+  const Pose& tip;
+  const Eigen::VectorXd& lower;
+  const Eigen::VectorXd& upper;
+};
 }  // namespace
 
 Pose Arm::fk(const Eigen::VectorXd& q) const {
   checkJointVector(q, dof(), "fk");
   Pose T = base_pose_;
-  for (int i = 0; i < dof(); ++i) T = T * joints_[i].origin * jointMotion(joints_[i], q[i]);
-  return T * tip_offset_;
+  for (int i = 0; i < dof(); ++i) {
+    postMultiply(T, joints_[i].origin);
+    moveJoint(T, joints_[i], q[i]);
+  }
+  postMultiply(T, tip_offset_);
+  return T;
 }
 
 void Arm::framePoses(const Eigen::VectorXd& q, std::vector<Pose>& out) const {
   checkJointVector(q, dof(), "framePoses");
   out.resize(dof() + 1);
   out[0] = base_pose_;
-  for (int i = 0; i < dof(); ++i) out[i + 1] = out[i] * joints_[i].origin * jointMotion(joints_[i], q[i]);
+  for (int i = 0; i < dof(); ++i) {
+    out[i + 1] = out[i];
+    postMultiply(out[i + 1], joints_[i].origin);
+    moveJoint(out[i + 1], joints_[i], q[i]);
+  }
 }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> Arm::jacobian(const Eigen::VectorXd& q) const {
@@ -245,10 +268,10 @@ Eigen::Matrix<double, 6, Eigen::Dynamic> Arm::jacobian(const Eigen::VectorXd& q)
   std::vector<Eigen::Vector3d> z(dof()), p(dof());
   Pose T = base_pose_;
   for (int i = 0; i < dof(); ++i) {
-    T = T * joints_[i].origin;
+    postMultiply(T, joints_[i].origin);
     z[i] = T.linear() * joints_[i].axis;
     p[i] = T.translation();
-    T = T * jointMotion(joints_[i], q[i]);
+    moveJoint(T, joints_[i], q[i]);
   }
   const Eigen::Vector3d tip = (T * tip_offset_).translation();
   for (int i = 0; i < dof(); ++i) {
@@ -329,46 +352,46 @@ std::vector<Eigen::VectorXd> Arm::ikAt(const Pose& T, double value) const {
   return out;
 }
 
-DiffIkResult Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& o) const {
-  checkJointVector(q0, dof(), "diffIk start");
-  const int n = dof();
-  // Every iteration needs the tip pose and, unless it has converged, the Jacobian:
-  // one walk down the chain gives both (fk() and jacobian() would walk it twice).
-  // Joint axes and origins live on the stack for the usual arm sizes.
-  constexpr int kStackJoints = 16;
-  std::array<Eigen::Vector3d, kStackJoints> z_stack, p_stack;
-  std::vector<Eigen::Vector3d> z_heap, p_heap;
-  Eigen::Vector3d* z = z_stack.data();
-  Eigen::Vector3d* p = p_stack.data();
-  if (n > kStackJoints) {
-    z_heap.resize(n);
-    p_heap.resize(n);
-    z = z_heap.data();
-    p = p_heap.data();
-  }
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
-  Eigen::VectorXd dq(n);
-  DiffIkResult r;
-  r.q = q0.cwiseMax(lower_).cwiseMin(upper_);
+namespace {
+// Damped least-squares iterations of diffIk into `r`, with the Jacobian `J`
+// (6 x n) and step `dq` (n) of the caller's storage: fixed-capacity matrices on the
+// stack for the usual arm sizes (no heap allocation per call; diffIk runs for
+// every arm at every check point of every tracked path), dynamic ones otherwise.
+// `r.axes`, `r.origins`: n joint axes and origins; with `warm`, they and `r.tip`
+// already hold the chain at r.q (the first iterate's walk is skipped).
+template <class JacobianT, class StepT>
+void diffIkIterations(const ArmJointChain& c, const Pose& target, const DiffIkOptions& o, JacobianT& J, StepT& dq,
+                      bool warm, DiffIkResult& r) {
+  const int n = static_cast<int>(c.joints.size());
+  const Eigen::VectorXd &lower = c.lower, &upper = c.upper;
+  Eigen::Vector3d* z = r.axes.data();
+  Eigen::Vector3d* p = r.origins.data();
+  r.limit_joint = -1;
+  r.chain_at_q = false;
   for (r.iterations = 0;; ++r.iterations) {
-    Pose T = base_pose_;
-    for (int i = 0; i < n; ++i) {
-      T = T * joints_[i].origin;
-      z[i] = T.linear() * joints_[i].axis;
-      p[i] = T.translation();
-      T = T * jointMotion(joints_[i], r.q[i]);
+    Pose& tip = r.tip;
+    if (!(warm && r.iterations == 0)) {
+      Pose T = c.base;
+      for (int i = 0; i < n; ++i) {
+        postMultiply(T, c.joints[i].origin);
+        z[i] = T.linear() * c.joints[i].axis;
+        p[i] = T.translation();
+        moveJoint(T, c.joints[i], r.q[i]);
+      }
+      tip = T;
+      postMultiply(tip, c.tip);
     }
-    const Pose tip = T * tip_offset_;
     const Vector6d e = poseError(tip, target);
     r.error_sq = e.squaredNorm();
     if (r.error_sq < o.tolerance_sq) {
       r.status = DiffIkResult::Status::Converged;
-      return r;
+      r.chain_at_q = true;
+      return;
     }
     if (r.iterations == o.max_iterations) break;
     const Eigen::Vector3d t = tip.translation();
     for (int i = 0; i < n; ++i) {
-      if (joints_[i].prismatic)
+      if (c.joints[i].prismatic)
         J.col(i) << z[i], Eigen::Vector3d::Zero();
       else
         J.col(i) << z[i].cross(t - p[i]), z[i];
@@ -381,8 +404,8 @@ DiffIkResult Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const Di
     r.limit_joint = -1;
     for (int i = 0; i < n; ++i) {
       const double next = r.q[i] + dq[i];
-      if (next < lower_[i] || next > upper_[i]) {
-        r.q[i] = std::min(upper_[i], std::max(lower_[i], next));
+      if (next < lower[i] || next > upper[i]) {
+        r.q[i] = std::min(upper[i], std::max(lower[i], next));
         r.limit_joint = i;
       } else {
         r.q[i] = next;
@@ -390,7 +413,44 @@ DiffIkResult Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const Di
     }
   }
   r.status = r.limit_joint >= 0 ? DiffIkResult::Status::JointLimit : DiffIkResult::Status::NotConverged;
+}
+}  // namespace
+
+DiffIkResult Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& o) const {
+  DiffIkResult r;
+  diffIk(target, q0, o, r);
   return r;
+}
+
+void Arm::diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& o, DiffIkResult& r) const {
+  checkJointVector(q0, dof(), "diffIk start");
+  const int n = dof();
+  // Every iteration needs the tip pose and, unless it has converged, the Jacobian:
+  // one walk down the chain gives both (fk() and jacobian() would walk it twice).
+  // The chain of the start is r's when r converged at exactly (bit for bit) this q.
+  const auto start = q0.cwiseMax(lower_).cwiseMin(upper_);
+  const bool warm = r.chain_at_q && r.q.size() == n && static_cast<int>(r.axes.size()) == n &&
+                    [&] {
+                      for (int i = 0; i < n; ++i) {
+                        const double v = start.coeff(i);
+                        if (std::memcmp(&v, &r.q.coeffRef(i), sizeof v) != 0) return false;
+                      }
+                      return true;
+                    }();
+  r.q = start;  // reuses r.q's storage when it has n entries
+  r.axes.resize(n);
+  r.origins.resize(n);
+  const ArmJointChain chain{base_pose_, joints_, tip_offset_, lower_, upper_};
+  constexpr int kStackJoints = 16;
+  if (n <= kStackJoints) {
+    Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kStackJoints> J(6, n);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStackJoints, 1> dq(n);
+    diffIkIterations(chain, target, o, J, dq, warm, r);
+  } else {
+    Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, n);
+    Eigen::VectorXd dq(n);
+    diffIkIterations(chain, target, o, J, dq, warm, r);
+  }
 }
 
 double Arm::ikScore(const Eigen::VectorXd& q) const {

@@ -1,21 +1,27 @@
 // The collision world's culling and convex filters (bounding spheres, boxes,
 // oriented boxes, hulls, convex pieces of non-convex meshes, the adaptive pair
-// order) against plain FCL: every checked pair of two-arm cells of mesh robots
-// (UR5, Panda), tested pair by pair with FCL's BVH of the whole mesh on random
-// configurations, with and without the clearance. The world must report exactly
-// the pairs plain FCL finds colliding (or closer than the clearance), and its
-// first-hit answer must be whether there is any.
+// order, the separating planes a workspace keeps from one query to the next)
+// against plain FCL: every checked pair of two-arm cells of mesh robots (UR5,
+// Panda), tested pair by pair with FCL's BVH of the whole mesh (or, for meshes
+// checked as convex hulls, FCL's convex of the hull) on random configurations
+// and along random walks (small steps, as tracking makes them: the kept planes
+// decide most pairs there), with and without the clearance. The world must
+// report exactly the pairs plain FCL finds colliding (or closer than the
+// clearance), and its first-hit answer must be whether there is any.
 #include <gtest/gtest.h>
 
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
 
 #include <ikswitch/collision/collision_world.hpp>
+#include <ikswitch/model/convex_hull.hpp>
 
+#include <algorithm>
 #include <map>
 #include <random>
 #include <set>
@@ -29,12 +35,23 @@ namespace {
 
 using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 
-/// Plain FCL geometry: the whole mesh as one OBBRSS hierarchy, primitives as FCL's shapes.
+/// Plain FCL geometry: the whole mesh as one OBBRSS hierarchy (a mesh checked
+/// as convex: its Qhull hull as FCL's convex), primitives as FCL's shapes.
 Geometry plainGeometry(const ikswitch::Shape& s) {
   using T = ikswitch::Shape::Type;
   if (s.type == T::Box) return std::make_shared<fcl::Boxd>(s.size.x(), s.size.y(), s.size.z());
   if (s.type == T::Cylinder) return std::make_shared<fcl::Cylinderd>(s.size.x(), s.size.y());
   if (s.type == T::Sphere) return std::make_shared<fcl::Sphered>(s.size.x());
+  if (s.mesh_collision == ikswitch::MeshCollision::Convex) {
+    const ikswitch::ConvexHull h = ikswitch::computeConvexHull(s.mesh->vertices);
+    auto vertices = std::make_shared<std::vector<fcl::Vector3d>>(h.vertices.begin(), h.vertices.end());
+    auto faces = std::make_shared<std::vector<int>>();
+    for (const auto& f : h.faces) {
+      faces->push_back(static_cast<int>(f.vertices.size()));
+      faces->insert(faces->end(), f.vertices.begin(), f.vertices.end());
+    }
+    return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(h.faces.size()), faces);
+  }
   auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   std::vector<fcl::Triangle> tris;
   for (const auto& t : s.mesh->triangles) tris.emplace_back(t[0], t[1], t[2]);
@@ -94,9 +111,22 @@ struct Tally {
   int configurations = 0, colliding_configurations = 0, colliding_pairs = 0, mismatches = 0;
 };
 
-/// `n` random configurations of the cell (arms uniform in their limits, the
-/// object 5 cm beyond the first arm's tip, held by it), world against plain FCL.
-Tally compare(MeshCell& cell, const std::vector<std::string>& grasp_links, double clearance, int n, unsigned seed) {
+/// The next configuration of arm `arm`: uniform in its limits, or (a walk) a step
+/// of at most `step` rad per joint from `q`, within the limits.
+Eigen::VectorXd nextQ(const ikswitch::Arm& arm, const Eigen::VectorXd& q, double step, std::mt19937& rng) {
+  if (step <= 0 || q.size() == 0) return robots::randomQ(arm, rng);
+  Eigen::VectorXd next = q;
+  for (int i = 0; i < arm.dof(); ++i)
+    next[i] = std::clamp(q[i] + std::uniform_real_distribution<double>(-step, step)(rng), arm.lower()[i], arm.upper()[i]);
+  return next;
+}
+
+/// `n` configurations of the cell (arms uniform in their limits, or with `step`
+/// random walks of 40 steps from collision-free such, so that walks run into
+/// collisions and out of them; the object 5 cm beyond the first arm's tip, held
+/// by it), world against plain FCL.
+Tally compare(MeshCell& cell, const std::vector<std::string>& grasp_links, double clearance, int n, unsigned seed,
+              double step = 0.0) {
   ikswitch::CollisionWorldOptions options;
   options.arm_names = {"left", "right"};
   options.grasp_links = grasp_links;
@@ -104,12 +134,19 @@ Tally compare(MeshCell& cell, const std::vector<std::string>& grasp_links, doubl
   const ikswitch::CollisionWorld world(cell.arms, cell.object, cell.env, options);
   ikswitch::CollisionQuery query;
   query.holding = {true, false};
-  ikswitch::CollisionWorkspace ws(world), first_hit_ws(world);
+  ikswitch::CollisionWorkspace ws(world), first_hit_ws(world), start_ws(world);
   std::mt19937 rng(seed);
   Tally t;
+  std::vector<Eigen::VectorXd> q(2);
+  auto objectPose = [&] { return cell.arms[0].fk(q[0]) * test::translation(0, 0, 0.05); };
   for (int k = 0; k < n; ++k) {
-    const std::vector<Eigen::VectorXd> q{robots::randomQ(cell.arms[0], rng), robots::randomQ(cell.arms[1], rng)};
-    const Pose object_pose = cell.arms[0].fk(q[0]) * test::translation(0, 0, 0.05);
+    const bool walk_start = step > 0 && k % 40 == 0;
+    for (int tries = 0; tries < (walk_start ? 1000 : 1); ++tries) {
+      for (int i = 0; i < 2; ++i) q[i] = nextQ(cell.arms[i], q[i], k % 40 == 0 ? 0.0 : step, rng);
+      const Pose start_pose = objectPose();
+      if (!walk_start || !world.inCollision(start_ws, q, &start_pose, query)) break;
+    }
+    const Pose object_pose = objectPose();
     const auto placed = cell.bodies(q, object_pose, options.arm_names);
     std::set<std::pair<std::string, std::string>> expected, reported;
     for (const auto& p : world.checkedPairs(query)) {
@@ -142,14 +179,16 @@ MeshCell cell(const ikswitch::Arm& arm) {
   return c;
 }
 
-void expectSameAsPlainFcl(MeshCell& c, const std::vector<std::string>& grasp_links) {
+void expectSameAsPlainFcl(MeshCell& c, const std::vector<std::string>& grasp_links, double step = 0.0) {
   for (double clearance : {0.0, 0.003}) {
-    const Tally t = compare(c, grasp_links, clearance, clearance > 0 ? 100 : 250, 97);
+    const Tally t = compare(c, grasp_links, clearance, clearance > 0 ? 100 : 250, 97, step);
     EXPECT_EQ(t.mismatches, 0) << "clearance " << clearance;
-    // Both answers occur, and many pairs collide: the comparison is not vacuous.
-    EXPECT_GT(t.colliding_configurations, t.configurations / 10) << "clearance " << clearance;
+    // Both answers occur, and many pairs collide: the comparison is not vacuous
+    // (walks start collision free, and fewer of their configurations collide).
+    const int share = step > 0 ? 20 : 10;
+    EXPECT_GT(t.colliding_configurations, t.configurations / share) << "clearance " << clearance;
     EXPECT_LT(t.colliding_configurations, t.configurations) << "clearance " << clearance;
-    EXPECT_GT(t.colliding_pairs, t.configurations / 2) << "clearance " << clearance;
+    EXPECT_GT(t.colliding_pairs, t.configurations / (step > 0 ? share : 2)) << "clearance " << clearance;
   }
 }
 
@@ -159,6 +198,27 @@ TEST(MeshFilters, Ur5CellAgreesWithPlainFclPairByPair) {
   REQUIRE_ROBOT_DATA();
   MeshCell c = cell(robots::ur("ur5"));
   expectSameAsPlainFcl(c, {"wrist_3_link"});
+}
+
+// Steps of up to 0.05 rad per joint, a few tracking steps': the planes kept from the last
+// query decide most pairs, and must never decide one FCL decides otherwise.
+TEST(MeshFilters, Ur5CellAgreesWithPlainFclAlongWalks) {
+  REQUIRE_ROBOT_DATA();
+  MeshCell c = cell(robots::ur("ur5"));
+  expectSameAsPlainFcl(c, {"wrist_3_link"}, 0.05);
+}
+
+TEST(MeshFilters, ConvexUr5CellAgreesWithPlainFclAlongWalks) {
+  REQUIRE_ROBOT_DATA();
+  MeshCell c = cell(robots::ur("ur5").withMeshCollision(ikswitch::MeshCollision::Convex));
+  expectSameAsPlainFcl(c, {"wrist_3_link"}, 0.05);
+  expectSameAsPlainFcl(c, {"wrist_3_link"});
+}
+
+TEST(MeshFilters, PandaCellAgreesWithPlainFclAlongWalks) {
+  REQUIRE_ROBOT_DATA();
+  MeshCell c = cell(robots::panda());
+  expectSameAsPlainFcl(c, {"panda_hand", "panda_leftfinger", "panda_rightfinger"}, 0.05);
 }
 
 TEST(MeshFilters, PandaCellAgreesWithPlainFclPairByPair) {

@@ -129,6 +129,37 @@ TEST(Kinematics, DiffIkTracksSmallMotions) {
   EXPECT_GE(converged, 95);
 }
 
+// A tracker chains diffIk calls into one result: each call starts where the last
+// converged and reuses its chain. The results must be those of fresh calls, bit
+// for bit, and the kept chain that of forward kinematics at the converged q.
+TEST(Kinematics, DiffIkIntoAReusedResultEqualsFreshCalls) {
+  const auto arm = test::vs060();
+  std::mt19937 rng(11);
+  ikswitch::DiffIkResult kept;
+  int warm = 0;
+  for (int path = 0; path < 10; ++path) {
+    Eigen::VectorXd q = test::randomQ(arm, rng, 0.3);
+    const Eigen::VectorXd step = Eigen::VectorXd::LinSpaced(6, 0.004, 0.009);
+    for (int k = 1; k <= 20; ++k) {
+      const Pose target = arm.fk(q + k * step);
+      const Eigen::VectorXd from = k == 1 ? q : kept.q;  // from where the last call converged
+      warm += kept.chain_at_q && kept.q == from;
+      const auto fresh = arm.diffIk(target, from);
+      arm.diffIk(target, from, {}, kept);
+      ASSERT_EQ(kept.status, fresh.status);
+      ASSERT_EQ(kept.iterations, fresh.iterations);
+      ASSERT_EQ(kept.error_sq, fresh.error_sq);
+      ASSERT_EQ(kept.limit_joint, fresh.limit_joint);
+      ASSERT_TRUE(kept.q == fresh.q) << "path " << path << " step " << k;
+      if (fresh.status != ikswitch::DiffIkResult::Status::Converged) break;
+      ASSERT_TRUE(kept.chain_at_q);
+      EXPECT_LT(maxDiff(kept.tip, arm.fk(kept.q)), 1e-12);
+      EXPECT_LT((arm.jacobian(kept.q).bottomRows(3).col(5) - kept.axes[5]).norm(), 1e-12);
+    }
+  }
+  EXPECT_GE(warm, 150);  // most calls reused the chain
+}
+
 TEST(Kinematics, DiffIkReportsTheJointAtItsLimit) {
   const auto arm = test::vs060();
   Eigen::VectorXd q(6);

@@ -29,4 +29,16 @@ Vector6d poseError(const Pose& current, const Pose& target);
 /// Geodesic angle between two rotations, in [0, pi].
 double rotationAngle(const Eigen::Matrix3d& A, const Eigen::Matrix3d& B);
 
+/// T = T * X. When X's rotation is exactly the identity (a URDF origin or a
+/// collision origin with rpy 0, the usual case), only T's translation changes,
+/// by T's rotation times X's: a quarter of the product's work, and the same
+/// numbers (the product's rotation would be T's, times 1 and plus zeros). Forward
+/// kinematics and the collision world's body poses run at every check point.
+inline void postMultiply(Pose& T, const Pose& X) {
+  if (X.linear().isIdentity(0.0))
+    T.translation() += T.linear() * X.translation();
+  else
+    T = T * X;
+}
+
 }  // namespace ikswitch

@@ -78,6 +78,13 @@ struct DiffIkResult {
   double error_sq = 0.0;        ///< squared pose error of q
   int iterations = 0;
   int limit_joint = -1;         ///< the joint clamped at a limit when status == JointLimit
+  /// When status == Converged: the chain at q (world joint axes and origins, the tip
+  /// pose), which a following diffIk into this result from exactly this q reuses
+  /// for its first iterate rather than walking the chain again (a tracker starts
+  /// each check point's diffIk where the previous one converged).
+  std::vector<Eigen::Vector3d> axes, origins;
+  Pose tip = Pose::Identity();
+  bool chain_at_q = false;
 };
 
 class Arm {
@@ -169,6 +176,10 @@ class Arm {
   /// Damped least-squares iterations from `q0` towards `target` (world tip pose),
   /// clamping at the joint limits.
   DiffIkResult diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& options = {}) const;
+  /// The same into `result`, reusing its storage (no heap allocation for a caller
+  /// that keeps `result` between calls) and, when `q0` is exactly the q at which
+  /// `result` converged, its chain (see DiffIkResult::chain_at_q): the same numbers.
+  void diffIk(const Pose& target, const Eigen::VectorXd& q0, const DiffIkOptions& options, DiffIkResult& result) const;
 
   /// The paper's IK score (q_upper - q)^T (q - q_lower): larger is farther from the limits.
   double ikScore(const Eigen::VectorXd& q) const;
