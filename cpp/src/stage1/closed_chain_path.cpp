@@ -69,37 +69,61 @@ std::optional<Eigen::VectorXd> ClosedChainTracker::switchSolution(TrackerWorkspa
   return std::nullopt;
 }
 
+namespace {
+// Adds the joint-space length of the step prev -> next to `length`, arm by arm
+// (the order of postprocessing's jointLength, so that a prefix adds up the same).
+void addStepLength(double& length, const CompositeConfig& prev, const CompositeConfig& next) {
+  for (size_t a = 0; a < next.q.size(); ++a) length += (next.q[a] - prev.q[a]).norm();
+}
+}  // namespace
+
+namespace {
+// How many check points track() places on an object path of `duration` (s) from
+// `from` to `to`, `period` (s) apart at most.
+int checkPoints(const TrackingOptions& o, double period, const Pose& from, const Pose& to, double duration) {
+  const double dist = (to.translation() - from.translation()).norm();
+  const double angle = rotationAngle(from.linear(), to.linear());
+  // Uniform time steps: no longer than the check period, and no check point moves the
+  // object by more than the step bounds (the cubic's largest step is 1.5 times the mean).
+  return std::max({1, static_cast<int>(std::ceil(duration / period)),
+                   static_cast<int>(std::ceil(1.5 * dist / o.max_step_translation)),
+                   static_cast<int>(std::ceil(1.5 * angle / o.max_step_rotation))});
+}
+}  // namespace
+
 TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfig& start, const Pose& target,
-                                      bool allow_switch, const CollisionQuery& query) const {
+                                      bool allow_switch, const CollisionQuery& query, double max_joint_length) const {
   const auto& o = options_;
   const double vs = o.velocity_scale;
   const ObjectPath path(start.object, target, o.max_object_speed * vs, o.max_object_angular_speed * vs);
   const double T = path.duration();
-  const double dist = (target.translation() - start.object.translation()).norm();
-  const double angle = rotationAngle(start.object.linear(), target.linear());
-  // Uniform time steps: no longer than the check period, and no check point moves the
-  // object by more than the step bounds (the cubic's largest step is 1.5 times the mean).
-  const int n = std::max({1, static_cast<int>(std::ceil(T / checkPeriod())),
-                          static_cast<int>(std::ceil(1.5 * dist / o.max_step_translation)),
-                          static_cast<int>(std::ceil(1.5 * angle / o.max_step_rotation))});
+  const int n = checkPoints(o, checkPeriod(), start.object, target, T);
   const double dt = T > 0 ? T / n : 0.0;
 
   TrackResult res;
   res.waypoints.reserve(n);
-  CompositeConfig prev = start, next = start;
+  res.times.reserve(n);
+  const CompositeConfig* prev = &start;  // the last waypoint (or the start): not copied per step
+  CompositeConfig next = start;
   const int k_arms = system_->numArms();
+  // One result per arm, reused: no allocation per step, and each arm's diffIk
+  // starts from the chain at which its previous one converged (see DiffIkResult).
+  std::vector<DiffIkResult> dik(k_arms);
+  const bool bounded = max_joint_length < std::numeric_limits<double>::infinity();
+  double length = 0;  // of the waypoints so far (with max_joint_length)
   for (int step = 1; step <= n; ++step) {
     const double t = step == n ? T : step * dt;
     next.object = step == n ? target : path.at(t);
     for (int i = 0; i < k_arms; ++i) {
       const Arm& arm = system_->arm(i);
-      const auto r = arm.diffIk(system_->tcpTarget(i, next.object), prev.q[i], o.diff_ik);
+      DiffIkResult& r = dik[i];
+      arm.diffIk(system_->tcpTarget(i, next.object), prev->q[i], o.diff_ik, r);
       if (r.status != DiffIkResult::Status::Converged) {
         const bool at_limit = r.status == DiffIkResult::Status::JointLimit || nearLimit(arm, r.q, o.limit_margin);
         if (at_limit && allow_switch) {
           // Back off along the tracked path before switching (see regrasp_backoff).
           size_t keep = res.waypoints.size();
-          while (keep > 0 && se3Distance(res.waypoints[keep - 1].object, prev.object, o.rotation_weight) < o.regrasp_backoff)
+          while (keep > 0 && se3Distance(res.waypoints[keep - 1].object, prev->object, o.rotation_weight) < o.regrasp_backoff)
             --keep;
           const CompositeConfig& at = keep > 0 ? res.waypoints[keep - 1] : start;
           const Pose& towards = keep < res.waypoints.size() ? res.waypoints[keep].object : next.object;
@@ -120,12 +144,17 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
         res.status = TrackStatus::Trapped;
         return res;
       }
-      if (dt > 0 && ((r.q - prev.q[i]).cwiseAbs().array() > arm.velocityLimits().array() * dt).any()) {
+      if (dt > 0 && ((r.q - prev->q[i]).cwiseAbs().array() > arm.velocityLimits().array() * dt).any()) {
         res.status = TrackStatus::Trapped;
         res.reason = "arm '" + system_->armNames()[i] + "' would exceed a joint speed limit";
         return res;
       }
       next.q[i] = r.q;
+    }
+    if (bounded && step < n && (addStepLength(length, *prev, next), length >= max_joint_length)) {
+      res.status = TrackStatus::Trapped;
+      res.reason = "longer in joint space than max_joint_length";
+      return res;
     }
     if (system_->world().inCollision(ws.collision, next.q, &next.object, query)) {
       res.status = TrackStatus::Trapped;
@@ -134,7 +163,7 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
     }
     res.waypoints.push_back(next);
     res.times.push_back(t);
-    prev = next;
+    prev = &res.waypoints.back();  // stable: the waypoints' n slots are reserved
   }
   res.status = TrackStatus::Reached;
   return res;

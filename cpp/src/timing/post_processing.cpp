@@ -1,5 +1,7 @@
 #include "ikswitch/timing/post_processing.hpp"
 
+#include <iterator>
+
 #include "ikswitch/stage1/global_path.hpp"
 
 namespace ikswitch {
@@ -11,6 +13,18 @@ double jointLength(const std::vector<CompositeConfig>& cs, size_t i, size_t j) {
   double L = 0;
   for (size_t k = i + 1; k <= j; ++k)
     for (size_t a = 0; a < cs[k].q.size(); ++a) L += (cs[k].q[a] - cs[k - 1].q[a]).norm();
+  return L;
+}
+
+// Summed joint-space length of `from` followed by `path`: the same sums, in the same
+// order, as jointLength of the path {from, path...}, without building it.
+double jointLength(const CompositeConfig& from, const std::vector<CompositeConfig>& path) {
+  double L = 0;
+  const CompositeConfig* prev = &from;
+  for (const auto& c : path) {
+    for (size_t a = 0; a < c.q.size(); ++a) L += (c.q[a] - prev->q[a]).norm();
+    prev = &c;
+  }
   return L;
 }
 
@@ -39,15 +53,17 @@ void shortcutTransfers(std::vector<PlanSegment>& segments, const ClosedChainTrac
       size_t i = pick(rng), j = pick(rng);
       if (i > j) std::swap(i, j);
       if (j < i + 3) continue;
-      const TrackResult r = tracker.track(ws, cs[i], cs[j].object, false);
+      // A shortcut is kept only if shorter in joint space: the tracker stops as soon
+      // as its waypoints before the last (which is snapped onto cs[j]) are already as
+      // long, before checking them for collision (the verdict would be the same).
+      const double old_length = jointLength(cs, i, j);
+      TrackResult r = tracker.track(ws, cs[i], cs[j].object, false, {}, old_length);
       if (r.status != TrackStatus::Reached || !differingArms(r.waypoints.back(), cs[j], 1e-3).empty()) continue;
-      std::vector<CompositeConfig> repl(r.waypoints.begin(), r.waypoints.end());
+      std::vector<CompositeConfig>& repl = r.waypoints;  // moved into cs if kept, not copied
       repl.back() = cs[j];
-      std::vector<CompositeConfig> trial{cs[i]};
-      trial.insert(trial.end(), repl.begin(), repl.end());
-      if (jointLength(trial, 0, trial.size() - 1) >= jointLength(cs, i, j)) continue;
+      if (jointLength(cs[i], repl) >= old_length) continue;
       cs.erase(cs.begin() + i + 1, cs.begin() + j + 1);
-      cs.insert(cs.begin() + i + 1, repl.begin(), repl.end());
+      cs.insert(cs.begin() + i + 1, std::make_move_iterator(repl.begin()), std::make_move_iterator(repl.end()));
     }
   }
 }

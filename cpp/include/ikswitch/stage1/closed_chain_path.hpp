@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -95,8 +96,14 @@ class ClosedChainTracker {
   /// NeedSwitch with the most flexible other IK solution of that arm.
   /// `query` sets the collision checks of every check point (by default: all arms
   /// hold the object, object-environment contact checked).
+  /// `max_joint_length`: tracking stops (Trapped) once the joint-space length of
+  /// the path from `start` through the check points before the last one (summed
+  /// over the arms) reaches it, before that check point is tested for collision:
+  /// a shortcut that can no longer be shorter than what it would replace (the last
+  /// check point is not counted: a caller may snap it onto a known configuration).
   TrackResult track(TrackerWorkspace& ws, const CompositeConfig& start, const Pose& target,
-                    bool allow_switch = true, const CollisionQuery& query = {}) const;
+                    bool allow_switch = true, const CollisionQuery& query = {},
+                    double max_joint_length = std::numeric_limits<double>::infinity()) const;
 
   /// The best other IK solution of `arm` at `c.object` (largest IK score, not at a
   /// limit, collision free, and able to track towards `next_object`), if any.
