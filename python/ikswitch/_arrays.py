@@ -4,7 +4,7 @@ waypoint arrays of a timed motion (object poses, every arm's joints, times)."""
 
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping  # isinstance() on it: typing.Mapping adds a slow wrapper
 
 import numpy as np
 

@@ -81,9 +81,10 @@ import json
 import math
 import numbers
 import typing
+from collections.abc import Mapping  # isinstance() on it: typing.Mapping adds a slow wrapper
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -232,7 +233,7 @@ def _per_arm(x, what, m, ref=None) -> list:
     for i, q in enumerate(out):
         if len(q) != m:
             raise ValueError(f"{what}[{i}] has {len(q)} rows, but there are {m} times")
-        if not np.all(np.isfinite(q)):
+        if not np.isfinite(q).all():
             raise ValueError(f"{what}[{i}] holds NaN or infinite values")
     if ref is not None:
         if len(out) != len(ref):
@@ -287,7 +288,7 @@ class Segment:
         t = _array(self.times, f"{what}.times", ndim=1)
         if len(t) < 2:
             raise ValueError(f"{what}.times: a segment has at least 2 knots, got {len(t)}")
-        if not np.all(np.isfinite(t)):
+        if not np.isfinite(t).all():
             raise ValueError(f"{what}.times hold NaN or infinite values")
         if t[0] != 0.0:
             raise ValueError(f"{what}.times must start at 0, got {t[0]!r}")
@@ -303,7 +304,7 @@ class Segment:
         P = _array(self.object_poses, f"{what}.object_poses", shape=(None, 4, 4))
         if len(P) != m:
             raise ValueError(f"{what}.object_poses has {len(P)} poses, but there are {m} times")
-        if not np.all(np.isfinite(P)):
+        if not np.isfinite(P).all():
             raise ValueError(f"{what}.object_poses hold NaN or infinite values")
         self.object_poses = P
         if self.arm is not None and self.arm >= len(self.joints):
@@ -522,7 +523,7 @@ class Plan:
         ta = np.asarray(t, dtype=float)
         if ta.ndim > 1:
             raise ValueError(f"Plan.sample: t must be a number or a 1-D array, got shape {ta.shape}")
-        if not np.all(np.isfinite(ta)):
+        if not np.isfinite(ta).all():
             raise ValueError("Plan.sample: t holds NaN or infinite values")
         ks = np.atleast_1d(self.segment_at(ta))
         tq = np.atleast_1d(ta)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from typing import Mapping
+from collections.abc import Mapping  # isinstance() on it: typing.Mapping adds a slow wrapper
 
 import numpy as np
 
