@@ -75,16 +75,20 @@ def test_plan_executes_to_the_goal(exact_run, lshape_plan, lshape):
 def test_sensors_carry_the_object_weight(exact_run, lshape):
     """While both hands hold the object still, clear of the support, the two
     tool-compensated sensor forces add up to the object's weight (at the start,
-    once the follower's hand has closed, and at the goal)."""
+    once the follower's hand has closed, and at the goal), read as a wrist sensor
+    is, averaged over the stretch's last 50 ms (PyBullet's finger contacts chatter
+    by up to 0.2 N from one 4 ms step to the next while nothing moves)."""
     r = exact_run
     held = r.closed & (r.support_force == 0)
     weight = lshape.object.mass * 9.81
     start = np.flatnonzero(held & (r.segments == -1))
     goal = np.flatnonzero(held & (r.plan_times >= r.plan_times[-1]))
     assert len(start) and len(goal)
-    for j in (start[-1], goal[-1]):
-        t = r.wrenches[j, 0, :3] + r.wrenches[j, 1, :3]
-        assert np.abs(t - [0, 0, weight]).max() < 0.03 * weight, (r.times[j], t, weight)
+    for stretch in (start, goal):
+        window = stretch[r.times[stretch] >= r.times[stretch[-1]] - 0.05]
+        assert len(window) >= 5
+        t = (r.wrenches[window, 0, :3] + r.wrenches[window, 1, :3]).mean(axis=0)
+        assert np.abs(t - [0, 0, weight]).max() < 0.03 * weight, (r.times[window[-1]], t, weight)
     # The internal force is what a hand applies beyond its share of the two hands' sum, the
     # least-norm split (moments over the pads' 1 cm lever; numpy's SVD pseudo-inverse of the
     # scaled grasp matrix here). The two hands' excesses are opposite: half their difference
