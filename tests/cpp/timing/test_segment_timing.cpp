@@ -168,6 +168,36 @@ TEST(JointPath, SplinesThroughTheWaypointsWithAStopAtTheCorner) {
   EXPECT_THROW(JointPath{bad}, ikswitch::InvalidInput);
 }
 
+// Two corners closer than a corner window: a lift from a placement (up, the
+// reversal at its top, then a short step into the path that leaves, at an angle,
+// and long steps on), as stage 2 joins its descent to the tree's path. Both corners
+// are stops and the short step between them a line; a spline through the second
+// corner dipped below it (ur5_trio seed 11: the object 2 mm back towards the
+// support it had left).
+TEST(JointPath, StopsAtTwoCornersCloserThanAWindow) {
+  // Up 49 mm, back down 6 mm at an angle, then long steps along a gentle arc.
+  std::vector<Eigen::Vector2d> pts{{0, 0}, {0, 0.049}, {0.006, 0.043}};
+  for (int i = 0; i < 8; ++i) pts.push_back(pts.back() + 0.12 * Eigen::Vector2d(std::cos(0.05 * i), std::sin(0.05 * i)));
+  Eigen::MatrixXd W(pts.size(), 2);
+  for (size_t r = 0; r < pts.size(); ++r) W.row(r) = pts[r].transpose();
+  const ikswitch::JointPathOptions o;
+  ASSERT_LT((pts[2] - pts[1]).norm(), o.corner_window);
+  const JointPath path(W, o);
+  const double cb = pts[1].norm(), cc = cb + (pts[2] - pts[1]).norm();
+  ASSERT_EQ(path.numPieces(), 3);
+  EXPECT_NEAR(path.stops()[1], cb, 1e-12);
+  EXPECT_NEAR(path.stops()[2], cc, 1e-12);
+  // The short step between them is a line (without the second
+  // stop, the spline from the first on through the second dipped 13 mm below it).
+  Eigen::Vector2d q;
+  const Eigen::Vector2d u = (pts[2] - pts[1]).normalized();
+  for (int i = 0; i <= 100; ++i) {
+    path.evaluate(cb + (cc - cb) * i / 100.0, 1, q.data(), nullptr, nullptr);
+    const Eigen::Vector2d d = q - pts[1];
+    EXPECT_LT(std::abs(d.x() * u.y() - d.y() * u.x()), 1e-12) << i;
+  }
+}
+
 // Waypoints that rise to a joint's upper limit, stay there and leave it: without
 // limits the spline overshoots the limit between them; with the limits (and no
 // margin) it gets stops where it would leave them and stays inside, sampled

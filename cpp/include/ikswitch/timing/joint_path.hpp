@@ -15,7 +15,8 @@
 //
 //  * A corner is a waypoint where the path's direction, measured over chords of
 //    at least `corner_window`, turns by more than `corner_angle` (the largest
-//    turn of a cluster).
+//    turn of a cluster, and any other turn of the cluster that is that sharp
+//    between its own neighbouring waypoints too).
 //  * Between corners, waypoints closer than `min_spacing` to the last kept one
 //    are dropped (the tracker's last steps into a vertex are a fraction of a
 //    millimetre; splined through, its residual, some 1e-5 rad, would become a
