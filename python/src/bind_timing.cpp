@@ -25,6 +25,7 @@ py::dict defaults() {
   d["knot_period"] = o.knot_period;
   d["limit_target"] = o.limit_target;
   d["object_speed_checks"] = o.object_speed_checks;
+  d["object_speed_guard"] = o.object_speed_guard;
   d["max_stretches"] = o.max_stretches;
   d["leader"] = o.leader;
   d["smoothing_time"] = o.law.smoothing_time;

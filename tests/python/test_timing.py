@@ -241,6 +241,19 @@ def test_object_speed_limits(lshape, chair, lshape_plan, chair_plan):
     assert v.max() <= 0.1 * 1.001 and w.max() <= 0.2 * 1.001
 
 
+def test_the_object_speed_peak_between_the_samples_is_within_the_limit(lshape):
+    """The timing samples the object's speed at the knots and at two points inside each
+    interval; on lshape seed 60 the peak between them was 0.14% above the angular limit
+    (0.5007 rad/s, its samples within it). Measured here every 2 ms, it is within the
+    limits without slack."""
+    r = plan(lshape, seed=60, timeout=20)
+    assert r.success, r.status
+    v, w = object_speeds(lshape, r.plan)
+    print(f"lshape seed 60: object up to {v.max():.5f} m/s, {w.max():.5f} rad/s")
+    assert v.max() <= 0.25 and w.max() <= 0.5
+    assert w.max() > 0.49                       # the angular limit binds
+
+
 @pytest.mark.parametrize("name", ["lshape", "chair", "ur5_bar"])
 def test_the_grasp_constraint_holds_between_the_knots(name, request):
     """At 20 samples per knot interval of every transfer (the quintic between the knots),

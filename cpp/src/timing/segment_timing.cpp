@@ -69,6 +69,8 @@ class SegmentTimer {
       throw InvalidInput("segment timing: velocity limits must be finite and > 0, acceleration limits > 0");
     if (req.closed_chain && !(req.object_speed_limit > 0 && req.object_angular_speed_limit > 0))
       throw InvalidInput("segment timing: the object's speed limits must be > 0");
+    if (!(o.object_speed_guard > 0 && o.object_speed_guard <= 1))
+      throw InvalidInput("segment timing: object_speed_guard must be in (0, 1]");
     if (o.leader < 0 || o.leader >= na) throw InvalidInput("segment timing: no leader arm " + std::to_string(o.leader));
     RowMatrix W(m_, N_);
     for (size_t k = 0; k < req.moving.size(); ++k)
@@ -472,7 +474,8 @@ class SegmentTimer {
       const double v = V.head<3>().norm(), w = V.tail<3>().norm();
       vmax = std::max(vmax, v);
       wmax = std::max(wmax, w);
-      ratio[p] = std::max({ratio[p], v / req_.object_speed_limit, w / req_.object_angular_speed_limit});
+      const double g = o_.object_speed_guard;  // the samples' reserve for the peak between them
+      ratio[p] = std::max({ratio[p], v / (g * req_.object_speed_limit), w / (g * req_.object_angular_speed_limit)});
     };
     for (int r = 1; r < m; ++r) account(knot_velocity.row(r).transpose(), piece[r]);
     const int checks = o_.object_speed_checks;

@@ -25,7 +25,7 @@
 //     ends of every interval): its largest acceleration per interval exactly, its
 //     velocity by a bound that is never below it (quinticIntervalExtrema), and
 //     the object's speed at the knots and at `object_speed_checks` points inside
-//     every interval; a piece over a limit is slowed down uniformly by the factor
+//     every interval (against `object_speed_guard` times its limits); a piece over a limit is slowed down uniformly by the factor
 //     it needs (at most max_stretches rounds).
 // The trajectory is C2: inside a piece s(t) is C2 and the spline is C2; at piece
 // boundaries and at the segment's ends the motion is at rest with zero
@@ -60,6 +60,11 @@ struct SegmentTimingOptions {
   /// the knots mostly stays inside (a piece that does not is slowed down).
   double limit_target = 0.98;
   int object_speed_checks = 2;  ///< points inside each interval where the object's speed is checked
+  /// A piece is slowed down once its sampled object speed (at the knots and the
+  /// object_speed_checks points) exceeds this fraction of a limit: the quintic's peak
+  /// between the samples can pass them by a fraction of a percent (0.14% above the
+  /// angular limit on lshape seed 60, its samples within it).
+  double object_speed_guard = 0.995;
   int max_stretches = 4;
   int leader = 0;               ///< the arm whose joints follow the path exactly in a closed chain
   JointPathOptions path;
