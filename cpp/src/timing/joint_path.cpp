@@ -175,10 +175,11 @@ std::vector<int> JointPath::cornerStops() const {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return ang_[a] > ang_[b]; });
   // A turn within a window of a sharper one is the same corner, unless it is sharp
-  // between its own neighbours too: two corners closer than a window (a lift from a
-  // placement reverses straight up and turns into the tree's path a few millimetres
-  // on; splined through, the second turn dipped the object 1.2 mm towards the
-  // support it had left, ur5_trio seed 11).
+  // between its own neighbours too and at least min_spacing from every corner taken
+  // (a shorter piece would be noise): two corners closer than a window (a lift from
+  // a placement reverses straight up and turns into the tree's path a few
+  // millimetres on; splined through, the second turn took the object 2 mm back
+  // towards the support it had left, ur5_trio seed 11).
   auto local_turn = [&](int k) {
     if (k <= 0 || k + 1 >= m) return 0.0;
     const Eigen::RowVectorXd a = P_.row(k) - P_.row(k - 1), b = P_.row(k + 1) - P_.row(k);
@@ -188,9 +189,12 @@ std::vector<int> JointPath::cornerStops() const {
   std::vector<int> corners;
   for (int j : order) {
     if (ang_[j] <= options_.corner_angle) break;
-    bool apart = true;
-    for (int i : corners) apart = apart && std::abs(c_[j] - c_[i]) >= options_.corner_window;
-    if (apart || local_turn(j) > options_.corner_angle) corners.push_back(j);
+    bool apart = true, spaced = c_[j] >= options_.min_spacing && c_.back() - c_[j] >= options_.min_spacing;
+    for (int i : corners) {
+      apart = apart && std::abs(c_[j] - c_[i]) >= options_.corner_window;
+      spaced = spaced && std::abs(c_[j] - c_[i]) >= options_.min_spacing;
+    }
+    if (apart || (spaced && local_turn(j) > options_.corner_angle)) corners.push_back(j);
   }
   std::vector<int> stops{0, m - 1};
   stops.insert(stops.end(), corners.begin(), corners.end());

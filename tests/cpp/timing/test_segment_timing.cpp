@@ -196,6 +196,13 @@ TEST(JointPath, StopsAtTwoCornersCloserThanAWindow) {
     const Eigen::Vector2d d = q - pts[1];
     EXPECT_LT(std::abs(d.x() * u.y() - d.y() * u.x()), 1e-12) << i;
   }
+  // A turn that sharp over a step shorter than min_spacing is no second corner: no
+  // piece shorter than that (one of 1e-9 rad left TOPP-RA a grid of equal points).
+  Eigen::MatrixXd tiny = W;
+  tiny.row(2) = W.row(1) + 1e-9 * (W.row(2) - W.row(1)).normalized();
+  const JointPath one(tiny, o);
+  EXPECT_EQ(one.numPieces(), 2);
+  for (int p = 0; p < one.numPieces(); ++p) EXPECT_GE(one.stops()[p + 1] - one.stops()[p], o.min_spacing) << p;
 }
 
 // Waypoints that rise to a joint's upper limit, stay there and leave it: without
