@@ -357,5 +357,5 @@ def track(system: ClosedChainSystem, start_q: typing.Any, start_pose: typing.Any
     """
     Closed-chain tracking of the object from start_pose to target_pose (ComputePath of the paper).
     """
-SEGMENT_TIMING_DEFAULTS: dict = {'knot_period': 0.02, 'limit_target': 0.98, 'object_speed_checks': 2, 'max_stretches': 4, 'leader': 0, 'smoothing_time': 0.1, 'grid_step': 0.3, 'min_intervals': 4, 'max_intervals': 20, 'curve_turn': 0.1, 'corner_angle': 0.25, 'corner_window': 0.01, 'min_spacing': 0.005, 'max_deviation': 0.0005}
+SEGMENT_TIMING_DEFAULTS: dict = {'knot_period': 0.02, 'limit_target': 0.98, 'object_speed_checks': 2, 'object_speed_guard': 0.995, 'max_stretches': 4, 'leader': 0, 'smoothing_time': 0.1, 'grid_step': 0.3, 'min_intervals': 4, 'max_intervals': 20, 'curve_turn': 0.1, 'corner_angle': 0.25, 'corner_window': 0.01, 'min_spacing': 0.005, 'max_deviation': 0.0005}
 __version__: str = '0.1.0'
