@@ -93,7 +93,7 @@ from .world import SimWorld
 __all__ = ["DEFAULT_ERROR_DIRECTION", "ExecutionConfig", "ExecutionResult", "ModelError", "execute", "internal_wrenches",
            "load_plan", "load_shares"]
 
-#: A regrasping hand farther than this (m) from the planned grasp misses the object.
+#: A hand that closes (a grasp segment) farther than this (m) from its planned grasp misses the object.
 MISS_DISTANCE = 0.02
 #: Direction of the base offset when only a magnitude is given: a mix of
 #: all three axes, so that the error is not hidden by a symmetry of the task.
