@@ -51,7 +51,12 @@ struct SwitchOptions {
   double rotation_perturbation = 0.15;   ///< rad, rotation perturbation of the retries
   PlacementOptions placement;
   double retreat_distance = 0.05;        ///< m along -z of the TCP before and after the transit
-  double transit_timeout = 0.5;          ///< s of RRTConnect per transit
+  /// s of RRTConnect per transit. 0.1 (chosen; it was 0.5): on 50 seeds of each of the five
+  /// shipped cells every transit that succeeded did so within 0.1 s (the plans at 0.1 and at
+  /// 0.5 s are the same), while a transit that fails (the arm's goal branch unreachable
+  /// between the other arms and the object) spends the whole budget: the three-UR5 cell's
+  /// mean planning time fell from 1.58 to 1.28 s, the UR5 bar's from 0.47 to 0.40 s.
+  double transit_timeout = 0.1;
   double transit_resolution = 0.02;      ///< rad, joint step of the transit waypoints and their collision checks
   double finger_friction = 0.5;          ///< finger pad - object Coulomb coefficient (chosen: rubber pads)
   double max_grip_force = 100.0;         ///< N (reference: 100 N)
