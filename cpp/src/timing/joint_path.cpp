@@ -104,6 +104,15 @@ Eigen::RowVectorXd splineValue(const std::vector<double>& x, const Spline& sp, d
   return ((sp.c3.row(i) * h + sp.c2.row(i)) * h + sp.c1.row(i)) * h + sp.c0.row(i);
 }
 
+// The turn at row k of P: the angle between the chords prev -> k and k -> next (0
+// where either is empty).
+template <class Rows>
+double turnAt(const Rows& P, int prev, int k, int next) {
+  const Eigen::RowVectorXd a = P.row(k) - P.row(prev), b = P.row(next) - P.row(k);
+  const double norms = a.norm() * b.norm();
+  return norms > 0 ? std::acos(std::clamp(a.dot(b) / norms, -1.0, 1.0)) : 0.0;
+}
+
 }  // namespace
 
 struct JointPath::Fit {
@@ -162,9 +171,7 @@ void JointPath::measureTurns() {
     const int prev = static_cast<int>(std::upper_bound(c_.begin(), c_.end(), c_[k] - window) - c_.begin()) - 1;
     const int next = static_cast<int>(std::lower_bound(c_.begin(), c_.end(), c_[k] + window) - c_.begin());
     if (prev < 0 || next >= m || prev >= k || next <= k) continue;
-    const Eigen::RowVectorXd a = P_.row(k) - P_.row(prev), b = P_.row(next) - P_.row(k);
-    const double norms = a.norm() * b.norm();
-    if (norms > 0) ang_[k] = std::acos(std::clamp(a.dot(b) / norms, -1.0, 1.0));
+    ang_[k] = turnAt(P_, prev, k, next);
   }
 }
 
@@ -180,12 +187,7 @@ std::vector<int> JointPath::cornerStops() const {
   // a placement reverses straight up and turns into the tree's path a few
   // millimetres on; splined through, the second turn took the object 2 mm back
   // towards the support it had left, ur5_trio seed 11).
-  auto local_turn = [&](int k) {
-    if (k <= 0 || k + 1 >= m) return 0.0;
-    const Eigen::RowVectorXd a = P_.row(k) - P_.row(k - 1), b = P_.row(k + 1) - P_.row(k);
-    const double norms = a.norm() * b.norm();
-    return norms > 0 ? std::acos(std::clamp(a.dot(b) / norms, -1.0, 1.0)) : 0.0;
-  };
+  auto local_turn = [&](int k) { return k > 0 && k + 1 < m ? turnAt(P_, k - 1, k, k + 1) : 0.0; };
   std::vector<int> corners;
   for (int j : order) {
     if (ang_[j] <= options_.corner_angle) break;
