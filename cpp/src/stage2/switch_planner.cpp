@@ -313,27 +313,21 @@ std::optional<Eigen::VectorXd> SwitchPlanner::branchSolution(int arm_index, cons
 
 PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const SwitchRequest& req,
                                                const Placement& place) const {
+  // Cheapest first: the arms' IK solutions at the placement (closed form, or a few
+  // differential IK steps), then the static-equilibrium LPs (some 1.3M instructions
+  // each with Clp: most of the screening's time), then the collision checks. Which
+  // placements pass, and their margins, do not depend on the order; only the reason
+  // given for one that fails both reach and equilibrium does.
   PlacementScreen out;
-  out.equilibrium_margin = 1.0;
-  for (int j : req.arms) {
-    out.equilibrium.push_back(equilibrium(place.pose, place.contacts, j));
-    const EquilibriumResult& e = out.equilibrium.back();
-    if (!e.feasible) {
-      out.status = SwitchStatus::NoEquilibrium;
-      out.equilibrium_margin = 0;
-      return out;
-    }
-    for (double s : e.grip_forces)  // against the bound the check used (statics_safety_factor)
-      out.equilibrium_margin =
-          std::min(out.equilibrium_margin, 1.0 - s * options_.statics_safety_factor / options_.max_grip_force);
-  }
-  out.equilibrium_margin = std::max(0.0, out.equilibrium_margin);
+  auto unreachable = [&out]() {
+    out.status = SwitchStatus::Unreachable;
+    out.reach_margin = 0;
+    return out;
+  };
   // Each arm's joints at the placement, in the branch it has before and (for the
   // switching arms) after the switch: away from the limits by the tracker's margin.
   out.reach_margin = 1.0;
   const double limit_margin = tracker_->options().limit_margin;
-  CollisionQuery touching;
-  touching.object_environment = false;  // the object rests on the support
   CompositeConfig at = req.before;
   at.object = place.pose;
   for (const CompositeConfig* side : {&req.before, &req.after}) {
@@ -354,21 +348,30 @@ PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const Switc
           m = std::min(m, 2.0 * slack / (hi - lo));
         }
       }
-      if (!(m > 0)) {
-        out.status = SwitchStatus::Unreachable;
-        out.reach_margin = 0;
-        return out;
-      }
+      if (!(m > 0)) return unreachable();
       out.reach_margin = std::min(out.reach_margin, m);
-    }
-    if (!system_->isValid(ws.collision, at, touching)) {
-      out.status = SwitchStatus::Unreachable;
-      out.reach_margin = 0;
-      return out;
     }
     (side == &req.before ? out.before_at : out.after_at) = at;
   }
   out.reach_margin = std::min(1.0, out.reach_margin);
+  out.equilibrium_margin = 1.0;
+  for (int j : req.arms) {
+    out.equilibrium.push_back(equilibrium(place.pose, place.contacts, j));
+    const EquilibriumResult& e = out.equilibrium.back();
+    if (!e.feasible) {
+      out.status = SwitchStatus::NoEquilibrium;
+      out.equilibrium_margin = 0;
+      return out;
+    }
+    for (double s : e.grip_forces)  // against the bound the check used (statics_safety_factor)
+      out.equilibrium_margin =
+          std::min(out.equilibrium_margin, 1.0 - s * options_.statics_safety_factor / options_.max_grip_force);
+  }
+  out.equilibrium_margin = std::max(0.0, out.equilibrium_margin);
+  CollisionQuery touching;
+  touching.object_environment = false;  // the object rests on the support
+  for (const CompositeConfig* c : {&out.before_at, &out.after_at})
+    if (!system_->isValid(ws.collision, *c, touching)) return unreachable();
   return out;
 }
 
