@@ -25,8 +25,9 @@
 //     ends of every interval): its largest acceleration per interval exactly, its
 //     velocity by a bound that is never below it (quinticIntervalExtrema), and
 //     the object's speed at the knots and at `object_speed_checks` points inside
-//     every interval (against `object_speed_guard` times its limits); a piece over a limit is slowed down uniformly by the factor
-//     it needs (at most max_stretches rounds).
+//     every interval (against `object_speed_guard` times its limits); a piece over
+//     a limit is slowed down uniformly by the factor it needs (at most
+//     max_stretches rounds).
 // The trajectory is C2: inside a piece s(t) is C2 and the spline is C2; at piece
 // boundaries and at the segment's ends the motion is at rest with zero
 // acceleration. Its jerk is bounded (the spline's third derivative and
