@@ -186,7 +186,7 @@ EquilibriumLp equilibriumLp(const Eigen::Vector3d& com_world, const std::vector<
 
 /// Solves the LP with Clp's dual simplex into `model`; false with the reason when not optimal.
 bool solve(EquilibriumLp& q, ClpSimplex& model, std::string& reason) {
-  // A fresh model per call (reentrant). The rows are already O(1) N and N m, so
+  // The rows are already O(1) N and N m, so
   // no scaling: with Clp's scaling the dual simplex may stop "optimal" on the
   // scaled problem with unscaled dual infeasibilities (secondary status 3), i.e.
   // a feasible but not least squeeze. The dense factorisation suits these tiny
@@ -194,6 +194,7 @@ bool solve(EquilibriumLp& q, ClpSimplex& model, std::string& reason) {
   model.setLogLevel(0);
   model.loadProblem(q.lp.columns(), q.n_rows, q.lp.start.data(), q.lp.index.data(), q.lp.value.data(),
                     q.lp.lower.data(), q.lp.upper.data(), q.lp.cost.data(), q.row_lo.data(), q.row_hi.data());
+  model.allSlackBasis(true);
   model.setOptimizationDirection(1.0);
   model.scaling(0);
   if (q.n_rows <= kDenseRows) model.factorization()->forceOtherFactorization(1);
@@ -266,7 +267,11 @@ EquilibriumResult checkStaticEquilibrium(double mass, const Eigen::Vector3d& com
   }
 
   EquilibriumLp lp = equilibriumLp(com_world, supports, grasps, force_rhs, options.cone_edges);
-  ClpSimplex model;
+  // One model per thread, reloaded per call: constructing a ClpSimplex (its message
+  // tables, its factorisation) cost a third of these small solves. loadProblem
+  // replaces the whole problem and allSlackBasis starts from the slack basis, as a
+  // fresh model does, so no solve depends on the one before.
+  thread_local ClpSimplex model;
   if (!solve(lp, model, result.reason)) return result;
   readForces(lp, model.primalColumnSolution(), com_world, supports, grasps, force_rhs, result);
   if (result.residual > tol) {

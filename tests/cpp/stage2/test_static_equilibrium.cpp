@@ -10,6 +10,7 @@
 
 using ikswitch::checkStaticEquilibrium;
 using ikswitch::EquilibriumOptions;
+using ikswitch::EquilibriumResult;
 using ikswitch::GraspContactModel;
 using ikswitch::Pose;
 using ikswitch::SupportContact;
@@ -260,4 +261,19 @@ TEST(StaticEquilibrium, RepeatedSolvesGiveTheSameAnswer) {
   for (int i = 0; i < 1000; ++i) feasible += checkStaticEquilibrium(1.0, com, edge, {g}).feasible;
   for (int i = 0; i < 1000; ++i) feasible += checkStaticEquilibrium(1.0, Vector3d(0, 0, 0.1), box, {}).feasible;
   EXPECT_EQ(feasible, 2000);
+  // The solver is reused between calls: alternating problems (of different sizes,
+  // feasible and not) must give exactly the forces of their first solves.
+  const auto same = [](const EquilibriumResult& a, const EquilibriumResult& b) {
+    return a.feasible == b.feasible && a.support_forces == b.support_forces && a.finger_forces == b.finger_forces &&
+           a.grip_forces == b.grip_forces;
+  };
+  const auto r1 = checkStaticEquilibrium(1.0, com, edge, {g});
+  const auto r2 = checkStaticEquilibrium(1.0, Vector3d(0, 0, 0.1), box, {});
+  const auto r3 = checkStaticEquilibrium(1.0, Vector3d(0.3, 0, 0.1), box, {});  // COM outside: infeasible
+  ASSERT_TRUE(r1.feasible && r2.feasible && !r3.feasible);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_TRUE(same(checkStaticEquilibrium(1.0, com, edge, {g}), r1));
+    EXPECT_TRUE(same(checkStaticEquilibrium(1.0, Vector3d(0.3, 0, 0.1), box, {}), r3));
+    EXPECT_TRUE(same(checkStaticEquilibrium(1.0, Vector3d(0, 0, 0.1), box, {}), r2));
+  }
 }
