@@ -1,6 +1,7 @@
 #include "ikswitch/stage1/search_trees.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <utility>
 
@@ -12,6 +13,7 @@ SearchTrees::SearchTrees(double rotation_weight) : rotation_weight_(rotation_wei
 
 void SearchTrees::clear() {
   vertices_.clear();
+  rotations_.clear();
   members_[0].clear();
   members_[1].clear();
 }
@@ -21,6 +23,7 @@ int SearchTrees::addRoot(int tree, const CompositeConfig& c) {
   TreeVertex v;
   v.c = c;
   v.tree = tree;
+  rotations_.emplace_back(c.object.linear());
   vertices_.push_back(std::move(v));
   members_[tree].push_back(size() - 1);
   return size() - 1;
@@ -34,23 +37,53 @@ int SearchTrees::addVertex(int parent, const CompositeConfig& c, std::vector<Pat
   v.tree = vertices_[parent].tree;
   v.switches = vertices_[parent].switches + countSwitches(edge);
   v.edge = std::move(edge);
+  rotations_.emplace_back(c.object.linear());
   vertices_.push_back(std::move(v));
   members_[vertices_.back().tree].push_back(size() - 1);
   return size() - 1;
 }
 
 std::vector<int> SearchTrees::nearest(int tree, const Pose& T, int k, int budget) const {
-  std::vector<std::pair<double, int>> d;
+  // A linear scan keeping the k best (distance, id) pairs in a max-heap: a tree of
+  // some thousand vertices needs no spatial index, but its distances must be cheap.
+  // The vertices' orientations are kept as quaternions: the angle between two is
+  // 2 atan2(|v|, |w|) of their relative quaternion (as Eigen's AngleAxis computes
+  // it), whose |w| is the quaternions' |dot product|. Two lower bounds skip most
+  // vertices before their atan2: the translation alone, and the angle alone (|dot|
+  // below cos(theta_max / 2), theta_max the angle that alone makes the k-th best
+  // distance). Both skip only vertices strictly beyond the k-th best, so that ties
+  // resolve by id as a full sort would.
+  const size_t n = static_cast<size_t>(std::max(k, 0));
+  if (n == 0) return {};
+  const Eigen::Quaterniond qt(T.linear());
+  std::vector<std::pair<double, int>> best;
+  best.reserve(n + 1);
+  double min_dot = -1.0;  // |dot| below this: beyond the k-th best by the angle alone
   for (int id : members_[tree]) {
     const TreeVertex& v = vertices_[id];
-    if (v.switches <= budget)
-      d.emplace_back(se3Distance(v.c.object, T, rotation_weight_) + switch_penalty_ * v.switches, id);
+    if (v.switches > budget) continue;
+    const double penalty = switch_penalty_ * v.switches;
+    const double dt2 = (v.c.object.translation() - T.translation()).squaredNorm();
+    const double dot = std::abs(rotations_[id].dot(qt));
+    if (best.size() == n && (std::sqrt(dt2) + penalty > best.front().first || dot < min_dot)) continue;
+    const Eigen::Quaterniond r = rotations_[id].conjugate() * qt;
+    const double th = 2.0 * std::atan2(r.vec().norm(), std::abs(r.w()));
+    best.emplace_back(std::sqrt(rotation_weight_ * th * th + dt2) + penalty, id);
+    std::push_heap(best.begin(), best.end());
+    if (best.size() > n) {
+      std::pop_heap(best.begin(), best.end());
+      best.pop_back();
+    }
+    if (best.size() == n && rotation_weight_ > 0) {
+      const double theta_max = best.front().first / std::sqrt(rotation_weight_);
+      // with a margin far above the rounding of dot and of the angle
+      min_dot = theta_max >= M_PI ? -1.0 : std::cos(0.5 * theta_max) - 1e-9;
+    }
   }
-  const size_t n = std::min<size_t>(std::max(k, 0), d.size());
-  std::partial_sort(d.begin(), d.begin() + n, d.end());
+  std::sort_heap(best.begin(), best.end());
   std::vector<int> out;
-  out.reserve(n);
-  for (size_t i = 0; i < n; ++i) out.push_back(d[i].second);
+  out.reserve(best.size());
+  for (const auto& e : best) out.push_back(e.second);
   return out;
 }
 

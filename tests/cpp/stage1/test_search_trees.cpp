@@ -355,3 +355,49 @@ TEST(SearchTrees, PlannerGrownTreesKeepTheInvariants) {
   expectInvariants(T, roots);
   EXPECT_GT(st.reorganizations, 0);
 }
+
+// nearest() against a full sort by se3Distance of the object poses (rotated as well
+// as moved) plus the switch penalty, over random trees, budgets, penalties and k.
+TEST(SearchTrees, NearestMatchesAFullSort) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto pose = [&](double spread) {
+    ikswitch::Pose T = ikswitch::Pose::Identity();
+    T.translation() << spread * u(rng), spread * u(rng), spread * u(rng);
+    T.linear() = Eigen::Quaterniond(u(rng), u(rng), u(rng), u(rng)).normalized().toRotationMatrix();
+    return T;
+  };
+  const double weight = 1.0 / M_PI;
+  for (int trial = 0; trial < 20; ++trial) {
+    SearchTrees T(weight);
+    const double spread = trial % 2 ? 1.0 : 0.01;  // translation dominant, or rotation dominant
+    CompositeConfig root = cfg(0, 0, 0, 0);
+    root.object = pose(spread);
+    T.addRoot(0, root);
+    for (int v = 1; v < 300; ++v) {
+      CompositeConfig c = cfg(0, 0, 0, 0);
+      c.object = pose(spread);
+      PathPiece edge;
+      edge.is_switch = std::uniform_int_distribution<int>(0, 3)(rng) == 0;
+      edge.configs = {T.vertex(v - 1).c, c};
+      T.addVertex(std::uniform_int_distribution<int>(0, v - 1)(rng), c, {edge});
+    }
+    T.setSwitchPenalty(trial % 3 == 0 ? 0.0 : 0.05 * trial);
+    for (int query = 0; query < 10; ++query) {
+      const ikswitch::Pose target = pose(spread);
+      const int budget = query % 4;
+      std::vector<std::pair<double, int>> all;
+      for (int id : T.members(0))
+        if (T.vertex(id).switches <= budget)
+          all.emplace_back(ikswitch::se3Distance(T.vertex(id).c.object, target, weight) +
+                               T.switchPenalty() * T.vertex(id).switches,
+                           id);
+      std::sort(all.begin(), all.end());
+      for (int k : {1, 2, 5}) {
+        std::vector<int> expected;
+        for (int i = 0; i < k && i < static_cast<int>(all.size()); ++i) expected.push_back(all[i].second);
+        EXPECT_EQ(T.nearest(0, target, k, budget), expected) << "trial " << trial << " query " << query << " k " << k;
+      }
+    }
+  }
+}

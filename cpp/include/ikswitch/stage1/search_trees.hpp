@@ -15,6 +15,7 @@
 // constructed trees.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <vector>
 
 #include "ikswitch/stage1/global_path.hpp"
@@ -88,6 +89,7 @@ class SearchTrees {
 
  private:
   std::vector<TreeVertex> vertices_;
+  std::vector<Eigen::Quaterniond> rotations_;  ///< per vertex: its object orientation (for nearest)
   std::vector<int> members_[2];
   double rotation_weight_;
   double switch_penalty_ = 0.0;
