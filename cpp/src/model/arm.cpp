@@ -338,6 +338,29 @@ void Arm::ik(const Pose& T, std::vector<Eigen::VectorXd>& out) const {
     out = ikNumeric(T);
 }
 
+std::optional<Eigen::VectorXd> Arm::ikNearest(const Pose& T, const Eigen::VectorXd& from) const {
+  checkTarget(T, "ikNearest");
+  if (from.size() != dof()) throw InvalidInput("ikNearest: 'from' has " + std::to_string(from.size()) + " joints, arm '" +
+                                               name_ + "' has " + std::to_string(dof()));
+  Eigen::VectorXd best;
+  if (redundant_ && hasAnalyticIk()) {
+    if (!redundant_->solveNearest(base_pose_.inverse() * T, lower_, upper_, from, best)) return std::nullopt;
+    return best;
+  }
+  std::vector<Eigen::VectorXd> sols;
+  ik(T, sols);
+  double best_d = std::numeric_limits<double>::infinity();
+  for (const auto& q : sols) {
+    const double d = (q - from).cwiseAbs().maxCoeff();
+    if (d < best_d) {
+      best_d = d;
+      best = q;
+    }
+  }
+  if (sols.empty()) return std::nullopt;
+  return best;
+}
+
 std::vector<Eigen::VectorXd> Arm::ikAt(const Pose& T, double value) const {
   checkTarget(T, "ikAt");
   if (!redundant_)

@@ -1,6 +1,8 @@
 #include "model/redundant_ik.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "model/analytic_ik.hpp"
 
@@ -50,6 +52,21 @@ RedundantIk::RedundantIk(const std::vector<ArmJoint>& joints, const Pose& tip_of
   }
   if (prismatic) description_ = "the chain has a prismatic joint";
   if (analytic_) description_ = family;
+  // Refinement: at level L the centres of the 2^L sub-cells of each cell, odd
+  // multiples of cell / 2^(L+1) from the cell's edge (never a centre of a coarser level).
+  constexpr int kLevels = 4;
+  for (int level = 1; level <= kLevels && cell_ > 0 && analytic_; ++level) {
+    const int parts = 1 << level;
+    refined_.emplace_back();
+    for (double centre : values_) {
+      for (int k = 1; k < 2 * parts; k += 2) {
+        const double v = centre - cell_ / 2 + k * cell_ / (2 * parts);
+        std::string reason;
+        if (auto s = makeAnalytic6(freezeJoint(geometry_, joint_, v), reason, false))
+          refined_.back().push_back({v, std::move(s)});
+      }
+    }
+  }
 }
 
 void RedundantIk::solveAnalytic(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
@@ -62,23 +79,61 @@ void RedundantIk::solveAnalytic(const Pose& T, const Eigen::VectorXd& lo, const 
     solvers_[k]->solve(T, raw);
     expandBranches(raw, lo, hi, out, count, joint_, values_[k]);
   }
-  // Refinement: at level L the centres of the 2^L sub-cells of each cell, odd
-  // multiples of cell / 2^(L+1) from the cell's edge (never a centre of a coarser level).
-  constexpr int kLevels = 4;
-  std::string reason;
-  for (int level = 1; level <= kLevels && cell_ > 0 && count == first; ++level) {
-    const int parts = 1 << level;
-    for (double centre : values_) {
-      for (int k = 1; k < 2 * parts; k += 2) {
-        const double v = centre - cell_ / 2 + k * cell_ / (2 * parts);
-        auto s = makeAnalytic6(freezeJoint(geometry_, joint_, v), reason, false);
-        if (!s) continue;
-        raw.clear();
-        s->solve(T, raw);
-        expandBranches(raw, lo, hi, out, count, joint_, v);
+  // The refinement (built in the constructor), level by level until one gives a solution.
+  for (size_t level = 0; level < refined_.size() && count == first; ++level) {
+    for (const Refined& r : refined_[level]) {
+      raw.clear();
+      r.solver->solve(T, raw);
+      expandBranches(raw, lo, hi, out, count, joint_, r.value);
+    }
+  }
+}
+
+bool RedundantIk::solveNearest(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                               const Eigen::VectorXd& from, Eigen::VectorXd& best) const {
+  const double f = from[joint_];
+  std::vector<size_t> order(values_.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return std::abs(values_[a] - f) < std::abs(values_[b] - f); });
+  // (distance, value index, position in its list): the least is what a scan of the
+  // whole list in its order (values in order, each value's branches in order) keeps.
+  double best_d = std::numeric_limits<double>::infinity();
+  size_t best_k = 0, best_i = 0;
+  bool found = false;
+  std::vector<Solution6> raw;
+  raw.reserve(16);
+  std::vector<Eigen::VectorXd> sols;
+  for (size_t k : order) {
+    if (std::abs(values_[k] - f) > best_d) break;  // every later value is farther still
+    raw.clear();
+    solvers_[k]->solve(T, raw);
+    size_t count = 0;
+    expandBranches(raw, lo, hi, sols, count, joint_, values_[k]);
+    for (size_t i = 0; i < count; ++i) {
+      const double d = (sols[i] - from).cwiseAbs().maxCoeff();
+      if (d < best_d || (d == best_d && (k < best_k || (k == best_k && i < best_i)))) {
+        best_d = d;
+        best_k = k;
+        best_i = i;
+        best = sols[i];
+        found = true;
       }
     }
   }
+  if (found) return true;
+  // No value has a solution: the refinement of solveAnalytic, scanned in its order.
+  size_t count = 0;
+  solveAnalytic(T, lo, hi, sols, count);
+  for (size_t i = 0; i < count; ++i) {
+    const double d = (sols[i] - from).cwiseAbs().maxCoeff();
+    if (d < best_d) {
+      best_d = d;
+      best = sols[i];
+      found = true;
+    }
+  }
+  return found;
 }
 
 void RedundantIk::solveAt(const Arm& arm, const Pose& T, double value, int restarts, unsigned seed,

@@ -39,6 +39,14 @@ class RedundantIk {
   /// Written into out[count], ... as expandBranches does.
   void solveAnalytic(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
                      std::vector<Eigen::VectorXd>& out, size_t& count) const;
+  /// The solution of solveAnalytic's list nearest to `from` in the largest joint
+  /// difference (the first in the list's order among equally near ones): the values
+  /// are solved nearest to from[joint] first, until the next one is farther from it
+  /// than the best solution found (its solutions would be too: the held joint is the
+  /// value itself). When none of the values has a solution, solveAnalytic's list
+  /// (with its refinement) is scanned. False when there is no solution.
+  bool solveNearest(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const Eigen::VectorXd& from,
+                    Eigen::VectorXd& best) const;
   /// The same at one value of the held joint, closed form when it applies there, else numeric.
   void solveAt(const Arm& arm, const Pose& T, double value, int restarts, unsigned seed,
                std::vector<Eigen::VectorXd>& out) const;
@@ -60,6 +68,14 @@ class RedundantIk {
   double cell_ = 0.0;
   std::vector<std::shared_ptr<const Analytic6>> solvers_;  // per value
   std::vector<std::shared_ptr<const NumericIk>> numeric_;  // per value
+  // The refinement's values and their solvers, level by level in solveAnalytic's
+  // order (built once: they do not depend on the pose, and building one costs
+  // more than a solve with it).
+  struct Refined {
+    double value;
+    std::shared_ptr<const Analytic6> solver;
+  };
+  std::vector<std::vector<Refined>> refined_;
   bool analytic_ = false;
   std::string description_;
 };

@@ -132,12 +132,9 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::descend(TrackerWorksp
     CompositeConfig at = from;
     at.object = place.pose;
     for (int i = 0; i < system_->numArms(); ++i) {
-      const auto sols = system_->arm(i).ik(system_->tcpTarget(i, place.pose));
-      if (sols.empty()) return std::nullopt;
-      const Eigen::VectorXd* best = &sols.front();
-      for (const auto& q : sols)
-        if ((q - from.q[i]).cwiseAbs().maxCoeff() < (*best - from.q[i]).cwiseAbs().maxCoeff()) best = &q;
-      at.q[i] = *best;
+      auto q = system_->arm(i).ikNearest(system_->tcpTarget(i, place.pose), from.q[i]);
+      if (!q) return std::nullopt;
+      at.q[i] = std::move(*q);
     }
     if (!system_->isValid(ws.collision, at, touching)) return std::nullopt;
   }
@@ -288,20 +285,7 @@ std::optional<Eigen::VectorXd> SwitchPlanner::branchSolution(int arm_index, cons
                                                              const Eigen::VectorXd& from) const {
   const Arm& arm = system_->arm(arm_index);
   const Pose tcp = system_->tcpTarget(arm_index, object);
-  if (arm.hasAnalyticIk()) {
-    const auto sols = arm.ik(tcp);
-    const Eigen::VectorXd* best = nullptr;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (const auto& q : sols) {
-      const double d = (q - from).cwiseAbs().maxCoeff();
-      if (d < best_d) {
-        best_d = d;
-        best = &q;
-      }
-    }
-    if (!best) return std::nullopt;
-    return *best;
-  }
+  if (arm.hasAnalyticIk()) return arm.ikNearest(tcp, from);
   // No analytic solver (redundant arms): the local solution reached from `from`
   // (numeric multi-start IK would cost far more than the screening saves).
   DiffIkOptions dik = tracker_->options().diff_ik;

@@ -444,3 +444,37 @@ TEST(IkFamilies, SevenDofIkSwitchPicksAnotherSolution) {
     }
   EXPECT_GE(switches, 1) << "no rotation drove an arm into a joint limit";
 }
+
+// ikNearest is the scan of ik() it replaces: the solution with the least largest
+// joint difference from `from`, the first of ik()'s order among equals, for 7-joint
+// arms (whose closed form it solves at fewer redundancy values) and 6-joint ones,
+// from configurations near a solution and far from every one, and none when ik()
+// has none.
+TEST(IkFamilies, IkNearestIsTheNearestOfAllSolutions) {
+  REQUIRE_ROBOT_DATA();
+  std::mt19937 rng(11);
+  for (const Arm& arm : {robots::panda(), robots::iiwa(), robots::ur("ur5")}) {
+    int solved = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      const Pose T = arm.fk(robots::randomQ(arm, rng));
+      Eigen::VectorXd from = robots::randomQ(arm, rng);
+      const auto all = arm.ik(T);
+      if (trial % 2 && !all.empty())  // near a solution: its redundancy value's neighbours decide
+        from = all[trial % all.size()] + 0.05 * Eigen::VectorXd::Random(arm.dof());
+      const Eigen::VectorXd* expected = nullptr;
+      for (const auto& q : all)
+        if (!expected || (q - from).cwiseAbs().maxCoeff() < (*expected - from).cwiseAbs().maxCoeff()) expected = &q;
+      const auto got = arm.ikNearest(T, from);
+      ASSERT_EQ(got.has_value(), expected != nullptr) << arm.name() << " trial " << trial;
+      if (got) {
+        EXPECT_EQ(*got, *expected) << arm.name() << " trial " << trial;
+        ++solved;
+      }
+    }
+    EXPECT_GT(solved, 150) << arm.name();
+    Pose far = Pose::Identity();
+    far.translation() << 5, 0, 0;
+    EXPECT_FALSE(arm.ikNearest(far, Eigen::VectorXd::Zero(arm.dof())).has_value()) << arm.name();
+    EXPECT_THROW(arm.ikNearest(far, Eigen::VectorXd::Zero(arm.dof() + 1)), ikswitch::InvalidInput) << arm.name();
+  }
+}

@@ -149,6 +149,11 @@ class Arm {
   /// The same into `out`, reusing the joint vectors already there (no allocation
   /// for a caller that keeps `out` between calls and gets as many solutions).
   void ik(const Pose& T, std::vector<Eigen::VectorXd>& out) const;
+  /// The solution of ik(T) nearest to `from` in the largest joint difference (the
+  /// first of ik()'s order among equally near ones), or none. The same answer as a
+  /// scan of ik(T); a 7-joint arm's closed form solves only at the redundancy values
+  /// that can hold a nearer solution (nearest values first).
+  std::optional<Eigen::VectorXd> ikNearest(const Pose& T, const Eigen::VectorXd& from) const;
   /// The numeric solver alone: `restarts` random starts (seeded), deduplicated
   /// (7 joints: at each redundancy value, `restarts` starts each).
   std::vector<Eigen::VectorXd> ikNumeric(const Pose& T, int restarts = 64, unsigned seed = 1) const;
