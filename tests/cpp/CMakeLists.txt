@@ -19,6 +19,7 @@ add_executable(ikswitch_cpp_tests
   stage2/test_static_equilibrium.cpp
   stage2/test_placement.cpp
   timing/test_segment_timing.cpp
+  timing/test_post_processing.cpp
   baseline/test_closed_chain_constraint.cpp
   baseline/test_constrained_planner.cpp)
 # fcl: the mesh filters test checks the world against plain FCL.

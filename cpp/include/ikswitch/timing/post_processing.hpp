@@ -30,7 +30,9 @@ std::vector<PlanSegment> mergeTransfers(std::vector<PlanSegment> segments);
 /// configurations: from configuration i straight to configuration j's object
 /// pose (j >= i + 3) by `tracker`, kept when every arm arrives within 1e-3 rad
 /// of configuration j (which then ends the replacement) and the summed joint
-/// path length is shorter. Draws from `rng`; stops early once `stop` (may be
+/// path length is shorter. A draw with no turn of the object's motion between i
+/// and j is not tracked (the object already moves on the tracker's straight line
+/// there: the shortcut would be the same motion). Draws from `rng`; stops early once `stop` (may be
 /// empty) returns true (shortcuts are optional: the plan is valid without them).
 void shortcutTransfers(std::vector<PlanSegment>& segments, const ClosedChainTracker& tracker, TrackerWorkspace& ws,
                        std::mt19937_64& rng, int attempts, const std::function<bool()>& stop);
