@@ -298,8 +298,11 @@ std::optional<Eigen::VectorXd> SwitchPlanner::branchSolution(int arm_index, cons
 PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const SwitchRequest& req,
                                                const Placement& place) const {
   // Cheapest first: the arms' IK solutions at the placement (closed form, or a few
-  // differential IK steps), then the static-equilibrium LPs (some 1.3M instructions
-  // each with Clp: most of the screening's time), then the collision checks. Which
+  // differential IK steps), then the collision checks of the arms there, then the
+  // static-equilibrium LPs (some 1.3M instructions each with Clp: most of the
+  // screening's time). Many placements of a request put a gripper within the
+  // clearance of the support (the grasps fix where the fingers are on the object, so
+  // every placement on that face does), and those now fail before their LP. Which
   // placements pass, and their margins, do not depend on the order; only the reason
   // given for one that fails both reach and equilibrium does.
   PlacementScreen out;
@@ -338,6 +341,10 @@ PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const Switc
     (side == &req.before ? out.before_at : out.after_at) = at;
   }
   out.reach_margin = std::min(1.0, out.reach_margin);
+  CollisionQuery touching;
+  touching.object_environment = false;  // the object rests on the support
+  for (const CompositeConfig* c : {&out.before_at, &out.after_at})
+    if (!system_->isValid(ws.collision, *c, touching)) return unreachable();
   out.equilibrium_margin = 1.0;
   for (int j : req.arms) {
     out.equilibrium.push_back(equilibrium(place.pose, place.contacts, j));
@@ -352,10 +359,6 @@ PlacementScreen SwitchPlanner::screenPlacement(TrackerWorkspace& ws, const Switc
           std::min(out.equilibrium_margin, 1.0 - s * options_.statics_safety_factor / options_.max_grip_force);
   }
   out.equilibrium_margin = std::max(0.0, out.equilibrium_margin);
-  CollisionQuery touching;
-  touching.object_environment = false;  // the object rests on the support
-  for (const CompositeConfig* c : {&out.before_at, &out.after_at})
-    if (!system_->isValid(ws.collision, *c, touching)) return unreachable();
   return out;
 }
 
