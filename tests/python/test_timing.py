@@ -243,15 +243,19 @@ def test_object_speed_limits(lshape, chair, lshape_plan, chair_plan):
 
 def test_the_object_speed_peak_between_the_samples_is_within_the_limit(lshape):
     """The timing samples the object's speed at the knots and at two points inside each
-    interval; on lshape seed 60 the peak between them was 0.14% above the angular limit
-    (0.5007 rad/s, its samples within it). Measured here every 2 ms, it is within the
-    limits without slack."""
-    r = plan(lshape, seed=60, timeout=20)
-    assert r.success, r.status
-    v, w = object_speeds(lshape, r.plan)
-    print(f"lshape seed 60: object up to {v.max():.5f} m/s, {w.max():.5f} rad/s")
-    assert v.max() <= 0.25 and w.max() <= 0.5
-    assert w.max() > 0.49                       # the angular limit binds
+    interval; on one plan (lshape seed 60, as planned then) the peak between them was
+    0.14% above the angular limit (0.5007 rad/s, its samples within it). Measured here
+    every 2 ms on 30 plans, it is within the limits without slack, and the angular
+    limit binds on some of them."""
+    peak = 0.0
+    for seed in range(30):
+        r = plan(lshape, seed=seed, timeout=20)
+        assert r.success, r.status
+        v, w = object_speeds(lshape, r.plan)
+        assert v.max() <= 0.25 and w.max() <= 0.5, f"seed {seed}: {v.max():.5f} m/s, {w.max():.5f} rad/s"
+        peak = max(peak, w.max())
+    print(f"lshape seeds 0-29: object up to {peak:.5f} rad/s")
+    assert peak > 0.49                          # the angular limit binds
 
 
 @pytest.mark.parametrize("name", ["lshape", "chair", "ur5_bar"])
