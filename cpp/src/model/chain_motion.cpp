@@ -51,9 +51,22 @@ class DampedInverse {
   explicit DampedInverse(const Jacobian& J, const Eigen::VectorXd& joint_scale = {})
       : J_(J), Jw_(weigh(J)), scale_(joint_scale) {
     if (scale_.size()) Jw_ = Jw_ * scale_.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(Jw_ * Jw_.transpose());
-    U_ = eig.eigenvectors();
+    const Eigen::Matrix<double, 6, 6> A = Jw_ * Jw_.transpose();
     const double e2 = kSingular * kSingular;
+    // Every singular value above kSingular (A - e2 I positive definite: an exact test,
+    // by Cholesky) leaves nothing damped but kDamping, and x = Jw^T (A + kDamping^2 I)^-1 b
+    // by a second Cholesky, some ten times cheaper than the eigendecomposition that the
+    // selective damping needs (most samples of a path are far from any singularity).
+    if (Eigen::LLT<Eigen::Matrix<double, 6, 6>>(A - e2 * Eigen::Matrix<double, 6, 6>::Identity()).info() ==
+        Eigen::Success) {
+      llt_.compute(A + kDamping * kDamping * Eigen::Matrix<double, 6, 6>::Identity());
+      if (llt_.info() == Eigen::Success) {
+        regular_ = true;
+        return;
+      }
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(A);
+    U_ = eig.eigenvectors();
     for (int i = 0; i < 6; ++i) {
       const double s2 = std::max(eig.eigenvalues()[i], 0.0);
       double l2 = kDamping * kDamping;
@@ -65,7 +78,8 @@ class DampedInverse {
   /// Whether a direction is damped (a singular value below kSingular).
   bool damped() const { return damped_; }
   Eigen::VectorXd solve(const Vector6d& b) const {
-    Eigen::VectorXd x = Jw_.transpose() * (U_ * weight_.cwiseProduct(U_.transpose() * weigh(b)));
+    Eigen::VectorXd x = regular_ ? Eigen::VectorXd(Jw_.transpose() * llt_.solve(weigh(b)))
+                                 : Eigen::VectorXd(Jw_.transpose() * (U_ * weight_.cwiseProduct(U_.transpose() * weigh(b))));
     if (scale_.size()) x = x.cwiseProduct(scale_);
     return x;
   }
@@ -81,6 +95,8 @@ class DampedInverse {
   const Jacobian& J_;
   Jacobian Jw_;
   Eigen::VectorXd scale_;
+  Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt_;  // of A + kDamping^2 I, when regular_
+  bool regular_ = false;                          // no singular value below kSingular
   Eigen::Matrix<double, 6, 6> U_;
   Vector6d weight_;
   bool damped_ = false;
