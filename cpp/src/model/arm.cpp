@@ -251,6 +251,71 @@ Pose Arm::fk(const Eigen::VectorXd& q) const {
   return T;
 }
 
+void Arm::fkJacobian(const Eigen::VectorXd& q, Pose& T, Eigen::Matrix<double, 6, Eigen::Dynamic>& J) const {
+  checkJointVector(q, dof(), "fkJacobian");
+  J.resize(6, dof());
+  std::vector<Eigen::Vector3d> z(dof()), p(dof());
+  T = base_pose_;
+  for (int i = 0; i < dof(); ++i) {
+    postMultiply(T, joints_[i].origin);
+    z[i] = T.linear() * joints_[i].axis;
+    p[i] = T.translation();
+    moveJoint(T, joints_[i], q[i]);
+  }
+  const Eigen::Vector3d tip = (T * tip_offset_).translation();
+  postMultiply(T, tip_offset_);
+  for (int i = 0; i < dof(); ++i) {
+    if (joints_[i].prismatic) {
+      J.col(i) << z[i], Eigen::Vector3d::Zero();
+    } else {
+      J.col(i) << z[i].cross(tip - p[i]), z[i];
+    }
+  }
+}
+
+Eigen::Matrix<double, 6, 1> Arm::jacobianRate(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
+  checkJointVector(q, dof(), "jacobianRate");
+  checkJointVector(qd, dof(), "jacobianRate");
+  // Joint i's axis z_i and point p_i are fixed in the link before it, which turns with
+  // w_i = sum_{j<i} z_j qd_j (revolute j) and whose point x moves with w_i x x + s_i,
+  // s_i = sum_{j<i} (-z_j qd_j x p_j) (revolute j) + z_j qd_j (prismatic j). So
+  // z_i' = w_i x z_i, p_i' = w_i x p_i + s_i, and the tip's p' = w x tip + s (all
+  // joints). A revolute column (z_i x (tip - p_i); z_i) changes at
+  // (z_i' x (tip - p_i) + z_i x (p' - p_i'); z_i'), a prismatic one (z_i; 0) at (z_i'; 0).
+  std::vector<Eigen::Vector3d> z(dof()), p(dof());
+  Pose T = base_pose_;
+  for (int i = 0; i < dof(); ++i) {
+    postMultiply(T, joints_[i].origin);
+    z[i] = T.linear() * joints_[i].axis;
+    p[i] = T.translation();
+    moveJoint(T, joints_[i], q[i]);
+  }
+  const Eigen::Vector3d tip = (T * tip_offset_).translation();
+  std::vector<Eigen::Vector3d> zd(dof()), pd(dof());
+  Eigen::Vector3d w = Eigen::Vector3d::Zero(), s = Eigen::Vector3d::Zero();
+  for (int i = 0; i < dof(); ++i) {
+    zd[i] = w.cross(z[i]);
+    pd[i] = w.cross(p[i]) + s;
+    if (joints_[i].prismatic) {
+      s += z[i] * qd[i];
+    } else {
+      w += z[i] * qd[i];
+      s -= (z[i] * qd[i]).cross(p[i]);
+    }
+  }
+  const Eigen::Vector3d tip_d = w.cross(tip) + s;
+  Eigen::Matrix<double, 6, 1> a = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int i = 0; i < dof(); ++i) {
+    if (joints_[i].prismatic) {
+      a.head<3>() += zd[i] * qd[i];
+    } else {
+      a.head<3>() += (zd[i].cross(tip - p[i]) + z[i].cross(tip_d - pd[i])) * qd[i];
+      a.tail<3>() += zd[i] * qd[i];
+    }
+  }
+  return a;
+}
+
 void Arm::framePoses(const Eigen::VectorXd& q, std::vector<Pose>& out) const {
   checkJointVector(q, dof(), "framePoses");
   out.resize(dof() + 1);

@@ -15,7 +15,6 @@ namespace {
 
 constexpr int kNewtonIterations = 6;
 constexpr double kNewtonTolerance = 1e-12;  // m and rad of the hand's pose error
-constexpr double kDifferenceStep = 1e-6;    // rad along qd, for dJ qd
 constexpr double kDamping = 1e-9;
 // Near a singularity of a follower (a UR5's wrist at q5 = 0, which a closed-chain
 // path may cross) the exact J^-1 grows like 1 / sigma along the singular direction
@@ -102,14 +101,6 @@ class DampedInverse {
   bool damped_ = false;
 };
 
-// dJ/dt qd, for the arm at q moving with qd.
-Vector6d jacobianRate(const Arm& arm, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-  const double speed = qd.norm();
-  if (speed == 0.0) return Vector6d::Zero();
-  const double eps = kDifferenceStep / speed;
-  return (arm.jacobian(q + eps * qd) - arm.jacobian(q - eps * qd)) * qd / (2 * eps);
-}
-
 // Throws InvalidInput unless the samples are finite and shaped as followLeader's
 // documentation says.
 void checkSamples(const ClosedChainSystem& sys, int leader, const std::vector<Eigen::MatrixXd>& q,
@@ -150,10 +141,10 @@ struct LeaderHand {
 LeaderHand leaderHand(const Arm& L, const Eigen::VectorXd& qL, const Eigen::VectorXd& qdL,
                       const Eigen::VectorXd& qddL) {
   LeaderHand h;
-  h.T = L.fk(qL);
-  const Jacobian JL = L.jacobian(qL);
+  Jacobian JL;
+  L.fkJacobian(qL, h.T, JL);
   h.V = JL * qdL;
-  h.A = JL * qddL + jacobianRate(L, qL, qdL);
+  h.A = JL * qddL + L.jacobianRate(qL, qdL);
   return h;
 }
 
@@ -192,11 +183,14 @@ Eigen::VectorXd limitScale(const Arm& F, const Eigen::VectorXd& q) {
 // below kNewtonTolerance or, with `all`, every one of kNewtonIterations (a map of
 // the guess and the target as smooth as the steps, for finite differences).
 Eigen::VectorXd newton(const Arm& F, const Pose& target, Eigen::VectorXd q, bool all, double& residual) {
-  Vector6d e = poseError(F.fk(q), target);
+  Pose T;
+  Jacobian J;
+  F.fkJacobian(q, T, J);
+  Vector6d e = poseError(T, target);
   for (int it = 0; it < kNewtonIterations && (all || e.cwiseAbs().maxCoeff() >= kNewtonTolerance); ++it) {
-    const Jacobian J = F.jacobian(q);
     q += DampedInverse(J, limitScale(F, q)).solve(e);
-    e = poseError(F.fk(q), target);
+    F.fkJacobian(q, T, J);
+    e = poseError(T, target);
   }
   residual = e.cwiseAbs().maxCoeff();
   return q;
@@ -227,11 +221,13 @@ void followSample(const ClosedChainSystem& sys, int leader, int f, Eigen::Index 
   const Eigen::VectorXd guess = out.q[f].row(j).transpose();
   double residual = 0.0;
   Eigen::VectorXd qf = newton(F, T_obj * sys.grasp(f), guess, false, residual);
-  const Jacobian Jf = F.jacobian(qf);
+  Pose Tf;
+  Jacobian Jf;
+  F.fkJacobian(qf, Tf, Jf);
   const Eigen::VectorXd scale = limitScale(F, qf);
   const DampedInverse inverse(Jf, scale);
   const Eigen::Vector3d w = h.V.tail<3>(), dw = h.A.tail<3>();
-  const Eigen::Vector3d r = F.fk(qf).translation() - h.T.translation();
+  const Eigen::Vector3d r = Tf.translation() - h.T.translation();
   Vector6d vf, af;
   vf << h.V.head<3>() + w.cross(r), w;
   // Toward the path's own motion: a redundant follower's self-motion (the positions
@@ -243,7 +239,7 @@ void followSample(const ClosedChainSystem& sys, int leader, int f, Eigen::Index 
                                               : Eigen::VectorXd::Zero(F.dof());
   Eigen::VectorXd qdf = inverse.solve(vf, qd_ref);
   af << h.A.head<3>() + dw.cross(r) + w.cross(w.cross(r)), dw;
-  Eigen::VectorXd qddf = inverse.solve(af - jacobianRate(F, qf, qdf), qdd_ref);
+  Eigen::VectorXd qddf = inverse.solve(af - F.jacobianRate(qf, qdf), qdd_ref);
   if (inverse.damped() || F.dof() > 6) {  // limitScale weighs redundant followers only
     const Arm& L = sys.arm(leader);
     const Eigen::VectorXd qL = in.q[leader].row(j).transpose(), qdL = in.qd.row(j).transpose(),

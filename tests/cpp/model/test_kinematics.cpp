@@ -3,6 +3,8 @@
 // Jacobian against finite differences, and the damped least-squares tracker.
 #include <gtest/gtest.h>
 
+#include <ikswitch/core/error.hpp>
+
 #include <cmath>
 
 #include "../test_common.hpp"
@@ -109,6 +111,34 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
       EXPECT_LT((J.col(i).tail<3>() - w).norm(), 1e-7);
     }
   }
+}
+
+TEST(Kinematics, FkJacobianAndJacobianRate) {
+  // fkJacobian gives fk's and jacobian's numbers; jacobianRate is the tip's
+  // acceleration on q(t) = q + t qd: linear by second differences of fk, angular by
+  // central differences of the angular velocity J(q(t)) qd.
+  const auto arm = test::vs060(test::translation(0.1, -0.5, 0.0));
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 50; ++k) {
+    const Eigen::VectorXd q = test::randomQ(arm, rng, 0.01);
+    Eigen::VectorXd qd(6);
+    for (int i = 0; i < 6; ++i) qd[i] = 2.0 * u(rng);
+    Pose T;
+    Eigen::Matrix<double, 6, Eigen::Dynamic> J;
+    arm.fkJacobian(q, T, J);
+    EXPECT_EQ(T.matrix(), arm.fk(q).matrix());
+    EXPECT_EQ(J, arm.jacobian(q));
+    const Eigen::Matrix<double, 6, 1> a = arm.jacobianRate(q, qd);
+    const double h = 1e-4;
+    const Eigen::Vector3d lin = (arm.fk(q + h * qd).translation() - 2 * T.translation() +
+                                 arm.fk(q - h * qd).translation()) / (h * h);
+    const Eigen::Vector3d ang = ((arm.jacobian(q + h * qd) - arm.jacobian(q - h * qd)) * qd).tail<3>() / (2 * h);
+    EXPECT_LT((a.head<3>() - lin).norm(), 1e-5 * (1 + lin.norm())) << k;
+    EXPECT_LT((a.tail<3>() - ang).norm(), 1e-6 * (1 + ang.norm())) << k;
+  }
+  EXPECT_TRUE(arm.jacobianRate(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(6)).isZero(0));
+  EXPECT_THROW(arm.jacobianRate(Eigen::VectorXd::Zero(6), Eigen::VectorXd::Zero(5)), ikswitch::InvalidInput);
 }
 
 TEST(Kinematics, DiffIkTracksSmallMotions) {

@@ -137,6 +137,12 @@ class Arm {
   void framePoses(const Eigen::VectorXd& q, std::vector<Pose>& out) const;
   /// Geometric Jacobian at the tip origin in world axes, rows (v; w).
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(const Eigen::VectorXd& q) const;
+  /// fk(q) and jacobian(q) from one pass along the chain (the same numbers).
+  void fkJacobian(const Eigen::VectorXd& q, Pose& T, Eigen::Matrix<double, 6, Eigen::Dynamic>& J) const;
+  /// dJ/dt(q, qd) qd: the tip's acceleration (v; w, world) at q moving with qd without
+  /// joint acceleration, in closed form (each joint axis turns with the links before
+  /// it and its point moves with them).
+  Eigen::Matrix<double, 6, 1> jacobianRate(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const;
 
   /// Every IK solution of the world tip pose `T` within the joint limits,
   /// 2*pi-shifted copies included. 6 joints: closed form for ortho-parallel arms
