@@ -125,7 +125,7 @@ def system_of(task) -> _core.ClosedChainSystem:
         arm_names=[a.name for a in task.arms],
         object_mass=None if obj.mass is None else float(obj.mass),
         object_com=None if obj.com is None else np.asarray(obj.com),
-        clearance=planning_clearance(task))
+        clearance=planning_clearance(task), self_clearance=self_clearance_of(task))
     object.__setattr__(task, "_ikswitch_system", system)  # tasks are immutable: cache it
     return system
 
@@ -143,6 +143,15 @@ def planning_clearance(task) -> float:
     :mod:`ikswitch.timing.parameters`), so that the clearance holds between them."""
     p = PARAMETERS["clearance_margin"]
     return clearance_of(task) + p.check((task.params or {}).get("clearance_margin", p.default))
+
+
+def self_clearance_of(task) -> float:
+    """The distance (m) the planner keeps between two links of one arm at its checked
+    states: the task's ``clearance_margin`` (the links must not touch, and between two
+    checked states they may come closer by up to what the margin covers, as for the
+    other pairs)."""
+    p = PARAMETERS["clearance_margin"]
+    return p.check((task.params or {}).get("clearance_margin", p.default))
 
 
 def goal_configurations(task) -> list:

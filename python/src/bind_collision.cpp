@@ -96,7 +96,8 @@ py::tuple pairTuple(const CollisionPairInfo& p) { return py::make_tuple(p.a, p.b
 /// CollisionWorld's constructor from Python's arguments (see its docstring).
 std::unique_ptr<CollisionWorld> makeWorld(std::vector<Arm> arms, const py::object& object_urdf,
                                           const py::object& environment, const py::object& arm_names,
-                                          const py::object& grasp_links, const py::object& allowed, double clearance) {
+                                          const py::object& grasp_links, const py::object& allowed, double clearance,
+                                          double self_clearance) {
   std::optional<RigidBody> obj;
   if (!object_urdf.is_none()) obj = toRigidBody(object_urdf, "object_urdf");
   auto env = toEnvironment(environment);
@@ -105,6 +106,7 @@ std::unique_ptr<CollisionWorld> makeWorld(std::vector<Arm> arms, const py::objec
   if (!grasp_links.is_none()) o.grasp_links = grasp_links.cast<std::vector<std::string>>();
   o.allowed_pairs = allowed.cast<std::vector<std::pair<std::string, std::string>>>();
   o.clearance = clearance;
+  o.self_clearance = self_clearance;
   return std::make_unique<CollisionWorld>(std::move(arms), std::move(obj), std::move(env), o);
 }
 
@@ -175,7 +177,7 @@ void bindCollision(py::module_& m) {
   py::class_<CollisionWorld> c(m, "CollisionWorld", R"doc(Collision checking (FCL) of arms, one grasped object and a static environment.
 
 CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=(),
-               clearance=0.0)
+               clearance=0.0, self_clearance=0.0)
   object_urdf: a URDF path or a RigidBody (RigidBody.from_urdf, to choose how it is read).
   environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
   grasp_links: links allowed to touch the object while their arm holds it
@@ -183,12 +185,13 @@ CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_lin
   allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
                  or an owner ("left", "object", "env").
   clearance: bodies of different groups (arms, object, environment) closer than this (m)
-             collide; links of one arm only in contact. A query may give its own.
+             collide. A query may give its own.
+  self_clearance: two links of one arm closer than this (m) collide (0: in contact only).
 Queries take holding (one flag per arm), object_environment, clearance (m; None: the world's)
 and resting_on (environment body names the object may touch).)doc");
   c.def(py::init(&makeWorld), py::arg("arms"), py::arg("object_urdf") = py::none(),
         py::arg("environment") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("grasp_links") = py::none(),
-        py::arg("allowed_pairs") = py::tuple(), py::arg("clearance") = 0.0);
+        py::arg("allowed_pairs") = py::tuple(), py::arg("clearance") = 0.0, py::arg("self_clearance") = 0.0);
   bindWorldContents(c);
   bindWorldQueries(c);
 }

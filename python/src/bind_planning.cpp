@@ -316,7 +316,8 @@ std::vector<SupportSurface> toSupports(const py::sequence& supports) {
 std::shared_ptr<ClosedChainSystem> makeSystem(std::vector<Arm> arms, const py::object& object_urdf,
                                               const py::sequence& grasps, const py::sequence& environment,
                                               const py::sequence& supports, const py::object& arm_names,
-                                              const py::object& mass, const py::object& com, double clearance) {
+                                              const py::object& mass, const py::object& com, double clearance,
+                                              double self_clearance) {
   RigidBody obj = toRigidBody(object_urdf, "object_urdf");
   if (!mass.is_none()) {
     obj.mass = mass.cast<double>();
@@ -332,6 +333,7 @@ std::shared_ptr<ClosedChainSystem> makeSystem(std::vector<Arm> arms, const py::o
   CollisionWorldOptions o;
   if (!arm_names.is_none()) o.arm_names = arm_names.cast<std::vector<std::string>>();
   o.clearance = clearance;
+  o.self_clearance = self_clearance;
   return std::make_shared<ClosedChainSystem>(std::move(arms), obj, G, std::move(env), sup, o);
 }
 
@@ -422,18 +424,19 @@ void bindSystem(py::module_& m) {
   py::class_<ClosedChainSystem, std::shared_ptr<ClosedChainSystem>> c(m, "ClosedChainSystem", R"doc(Arms holding one object with fixed grasps, in a static environment.
 
 ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
-                  object_mass=None, object_com=None, clearance=0.0)
+                  object_mass=None, object_com=None, clearance=0.0, self_clearance=0.0)
   object_urdf: a URDF path or a RigidBody.
   grasps: one object -> TCP 4x4 transform per arm.
   environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
   supports: dicts {name, pose (4x4, +z the normal), half_extents (x, y), friction}; each must lie
             on the top of environment bodies (support_bodies).
   clearance: least distance (m) between arms, object and environment in every check of the
-             planners (the object may touch only the support it is placed on).)doc");
+             planners (the object may touch only the support it is placed on).
+  self_clearance: least distance (m) between two links of one arm in those checks (0: contact only).)doc");
   c.def(py::init(&makeSystem),
         py::arg("arms"), py::arg("object_urdf"), py::arg("grasps"), py::arg("environment") = py::tuple(),
         py::arg("supports") = py::tuple(), py::arg("arm_names") = py::none(), py::arg("object_mass") = py::none(),
-        py::arg("object_com") = py::none(), py::arg("clearance") = 0.0);
+        py::arg("object_com") = py::none(), py::arg("clearance") = 0.0, py::arg("self_clearance") = 0.0);
   bindSystemContents(c);
   bindSystemKinematics(c);
 }

@@ -64,3 +64,28 @@ def test_world_without_object():
     assert not cell.world.in_collision([ZERO, ZERO])
     with pytest.raises(ValueError, match="no object"):
         cell.world.in_collision([ZERO, ZERO], object_pose=PARKED)
+
+
+def test_self_clearance_keeps_the_links_of_one_arm_apart():
+    """Two links of one arm collide once closer than self_clearance (the planner's
+    margin; 0: in contact only): against the closest self pair's distance from a world
+    that checks contact only, over random UR5 configurations."""
+    from ikswitch import tasks
+    arm = tasks.load("ur5_bar").make_arms()[0]
+    contact = ikswitch.CollisionWorld([arm])
+    s = 0.02
+    kept = ikswitch.CollisionWorld([arm], self_clearance=s)
+    rng = np.random.default_rng(5)
+    near = 0
+    for _ in range(300):
+        q = rng.uniform(np.maximum(arm.lower, -np.pi), np.minimum(arm.upper, np.pi))
+        d, a, b, kind = contact.distance([q])
+        assert kind in ("self", "none") or d > 0
+        if abs(d - s) < 1e-4:
+            continue  # too near the threshold to tell
+        assert kept.in_collision([q]) == (d < s), (d, a, b)
+        assert contact.in_collision([q]) == (d <= 0)
+        near += 0 < d < s
+    assert near > 5  # configurations with two links between contact and s apart
+    with pytest.raises(ValueError, match="self_clearance"):
+        ikswitch.CollisionWorld([arm], self_clearance=-1.0)

@@ -372,7 +372,7 @@ struct CollisionWorld::Impl {
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
   std::vector<std::pair<std::string, std::string>> reference_contacts;
-  double clearance = 0.0;
+  double clearance = 0.0, self_clearance = 0.0;
   fcl::CollisionRequestd request;
   // unsigned: for meshes checked as given, and for the clearance of pairs that do not penetrate
   fcl::DistanceRequestd distance_request, unsigned_distance_request;
@@ -690,6 +690,10 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
     throw InvalidInput("collision world: clearance must be a finite distance >= 0 (m), got " +
                        std::to_string(options.clearance));
   impl_->clearance = options.clearance;
+  if (!(options.self_clearance >= 0) || !std::isfinite(options.self_clearance))
+    throw InvalidInput("collision world: self_clearance must be a finite distance >= 0 (m), got " +
+                       std::to_string(options.self_clearance));
+  impl_->self_clearance = options.self_clearance;
   impl_->addBodies(arms_, object, environment, options.arm_names, options.grasp_links);
   impl_->makeNamesUnique();
   impl_->listPairs(options.allowed_pairs);
@@ -838,7 +842,7 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
     const int k = order[i];
     const auto& p = impl_->pairs[k];
     if (p.groups >= 0 && d.groups_apart[p.groups]) continue;
-    const double m = p.kind == PairKind::Self ? 0.0 : clearance;  // links of one arm: contact only
+    const double m = p.kind == PairKind::Self ? impl_->self_clearance : clearance;
     const Eigen::Vector3d &ca = d.centers[p.a], &cb = d.centers[p.b];
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars;

@@ -855,12 +855,13 @@ class Task:
         given), the object and the environment, with the clearance the planner checks
         its states with (the task's clearance and margin, ``params`` or the declared
         defaults: :func:`ikswitch.planner.planning_clearance`)."""
-        from ..planner import planning_clearance
+        from ..planner import planning_clearance, self_clearance_of
 
         arms = self.make_arms() if arms is None else arms
         return _core.CollisionWorld(arms, object_urdf=self.object.make_body(),
                                     environment=[(e.make_body(), np.array(e.pose)) for e in self.environment],
-                                    arm_names=self.arm_names, clearance=planning_clearance(self))
+                                    arm_names=self.arm_names, clearance=planning_clearance(self),
+                                    self_clearance=self_clearance_of(self))
 
     def check(self, budget: float = 20.0, out_dir=None, seed: int = 0, render: bool = True):
         """Is the task sound? A :class:`ikswitch.tasks.check.CheckReport`: per arm the IK

@@ -37,10 +37,13 @@ Collision clearance (the planner's collision world):
   groups (two arms, an arm and the object, an arm or the object and the
   environment) stays at least this far apart; the object touches only the
   support it is placed on, from the last ``clearance`` + 1 mm of its descent
-  to its lift-off. Links of one arm are checked for contact only.
+  to its lift-off. Links of one arm must not touch (the validator checks them
+  for contact).
 * ``clearance_margin`` (m, default 0.0005): the planner checks its states
   (tracking steps, descent steps, transit waypoints) with ``clearance`` +
-  ``clearance_margin``, so that the clearance also holds between two checked
+  ``clearance_margin``, and two links of one arm with ``clearance_margin``
+  (``ur5_bar`` seed 44 touched its forearm to its wrist, 0.0006 mm deep, between
+  two states checked for contact only), so that the clearance also holds between two checked
   states and on the timed spline through them, which leaves the straight
   joint-space line between waypoints by micrometres. The planner checks
   states, not motions: between two checked states a pair may lose up to the

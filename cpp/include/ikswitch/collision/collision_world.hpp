@@ -59,6 +59,9 @@ struct CollisionWorldOptions {
   bool skip_reference_contacts = true;
   /// Least distance (m) between bodies of different groups; 0: contact only.
   double clearance = 0.0;
+  /// Least distance (m) between two links of one arm (the pairs that are checked:
+  /// not adjacent, not in contact at the reference configuration); 0: contact only.
+  double self_clearance = 0.0;
 };
 
 struct CollisionQuery {
