@@ -195,7 +195,7 @@ class CollisionWorld:
     Collision checking (FCL) of arms, one grasped object and a static environment.
     
     CollisionWorld(arms, object_urdf=None, environment=(), arm_names=None, grasp_links=None, allowed_pairs=(),
-                   clearance=0.0)
+                   clearance=0.0, self_clearance=0.0)
       object_urdf: a URDF path or a RigidBody (RigidBody.from_urdf, to choose how it is read).
       environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
       grasp_links: links allowed to touch the object while their arm holds it
@@ -203,11 +203,12 @@ class CollisionWorld:
       allowed_pairs: (name, name) pairs never checked; a name is a body ("left/link3")
                      or an owner ("left", "object", "env").
       clearance: bodies of different groups (arms, object, environment) closer than this (m)
-                 collide; links of one arm only in contact. A query may give its own.
+                 collide. A query may give its own.
+      self_clearance: two links of one arm closer than this (m) collide (0: in contact only).
     Queries take holding (one flag per arm), object_environment, clearance (m; None: the world's)
     and resting_on (environment body names the object may touch).
     """
-    def __init__(self, arms: collections.abc.Sequence[Arm], object_urdf: typing.Any = None, environment: typing.Any = (), arm_names: typing.Any = None, grasp_links: typing.Any = None, allowed_pairs: typing.Any = (), clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, arms: collections.abc.Sequence[Arm], object_urdf: typing.Any = None, environment: typing.Any = (), arm_names: typing.Any = None, grasp_links: typing.Any = None, allowed_pairs: typing.Any = (), clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0, self_clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def checked_pairs(self, holding: typing.Any = None, object_environment: bool = True) -> list:
         ...
@@ -245,7 +246,7 @@ class ClosedChainSystem:
     Arms holding one object with fixed grasps, in a static environment.
     
     ClosedChainSystem(arms, object_urdf, grasps, environment=(), supports=(), arm_names=None,
-                      object_mass=None, object_com=None, clearance=0.0)
+                      object_mass=None, object_com=None, clearance=0.0, self_clearance=0.0)
       object_urdf: a URDF path or a RigidBody.
       grasps: one object -> TCP 4x4 transform per arm.
       environment: URDF paths or RigidBody objects, or (either, 4x4 pose) pairs.
@@ -253,8 +254,9 @@ class ClosedChainSystem:
                 on the top of environment bodies (support_bodies).
       clearance: least distance (m) between arms, object and environment in every check of the
                  planners (the object may touch only the support it is placed on).
+      self_clearance: least distance (m) between two links of one arm in those checks (0: contact only).
     """
-    def __init__(self, arms: collections.abc.Sequence[Arm], object_urdf: typing.Any, grasps: collections.abc.Sequence, environment: collections.abc.Sequence = (), supports: collections.abc.Sequence = (), arm_names: typing.Any = None, object_mass: typing.Any = None, object_com: typing.Any = None, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, arms: collections.abc.Sequence[Arm], object_urdf: typing.Any, grasps: collections.abc.Sequence, environment: collections.abc.Sequence = (), supports: collections.abc.Sequence = (), arm_names: typing.Any = None, object_mass: typing.Any = None, object_com: typing.Any = None, clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0, self_clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def follow_leader(self, leader: typing.SupportsInt | typing.SupportsIndex, q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], qd_leader: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], qdd_leader: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> dict:
         """
