@@ -41,9 +41,8 @@ Collision clearance (the planner's collision world):
   for contact).
 * ``clearance_margin`` (m, default 0.0005): the planner checks its states
   (tracking steps, descent steps, transit waypoints) with ``clearance`` +
-  ``clearance_margin``, and two links of one arm with ``clearance_margin``
-  (``ur5_bar`` seed 44 touched its forearm to its wrist, 0.0006 mm deep, between
-  two states checked for contact only), so that the clearance also holds between two checked
+  ``clearance_margin`` (two links of one arm: ``ikswitch.planner.SELF_CLEARANCE``,
+  0.01 mm), so that the clearance also holds between two checked
   states and on the timed spline through them, which leaves the straight
   joint-space line between waypoints by micrometres. The planner checks
   states, not motions: between two checked states a pair may lose up to the
