@@ -251,17 +251,30 @@ Pose Arm::fk(const Eigen::VectorXd& q) const {
   return T;
 }
 
+namespace {
+/// The walk along the chain at q that the Jacobian and its rate need: each joint's
+/// world axis z[i] and a point p[i] on it (before the joint moves), and the pose of
+/// the last joint's frame, returned.
+Pose jointAxes(const Pose& base, const std::vector<ArmJoint>& joints, const Eigen::VectorXd& q,
+               std::vector<Eigen::Vector3d>& z, std::vector<Eigen::Vector3d>& p) {
+  z.resize(joints.size());
+  p.resize(joints.size());
+  Pose T = base;
+  for (size_t i = 0; i < joints.size(); ++i) {
+    postMultiply(T, joints[i].origin);
+    z[i] = T.linear() * joints[i].axis;
+    p[i] = T.translation();
+    moveJoint(T, joints[i], q[i]);
+  }
+  return T;
+}
+}  // namespace
+
 void Arm::fkJacobian(const Eigen::VectorXd& q, Pose& T, Eigen::Matrix<double, 6, Eigen::Dynamic>& J) const {
   checkJointVector(q, dof(), "fkJacobian");
   J.resize(6, dof());
-  std::vector<Eigen::Vector3d> z(dof()), p(dof());
-  T = base_pose_;
-  for (int i = 0; i < dof(); ++i) {
-    postMultiply(T, joints_[i].origin);
-    z[i] = T.linear() * joints_[i].axis;
-    p[i] = T.translation();
-    moveJoint(T, joints_[i], q[i]);
-  }
+  std::vector<Eigen::Vector3d> z, p;
+  T = jointAxes(base_pose_, joints_, q, z, p);
   const Eigen::Vector3d tip = (T * tip_offset_).translation();
   postMultiply(T, tip_offset_);
   for (int i = 0; i < dof(); ++i) {
@@ -282,15 +295,8 @@ Eigen::Matrix<double, 6, 1> Arm::jacobianRate(const Eigen::VectorXd& q, const Ei
   // z_i' = w_i x z_i, p_i' = w_i x p_i + s_i, and the tip's p' = w x tip + s (all
   // joints). A revolute column (z_i x (tip - p_i); z_i) changes at
   // (z_i' x (tip - p_i) + z_i x (p' - p_i'); z_i'), a prismatic one (z_i; 0) at (z_i'; 0).
-  std::vector<Eigen::Vector3d> z(dof()), p(dof());
-  Pose T = base_pose_;
-  for (int i = 0; i < dof(); ++i) {
-    postMultiply(T, joints_[i].origin);
-    z[i] = T.linear() * joints_[i].axis;
-    p[i] = T.translation();
-    moveJoint(T, joints_[i], q[i]);
-  }
-  const Eigen::Vector3d tip = (T * tip_offset_).translation();
+  std::vector<Eigen::Vector3d> z, p;
+  const Eigen::Vector3d tip = (jointAxes(base_pose_, joints_, q, z, p) * tip_offset_).translation();
   std::vector<Eigen::Vector3d> zd(dof()), pd(dof());
   Eigen::Vector3d w = Eigen::Vector3d::Zero(), s = Eigen::Vector3d::Zero();
   for (int i = 0; i < dof(); ++i) {
@@ -329,23 +335,9 @@ void Arm::framePoses(const Eigen::VectorXd& q, std::vector<Pose>& out) const {
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> Arm::jacobian(const Eigen::VectorXd& q) const {
   checkJointVector(q, dof(), "jacobian");
-  Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, dof());
-  std::vector<Eigen::Vector3d> z(dof()), p(dof());
-  Pose T = base_pose_;
-  for (int i = 0; i < dof(); ++i) {
-    postMultiply(T, joints_[i].origin);
-    z[i] = T.linear() * joints_[i].axis;
-    p[i] = T.translation();
-    moveJoint(T, joints_[i], q[i]);
-  }
-  const Eigen::Vector3d tip = (T * tip_offset_).translation();
-  for (int i = 0; i < dof(); ++i) {
-    if (joints_[i].prismatic) {
-      J.col(i) << z[i], Eigen::Vector3d::Zero();
-    } else {
-      J.col(i) << z[i].cross(tip - p[i]), z[i];
-    }
-  }
+  Pose T;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J;
+  fkJacobian(q, T, J);
   return J;
 }
 
