@@ -149,10 +149,9 @@ def planning_clearance(task) -> float:
 #: states (they must not touch; the validator checks them for contact). Chosen from
 #: measurements: with none, ``ur5_bar`` seed 44 touched its forearm to its wrist
 #: between two checked states, 0.0006 mm deep (one of 250 plans of the five cells);
-#: with 0.01 mm its plans validate. The clearance margin's 0.5 mm would cost the UR5
-#: cells, whose tasks pass close to that forearm-wrist contact, 1.5 to 2.4 times
-#: their planning time (20 seeds each: ur5_bar 0.26 -> 0.38 s, ur5_trio 0.70 ->
-#: 1.70 s; 0.28 and 0.73 s at 0.01 mm).
+#: with 0.01 mm its plans validate. The clearance margin's 0.5 mm made ``ur5_trio``,
+#: whose task passes close to that forearm-wrist contact, 1.6 times slower (50
+#: seeds at its IK-switch limit: 1.02 -> 1.68 s mean; 1.05 s at 0.01 mm).
 SELF_CLEARANCE = 1e-5
 
 
