@@ -79,7 +79,15 @@ void RedundantIk::solveAnalytic(const Pose& T, const Eigen::VectorXd& lo, const 
     solvers_[k]->solve(T, raw);
     expandBranches(raw, lo, hi, out, count, joint_, values_[k]);
   }
+  if (count == first) solveRefined(T, lo, hi, out, count);
+}
+
+void RedundantIk::solveRefined(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                               std::vector<Eigen::VectorXd>& out, size_t& count) const {
   // The refinement (built in the constructor), level by level until one gives a solution.
+  const size_t first = count;
+  std::vector<Solution6> raw;
+  raw.reserve(16);
   for (size_t level = 0; level < refined_.size() && count == first; ++level) {
     for (const Refined& r : refined_[level]) {
       raw.clear();
@@ -122,9 +130,9 @@ bool RedundantIk::solveNearest(const Pose& T, const Eigen::VectorXd& lo, const E
     }
   }
   if (found) return true;
-  // No value has a solution: the refinement of solveAnalytic, scanned in its order.
+  // No value has a solution (each was solved above): solveAnalytic's refinement, in its order.
   size_t count = 0;
-  solveAnalytic(T, lo, hi, sols, count);
+  solveRefined(T, lo, hi, sols, count);
   for (size_t i = 0; i < count; ++i) {
     const double d = (sols[i] - from).cwiseAbs().maxCoeff();
     if (d < best_d) {

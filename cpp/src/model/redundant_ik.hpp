@@ -47,6 +47,10 @@ class RedundantIk {
   /// (with its refinement) is scanned. False when there is no solution.
   bool solveNearest(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi, const Eigen::VectorXd& from,
                     Eigen::VectorXd& best) const;
+  /// solveAnalytic's refinement alone (the half cells, quarter cells, ... until a level
+  /// gives a solution), appended as expandBranches does.
+  void solveRefined(const Pose& T, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                    std::vector<Eigen::VectorXd>& out, size_t& count) const;
   /// The same at one value of the held joint, closed form when it applies there, else numeric.
   void solveAt(const Arm& arm, const Pose& T, double value, int restarts, unsigned seed,
                std::vector<Eigen::VectorXd>& out) const;
