@@ -223,7 +223,7 @@ def _object_environment_verdicts(scene, task, T, clearance=0.003):
     from ikswitch.validate import collision
 
     scene.set_object(T)
-    support = collision._Support(task, scene.object_geometry)
+    support = collision._Support(task, scene.object_geometry, scene)
     out = {}
     for pr in collision.pairs_of(scene)[0]:
         if pr.kind == "object-environment":
@@ -263,6 +263,53 @@ def test_mesh_object_on_its_support_is_recognised_on_face_edge_and_corner(tmp_pa
         assert worst[0] == pytest.approx(0.001, abs=1e-5), (what, worst)
         worst, _ = _object_environment_verdicts(scene, task, _rod_on(R, (0.5, 0.5), 0.05))["env/block"]
         assert worst is not None and worst[0] == pytest.approx(0.0, abs=1e-6), (what, worst)
+
+
+def test_an_object_resting_across_a_body_flush_with_its_support(tmp_path):
+    """The chair frame resting on an edge of its hull on the board, that edge across the
+    top of the right pedestal, which is flush with the board (a placement of chair seed 6
+    in a benchmark). The hulls touch within their margins, PyBullet's penetration solver
+    turns the pair's normal off the board's, and the point counts as on the support
+    because with the frame lifted 5 mm the pair is 5 mm apart with its closest points on
+    the board's plane. A block standing on the board 1 mm beside the frame is still a
+    clearance violation, and 1 mm into the board the frame still sinks."""
+    from ikswitch.validate import collision
+
+    task = tasks.load("chair")
+    T = np.eye(4)
+    T[:3] = [[-0.590701506615844, -0.04322284337703864, -0.8057316649432217, 0.32784577747060933],
+             [-0.7968805310876664, -0.1255487363488959, 0.5909474883393904, 0.12032983479010202],
+             [-0.12670102310246123, 0.991145448767031, 0.03971838532959454, 0.04764274121167486]]
+    scene = Scene(SimpleNamespace(arms=[], object=task.object, environment=list(task.environment)))
+    V = scene.object_geometry[0]
+    W = V @ T[:3, :3].T + T[:3, 3]
+    T[2, 3] -= W[:, 2].min()                          # its lowest hull points on the board's top, z = 0
+    W = V @ T[:3, :3].T + T[:3, 3]
+    low = W[W[:, 2] < 1e-6]
+    assert len(low) == 2 and low[:, 0].min() < -0.25 < 0.25 < low[:, 0].max()   # across the pedestal's top
+    pair = next(pr for pr in collision.pairs_of(scene)[0] if pr.names == ("object", "env/pedestal_right"))
+    scene.set_object(T)
+    pts = scene.p.getClosestPoints(pair.a[0], pair.b[0], 0.01, pair.a[1], pair.b[1], physicsClientId=scene.cid)
+    assert min(pt[8] for pt in pts) < 0 and min(pt[7][2] for pt in pts) < collision._NORMAL_COS   # turned
+    on = _object_environment_verdicts(scene, task, T)
+    for link in ("env/pedestal_right", "env/support_surface"):
+        worst, near = on[link]
+        assert worst is None and near == pytest.approx(0.0, abs=1e-4), (link, worst, near)
+    sunk = T.copy()
+    sunk[2, 3] -= 0.001
+    worst, _ = _object_environment_verdicts(scene, task, sunk)["env/support_surface"]
+    assert worst is not None and "sinks" in worst[2] and worst[0] == pytest.approx(-0.001, abs=1e-4), worst
+
+    x = W[np.argmin(W[:, 0])]                         # the frame's point farthest in -x
+    assert 0 < x[2] < 0.1
+    (tmp_path / "block.urdf").write_text(
+        '<robot name="block"><link name="block"><collision><origin xyz="%.6f %.6f 0.05"/><geometry>'
+        '<box size="0.1 0.1 0.1"/></geometry></collision></link></robot>' % (x[0] - 0.001 - 0.05, x[1]))
+    scene = Scene(SimpleNamespace(arms=[], object=task.object, environment=list(task.environment) + [
+        tasks.EnvironmentSpec(str(tmp_path / "block.urdf"))]))
+    worst, near = _object_environment_verdicts(scene, task, T)["env/block"]
+    assert worst is not None and worst[1] == "clearance" and near is None, worst
+    assert worst[0] == pytest.approx(0.001, abs=1e-4), worst
 
 
 def test_panda_mesh_finger_pads_are_line_contacts():

@@ -23,7 +23,14 @@ touching (distance 0) or penetrating is a collision. Two contacts are allowed:
   than the clearance, down to touching, while the object rests (release,
   transit, grasp) and in the descent and lift of a transfer (its first and last
   stretches, while such points are within the clearance); it must not sink
-  more than :data:`SUPPORT_TOLERANCE` into the support.
+  more than :data:`SUPPORT_TOLERANCE` into the support. Where the object's
+  hull and an environment body's touch (within their margins), PyBullet's
+  penetration solver gives the normal, and at an edge of a body whose top lies
+  in the support plane (a pedestal flush with the board) it can be turned by
+  several degrees; such a point counts as on the support when, with the object
+  lifted by :data:`SUPPORT_LIFT` along the support's normal, the pair is that
+  much farther apart and its closest points (the hulls then apart, measured
+  exactly) lie on the support plane with its normal.
 
 Sampling: at the given samples (the validator's dense grid), each pair is
 re-measured before the motion of its two links, bounded from the joint and
@@ -50,6 +57,7 @@ from .statics import SUPPORT_TOLERANCE
 
 __all__ = ["Pair", "pairs_of", "check_samples"]
 QUERY_DISTANCE = 0.3        # m: distances measured up to this; farther pairs count as this far
+SUPPORT_LIFT = 0.005        # m: the lift that confirms a touching point with a turned normal is on a support
 _NORMAL_COS = 0.999         # a support point's normal within 2.6 deg of the support's
 
 
@@ -150,10 +158,38 @@ class _Support:
     than meshes and spheres), the reported point is taken on the environment's
     hull or its margin."""
 
-    def __init__(self, task, geometry=None):
+    def __init__(self, task, geometry=None, scene=None):
         self.planes = [(np.asarray(s.pose, dtype=float), np.asarray(s.half_extents, dtype=float), s.name)
                        for s in task.supports]
         self.geometry = geometry            # (hull vertices (k, 3), spheres), object frame; or None
+        self.scene = scene                  # to re-measure a pair with the object lifted; or None
+
+    def confirmed_by_lift(self, pr, object_pose, d):
+        """The support plane on which the object at ``object_pose`` touches the
+        environment link of pair ``pr`` (distance ``d``), confirmed by lifting it
+        :data:`SUPPORT_LIFT` along the plane's normal: the pair is then that much
+        farther apart and every closest point lies on that plane; or None. The
+        object is put back at ``object_pose``."""
+        if self.scene is None or object_pose is None:
+            return None
+        T = np.asarray(object_pose, dtype=float)
+        sc = self.scene
+        try:
+            for S, _, name in self.planes:
+                lifted = T.copy()
+                lifted[:3, 3] += SUPPORT_LIFT * S[:3, 2]
+                sc.set_object(lifted)
+                pts = sc.p.getClosestPoints(pr.a[0], pr.b[0], QUERY_DISTANCE, pr.a[1], pr.b[1],
+                                            physicsClientId=sc.cid)
+                if not pts or min(pt[8] for pt in pts) + pr.pad < d + SUPPORT_LIFT - SUPPORT_TOLERANCE:
+                    continue
+                near = [pt for pt in pts if pt[8] + pr.pad < d + SUPPORT_LIFT + SUPPORT_TOLERANCE]
+                if all(self.name_of(pt[6], pt[7], pr.pad_b) == name
+                       for pt in near):
+                    return name
+        finally:
+            sc.set_object(T)
+        return None
 
     def surface_point(self, pt, pad, object_pose):
         """The closest point on the environment's own surface of a closest-points
@@ -235,6 +271,8 @@ def _measure(pr, pts, support, seg, clearance, stats, object_pose=None) -> tuple
         name = None
         if pr.kind == "object-environment":
             name = support.name_of(pt[6], pt[7], pr.pad_b, support.surface_point(pt, pr.pad, object_pose))
+            if name is None and d < clearance:
+                name = support.confirmed_by_lift(pr, object_pose, d)
         waived = name is not None and (not seg.transfer or seg.prefix)
         if name is not None:
             near = d if near is None else min(near, d)
@@ -272,7 +310,7 @@ def check_samples(scene, task, pairs, movers, joints, poses, holding, waivers, c
     transfer (first, last): whether the object may near its support in its first
     stretch (a lift) and its last one (a descent). ``label(k)`` names sample k."""
     p, cid = scene.p, scene.cid
-    support = _Support(task, getattr(scene, "object_geometry", None))
+    support = _Support(task, getattr(scene, "object_geometry", None), scene)
     poses = np.asarray(poses, dtype=float)
     C = _motions(scene, movers, joints, poses)
     active = [x for x, pr in enumerate(pairs) if pr.finger_of is None or not holding[pr.finger_of]]
