@@ -219,6 +219,7 @@ def plan(task: Task, *, seed: int = 1, timeout: float = 10.0, max_regrasps: int 
          limit_margin: float = FROM_TASK, regrasp_backoff: float = FROM_TASK,
          placement_tries: int = FROM_TASK, candidates_per_try: int = FROM_TASK,
          switch_family_failures: int = FROM_TASK, switch_family_tolerance: float = FROM_TASK,
+         placement_features: int = FROM_TASK,
          placement_perturbation: float = FROM_TASK, retreat_distance: float = FROM_TASK,
          transit_timeout: float = FROM_TASK, statics_safety_factor: float = FROM_TASK,
          shortcut_attempts: int = FROM_TASK,

@@ -79,33 +79,52 @@ struct Feature {
   double angle = 0.0;
 };
 
-/// The face whose outward normal is closest to the downward direction u.
-Feature faceFeature(const ConvexHull& h, const Eigen::Vector3d& u) {
-  Feature best;
-  double best_dot = -2;
-  for (size_t f = 0; f < h.faces.size(); ++f) {
-    const double d = h.faces[f].normal.dot(u);
-    if (d > best_dot) {
-      best_dot = d;
-      best.index = static_cast<int>(f);
-    }
-  }
-  const auto& face = h.faces[best.index];
-  best.target = face.normal;
-  best.vertices = face.vertices;
-  best.centre.setZero();
-  for (int v : face.vertices) best.centre += h.vertices[v];
-  best.centre /= static_cast<double>(face.vertices.size());
-  best.angle = angleBetween(u, best.target);
-  return best;
+/// The `count` features of `all` that need the least rotation, in that order
+/// (stable: ties keep their order).
+std::vector<Feature> leastRotation(std::vector<Feature> all, int count) {
+  std::stable_sort(all.begin(), all.end(), [](const Feature& a, const Feature& b) { return a.angle < b.angle; });
+  if (static_cast<int>(all.size()) > count) all.resize(count);
+  return all;
 }
 
-/// The edge reached by the least rotation of u into the (margin-shrunk) arc of
-/// the normals of its two faces: the edge then touches alone, parallel to the plane.
-Feature edgeFeature(const ConvexHull& h, const Topology& t, const Eigen::Vector3d& u, double margin) {
-  Feature best;
-  double best_low = -1e300;
-  best.angle = 1e300;
+/// The faces whose outward normals are closest to the downward direction u, the
+/// closest first (`count` of them at most).
+std::vector<Feature> faceFeatures(const ConvexHull& h, const Eigen::Vector3d& u, int count) {
+  std::vector<Feature> all;
+  for (size_t f = 0; f < h.faces.size(); ++f) {
+    const auto& face = h.faces[f];
+    Feature x;
+    x.index = static_cast<int>(f);
+    x.target = face.normal;
+    x.vertices = face.vertices;
+    x.centre.setZero();
+    for (int v : face.vertices) x.centre += h.vertices[v];
+    x.centre /= static_cast<double>(face.vertices.size());
+    x.angle = angleBetween(u, x.target);
+    all.push_back(std::move(x));
+  }
+  return leastRotation(std::move(all), count);
+}
+
+/// The `count` features of `all` needing the least rotation: first `all[best]` (the
+/// paper's choice for the contact type), then the others by rotation.
+std::vector<Feature> bestThenLeastRotation(std::vector<Feature> all, int best, int count) {
+  if (best < 0) return {};
+  std::vector<Feature> out{all[best]};
+  all.erase(all.begin() + best);
+  for (auto& f : leastRotation(std::move(all), count - 1)) out.push_back(std::move(f));
+  return out;
+}
+
+/// The edges reached by the least rotation of u into the (margin-shrunk) arc of
+/// the normals of their two faces (each edge then touches alone, parallel to the
+/// plane): first the paper's one (least rotation, the lowest among ties), then the
+/// others by rotation, `count` in all.
+std::vector<Feature> edgeFeatures(const ConvexHull& h, const Topology& t, const Eigen::Vector3d& u, double margin,
+                                  int count) {
+  std::vector<Feature> all;
+  int best = -1;
+  double best_low = -1e300, best_angle = 1e300;
   for (size_t e = 0; e < h.edges.size(); ++e) {
     const auto [a, b] = h.edges[e];
     const Eigen::Vector3d d = (h.vertices[b] - h.vertices[a]).normalized();
@@ -128,34 +147,40 @@ Feature edgeFeature(const ConvexHull& h, const Topology& t, const Eigen::Vector3
         phi = circ(pu - lo) <= circ(pu - hi) ? lo : hi;
       }
     }
-    const Eigen::Vector3d target = std::cos(phi) * n1 + std::sin(phi) * w;
-    const double angle = angleBetween(u, target);
-    const Eigen::Vector3d mid = 0.5 * (h.vertices[a] + h.vertices[b]);
-    const double low = u.dot(mid);  // larger = lower
-    if (angle < best.angle - 1e-12 || (angle < best.angle + 1e-12 && low > best_low)) {
-      best.index = static_cast<int>(e);
-      best.target = target;
-      best.vertices = {a, b};
-      best.centre = mid;
-      best.angle = angle;
+    Feature f;
+    f.index = static_cast<int>(e);
+    f.target = std::cos(phi) * n1 + std::sin(phi) * w;
+    f.vertices = {a, b};
+    f.centre = 0.5 * (h.vertices[a] + h.vertices[b]);
+    f.angle = angleBetween(u, f.target);
+    const double low = u.dot(f.centre);  // larger = lower
+    if (f.angle < best_angle - 1e-12 || (f.angle < best_angle + 1e-12 && low > best_low)) {
+      best = static_cast<int>(e);
+      best_angle = f.angle;
       best_low = low;
     }
+    all.push_back(std::move(f));
   }
-  return best;
+  return bestThenLeastRotation(std::move(all), best, count);
 }
 
-/// The lowest vertex (least rotation among ties); u is turned, if needed, along
-/// the geodesic towards the centre of the vertex's normal cone until it lies
+/// The vertices made to touch alone by the least rotation: u is turned, if needed,
+/// along the geodesic towards the centre of a vertex's normal cone until it lies
 /// `margin` inside the cone (every neighbour w: x . (v - w)/|v - w| >= sin margin).
-Feature vertexFeature(const ConvexHull& h, const Topology& t, const Eigen::Vector3d& u, double margin, double tie) {
+/// First the paper's one (the lowest vertex, the least rotation among ties), then
+/// the others by rotation, `count` in all.
+std::vector<Feature> vertexFeatures(const ConvexHull& h, const Topology& t, const Eigen::Vector3d& u, double margin,
+                                    double tie, int count) {
   double top = -1e300;
   for (const auto& v : h.vertices) top = std::max(top, u.dot(v));
-  Feature best;
-  best.angle = 1e300;
+  std::vector<Feature> all;
+  int best = -1;
+  double best_angle = 1e300;
   const double s = std::sin(margin);
   for (size_t i = 0; i < h.vertices.size(); ++i) {
     const Eigen::Vector3d& v = h.vertices[i];
-    if (u.dot(v) < top - tie) continue;
+    const bool lowest = u.dot(v) >= top - tie;
+    if (!lowest && count <= 1) continue;
     std::vector<Eigen::Vector3d> dirs;
     for (int w : t.neighbours[i]) dirs.push_back((v - h.vertices[w]).normalized());
     auto inside = [&](const Eigen::Vector3d& x) {
@@ -184,20 +209,24 @@ Feature vertexFeature(const ConvexHull& h, const Topology& t, const Eigen::Vecto
         }
       }
     }
-    const double angle = angleBetween(u, target);
-    if (angle < best.angle) {
-      best.index = static_cast<int>(i);
-      best.target = target;
-      best.vertices = {static_cast<int>(i)};
-      best.centre = v;
-      best.angle = angle;
+    Feature f;
+    f.index = static_cast<int>(i);
+    f.target = target;
+    f.vertices = {static_cast<int>(i)};
+    f.centre = v;
+    f.angle = angleBetween(u, target);
+    if (lowest && f.angle < best_angle) {
+      best = static_cast<int>(all.size());
+      best_angle = f.angle;
     }
+    all.push_back(std::move(f));
   }
-  return best;
+  return bestThenLeastRotation(std::move(all), best, count);
 }
 
 /// Throws InvalidInput naming the first placement option out of its range.
 void checkOptions(const PlacementOptions& o) {
+  if (o.features_per_type < 1) throw InvalidInput("placement: features_per_type must be >= 1");
   if (o.lateral_samples < 1) throw InvalidInput("placement: lateral_samples must be >= 1");
   if (!std::isfinite(o.lateral_perturbation) || o.lateral_perturbation < 0)
     throw InvalidInput("placement: lateral_perturbation must be finite and >= 0");
@@ -258,13 +287,15 @@ bool isAbove(const ConvexHull& hull, const Pose& X, const SupportPlane& plane, c
   return plane.inExtents(X * hull.vertices[lowest], o.lateral_perturbation + 1e-12);
 }
 
-/// The hull's feature of one contact type for the downward direction u (object frame);
-/// its index is negative when that type is switched off or has no feature.
-Feature contactFeature(Placement::Contact type, const ConvexHull& hull, const Topology& topo, const Eigen::Vector3d& u,
-                       const PlacementOptions& o, double tie) {
-  if (type == Placement::Contact::Face) return o.face ? faceFeature(hull, u) : Feature{};
-  if (type == Placement::Contact::Edge) return o.edge ? edgeFeature(hull, topo, u, o.feature_margin) : Feature{};
-  return o.vertex ? vertexFeature(hull, topo, u, o.feature_margin, tie) : Feature{};
+/// The hull's features of one contact type for the downward direction u (object
+/// frame), at most `features_per_type`; none when that type is switched off.
+std::vector<Feature> contactFeatures(Placement::Contact type, const ConvexHull& hull, const Topology& topo,
+                                     const Eigen::Vector3d& u, const PlacementOptions& o, double tie) {
+  const int k = o.features_per_type;
+  if (type == Placement::Contact::Face) return o.face ? faceFeatures(hull, u, k) : std::vector<Feature>{};
+  if (type == Placement::Contact::Edge)
+    return o.edge ? edgeFeatures(hull, topo, u, o.feature_margin, k) : std::vector<Feature>{};
+  return o.vertex ? vertexFeatures(hull, topo, u, o.feature_margin, tie, k) : std::vector<Feature>{};
 }
 
 /// The object at X turned about the feature's centre so that the feature's target
@@ -335,10 +366,11 @@ std::vector<Placement> placementCandidates(const ConvexHull& hull, const Pose& o
     if (!isAbove(hull, X, plane, o)) continue;
     const Eigen::Vector3d u = X.linear().transpose() * (-plane.n);  // downward direction, object frame
     for (Placement::Contact type : {Placement::Contact::Face, Placement::Contact::Edge, Placement::Contact::Vertex}) {
-      const Feature f = contactFeature(type, hull, topo, u, o, tie);
-      if (f.index < 0 || f.angle > o.max_rotation + 1e-12) continue;
-      const Pose P = restingPose(hull, X, f, plane);
-      appendShifted(out, hull, P, f, type, static_cast<int>(si), plane, o, rng);
+      for (const Feature& f : contactFeatures(type, hull, topo, u, o, tie)) {
+        if (f.index < 0 || f.angle > o.max_rotation + 1e-12) continue;
+        const Pose P = restingPose(hull, X, f, plane);
+        appendShifted(out, hull, P, f, type, static_cast<int>(si), plane, o, rng);
+      }
     }
   }
   return out;

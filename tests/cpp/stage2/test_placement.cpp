@@ -48,8 +48,10 @@ Pose tilted(double angle, const Vector3d& axis, const Vector3d& p) {
   return X;
 }
 
+/// One contact type, and of it the paper's feature only (the least rotation).
 PlacementOptions only(Placement::Contact type, int samples = 1) {
   PlacementOptions o;
+  o.features_per_type = 1;
   o.vertex = type == Placement::Contact::Vertex;
   o.edge = type == Placement::Contact::Edge;
   o.face = type == Placement::Contact::Face;
@@ -195,6 +197,7 @@ TEST(Placement, EdgeAndVertexContacts) {
   const auto all = placementCandidates(h, X, {floorSurface()}, rng, [] {
     PlacementOptions o;
     o.lateral_samples = 1;
+    o.features_per_type = 1;
     return o;
   }());
   ASSERT_EQ(all.size(), 3u);
@@ -206,6 +209,53 @@ TEST(Placement, EdgeAndVertexContacts) {
   PlacementOptions o = only(Placement::Contact::Face);
   o.max_rotation = 0.05;
   EXPECT_TRUE(placementCandidates(h, X, {floorSurface()}, rng, o).empty());
+}
+
+// features_per_type > 1: the paper's feature first, then the other features of its
+// type by rotation, each a placement of its own kind (a face flat, an edge or a vertex
+// touching alone, the rest of the hull above the plane).
+TEST(Placement, SeveralFeaturesPerType) {
+  const ConvexHull h = computeConvexHull(body(Shape::box(0.2, 0.3, 0.1)));
+  const Pose X = tilted(0.1, Vector3d(1, 2, 0), Vector3d(0.1, -0.05, 0.2));
+  for (auto type : {Placement::Contact::Face, Placement::Contact::Edge, Placement::Contact::Vertex}) {
+    std::mt19937_64 rng(3), rng1(3);
+    PlacementOptions o = only(type);
+    o.max_rotation = M_PI;
+    const auto first = placementCandidates(h, X, {floorSurface()}, rng1, o);
+    o.features_per_type = 3;
+    const auto ps = placementCandidates(h, X, {floorSurface()}, rng, o);
+    ASSERT_EQ(first.size(), 1u);
+    ASSERT_EQ(ps.size(), 3u);
+    EXPECT_EQ(ps[0].feature, first[0].feature);
+    EXPECT_TRUE(ps[0].pose.isApprox(first[0].pose, 1e-12));
+    const size_t touching = type == Placement::Contact::Face ? 4 : type == Placement::Contact::Edge ? 2 : 1;
+    for (size_t k = 0; k < ps.size(); ++k) {
+      EXPECT_EQ(ps[k].type, type);
+      EXPECT_EQ(ps[k].contacts.size(), touching);
+      const auto z = heights(h, ps[k].pose);
+      EXPECT_GE(minOf(z), -1e-9);
+      EXPECT_EQ(countNear(z, 1e-6), static_cast<int>(touching));
+      // The rotation is the one the placement applies.
+      EXPECT_NEAR(ikswitch::rotationAngle(ps[k].pose.linear(), X.linear()), ps[k].rotation, 1e-9);
+      for (size_t j = 0; j < k; ++j) EXPECT_NE(ps[j].feature, ps[k].feature);
+      if (k > 0) EXPECT_GE(ps[k].rotation, ps[0].rotation - 1e-12);
+      if (k > 1) EXPECT_GE(ps[k].rotation, ps[k - 1].rotation - 1e-12);
+    }
+  }
+  // The box's faces by rotation: the bottom (0.1 rad), then two sides (about pi/2).
+  std::mt19937_64 rng(4);
+  PlacementOptions o = only(Placement::Contact::Face);
+  o.features_per_type = 3;
+  o.max_rotation = M_PI;
+  const auto faces = placementCandidates(h, X, {floorSurface()}, rng, o);
+  ASSERT_EQ(faces.size(), 3u);
+  EXPECT_NEAR(faces[0].rotation, 0.1, 1e-9);
+  EXPECT_GT(faces[1].rotation, 1.3);
+  // Past max_rotation (pi/3 by default) only the bottom face is left.
+  o.max_rotation = M_PI / 3;
+  EXPECT_EQ(placementCandidates(h, X, {floorSurface()}, rng, o).size(), 1u);
+  o.features_per_type = 0;
+  EXPECT_THROW(placementCandidates(h, X, {floorSurface()}, rng, o), ikswitch::InvalidInput);
 }
 
 TEST(Placement, LateralPerturbations) {

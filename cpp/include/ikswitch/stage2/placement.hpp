@@ -35,6 +35,7 @@ struct Placement {
 
 struct PlacementOptions {
   int lateral_samples = 4;            ///< copies per feature; the first is not perturbed
+  int features_per_type = 3;          ///< features per contact type, least rotation first (paper: 1)
   double lateral_perturbation = 0.03; ///< m, radius of the disc of lateral perturbations
   bool vertex = true, edge = true, face = true;
   double max_rotation = M_PI / 3;     ///< rad, do not tilt more than this to make a feature touch
@@ -50,7 +51,15 @@ struct PlacementOptions {
 /// plane and not below it (1e-6 tolerance), and its projection within the
 /// surface extents grown by `lateral_perturbation`. Per surface, for each
 /// enabled contact type in the order Face, Edge, Vertex: the feature needing
-/// the least rotation (the one lowest along the surface normal) is chosen;
+/// the least rotation (the one lowest along the surface normal; the paper's
+/// choice) and then the next `features_per_type - 1` by rotation are chosen.
+/// More than one feature per type, because the paper's retries perturb the pose
+/// too little to change the feature (0.15 rad), so a request whose least-rotation
+/// features fail (a gripper meets the support: every placement on a face puts the
+/// fingers at the same height above it) failed in every retry, and stage 1 had to
+/// grow elsewhere. Measured over 50 seeds not used to choose it (100-149): the
+/// L-shape's failed requests 0.56 to 0.28 per run, the chair's 4.1 to 2.8, at 3
+/// features and 9 candidates per try against 1 and 6;
 ///  - Face: the face whose outward normal is closest to -n is turned to -n;
 ///  - Edge: the object is turned the least so that the edge is parallel to the
 ///    surface and the downward direction lies inside the arc of the normals of

@@ -46,7 +46,7 @@ namespace ikswitch {
 
 struct SwitchOptions {
   int placement_tries = 5;               ///< perturbed object poses tried per request (paper: 5)
-  int candidates_per_try = 6;            ///< placements (contact types, lateral shifts) tried per pose
+  int candidates_per_try = 9;            ///< placements (features, lateral shifts) tried per pose
   double pose_perturbation = 0.03;       ///< m, translation perturbation of the retries
   double rotation_perturbation = 0.15;   ///< rad, rotation perturbation of the retries
   PlacementOptions placement;
