@@ -8,7 +8,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Arm', 'ClosedChainSystem', 'CollisionWorld', 'InvalidInputError', 'RigidBody', 'SEGMENT_TIMING_DEFAULTS', 'TimingError', 'UnsupportedModelError', 'build_info', 'check_static_equilibrium', 'package_search_path', 'placement_candidates', 'placement_equilibrium', 'plan_constrained', 'plan_ikswitch', 'planner_parameters', 'quintic_interval_extrema', 'resolve_resource', 'time_segment', 'track']
+__all__: list[str] = ['Arm', 'ClosedChainSystem', 'CollisionWorld', 'InvalidInputError', 'RigidBody', 'SEGMENT_TIMING_DEFAULTS', 'TimingError', 'UnsupportedModelError', 'build_info', 'check_static_equilibrium', 'grasp_contact_model', 'package_search_path', 'placement_candidates', 'placement_equilibrium', 'plan_constrained', 'plan_ikswitch', 'planner_parameters', 'quintic_interval_extrema', 'resolve_resource', 'time_segment', 'track']
 class InvalidInputError(ValueError):
     pass
 class UnsupportedModelError(ValueError):
@@ -312,6 +312,10 @@ def build_info() -> dict:
 def check_static_equilibrium(mass: typing.SupportsFloat | typing.SupportsIndex, com_world: typing.Any, contacts: collections.abc.Sequence = (), grasps: collections.abc.Sequence = (), cone_edges: typing.SupportsInt | typing.SupportsIndex = 8) -> dict:
     """
     Static equilibrium LP (COIN-OR Clp): support contacts (point, normal into the object, friction) and parallel grasps (tcp pose, half width, finger friction, max grip force). Returns a dict.
+    """
+def grasp_contact_model(system: ClosedChainSystem) -> list:
+    """
+    Stage 2's model of each arm's grasp in the statics (dicts: half_width, the distance from the TCP to the object's surface along TCP y; pad_half_length, half the length along TCP x of the finger pads' line contacts, found in the hand's shapes).
     """
 def package_search_path(package_path: typing.Any = None) -> list[str]:
     """

@@ -99,4 +99,19 @@ void py_bind::bindStage2(py::module_& m) {
         py::arg("max_grip_force") = 100.0, py::arg("finger_friction") = 0.5,
         "Whether the object at object_pose on these support contacts is in static equilibrium held by every arm "
         "except `released` (stage 2's LP, with its grasp model).");
+  m.def("grasp_contact_model", [](const std::shared_ptr<ClosedChainSystem>& s) {
+          SwitchPlanner planner(s, std::make_shared<ClosedChainTracker>(s), SwitchOptions{});
+          py::list out;
+          for (int i = 0; i < s->numArms(); ++i) {
+            py::dict d;
+            d["half_width"] = planner.graspHalfWidths()[i];
+            d["pad_half_length"] = planner.padHalfLengths()[i];
+            out.append(d);
+          }
+          return out;
+        },
+        py::arg("system"),
+        "Stage 2's model of each arm's grasp in the statics (dicts: half_width, the distance from the TCP to "
+        "the object's surface along TCP y; pad_half_length, half the length along TCP x of the finger pads' "
+        "line contacts, found in the hand's shapes).");
 }

@@ -312,6 +312,31 @@ def test_an_object_resting_across_a_body_flush_with_its_support(tmp_path):
     assert worst[0] == pytest.approx(0.001, abs=1e-4), worst
 
 
+@pytest.mark.parametrize("name", ["lshape", "chair", "ur5_bar", "panda_rod", "ur5_trio"])
+def test_the_planners_grasp_model_is_the_validators(name):
+    """Stage 2's statics hold the object as the validator checks it: per arm the same
+    finger opening on the object (the planner from the URDF's collision box holding the
+    TCP or the object's hull, the validator from PyBullet's shapes) and the same pad
+    half length (the planner from the hand's URDF shapes on the last frame, the validator
+    from PyBullet's hulls of the hand's links): 10 mm for the VS060's and the UR5's box
+    fingers, 8.7 mm for the Panda's mesh fingers."""
+    from ikswitch import _core
+    from ikswitch.planner import system_of
+    from ikswitch.validate import grasp_half_widths
+    from ikswitch.validate.scene import scene_of
+
+    task = tasks.load(name)
+    planner = _core.grasp_contact_model(system_of(task))
+    with scene_of(task) as scene:
+        pads = [arm.pad_half_length for arm in scene.arms]
+    widths = grasp_half_widths(task)
+    assert len(planner) == len(pads) == task.num_arms
+    for mine, pad, (w_pos, w_neg) in zip(planner, pads, widths):
+        assert mine["pad_half_length"] == pytest.approx(pad, abs=1e-6)       # PyBullet's float vertices
+        assert mine["half_width"] == pytest.approx(0.5 * (w_pos + w_neg), abs=1e-6)
+        assert 0.008 < mine["pad_half_length"] <= 0.0100001
+
+
 def test_panda_mesh_finger_pads_are_line_contacts():
     """The Panda's fingers are meshes: each pad is a line contact along TCP x of half
     the extent of the finger's inner face (its OBJ's vertices within PAD_DEPTH of the

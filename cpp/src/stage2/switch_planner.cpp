@@ -34,6 +34,100 @@ double exitDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Ei
 }
 
 
+// m: a finger's pad is its surface within this of its innermost point along the
+// closing direction (TCP y); a flat box face is exactly at it, a slightly curved
+// mesh pad (the Panda's spans 0.11 mm) within it.
+constexpr double kPadDepth = 5e-4;
+
+// The corners of a box, 16-gon rings of a cylinder, a mesh's vertices, in the shape's
+// frame; nothing for a sphere (it touches at one point: no pad).
+std::vector<Eigen::Vector3d> shapePoints(const Shape& s) {
+  std::vector<Eigen::Vector3d> out;
+  if (s.type == Shape::Type::Box) {
+    for (int k = 0; k < 8; ++k)
+      out.push_back(0.5 * Eigen::Vector3d(k & 1 ? s.size.x() : -s.size.x(), k & 2 ? s.size.y() : -s.size.y(),
+                                          k & 4 ? s.size.z() : -s.size.z()));
+  } else if (s.type == Shape::Type::Cylinder) {
+    for (int k = 0; k < 16; ++k)
+      for (double z : {-0.5 * s.size.y(), 0.5 * s.size.y()})
+        out.emplace_back(s.size.x() * std::cos(k * M_PI / 8), s.size.x() * std::sin(k * M_PI / 8), z);
+  } else if (s.type == Shape::Type::Mesh && s.mesh) {
+    out = s.mesh->vertices;
+  }
+  return out;
+}
+
+// Does the convex hull of 2-D points hold the origin? Yes when no half-plane through
+// the origin holds them all: every angular gap between them, seen from the origin,
+// is below pi (a point at the origin holds it).
+bool holdsOrigin(const std::vector<Eigen::Vector2d>& pts) {
+  std::vector<double> a;
+  for (const auto& p : pts) {
+    if (p.norm() < 1e-12) return true;
+    a.push_back(std::atan2(p.y(), p.x()));
+  }
+  if (a.size() < 3) return false;
+  std::sort(a.begin(), a.end());
+  double gap = 2 * M_PI - (a.back() - a.front());
+  for (size_t k = 1; k < a.size(); ++k) gap = std::max(gap, a[k] - a[k - 1]);
+  return gap < M_PI - 1e-9;
+}
+
+// Half the length along TCP x of an arm's finger pads, the half length of each pad's
+// line contact in the statics (the smallest over the pads). A finger is a shape on
+// the arm's last frame lying on one side of the TCP along TCP y that the closing line
+// (the TCP's y axis) runs through; its pad the part within kPadDepth of its innermost
+// point along that line, and the pad's half length the least of its extents on both
+// sides of the TCP along TCP x. 0 (point contacts) for a hand without such shapes.
+// Written here (not taken from the validator): the validator must share no code with
+// the planner, and finds the pads in PyBullet's shapes on its own.
+double padHalfLength(const Arm& arm) {
+  const Pose to_tcp = arm.tipOffset().inverse();
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& ls : arm.linkShapes()) {
+    if (ls.frame != arm.dof()) continue;
+    std::vector<Eigen::Vector3d> v;
+    for (const auto& p : shapePoints(ls.placed.shape)) v.push_back(to_tcp * (ls.placed.local * p));
+    if (v.empty()) continue;
+    bool pos = true, neg = true;
+    std::vector<Eigen::Vector2d> xz;
+    for (const auto& p : v) {
+      pos = pos && p.y() > 0;
+      neg = neg && p.y() < 0;
+      xz.emplace_back(p.x(), p.z());
+    }
+    if (!(pos || neg) || !holdsOrigin(xz)) continue;
+    double inner = pos ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+    for (const auto& p : v) inner = pos ? std::min(inner, p.y()) : std::max(inner, p.y());
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const auto& p : v)
+      if (std::abs(p.y() - inner) <= kPadDepth) {
+        lo = std::min(lo, p.x());
+        hi = std::max(hi, p.x());
+      }
+    best = std::min(best, std::max(0.0, std::min(hi, -lo)));
+  }
+  return std::isfinite(best) ? best : 0.0;
+}
+
+// Exit distance of the ray p + t d (t > 0) from a convex hull holding p (infinity
+// when it does not leave it, which a bounded hull rules out).
+double hullExitDistance(const ConvexHull& h, const Eigen::Vector3d& p, const Eigen::Vector3d& d) {
+  double t = std::numeric_limits<double>::infinity();
+  for (const auto& f : h.faces) {
+    const double nd = f.normal.dot(d);
+    if (nd > 1e-12) t = std::min(t, f.normal.dot(h.vertices[f.vertices[0]] - p) / nd);
+  }
+  return t;
+}
+
+// Whether p lies in the convex hull (within tol).
+bool insideHull(const ConvexHull& h, const Eigen::Vector3d& p, double tol) {
+  for (const auto& f : h.faces)
+    if (f.normal.dot(p - h.vertices[f.vertices[0]]) > tol) return false;
+  return true;
+}
+
 // The object rests on its support (the bodies `resting`): it may touch those, and
 // keeps the clearance to the rest of the environment.
 CollisionQuery releasedQuery(int n_arms, int released, const std::vector<int>& resting) {
@@ -83,11 +177,15 @@ SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
     throw InvalidInput("IK-switch options: distances, timeouts, forces and friction must be positive");
   if (!(o.statics_safety_factor >= 1) || !std::isfinite(o.statics_safety_factor))
     throw InvalidInput("IK-switch options: statics_safety_factor must be a finite number >= 1");
+  if (!(o.pad_half_length < 0 || std::isfinite(o.pad_half_length)))
+    throw InvalidInput("IK-switch options: pad_half_length must be finite (negative: each arm's own)");
   hull_ = computeConvexHull(system_->object());
   for (int i = 0; i < system_->numArms(); ++i) {
-    // The finger pads close on the object surface along TCP y: find the box holding the TCP.
+    // The finger pads close on the object surface along TCP y: the box holding the
+    // TCP, else the object's convex hull (a mesh or a cylinder: exact for a convex
+    // object, the hull's surface for another).
     const Pose& G = system_->grasp(i);
-    double w = 0.02;  // fallback: no box contains the TCP
+    double w = -1;
     for (const auto& s : system_->object().shapes) {
       if (s.shape.type != Shape::Type::Box) continue;
       const Pose Li = s.local.inverse();
@@ -96,7 +194,15 @@ SwitchPlanner::SwitchPlanner(std::shared_ptr<const ClosedChainSystem> system,
       w = 0.5 * (exitDistance(p, d, s.shape.size) + exitDistance(p, -d, s.shape.size));
       break;
     }
+    if (w < 0 && insideHull(hull_, G.translation(), 1e-9)) {
+      const Eigen::Vector3d y = G.linear().col(1);
+      w = 0.5 * (hullExitDistance(hull_, G.translation(), y) + hullExitDistance(hull_, G.translation(), -y));
+    }
+    if (!(w >= 0 && std::isfinite(w)))
+      throw InvalidInput("grasp of arm '" + system_->armNames()[i] +
+                         "': its TCP is not inside the object (the fingers close on the object along TCP y)");
     half_widths_.push_back(w);
+    pad_half_lengths_.push_back(o.pad_half_length >= 0 ? o.pad_half_length : padHalfLength(system_->arm(i)));
   }
 }
 
@@ -110,7 +216,7 @@ EquilibriumResult SwitchPlanner::equilibrium(const Pose& object_pose, const std:
     GraspContactModel g;
     g.tcp = system_->tcpTarget(i, object_pose);
     g.half_width = half_widths_[i];
-    g.pad_half_length = options_.pad_half_length;
+    g.pad_half_length = pad_half_lengths_[i];
     g.friction = options_.finger_friction / k;
     g.max_grip_force = options_.max_grip_force / k;
     grasps.push_back(g);

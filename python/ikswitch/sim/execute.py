@@ -99,6 +99,10 @@ MISS_DISTANCE = 0.02
 #: all three axes, so that the error is not hidden by a symmetry of the task.
 DEFAULT_ERROR_DIRECTION = (1.0, 1.0, 1.0)
 _G = 9.81
+#: m: the lever that weighs a hand's moments against its forces in the load sharing
+#: (moments over this lever count as forces): a finger pad's half length, 1 cm
+#: (chosen; the reference hands' pads, 8.7-10 mm).
+_MOMENT_LEVER = 0.01
 
 
 def _real(x, what, minimum=None, strict=False) -> float:
@@ -429,9 +433,7 @@ def load_shares(points, c, W) -> list:
     centre of mass it asks each for a moment, opposite couples that only bend the
     object, and past the grip's torque turn it in the hands; one hand at the centre of
     mass of a bar and another at its end must not share its weight equally."""
-    from .world import PAD_HALF_LENGTH
-
-    L = np.diag([1.0] * 3 + [PAD_HALF_LENGTH ** 2] * 3)
+    L = np.diag([1.0] * 3 + [_MOMENT_LEVER ** 2] * 3)
     A = []
     for p in points:
         a = np.eye(6)

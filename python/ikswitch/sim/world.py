@@ -9,8 +9,8 @@ Grasp model
 -----------
 A grasp holds what the planner's grasp model holds (``GraspContactModel`` of
 the static-equilibrium check): the two finger pads at +-half width along the
-TCP y axis (where the fingers meet the object, from its collision boxes), each
-pad two contact points at +-``pad_half_length`` along TCP x, each of the four
+TCP y axis (where the fingers meet the object, from its collision boxes or hull), each
+pad two contact points at +-its half length along TCP x, each of the four
 points pressed with half the grip force F and holding, by friction, up to
 mu F / 2 (mu: the task's ``finger_friction``). In PyBullet each point is a
 point-to-point constraint between the hand (the ``gripper_base`` link, behind
@@ -112,12 +112,11 @@ SUBSTEPS = 4
 OBJECT_FRICTION = 1.0
 
 #: The planner's defaults of the grasp model (C++ SwitchOptions): grip force bound
-#: (N), finger pad - object friction, half length of a pad along TCP x (m), the
-#: pads' half opening when no box of the object holds the TCP (m).
+#: (N), finger pad - object friction. The pads' half length along TCP x and their
+#: half opening come from the planner's model of each arm's grasp
+#: (``_core.grasp_contact_model``: the hand's finger shapes, the object's geometry).
 DEFAULT_GRIP_FORCE = 100.0
 DEFAULT_FINGER_FRICTION = 0.5
-PAD_HALF_LENGTH = 0.01
-_FALLBACK_HALF_WIDTH = 0.02
 
 _HAND_LINK = "gripper_base"
 _SENSOR_JOINT = "ft_sensor_joint"
@@ -200,14 +199,15 @@ def _exit(p, d, size) -> float:
     return t
 
 
-def _finger_contacts(object_urdf, G) -> np.ndarray:
+def _finger_contacts(object_urdf, G, model) -> np.ndarray:
     """The four finger contact points of grasp G in its TCP frame (4, 3): where TCP +y and
-    -y leave the object's box that holds the TCP (as the planner's grasp model), at
-    +-PAD_HALF_LENGTH along TCP x."""
+    -y leave the object's box that holds the TCP, else at the planner's half opening
+    (``model``: one arm's ``_core.grasp_contact_model``, which finds it on the object's
+    hull), at +-the planner's pad half length along TCP x."""
     from .. import _core
 
     G = np.asarray(G, dtype=float)
-    w_plus = w_minus = _FALLBACK_HALF_WIDTH
+    w_plus = w_minus = float(model["half_width"])
     for shape in _core.RigidBody.from_urdf(object_urdf).shapes:
         if shape["type"] != "box":
             continue
@@ -220,7 +220,7 @@ def _finger_contacts(object_urdf, G) -> np.ndarray:
             continue
         w_plus, w_minus = _exit(p, d, size), _exit(p, -d, size)
         break
-    l = PAD_HALF_LENGTH
+    l = float(model["pad_half_length"])
     return np.array([[l, w_plus, 0.0], [-l, w_plus, 0.0], [l, -w_minus, 0.0], [-l, -w_minus, 0.0]])
 
 
@@ -374,7 +374,11 @@ class SimWorld:
         params = task.params or {}
         self.grip_force = float(params.get("max_grip_force", DEFAULT_GRIP_FORCE))
         self.friction = float(params.get("finger_friction", DEFAULT_FINGER_FRICTION))
-        self._contacts = [_finger_contacts(task.object.urdf, G) for G in task.grasps]
+        from .. import _core
+        from ..planner import system_of
+
+        models = _core.grasp_contact_model(system_of(task))
+        self._contacts = [_finger_contacts(task.object.urdf, G, m) for G, m in zip(task.grasps, models)]
         self.time = 0.0
 
     def _load_arm(self, k, spec, model, offset, flags) -> None:

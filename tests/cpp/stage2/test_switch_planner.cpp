@@ -122,7 +122,7 @@ void expectBalanced(const ikswitch::ClosedChainSystem& sys, const SwitchPlanner&
     int k = 0;
     for (double side : {1.0, -1.0})
       for (double along : {1.0, -1.0}) {
-        const Vector3d point = p + side * w * y + along * o.pad_half_length * x, normal = -side * y;
+        const Vector3d point = p + side * w * y + along * sp.padHalfLengths()[holding[h]] * x, normal = -side * y;
         const Vector3d& f = eq.finger_forces[4 * h + k++];
         F += f;
         M += (point - com).cross(f);
@@ -375,7 +375,7 @@ TEST(SwitchPlanner, EquilibriumKeepsTheStaticsReserve) {
       ikswitch::GraspContactModel g;
       g.tcp = sys.tcpTarget(0, place.pose);
       g.half_width = sp.graspHalfWidths()[0];
-      g.pad_half_length = o.pad_half_length;
+      g.pad_half_length = sp.padHalfLengths()[0];
       g.friction = o.finger_friction / k;
       g.max_grip_force = o.max_grip_force / k;
       const auto expected = ikswitch::checkStaticEquilibrium(sys.object().mass, place.pose * sys.object().com,
@@ -512,4 +512,25 @@ TEST(SwitchPlanner, PlanLearnsFromFailedPlacements) {
     EXPECT_EQ(second.path_failures, 0);
     EXPECT_EQ(second.known_failures, first.transit_failures + first.path_failures + first.known_failures);
   }
+}
+
+// The grasp model's geometry: each VS060 finger is a 20 x 12 x 65 mm box beside the TCP,
+// 20 mm along TCP x, so its pad's line contact reaches 10 mm on both sides of the TCP;
+// a given pad_half_length is taken as it is. The finger opening on the L-shape's bars
+// is half their 40 mm width. (Mesh fingers and a mesh object: the Python tests compare
+// the model with the validator's, found in PyBullet's shapes.)
+TEST(SwitchPlanner, GraspModelFromTheHandAndTheObject) {
+  Stage2 S;
+  const SwitchPlanner sp(S.L.system, S.tracker, SwitchOptions{});
+  ASSERT_EQ(sp.padHalfLengths().size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(sp.padHalfLengths()[i], 0.01, 1e-12);
+    EXPECT_NEAR(sp.graspHalfWidths()[i], 0.02, 1e-12);
+  }
+  SwitchOptions given;
+  given.pad_half_length = 0.004;
+  const SwitchPlanner sp_given(S.L.system, S.tracker, given);
+  EXPECT_EQ(sp_given.padHalfLengths(), std::vector<double>(2, 0.004));
+  given.pad_half_length = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(SwitchPlanner(S.L.system, S.tracker, given), ikswitch::InvalidInput);
 }

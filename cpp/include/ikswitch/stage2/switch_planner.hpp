@@ -60,7 +60,9 @@ struct SwitchOptions {
   double transit_resolution = 0.02;      ///< rad, joint step of the transit waypoints and their collision checks
   double finger_friction = 0.5;          ///< finger pad - object Coulomb coefficient (chosen: rubber pads)
   double max_grip_force = 100.0;         ///< N (reference: 100 N)
-  double pad_half_length = 0.01;         ///< m, half length of a finger pad along TCP x
+  /// m, half length of a finger pad along TCP x; negative: each arm's own, from the
+  /// finger shapes on its last frame (SwitchPlanner::padHalfLengths).
+  double pad_half_length = -1;
   /// A placement is in static equilibrium only with this reserve: the check divides every
   /// friction coefficient (finger pads and supports) and the grip bound by it (>= 1; 1: none).
   /// The LP finds some distribution of the contact forces, while a placed object loads its
@@ -147,8 +149,14 @@ class SwitchPlanner {
                                std::vector<PlanSegment>& segments, SwitchStats& stats) const;
 
   /// Distance from each arm's TCP to the object surface along its TCP y (the finger
-  /// half opening on the object), from the object's collision boxes.
+  /// half opening on the object), from the object's collision box holding the TCP, else
+  /// from the object's convex hull.
   const std::vector<double>& graspHalfWidths() const { return half_widths_; }
+  /// Half the length along TCP x of each arm's finger pads (the statics' line contacts):
+  /// SwitchOptions::pad_half_length, or when it is negative, found in the shapes on the
+  /// arm's last frame that lie on one side of the TCP along TCP y and that the closing
+  /// line runs through (0: no such shapes, point contacts).
+  const std::vector<double>& padHalfLengths() const { return pad_half_lengths_; }
 
   /// The static-equilibrium check of the object at `object_pose` on `contacts`,
   /// held by every arm except `released`.
@@ -186,7 +194,7 @@ class SwitchPlanner {
   std::shared_ptr<const ClosedChainTracker> tracker_;
   SwitchOptions options_;
   ConvexHull hull_;
-  std::vector<double> half_widths_;
+  std::vector<double> half_widths_, pad_half_lengths_;
 };
 
 /// The segments of an IK switch (SwitchPlanner::plan) played backwards, the
