@@ -118,8 +118,13 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
       const Arm& arm = system_->arm(i);
       DiffIkResult& r = dik[i];
       arm.diffIk(system_->tcpTarget(i, next.object), prev->q[i], o.diff_ik, r);
-      if (r.status != DiffIkResult::Status::Converged) {
-        const bool at_limit = r.status == DiffIkResult::Status::JointLimit || nearLimit(arm, r.q, o.limit_margin);
+      // A step that converges within limit_margin of a limit is at the limit too: every
+      // waypoint keeps the margin, which the timing stage's spline through the waypoints
+      // and its followers re-solved on the leader's chain use up by some 0.3 mrad (a
+      // follower 0.02 mrad past its limit on a harder query before).
+      const bool near_limit = nearLimit(arm, r.q, o.limit_margin);
+      if (r.status != DiffIkResult::Status::Converged || near_limit) {
+        const bool at_limit = r.status == DiffIkResult::Status::JointLimit || near_limit;
         if (at_limit && allow_switch) {
           // Back off along the tracked path before switching (see regrasp_backoff).
           size_t keep = res.waypoints.size();

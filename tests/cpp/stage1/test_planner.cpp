@@ -13,6 +13,7 @@
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
 
+#include <random>
 #include <thread>
 
 #include "../lshape_fixture.hpp"
@@ -253,4 +254,39 @@ TEST(Planner, WorksWithOmplPlannerDataAndBenchmark) {
   const auto& exp = bench.getRecordedExperimentData();
   ASSERT_EQ(exp.planners.size(), 1u);
   EXPECT_EQ(exp.planners[0].runs.size(), 3u);
+}
+
+// limit_margin: "a joint this close to a limit counts as at the limit". Tracking from
+// the start towards random poses (many of them into joint limits), every waypoint keeps
+// at least that far from every limit, also when its differential-IK step converged
+// inside the margin; a track stopped at a limit says so.
+TEST(Planner, TrackedWaypointsKeepTheLimitMargin) {
+  const LShape L;
+  const ikswitch::ClosedChainTracker tracker(L.system);
+  ikswitch::TrackerWorkspace ws(*L.system);
+  const double margin = tracker.options().limit_margin;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int waypoints = 0, at_limit = 0;
+  double least = 1e9;
+  for (int k = 0; k < 300; ++k) {
+    Pose target = L.start.object;
+    const Eigen::Vector3d w(g(rng), g(rng), g(rng));
+    target.linear() = Eigen::AngleAxisd(0.8 * g(rng), w.normalized()).toRotationMatrix() * target.linear();
+    target.translation() += 0.15 * Eigen::Vector3d(g(rng), g(rng), 0.5 * std::abs(g(rng)));
+    const auto r = tracker.track(ws, L.start, target, false);
+    if (r.reason.find("joint limit") != std::string::npos) ++at_limit;
+    for (const auto& c : r.waypoints) {
+      ++waypoints;
+      for (int i = 0; i < 2; ++i) {
+        const auto& arm = L.system->arm(i);
+        for (int j = 0; j < arm.dof(); ++j)
+          least = std::min({least, c.q[i][j] - arm.lower()[j], arm.upper()[j] - c.q[i][j]});
+      }
+    }
+  }
+  EXPECT_GT(waypoints, 1000);
+  EXPECT_GT(at_limit, 10);  // the test reaches limits
+  EXPECT_GE(least, margin);
+  EXPECT_LT(least, 2 * margin);  // and comes close to them
 }
