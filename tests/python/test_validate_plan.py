@@ -227,24 +227,28 @@ def test_object_speed_over_the_limit(built):
     assert report.checks["max_object_angular_speed"] < 1e-3
     slow = task.replace(params={**task.params, "object_speed_limit": 0.5})
     assert not any("object moves" in f for f in ikswitch.validate(slow, bad).failures)
-    # a point 3 microseconds after a grid sample (the same trajectory, one more knot): the speed is not
-    # taken across that tiny interval, where single-precision kinematics would make it up
-    more = copy.deepcopy(plan)
-    seg = more["segments"][0]
-    t = np.array(seg["times"])
-    j = int(np.searchsorted(t, 0.5 + 3e-6))
-    for key, n in (("joints", 0), ("velocities", 1), ("accelerations", 2)):
-        for i in range(2):
-            q = Quintic(t, *(np.array(plan["segments"][0][k][i]) for k in ("joints", "velocities", "accelerations")))
-            seg[key][i].insert(j, q([0.5 + 3e-6])[n][0].tolist())
+    # a point 3 microseconds, or 1.5 nanoseconds (not merged with the grid sample, within
+    # 1e-6 steps of it: a ur5_trio plan's knot), after a grid sample (the same trajectory,
+    # one more knot): the speed is not taken across that tiny interval, where
+    # single-precision kinematics would make it up
     left = task.make_arms()[0]
-    T = left.fk(np.array(seg["joints"][0][j])) @ inverse(task.grasps[0])
-    seg["object_poses"].insert(j, T.tolist())
-    seg["times"].insert(j, 0.5 + 3e-6)
-    more["stats"] = {}
-    report = ikswitch.validate(task, more)
-    assert report, str(report)
-    assert report.checks["max_object_speed"] == pytest.approx(1.875 * d / 2.0, rel=1e-4)
+    for after in (3e-6, 1.5e-9):
+        more = copy.deepcopy(plan)
+        seg = more["segments"][0]
+        t = np.array(seg["times"])
+        j = int(np.searchsorted(t, 0.5 + after))
+        for key, n in (("joints", 0), ("velocities", 1), ("accelerations", 2)):
+            for i in range(2):
+                q = Quintic(t, *(np.array(plan["segments"][0][k][i]) for k in ("joints", "velocities",
+                                                                                "accelerations")))
+                seg[key][i].insert(j, q([0.5 + after])[n][0].tolist())
+        T = left.fk(np.array(seg["joints"][0][j])) @ inverse(task.grasps[0])
+        seg["object_poses"].insert(j, T.tolist())
+        seg["times"].insert(j, 0.5 + after)
+        more["stats"] = {}
+        report = ikswitch.validate(task, more)
+        assert report, (after, str(report))
+        assert report.checks["max_object_speed"] == pytest.approx(1.875 * d / 2.0, rel=1e-4), after
 
 
 def test_velocity_over_the_limit(built):

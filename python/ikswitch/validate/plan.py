@@ -250,7 +250,11 @@ def _check_object_speed(ctx, poses, ts, label) -> None:
     by central differences on the uniform samples of the grid (not the points in
     between, whose small spacing would magnify the forward kinematics' rounding),
     against the task's object speed limits."""
-    uniform = np.flatnonzero(np.abs(ts / ctx.step - np.round(ts / ctx.step)) < 1e-6)
+    index = np.round(ts / ctx.step)
+    uniform = np.flatnonzero(np.abs(ts / ctx.step - index) < 1e-6)
+    # one sample per grid time: a knot within 1e-6 steps of a grid time but not merged
+    # with it (grid() merges samples a nanosecond apart) would make a nanosecond interval
+    uniform = uniform[np.concatenate([[True], np.diff(index[uniform]) > 0])]
     if len(uniform) < 3:
         return
     ts, poses = ts[uniform], poses[uniform]

@@ -59,6 +59,6 @@ def grid(knots, step: float) -> np.ndarray:
     n = int(np.floor(end / step + 1e-9))
     ts = np.concatenate([np.arange(n + 1) * step, knots])
     ts = np.unique(ts[ts <= end])
-    # merge samples closer than a microsecond (a knot on the grid)
+    # merge samples closer than a nanosecond (a knot on the grid)
     keep = np.concatenate([[True], np.diff(ts) > 1e-9])
     return ts[keep]
