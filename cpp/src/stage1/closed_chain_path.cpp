@@ -118,10 +118,8 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
       const Arm& arm = system_->arm(i);
       DiffIkResult& r = dik[i];
       arm.diffIk(system_->tcpTarget(i, next.object), prev->q[i], o.diff_ik, r);
-      // A step that converges within limit_margin of a limit is at the limit too: every
-      // waypoint keeps the margin, which the timing stage's spline through the waypoints
-      // and its followers re-solved on the leader's chain use up by some 0.3 mrad (a
-      // follower 0.02 mrad past its limit on a harder query before).
+      // Converged within limit_margin is at the limit too: every waypoint keeps the margin,
+      // which the timing's spline and re-solved followers use up by some 0.3 mrad.
       const bool near_limit = nearLimit(arm, r.q, o.limit_margin);
       if (r.status != DiffIkResult::Status::Converged || near_limit) {
         const bool at_limit = r.status == DiffIkResult::Status::JointLimit || near_limit;
