@@ -126,6 +126,8 @@ const std::pair<std::vector<Eigen::Vector3d>, double>& geodesicSphere() {
   return sphere;
 }
 
+}  // namespace
+
 void appendShapePoints(const PlacedShape& s, std::vector<Eigen::Vector3d>& out) {
   const Eigen::Vector3d& d = s.shape.size;
   switch (s.shape.type) {
@@ -154,8 +156,6 @@ void appendShapePoints(const PlacedShape& s, std::vector<Eigen::Vector3d>& out) 
       break;
   }
 }
-
-}  // namespace
 
 // ---------------------------------------------------------------- hull
 

@@ -39,24 +39,6 @@ double exitDistance(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const Ei
 // mesh pad (the Panda's spans 0.11 mm) within it.
 constexpr double kPadDepth = 5e-4;
 
-// The corners of a box, 16-gon rings of a cylinder, a mesh's vertices, in the shape's
-// frame; nothing for a sphere (it touches at one point: no pad).
-std::vector<Eigen::Vector3d> shapePoints(const Shape& s) {
-  std::vector<Eigen::Vector3d> out;
-  if (s.type == Shape::Type::Box) {
-    for (int k = 0; k < 8; ++k)
-      out.push_back(0.5 * Eigen::Vector3d(k & 1 ? s.size.x() : -s.size.x(), k & 2 ? s.size.y() : -s.size.y(),
-                                          k & 4 ? s.size.z() : -s.size.z()));
-  } else if (s.type == Shape::Type::Cylinder) {
-    for (int k = 0; k < 16; ++k)
-      for (double z : {-0.5 * s.size.y(), 0.5 * s.size.y()})
-        out.emplace_back(s.size.x() * std::cos(k * M_PI / 8), s.size.x() * std::sin(k * M_PI / 8), z);
-  } else if (s.type == Shape::Type::Mesh && s.mesh) {
-    out = s.mesh->vertices;
-  }
-  return out;
-}
-
 // Does the convex hull of 2-D points hold the origin? Yes when no half-plane through
 // the origin holds them all: every angular gap between them, seen from the origin,
 // is below pi (a point at the origin holds it).
@@ -85,9 +67,11 @@ double padHalfLength(const Arm& arm) {
   const Pose to_tcp = arm.tipOffset().inverse();
   double best = std::numeric_limits<double>::infinity();
   for (const auto& ls : arm.linkShapes()) {
-    if (ls.frame != arm.dof()) continue;
+    // a sphere touches at one point: no pad
+    if (ls.frame != arm.dof() || ls.placed.shape.type == Shape::Type::Sphere) continue;
     std::vector<Eigen::Vector3d> v;
-    for (const auto& p : shapePoints(ls.placed.shape)) v.push_back(to_tcp * (ls.placed.local * p));
+    appendShapePoints(ls.placed, v);
+    for (auto& p : v) p = to_tcp * p;
     if (v.empty()) continue;
     bool pos = true, neg = true;
     std::vector<Eigen::Vector2d> xz;

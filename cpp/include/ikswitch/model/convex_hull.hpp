@@ -24,6 +24,11 @@ struct ConvexHull {
   std::vector<Face> faces;
 };
 
+/// Appends points whose convex hull holds the shape, in its body's frame (`local`
+/// applied): a box's 8 corners, a mesh's vertices, a cylinder's circumscribed 16-gon
+/// prism, a sphere's circumscribed geodesic polyhedron (42 points).
+void appendShapePoints(const PlacedShape& s, std::vector<Eigen::Vector3d>& out);
+
 /// Convex hull (Qhull) of a body's collision shapes, in its root frame. Boxes
 /// give their 8 corners, meshes their vertices; a cylinder a 16-gon prism and a
 /// sphere a geodesic polyhedron (a once-subdivided icosahedron, 42 points), both
