@@ -369,6 +369,11 @@ std::vector<Placement> placementCandidates(const ConvexHull& hull, const Pose& o
       for (const Feature& f : contactFeatures(type, hull, topo, u, o, tie)) {
         if (f.index < 0 || f.angle > o.max_rotation + 1e-12) continue;
         const Pose P = restingPose(hull, X, f, plane);
+        // A feature that its turn did not bring down to the plane (a vertex whose normal
+        // cone the bisection could not enter) touches nowhere: no placement.
+        bool on_plane = true;
+        for (int v : f.vertices) on_plane = on_plane && plane.height(P, hull.vertices[v]) <= 1e-9;
+        if (!on_plane) continue;
         appendShifted(out, hull, P, f, type, static_cast<int>(si), plane, o, rng);
       }
     }
