@@ -31,6 +31,7 @@ set(IKSWITCH_SOURCES
   src/model/closed_chain_system.cpp
   src/model/chain_motion.cpp
   src/collision/collision_world.cpp
+  src/collision/motion_bounds.cpp
   src/stage1/closed_chain_path.cpp
   src/stage1/composite_state_space.cpp
   src/stage1/object_pose_goal.cpp

@@ -9,6 +9,7 @@ add_executable(ikswitch_cpp_tests
   model/test_chain_motion.cpp
   collision/test_collision.cpp
   collision/test_mesh_filters.cpp
+  collision/test_motion_check.cpp
   test_bad_input.cpp
   test_planner_parameters.cpp
   stage1/test_planner.cpp

@@ -32,7 +32,8 @@ struct LShape {
   Pose goal;  // the reference goal, 0.6 m in -x: needs an IK switch
   ikswitch::SamplingBox box;
 
-  explicit LShape(double clearance = kClearance) {
+  /// `posts`: environment bodies beside the workcell's (the tests of the clearance).
+  explicit LShape(double clearance = kClearance, std::vector<std::pair<ikswitch::RigidBody, Pose>> posts = {}) {
     std::vector<ikswitch::Arm> arms{test::vs060(test::translation(0, -0.536, 0)), test::vs060(test::translation(0, 0.536, 0))};
     std::vector<Pose> grasps{test::translation(-0.16, 0.06, 0) * rz(M_PI / 2), test::translation(0.12, 0, 0)};
     ikswitch::CollisionWorldOptions o;
@@ -40,7 +41,7 @@ struct LShape {
     o.clearance = clearance;
     system = std::make_shared<ikswitch::ClosedChainSystem>(
         arms, ikswitch::RigidBody::fromUrdfFile(test::urdf("lshape.urdf")), grasps,
-        std::vector<std::pair<ikswitch::RigidBody, Pose>>{{ikswitch::RigidBody::fromUrdfFile(test::urdf("workcell.urdf")), Pose::Identity()}},
+        environment(std::move(posts)),
         std::vector<ikswitch::SupportSurface>{{"board", test::translation(0.10, 0, 0), {0.85, 1.0}, 0.4}}, o);
     start.object = pose(0.37, 0.005, 0.159, 0);
     // Start: the valid IK combination with the largest summed IK score.
@@ -58,6 +59,10 @@ struct LShape {
     goal = pose(-0.23, 0.005, 0.159, 0);
     box.lower << -0.5, -0.5, 0.0;
     box.upper << 0.7, 0.5, 1.2;
+  }
+  static std::vector<std::pair<ikswitch::RigidBody, Pose>> environment(std::vector<std::pair<ikswitch::RigidBody, Pose>> posts) {
+    posts.insert(posts.begin(), {ikswitch::RigidBody::fromUrdfFile(test::urdf("workcell.urdf")), Pose::Identity()});
+    return posts;
   }
   // The reference orientation (object z down), rotated by `yaw` about world z, at p.
   static Pose pose(double x, double y, double z, double yaw) {

@@ -15,12 +15,14 @@
 
 #include "ikswitch/core/error.hpp"
 #include "ikswitch/model/convex_hull.hpp"
+#include "motion_bounds.hpp"
 
 namespace ikswitch {
 
 namespace {
 constexpr int kObject = -1;
 constexpr int kEnvironment = -2;
+static_assert(kObject == detail::MotionBounds::kObject && kEnvironment == detail::MotionBounds::kEnvironment);
 
 using GeometryPtr = std::shared_ptr<fcl::CollisionGeometryd>;
 
@@ -372,6 +374,7 @@ struct CollisionWorld::Impl {
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
   std::vector<std::pair<std::string, std::string>> reference_contacts;
+  detail::MotionBounds motion;  // of the pairs, for motionInCollision
   double clearance = 0.0, self_clearance = 0.0;
   fcl::CollisionRequestd request;
   // unsigned: for meshes checked as given, and for the clearance of pairs that do not penetrate
@@ -599,6 +602,18 @@ struct CollisionWorld::Impl {
     unsigned_distance_request.enable_nearest_points = true;  // for the separation certificates
   }
 
+  /// The pairs' motion bounds (motionInCollision), from the bodies' bounding spheres.
+  void motionBounds(const std::vector<Arm>& arms) {
+    std::vector<detail::MotionBounds::Body> mb;
+    for (const Body& b : bodies) {
+      const Eigen::Vector3d c = b.mesh ? Eigen::Vector3d(b.local * b.center) : Eigen::Vector3d(b.local.translation());
+      mb.push_back({b.owner, b.frame, c, b.radius});
+    }
+    std::vector<detail::MotionBounds::Pair> mp;
+    for (const Pair& p : pairs) mp.push_back({p.a, p.b});
+    motion = detail::MotionBounds(arms, std::move(mb), std::move(mp));
+  }
+
   /// Drops the self pairs in contact at the reference configuration (each joint at 0
   /// clamped into its limits): they touch by design of the meshes.
   void dropReferenceContacts(const std::vector<Arm>& arms) {
@@ -642,6 +657,7 @@ struct CollisionWorkspace::Data {
   CollisionQuery last_query;
   bool has_last_query = false;
   std::vector<int> active;  // indices into Impl::pairs, for last_query
+  std::vector<int> active_self, active_apart;  // the same: of links of one arm; of bodies of different groups
   // The same pairs in the order a first-hit query visits them: a pair found
   // colliding moves a quarter of the way to the front, so that the pairs that
   // collide most often in this workspace's queries are tried first (the answer
@@ -652,6 +668,14 @@ struct CollisionWorkspace::Data {
   std::vector<Eigen::Vector3d> group_min, group_max;
   std::vector<char> groups_apart;
   std::vector<SeparationCertificate> certificates;  // per pair (Impl::pairs)
+  // motionInCollision: per pair its motion bound, the bounds' scratch, the state
+  // at a midpoint and the intervals still to check.
+  std::vector<double> widen;
+  std::vector<Eigen::Vector3d> last_origins;  // per arm, at the motion's end
+  detail::MotionBounds::Scratch motion_scratch;
+  std::vector<Eigen::VectorXd> mid_q;
+  std::vector<std::pair<double, double>> intervals;
+  std::vector<int> hits, near;  // pairs not clear at a midpoint; those the bisection checks
 };
 
 CollisionWorkspace::CollisionWorkspace(const CollisionWorld& world) : data(std::make_unique<Data>()) {
@@ -700,6 +724,7 @@ CollisionWorld::CollisionWorld(std::vector<Arm> arms, std::optional<RigidBody> o
   impl_->configureRequests();
   if (options.skip_reference_contacts) impl_->dropReferenceContacts(arms_);
   impl_->culling(static_cast<int>(arms_.size()));
+  impl_->motionBounds(arms_);
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionWorld::referenceContacts() const {
@@ -794,8 +819,13 @@ const std::vector<int>& activePairs(const CollisionWorld::Impl& impl, CollisionW
       query.resting_on != last.resting_on) {
     d.active.clear();
     d.order.clear();
-    for (int k = 0; k < static_cast<int>(impl.pairs.size()); ++k)
-      if (impl.pairActive(impl.pairs[k], query)) d.active.push_back(k);
+    d.active_self.clear();
+    d.active_apart.clear();
+    for (int k = 0; k < static_cast<int>(impl.pairs.size()); ++k) {
+      if (!impl.pairActive(impl.pairs[k], query)) continue;
+      d.active.push_back(k);
+      (impl.pairs[k].kind == PairKind::Self ? d.active_self : d.active_apart).push_back(k);
+    }
     d.order = d.active;
     d.last_query = query;
     d.has_last_query = true;
@@ -824,25 +854,33 @@ void updateGroups(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d,
 }
 }  // namespace
 
-bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
-                                 const CollisionQuery& query, std::vector<CollisionPairInfo>* contacts) const {
-  auto& d = *ws.data;
-  updatePoses(*this, *impl_, d, q, object_pose);
-  const int num_arms = static_cast<int>(arms_.size());
-  const double clearance = query.clearance >= 0 ? query.clearance : impl_->clearance;
-  if (!std::isfinite(clearance)) throw InvalidInput("collision query: the clearance must be finite");
-  updateGroups(*impl_, d, num_arms, clearance);
-  const auto& B = impl_->bodies;
+namespace {
+// How motionInCollision widens the clearance of a check: pair k's by scale * bound[k].
+struct Widening {
+  const double* bound = nullptr;
+  double scale = 0.0, widest = 0.0;  // widest: the largest bound of the pairs checked
+};
+
+// inCollision's test of every active pair at the poses of the last updatePoses:
+// the first hit, or with `contacts` every one. motionInCollision's: widened, and
+// with `hits` the indices of every pair hit; with `only` those pairs alone.
+bool checkPairs(const CollisionWorld::Impl& impl, CollisionWorkspace::Data& d, int num_arms, const CollisionQuery& query,
+                double clearance, std::vector<CollisionPairInfo>* contacts, const Widening& widening = {},
+                std::vector<int>* hits = nullptr, const std::vector<int>* only = nullptr) {
+  updateGroups(impl, d, num_arms, clearance + widening.scale * widening.widest);
+  const auto& B = impl.bodies;
   bool hit = false;
-  const std::vector<int>& active = activePairs(*impl_, d, query);
-  const std::vector<int>& visit = contacts ? active : d.order;  // contacts: in the pairs' own order
+  const std::vector<int>& active = activePairs(impl, d, query);
+  // contacts: in the pairs' own order; a first hit: the workspace's order
+  const std::vector<int>& visit = only ? *only : contacts || hits ? active : d.order;
   const int* const order = visit.data();
   const size_t n = visit.size();
   for (size_t i = 0; i < n; ++i) {
     const int k = order[i];
-    const auto& p = impl_->pairs[k];
+    const auto& p = impl.pairs[k];
     if (p.groups >= 0 && d.groups_apart[p.groups]) continue;
-    const double m = p.kind == PairKind::Self ? impl_->self_clearance : clearance;
+    const double m = (p.kind == PairKind::Self ? impl.self_clearance : clearance) +
+                     (widening.bound ? widening.scale * widening.bound[k] : 0.0);
     const Eigen::Vector3d &ca = d.centers[p.a], &cb = d.centers[p.b];
     // Cheap rejection: bounding spheres (or a sphere against a static AABB), then
     // world-aligned bounding boxes, which are much tighter for long links and bars;
@@ -859,17 +897,105 @@ bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen
       continue;
     const auto &a = B[p.a], &b = B[p.b];
     double gap = 0.0;
-    if (impl_->narrowPhase(a, d.poses[p.a], b, d.poses[p.b], m, d.certificates[k], gap)) {
+    if (impl.narrowPhase(a, d.poses[p.a], b, d.poses[p.b], m, d.certificates[k], gap)) {
       hit = true;
-      if (!contacts) {
+      if (hits) {
+        hits->push_back(k);
+      } else if (!contacts) {
         std::rotate(d.order.begin() + static_cast<long>(i - (i + 3) / 4), d.order.begin() + static_cast<long>(i),
                     d.order.begin() + static_cast<long>(i + 1));
         return true;
       }
-      contacts->push_back({a.name, b.name, p.kind, gap});
+      if (contacts) contacts->push_back({a.name, b.name, p.kind, gap});
     }
   }
   return hit;
+}
+
+double queryClearance(const CollisionWorld::Impl& impl, const CollisionQuery& query) {
+  const double clearance = query.clearance >= 0 ? query.clearance : impl.clearance;
+  if (!std::isfinite(clearance)) throw InvalidInput("collision query: the clearance must be finite");
+  return clearance;
+}
+}  // namespace
+
+bool CollisionWorld::inCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,
+                                 const CollisionQuery& query, std::vector<CollisionPairInfo>* contacts) const {
+  auto& d = *ws.data;
+  updatePoses(*this, *impl_, d, q, object_pose);
+  return checkPairs(*impl_, d, static_cast<int>(arms_.size()), query, queryClearance(*impl_, query), contacts);
+}
+
+bool CollisionWorld::motionInCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& qa,
+                                       const Pose* object_a, const std::vector<Eigen::VectorXd>& qb,
+                                       const Pose* object_b, const CollisionQuery& query) const {
+  auto& d = *ws.data;
+  const int num_arms = static_cast<int>(arms_.size());
+  const double clearance = queryClearance(*impl_, query);
+  if (qa.size() != arms_.size() || qb.size() != arms_.size())
+    throw InvalidInput("motion query: expected " + std::to_string(arms_.size()) + " joint vectors at each end");
+  for (size_t i = 0; i < qa.size(); ++i)
+    if (qa[i].size() != arms_[i].dof() || qb[i].size() != arms_[i].dof() || !qa[i].allFinite() || !qb[i].allFinite())
+      throw InvalidInput("motion query: arm " + std::to_string(i) + "'s joints have the wrong size or are not finite");
+  if (has_object_ && (!object_a || !object_b))
+    throw InvalidInput("motion query: the world has an object but a state has no object pose");
+  const Pose* Ta = has_object_ ? object_a : nullptr;
+  Pose mid_pose = Pose::Identity();
+  const Eigen::Vector3d turn = Ta ? logSO3(Ta->linear().transpose() * object_b->linear()) : Eigen::Vector3d::Zero();
+  d.mid_q = qa;
+  auto place = [&](double s) {  // the bodies at the motion's state s
+    for (size_t i = 0; i < qa.size(); ++i) d.mid_q[i] = qa[i] + s * (qb[i] - qa[i]);
+    if (Ta) {
+      mid_pose.linear() = Ta->linear() * expSO3(s * turn);
+      mid_pose.translation() = Ta->translation() + s * (object_b->translation() - Ta->translation());
+    }
+    updatePoses(*this, *impl_, d, d.mid_q, Ta ? &mid_pose : nullptr);
+  };
+  place(0.5);
+  const std::vector<int>& active = activePairs(*impl_, d, query);
+  d.last_origins.resize(arms_.size());
+  for (size_t i = 0; i < arms_.size(); ++i) d.last_origins[i] = d.frames[i].back().translation();
+  d.widen.resize(impl_->pairs.size());
+  impl_->motion.pairBounds(qa, Ta, qb, Ta ? object_b : nullptr, query.holding, d.last_origins, d.centers, active,
+                           d.motion_scratch, d.widen);
+  double widest = 0.0;
+  for (const int k : active) widest = std::max(widest, d.widen[k]);
+  // A pair hit where its widening is within the resolution is hit on the motion.
+  auto touches = [&](double h) {
+    for (const int k : d.hits)
+      if (d.widen[k] * h <= kMotionResolution) return true;
+    return false;
+  };
+  // The pairs of different groups at the midpoint: one clear by half its bound is
+  // clear on the whole motion. The links of one arm (contact only) at the end.
+  d.hits.clear();
+  checkPairs(*impl_, d, num_arms, query, clearance, nullptr, {d.widen.data(), 0.5, widest}, &d.hits, &d.active_apart);
+  if (touches(0.5)) return true;
+  updatePoses(*this, *impl_, d, qb, object_b);
+  d.near.clear();
+  if (checkPairs(*impl_, d, num_arms, query, clearance, nullptr, {}, &d.near, &d.active_self)) return true;
+  if (d.hits.empty()) return false;
+  // The end for the pairs not clear: a motion into a collision mostly ends in it.
+  if (checkPairs(*impl_, d, num_arms, query, clearance, nullptr, {}, &d.near, &d.hits)) return true;
+  // Bisection for the pairs that were not clear: each half is clear for them when its
+  // midpoint is, by half the half's bound.
+  d.near.swap(d.hits);
+  double near_widest = 0.0;
+  for (const int k : d.near) near_widest = std::max(near_widest, d.widen[k]);
+  d.intervals.assign({{0.5, 1.0}, {0.0, 0.5}});
+  for (int checks = 1; !d.intervals.empty(); ++checks) {
+    const auto [s0, s1] = d.intervals.back();
+    d.intervals.pop_back();
+    const double h = 0.5 * (s1 - s0), s = s0 + h;
+    place(s);
+    d.hits.clear();
+    if (!checkPairs(*impl_, d, num_arms, query, clearance, nullptr, {d.widen.data(), h, near_widest}, &d.hits, &d.near))
+      continue;
+    if (touches(h) || checks >= kMaxMotionChecks) return true;
+    d.intervals.emplace_back(s, s1);
+    d.intervals.emplace_back(s0, s);
+  }
+  return false;
 }
 
 bool CollisionWorld::inCollision(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose,

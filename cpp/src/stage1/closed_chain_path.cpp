@@ -159,7 +159,7 @@ TrackResult ClosedChainTracker::track(TrackerWorkspace& ws, const CompositeConfi
       res.reason = "longer in joint space than max_joint_length";
       return res;
     }
-    if (system_->world().inCollision(ws.collision, next.q, &next.object, query)) {
+    if (system_->world().motionInCollision(ws.collision, prev->q, &prev->object, next.q, &next.object, query)) {
       res.status = TrackStatus::Trapped;
       res.reason = "collision";
       return res;

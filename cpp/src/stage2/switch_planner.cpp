@@ -259,7 +259,9 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::retreat(TrackerWorksp
     const auto r = a.diffIk(target, next.q[arm], dik);
     if (r.status != DiffIkResult::Status::Converged) return std::nullopt;
     next.q[arm] = r.q;
-    if (system_->world().inCollision(ws.collision, next.q, &next.object, query)) return std::nullopt;
+    const CompositeConfig& prev = out.back();
+    if (system_->world().motionInCollision(ws.collision, prev.q, &prev.object, next.q, &next.object, query))
+      return std::nullopt;
     out.push_back(next);
   }
   return out;
@@ -292,17 +294,18 @@ std::optional<std::vector<CompositeConfig>> SwitchPlanner::transit(TrackerWorksp
   }
   out.back().q[arm] = back->back().q[arm];
   for (auto it = back->rbegin() + 1; it != back->rend(); ++it) out.push_back(*it);
-  // Check the final waypoints densely (no joint moves more than a quarter of the
-  // resolution between samples): interpolation after simplification adds states
-  // the motion validator did not visit.
-  const double fine = 0.25 * options_.transit_resolution;
-  CompositeConfig probe = c;
+  // The final waypoints' straight lines keep the clearance everywhere (OMPL's motion
+  // validator checks states `transit_resolution` apart, and simplification adds
+  // lines it did not visit), in pieces on which no joint moves more than the
+  // resolution (the motion check's bisection stays short).
+  CompositeConfig from = c, to = c;
   for (size_t k = 1; k < out.size(); ++k) {
     const Eigen::VectorXd d = out[k].q[arm] - out[k - 1].q[arm];
-    const int steps = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / fine)));
-    for (int s = 1; s <= steps; ++s) {
-      probe.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s) / steps);
-      if (system_->world().inCollision(cws, probe.q, &probe.object, query)) return std::nullopt;
+    const int pieces = std::max(1, static_cast<int>(std::ceil(d.cwiseAbs().maxCoeff() / options_.transit_resolution)));
+    for (int s = 1; s <= pieces; ++s) {
+      from.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s - 1) / pieces);
+      to.q[arm] = out[k - 1].q[arm] + d * (static_cast<double>(s) / pieces);
+      if (system_->world().motionInCollision(cws, from.q, &from.object, to.q, &to.object, query)) return std::nullopt;
     }
   }
   return out;

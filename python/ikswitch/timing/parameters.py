@@ -39,18 +39,17 @@ Collision clearance (the planner's collision world):
   support it is placed on, from the last ``clearance`` + 1 mm of its descent
   to its lift-off. Links of one arm must not touch (the validator checks them
   for contact).
-* ``clearance_margin`` (m, default 0.0005): the planner checks its states
-  (tracking steps, descent steps, transit waypoints) with ``clearance`` +
-  ``clearance_margin`` (two links of one arm: ``ikswitch.planner.SELF_CLEARANCE``,
-  0.01 mm), so that the clearance also holds between two checked
-  states and on the timed spline through them, which leaves the straight
-  joint-space line between waypoints by micrometres. The planner checks
-  states, not motions: between two checked states a pair may lose up to the
-  distance its bodies move toward each other, so the margin is what was
-  measured to cover that (without it, the validator found the clearance
-  broken by at most 0.09 mm, in 50 chair and 50 L-shape plans and the
-  harder queries' plans), not a bound. The validator checks ``clearance``
-  alone on its dense time grid and decides.
+* ``clearance_margin`` (m, default 0.0005): the planner checks with
+  ``clearance`` + ``clearance_margin``. Its motions (tracking and descent steps,
+  retreats, transit lines) are checked as motions, not only at their states:
+  conservative advancement with bounds of how far each body moves on the straight
+  joint-space line between two states (``CollisionWorld::motionInCollision``), so
+  that line keeps the checked clearance everywhere (links of one arm, which only
+  must not touch, are checked at the states: ``ikswitch.planner.SELF_CLEARANCE``,
+  0.01 mm). The margin covers what the timed trajectory does beside those lines:
+  its spline through the waypoints and the followers re-solved on the leader's
+  chain leave them by micrometres. The validator checks ``clearance`` alone on
+  its dense time grid and decides.
 """
 
 from __future__ import annotations
@@ -87,8 +86,8 @@ DECLARED = (
            "least distance between arms, object and environment; only a placed object may touch its support "
            "(hardware)"),
     _entry("clearance_margin", "collision", 0.0005, 0.0, 0.01, False, "m",
-           "distance the planner keeps above the clearance at the states it checks, for the motion between two "
-           "checked states (the validator checks the clearance alone, on its dense grid)"),
+           "distance the planner keeps above the clearance on the motions it checks, for the timed trajectory's "
+           "departure from them (the validator checks the clearance alone, on its dense grid)"),
 )
 
 #: The parameters :func:`ikswitch.timing.time_plan` reads (the rest configure the planner).

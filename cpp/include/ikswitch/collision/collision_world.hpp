@@ -123,6 +123,26 @@ class CollisionWorld {
   bool inCollision(const std::vector<Eigen::VectorXd>& q, const Pose* object_pose, const CollisionQuery& query = {},
                    std::vector<CollisionPairInfo>* contacts = nullptr) const;
 
+  /// True when a pair of bodies of different groups comes closer than its clearance
+  /// anywhere on the straight-line motion from (qa, object_a) to (qb, object_b)
+  /// (each arm's joints linearly, the object's translation linearly and its
+  /// rotation about one axis; the ends included), or two links of one arm touch
+  /// at its end. Conservative advancement: the midpoint checked with each pair's
+  /// clearance widened by half a bound of how much closer the pair can come on the
+  /// motion (motion_bounds.hpp) clears the pair on the whole motion; the pairs
+  /// not cleared are checked at the end (a motion into a collision mostly ends in
+  /// it), then on the halves in the same way, down to a widening of
+  /// kMotionResolution. So a motion found free keeps the clearance everywhere, and
+  /// one found colliding comes within the clearance plus kMotionResolution
+  /// somewhere, or needed more than kMaxMotionChecks checks (a long stretch just
+  /// above the clearance). Links of one arm, checked for contact only, are checked
+  /// at the end alone (consecutive motions check each of their states).
+  bool motionInCollision(CollisionWorkspace& ws, const std::vector<Eigen::VectorXd>& qa, const Pose* object_a,
+                         const std::vector<Eigen::VectorXd>& qb, const Pose* object_b,
+                         const CollisionQuery& query = {}) const;
+  static constexpr double kMotionResolution = 1e-5;  ///< m
+  static constexpr int kMaxMotionChecks = 256;
+
   /// Smallest distance over the checked pairs (negative when penetrating: the
   /// penetration depth) and the closest pair. A pair with a mesh checked as
   /// given (MeshCollision::Bvh) in contact reports its hulls' penetration depth
